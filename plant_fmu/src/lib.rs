@@ -1,0 +1,3 @@
+//! QuadrotorPlant FMU: quadrotor dynamics (paper eq. 1) with wind, payload, rotor and sensor models.
+
+pub mod physics;

@@ -1,0 +1,104 @@
+//! The interface every position-control algorithm implements, one translational axis at a time.
+//!
+//! The paper designs its controller "taking the X-axis channel as an example, the controller
+//! design for other channels is similar" (text before eq. 18); every comparison controller in
+//! the paper is per-axis as well. A law sees only what the paper's method sees: the measured
+//! position of its axis and the reference (position, velocity, acceleration). It returns the
+//! virtual control `u` of eq. (3) along its axis — a force in newtons, world frame — which the
+//! allocation (`allocation.rs`) turns into the total thrust and the desired roll and pitch.
+
+use crate::persist::Persist;
+
+/// Which translational axis a law controls (world frame, z up).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+impl Axis {
+    pub const ALL: [Axis; 3] = [Axis::X, Axis::Y, Axis::Z];
+    pub fn index(self) -> usize {
+        self as usize
+    }
+    pub fn name(self) -> &'static str {
+        ["x", "y", "z"][self as usize]
+    }
+}
+
+/// Reference for one axis, world frame.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct AxisReference {
+    /// Desired position, m.
+    pub pos: f64,
+    /// Desired velocity, m/s.
+    pub vel: f64,
+    /// Desired acceleration (feed-forward ẍ_d of eq. 21), m/s².
+    pub acc: f64,
+}
+
+/// The fixed facts a law is built with; identical for every algorithm, which keeps the
+/// comparison fair.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxisContext {
+    pub axis: Axis,
+    /// Sample period, s.
+    pub dt: f64,
+    /// Nominal input gain G of eq. (3) along this axis, 1/kg (1/m for the nominal mass).
+    pub nominal_gain: f64,
+    /// Acceleration the law has to counter with no disturbance at all, m/s²: g on z (the
+    /// weight), 0 on x and y. Laws with an observer fold it into the lumped disturbance; the
+    /// others compensate it explicitly.
+    pub gravity: f64,
+}
+
+/// What a law knows about its axis after a sample (0 where a law has no such quantity).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct AxisEstimates {
+    /// Estimated position, m.
+    pub pos: f64,
+    /// Estimated velocity, m/s.
+    pub vel: f64,
+    /// Estimated lumped disturbance acceleration, m/s², *without* gravity (for z: Z3 + g), so it
+    /// compares directly with the plant's true disturbance output.
+    pub disturbance: f64,
+    /// Estimated input gain Ĝ, 1/kg (the nominal gain for laws that do not learn it).
+    pub gain: f64,
+    /// Euclidean norm of the adaptive weights (network weights, adaptive switching gain), or 0.
+    pub weight_norm: f64,
+}
+
+/// One position-control algorithm on one axis.
+pub trait AxisLaw: Persist + Send + Sync + std::fmt::Debug {
+    /// Returns to the start state. `pos` is the first measured position (m) and `reference` the
+    /// first reference, so observers and filters can start without an artificial transient.
+    fn reset(&mut self, pos: f64, reference: &AxisReference);
+
+    /// One sample: the measured position (m) and the reference give the virtual control along
+    /// this axis (N, world frame; on z it includes the weight support).
+    fn update(&mut self, pos: f64, reference: &AxisReference) -> f64;
+
+    /// The virtual control actually applied during the coming sample (N), after the tilt and
+    /// thrust limits and projected through the measured attitude. Called once after each
+    /// `update`; observers integrate with it so saturation does not show up as disturbance.
+    fn applied(&mut self, u_applied: f64);
+
+    /// Current estimates, for the FMU's outputs.
+    fn estimates(&self) -> AxisEstimates;
+
+    /// A boxed copy (FMU states are snapshots of the whole controller).
+    fn clone_box(&self) -> Box<dyn AxisLaw>;
+
+    /// A message the law wants logged once (e.g. "the projection of Ĝ activated at t = …"),
+    /// taken by the caller; `None` most of the time.
+    fn take_notice(&mut self) -> Option<String> {
+        None
+    }
+}
+
+impl Clone for Box<dyn AxisLaw> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}

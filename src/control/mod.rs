@@ -1,0 +1,26 @@
+//! Quadrotor position and attitude control: plain structs, no FMI types.
+//!
+//! One algorithm per file. Every position law implements [`law::AxisLaw`].
+
+pub mod law;
+
+// The paper's method (eqs. 4-22) and what it needs.
+pub mod eso;
+pub mod eso_rbf;
+pub mod lyapunov;
+pub mod rbf;
+
+// The comparison controllers of the paper's Tables 2 and 3.
+pub mod adfoc;
+pub mod differentiator;
+pub mod fractional;
+pub mod ladrc;
+pub mod mftsmc;
+pub mod smc;
+
+// Shared by every algorithm: reference, allocation, attitude loop.
+pub mod allocation;
+pub mod attitude;
+pub mod command_filter;
+pub mod controller;
+pub mod trajectory;

@@ -1,0 +1,87 @@
+//! What an FMU model provides to the layer: its variable table and its physics. Nothing in a
+//! model knows about C pointers, states of the FMI state machine or the XML.
+
+use super::logging::{Category, Logger, Status};
+use super::variables::{EnumType, Values, Variable};
+use crate::persist::Persist;
+use std::path::Path;
+
+/// `<DefaultExperiment>`.
+#[derive(Debug, Clone, Copy)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub step_size: f64,
+}
+
+/// Static facts about a model.
+#[derive(Debug)]
+pub struct ModelInfo {
+    pub model_name: &'static str,
+    /// `modelIdentifier`: the binary's name and a C identifier.
+    pub model_identifier: &'static str,
+    pub description: &'static str,
+    pub version: &'static str,
+    pub variables: &'static [Variable],
+    pub enum_types: &'static [&'static EnumType],
+    pub default_experiment: DefaultExperiment,
+    /// Free text for the generated documentation (HTML, already escaped), e.g. the timing of a
+    /// sampled controller.
+    pub documentation: &'static str,
+}
+
+/// What a model may use while it runs: the logger (for notices) and the resource folder.
+pub struct Context<'a> {
+    logger: &'a Logger,
+    pub resource_location: Option<&'a Path>,
+}
+
+impl<'a> Context<'a> {
+    pub fn new(logger: &'a Logger, resource_location: Option<&'a Path>) -> Self {
+        Context {
+            logger,
+            resource_location,
+        }
+    }
+    /// A notice (category `logEvents`, status fmi2OK).
+    pub fn notice(&self, message: &str) {
+        self.logger.log(Status::Ok, Category::Events, message);
+    }
+    /// A warning (category `logStatusWarning`); the call still returns fmi2OK.
+    pub fn warning(&self, message: &str) {
+        self.logger
+            .log(Status::Warning, Category::StatusWarning, message);
+    }
+}
+
+/// A co-simulation model. The layer owns the [`Values`] (parameters, inputs, outputs by value
+/// reference); the model reads parameters and inputs from them and writes its outputs into them.
+pub trait Model: Persist + Clone + Send + 'static {
+    fn info() -> &'static ModelInfo;
+
+    /// The model before initialization (nothing validated yet).
+    fn new() -> Self;
+
+    /// In initialization mode, computes the outputs that can be known from the current
+    /// parameters and inputs (the `<InitialUnknowns>`). Best effort: an invalid parameter is
+    /// reported by [`Model::initialize`], so here it simply leaves the outputs as they are.
+    fn init_outputs(&mut self, _values: &mut Values, _start_time: f64) {}
+
+    /// `fmi2ExitInitializationMode`: validates every parameter (the message names the parameter
+    /// and its value), builds the model and writes the outputs at the start time.
+    fn initialize(
+        &mut self,
+        values: &mut Values,
+        start_time: f64,
+        ctx: &Context<'_>,
+    ) -> Result<(), String>;
+
+    /// Advances from `t` by `h > 0` with the inputs held in `values`, then writes the outputs.
+    fn do_step(
+        &mut self,
+        values: &mut Values,
+        t: f64,
+        h: f64,
+        ctx: &Context<'_>,
+    ) -> Result<(), String>;
+}

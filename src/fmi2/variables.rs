@@ -1,0 +1,438 @@
+//! Variable declarations: the one source of truth from which get/set dispatch, start values,
+//! range checks, the `modelDescription.xml` and the HTML documentation are all derived.
+//!
+//! A model declares its variables once with [`fmi2_variables!`](crate::fmi2_variables), which
+//! gives each variable its value reference (its position among the variables of its base type)
+//! and its name (the identifier). Only the causality/variability/initial combinations that the
+//! FMI 2.0 standard allows can be written, because [`Kind`] enumerates exactly those.
+
+/// The legal causality × variability × initial combinations this layer offers (FMI 2.0 §2.2.7,
+/// table of legal combinations). Variability of inputs and outputs follows the base type: a
+/// Real is continuous, the other types are discrete (only Real may be continuous).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// causality="parameter" variability="fixed" initial="exact": set before initialization.
+    FixedParameter,
+    /// causality="parameter" variability="tunable" initial="exact": may also change between steps.
+    TunableParameter,
+    /// causality="input" (continuous Real / discrete otherwise); start value required.
+    Input,
+    /// causality="output" (continuous Real / discrete otherwise) initial="calculated".
+    Output,
+    /// causality="output" variability="discrete" initial="calculated": a sampled output that is
+    /// constant between the model's sample instants (controller outputs under zero-order hold).
+    DiscreteOutput,
+    /// causality="calculatedParameter" variability="fixed" initial="calculated".
+    CalculatedParameter,
+}
+
+impl Kind {
+    pub fn causality(self) -> &'static str {
+        match self {
+            Kind::FixedParameter | Kind::TunableParameter => "parameter",
+            Kind::Input => "input",
+            Kind::Output | Kind::DiscreteOutput => "output",
+            Kind::CalculatedParameter => "calculatedParameter",
+        }
+    }
+    pub fn variability(self, is_real: bool) -> &'static str {
+        match self {
+            Kind::FixedParameter | Kind::CalculatedParameter => "fixed",
+            Kind::TunableParameter => "tunable",
+            Kind::DiscreteOutput => "discrete",
+            Kind::Input | Kind::Output => {
+                if is_real {
+                    "continuous"
+                } else {
+                    "discrete"
+                }
+            }
+        }
+    }
+    /// The `initial` attribute, `None` where the standard forbids one (inputs).
+    pub fn initial(self) -> Option<&'static str> {
+        match self {
+            Kind::FixedParameter | Kind::TunableParameter => Some("exact"),
+            Kind::Input => None,
+            Kind::Output | Kind::DiscreteOutput | Kind::CalculatedParameter => Some("calculated"),
+        }
+    }
+    /// Whether the XML carries a start value (required for exact and inputs, forbidden for
+    /// calculated).
+    pub fn has_start(self) -> bool {
+        matches!(
+            self,
+            Kind::FixedParameter | Kind::TunableParameter | Kind::Input
+        )
+    }
+    pub fn is_output(self) -> bool {
+        matches!(self, Kind::Output | Kind::DiscreteOutput)
+    }
+    /// Listed in `<InitialUnknowns>`: outputs with initial calculated/approx and calculated
+    /// parameters.
+    pub fn is_initial_unknown(self) -> bool {
+        matches!(
+            self,
+            Kind::Output | Kind::DiscreteOutput | Kind::CalculatedParameter
+        )
+    }
+}
+
+/// The model state in which a value is being set (FMI 2.0 §4.2.4, which variables may be set).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SetPhase {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+}
+
+impl Kind {
+    /// Whether a variable of this kind may be set in the given phase.
+    pub fn settable_in(self, phase: SetPhase) -> bool {
+        match phase {
+            // variability != constant and initial = exact or approx, and inputs.
+            SetPhase::Instantiated => matches!(
+                self,
+                Kind::FixedParameter | Kind::TunableParameter | Kind::Input
+            ),
+            // variability != constant and initial = exact, or causality = input.
+            SetPhase::InitializationMode => matches!(
+                self,
+                Kind::FixedParameter | Kind::TunableParameter | Kind::Input
+            ),
+            // causality = input, or a tunable parameter.
+            SetPhase::StepComplete => matches!(self, Kind::Input | Kind::TunableParameter),
+        }
+    }
+}
+
+/// An enumeration type (`<SimpleType><Enumeration>`).
+#[derive(Debug)]
+pub struct EnumType {
+    pub name: &'static str,
+    pub description: &'static str,
+    /// (item name, value, description).
+    pub items: &'static [(&'static str, i32, &'static str)],
+}
+
+impl EnumType {
+    pub fn item_name(&self, value: i32) -> Option<&'static str> {
+        self.items
+            .iter()
+            .find(|(_, v, _)| *v == value)
+            .map(|(n, _, _)| *n)
+    }
+    pub fn value_of(&self, name: &str) -> Option<i32> {
+        self.items
+            .iter()
+            .find(|(n, _, _)| *n == name)
+            .map(|(_, v, _)| *v)
+    }
+}
+
+/// The base type of a variable, with its start value and range.
+#[derive(Debug, Clone, Copy)]
+pub enum Type {
+    Real {
+        start: f64,
+        unit: &'static str,
+        min: Option<f64>,
+        max: Option<f64>,
+    },
+    Integer {
+        start: i32,
+        min: Option<i32>,
+        max: Option<i32>,
+    },
+    Enumeration {
+        ty: &'static EnumType,
+        start: i32,
+    },
+    Boolean {
+        start: bool,
+    },
+}
+
+/// The FMI base type used for get/set and value references.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+}
+
+impl BaseType {
+    pub fn name(self) -> &'static str {
+        match self {
+            BaseType::Real => "Real",
+            BaseType::Integer => "Integer",
+            BaseType::Boolean => "Boolean",
+        }
+    }
+}
+
+/// One declared variable.
+#[derive(Debug, Clone, Copy)]
+pub struct Variable {
+    pub name: &'static str,
+    /// Value reference: index among the variables of the same base type.
+    pub vr: u32,
+    pub ty: Type,
+    pub kind: Kind,
+    pub description: &'static str,
+}
+
+impl Variable {
+    pub const fn real(kind: Kind, start: f64, unit: &'static str, description: &'static str) -> Self {
+        Variable {
+            name: "",
+            vr: 0,
+            ty: Type::Real {
+                start,
+                unit,
+                min: None,
+                max: None,
+            },
+            kind,
+            description,
+        }
+    }
+    pub const fn integer(kind: Kind, start: i32, description: &'static str) -> Self {
+        Variable {
+            name: "",
+            vr: 0,
+            ty: Type::Integer {
+                start,
+                min: None,
+                max: None,
+            },
+            kind,
+            description,
+        }
+    }
+    pub const fn enumeration(
+        kind: Kind,
+        ty: &'static EnumType,
+        start: i32,
+        description: &'static str,
+    ) -> Self {
+        Variable {
+            name: "",
+            vr: 0,
+            ty: Type::Enumeration { ty, start },
+            kind,
+            description,
+        }
+    }
+    pub const fn boolean(kind: Kind, start: bool, description: &'static str) -> Self {
+        Variable {
+            name: "",
+            vr: 0,
+            ty: Type::Boolean { start },
+            kind,
+            description,
+        }
+    }
+    /// Lower bound (inclusive) of a Real or Integer variable.
+    pub const fn min(mut self, v: f64) -> Self {
+        match &mut self.ty {
+            Type::Real { min, .. } => *min = Some(v),
+            Type::Integer { min, .. } => *min = Some(v as i32),
+            _ => panic!("min() applies to Real and Integer variables only"),
+        }
+        self
+    }
+    /// Upper bound (inclusive) of a Real or Integer variable.
+    pub const fn max(mut self, v: f64) -> Self {
+        match &mut self.ty {
+            Type::Real { max, .. } => *max = Some(v),
+            Type::Integer { max, .. } => *max = Some(v as i32),
+            _ => panic!("max() applies to Real and Integer variables only"),
+        }
+        self
+    }
+    /// Used by `fmi2_variables!` to fill in the name and value reference.
+    pub const fn named(mut self, name: &'static str, vr: u32) -> Self {
+        self.name = name;
+        self.vr = vr;
+        self
+    }
+    pub const fn base_type(&self) -> BaseType {
+        match self.ty {
+            Type::Real { .. } => BaseType::Real,
+            Type::Integer { .. } | Type::Enumeration { .. } => BaseType::Integer,
+            Type::Boolean { .. } => BaseType::Boolean,
+        }
+    }
+    pub fn unit(&self) -> Option<&'static str> {
+        match self.ty {
+            Type::Real { unit, .. } if !unit.is_empty() => Some(unit),
+            _ => None,
+        }
+    }
+}
+
+/// Declares a model's variables once. Generates the value-reference enums `R` (Real), `I`
+/// (Integer and enumerations) and `B` (Boolean) — their discriminants are the value
+/// references — and `VARIABLES`, the table.
+///
+/// ```ignore
+/// fmi2_variables! {
+///     reals { m: Variable::real(Kind::FixedParameter, 1.2, "kg", "Mass.").min(1e-3) }
+///     integers { seed: Variable::integer(Kind::FixedParameter, 1, "Seed.") }
+///     booleans { }
+/// }
+/// ```
+#[macro_export]
+macro_rules! fmi2_variables {
+    (
+        reals { $($r:ident : $rv:expr),* $(,)? }
+        integers { $($i:ident : $iv:expr),* $(,)? }
+        booleans { $($b:ident : $bv:expr),* $(,)? }
+    ) => {
+        /// Value references of the Real variables (the discriminant is the value reference).
+        #[allow(non_camel_case_types, dead_code)]
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum R { $($r),* }
+        /// Value references of the Integer (and enumeration) variables.
+        #[allow(non_camel_case_types, dead_code)]
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum I { $($i),* }
+        /// Value references of the Boolean variables.
+        #[allow(non_camel_case_types, dead_code)]
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum B { $($b),* }
+
+        /// Every variable of the model, Reals first, then Integers, then Booleans (the order of
+        /// the `<ModelVariables>` list).
+        pub static VARIABLES: &[$crate::fmi2::variables::Variable] = &[
+            $( ($rv).named(stringify!($r), R::$r as u32), )*
+            $( ($iv).named(stringify!($i), I::$i as u32), )*
+            $( ($bv).named(stringify!($b), B::$b as u32), )*
+        ];
+    };
+}
+
+/// The current values of every variable, indexed by value reference per base type.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Values {
+    pub real: Vec<f64>,
+    pub integer: Vec<i32>,
+    pub boolean: Vec<bool>,
+}
+
+impl Values {
+    /// The start values of a variable table.
+    pub fn from_start(vars: &[Variable]) -> Self {
+        let mut v = Values {
+            real: Vec::new(),
+            integer: Vec::new(),
+            boolean: Vec::new(),
+        };
+        for var in vars {
+            match var.ty {
+                Type::Real { start, .. } => v.real.push(start),
+                Type::Integer { start, .. } | Type::Enumeration { start, .. } => {
+                    v.integer.push(start)
+                }
+                Type::Boolean { start } => v.boolean.push(start),
+            }
+        }
+        v
+    }
+}
+
+/// Index of the table: value reference → position in the table, per base type.
+#[derive(Debug, Clone)]
+pub struct VariableIndex {
+    pub real: Vec<usize>,
+    pub integer: Vec<usize>,
+    pub boolean: Vec<usize>,
+}
+
+impl VariableIndex {
+    pub fn new(vars: &[Variable]) -> Self {
+        let mut ix = VariableIndex {
+            real: Vec::new(),
+            integer: Vec::new(),
+            boolean: Vec::new(),
+        };
+        for (pos, var) in vars.iter().enumerate() {
+            let list = match var.base_type() {
+                BaseType::Real => &mut ix.real,
+                BaseType::Integer => &mut ix.integer,
+                BaseType::Boolean => &mut ix.boolean,
+            };
+            assert_eq!(
+                var.vr as usize,
+                list.len(),
+                "variable {} has value reference {} out of declaration order",
+                var.name,
+                var.vr
+            );
+            list.push(pos);
+        }
+        ix
+    }
+    pub fn of(&self, base: BaseType) -> &[usize] {
+        match base {
+            BaseType::Real => &self.real,
+            BaseType::Integer => &self.integer,
+            BaseType::Boolean => &self.boolean,
+        }
+    }
+}
+
+/// Checks the table for what the standard requires of a variable list: unique names, value
+/// references dense per type, start values within range and among the enumeration items.
+pub fn check_table(vars: &[Variable]) -> Result<(), String> {
+    let mut names = std::collections::HashSet::new();
+    for v in vars {
+        if !names.insert(v.name) {
+            return Err(format!("The variable name {} is declared twice.", v.name));
+        }
+        match v.ty {
+            Type::Real {
+                start, min, max, ..
+            } => {
+                if !start.is_finite() {
+                    return Err(format!("The start value of {} is not finite.", v.name));
+                }
+                if let (Some(lo), Some(hi)) = (min, max) {
+                    if lo > hi {
+                        return Err(format!("{}: min {lo} is above max {hi}.", v.name));
+                    }
+                }
+                if v.kind.has_start()
+                    && (min.is_some_and(|lo| start < lo) || max.is_some_and(|hi| start > hi))
+                {
+                    return Err(format!(
+                        "The start value {start} of {} is outside its range.",
+                        v.name
+                    ));
+                }
+            }
+            Type::Integer { start, min, max } => {
+                if v.kind.has_start()
+                    && (min.is_some_and(|lo| start < lo) || max.is_some_and(|hi| start > hi))
+                {
+                    return Err(format!(
+                        "The start value {start} of {} is outside its range.",
+                        v.name
+                    ));
+                }
+            }
+            Type::Enumeration { ty, start } => {
+                if ty.item_name(start).is_none() {
+                    return Err(format!(
+                        "The start value {start} of {} is not an item of {}.",
+                        v.name, ty.name
+                    ));
+                }
+            }
+            Type::Boolean { .. } => {}
+        }
+    }
+    VariableIndex::new(vars);
+    Ok(())
+}

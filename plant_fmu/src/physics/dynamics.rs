@@ -1,0 +1,537 @@
+//! The right-hand side of the plant ODE (eq. (1) plus payload, drag and rotor states) and
+//! the RK4 substep.
+//!
+//! State vector (world frame, z up, SI units):
+//!
+//! | index | quantity                                   | unit  |
+//! |-------|--------------------------------------------|-------|
+//! | 0..3  | quadrotor position x, y, z                 | m     |
+//! | 3..6  | quadrotor velocity ẋ, ẏ, ż                 | m/s   |
+//! | 6..9  | Euler angles φ, θ, ψ (Z-Y-X)               | rad   |
+//! | 9..12 | Euler-angle rates φ̇, θ̇, ψ̇                  | rad/s |
+//! | 12..15| payload position (pendulum)                | m     |
+//! | 15..18| payload velocity (pendulum)                | m/s   |
+//! | 18..22| rotor thrusts f1..f4 (first-order rotors)  | N     |
+//!
+//! The quadrotor part is integrated exactly as eq. (1) writes it: the Euler angles by their
+//! second derivatives (not body rates), the translational accelerations with eq. (1)'s thrust
+//! direction (the third column of R = Rz(ψ)Ry(θ)Rx(φ)), and — erratum 1 — gravity outside
+//! the 1/m: z̈ = cosθ cosφ·u1/m − g + d3. States of switched-off models have zero
+//! derivative, so they cost nothing but a few additions in the RK4 combination.
+
+use super::grid;
+use super::params::{PayloadModel, PlantParams, RotorModel, WindModel};
+use super::payload::{self, Pushes};
+use super::rotors;
+use super::sensors::SensorNoise;
+use super::wind::{self, Dryden, WhiteNoise};
+
+/// Number of integrated states.
+pub const NX: usize = 22;
+/// The integrated state vector.
+pub type State = [f64; NX];
+
+pub const X: usize = 0;
+pub const VX: usize = 3;
+pub const PHI: usize = 6;
+pub const THETA: usize = 7;
+pub const PSI: usize = 8;
+pub const PHI_DOT: usize = 9;
+pub const THETA_DOT: usize = 10;
+pub const PSI_DOT: usize = 11;
+pub const PX: usize = 12;
+pub const PVX: usize = 15;
+pub const F1: usize = 18;
+
+/// State names for error messages.
+pub const STATE_NAMES: [&str; NX] = [
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "phi",
+    "theta",
+    "psi",
+    "phi_dot",
+    "theta_dot",
+    "psi_dot",
+    "payload_x",
+    "payload_y",
+    "payload_z",
+    "payload_vx",
+    "payload_vy",
+    "payload_vz",
+    "f1",
+    "f2",
+    "f3",
+    "f4",
+];
+
+/// Everything constant during a substep that is not a state: the held inputs and the
+/// piecewise-constant disturbances (white noise, Dryden sample, pushes), evaluated once per
+/// substep at its midpoint so that RK4 never samples both sides of a switching instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Ctx {
+    /// Requested u1 N, u2 N, u3 N, u4 N·m (used as achieved with ideal rotors).
+    pub u_req: [f64; 4],
+    /// Clamped per-rotor commands, N (first-order rotors).
+    pub f_cmd: [f64; 4],
+    /// Acceleration on the quadrotor that is constant over the substep, m/s²: d_ext, paper
+    /// white-noise wind, pushes on the body / m.
+    pub a_body: [f64; 3],
+    /// Push force on the payload, N (pendulum).
+    pub f_payload: [f64; 3],
+    /// Wind velocity, m/s (dryden/constant; zero otherwise).
+    pub wind: [f64; 3],
+    /// Whether the paper payload signal is on (after the onset).
+    pub paper_on: bool,
+}
+
+/// By-products of a derivative evaluation that the outputs need.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Aux {
+    /// Total disturbance acceleration on the quadrotor beyond eq. (1)'s thrust and gravity
+    /// terms, world frame, m/s².
+    pub d: [f64; 3],
+    /// Cable tension, N.
+    pub tension: f64,
+    /// Achieved u1 N, u2 N, u3 N, u4 N·m.
+    pub u: [f64; 4],
+}
+
+/// The plant's constants and disturbance generators, derived once from the parameters.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// Absolute grid of the solver: `origin + k·step`, s.
+    pub origin: f64,
+    pub step: f64,
+
+    // eq. (1)
+    pub m: f64,
+    pub inv_m: f64,
+    pub g: f64,
+    /// l/Ix, l/Iy, 1/Iz (1/kg·m, 1/kg·m²).
+    pub l_ix: f64,
+    pub l_iy: f64,
+    pub inv_iz: f64,
+    /// Gyroscopic coefficients (Iy − Iz)/Ix, (Iz − Ix)/Iy, (Ix − Iy)/Iz.
+    pub k_phi: f64,
+    pub k_theta: f64,
+    pub k_psi: f64,
+
+    // disturbances
+    pub payload_model: PayloadModel,
+    /// 1 (accelerations) or 1/m (forces), erratum 2.
+    pub paper_scale: f64,
+    pub onset: f64,
+    pub white: Option<WhiteNoise>,
+    pub dryden: Option<Dryden>,
+    pub turbulence_period: f64,
+    pub drag: bool,
+    pub wind_mean: [f64; 3],
+    pub k_lin: f64,
+    pub c_q: f64,
+    pub pendulum: bool,
+    pub m_p: f64,
+    pub inv_mp: f64,
+    pub cable_length: f64,
+    pub cable_stiffness: f64,
+    pub cable_damping: f64,
+    pub payload_cq: f64,
+    pub pushes: Pushes,
+
+    // actuators and sensors
+    pub first_order: bool,
+    pub inv_tau: f64,
+    pub k_yaw: f64,
+    pub f_min: f64,
+    pub f_max: f64,
+    pub noise: Option<SensorNoise>,
+}
+
+impl Model {
+    /// Builds the model; `p` must be valid.
+    pub fn new(p: &PlantParams, start_time: f64) -> Self {
+        let wind_mean = [p.wind_mean_x, p.wind_mean_y, p.wind_mean_z];
+        let mean_speed = wind_mean.iter().map(|w| w * w).sum::<f64>().sqrt();
+        Self {
+            origin: start_time,
+            step: p.solver_step,
+            m: p.m,
+            inv_m: 1.0 / p.m,
+            g: p.g,
+            l_ix: p.l / p.Ix,
+            l_iy: p.l / p.Iy,
+            inv_iz: 1.0 / p.Iz,
+            k_phi: (p.Iy - p.Iz) / p.Ix,
+            k_theta: (p.Iz - p.Ix) / p.Iy,
+            k_psi: (p.Ix - p.Iy) / p.Iz,
+            payload_model: p.payload_model,
+            paper_scale: if p.disturbance_as_force {
+                1.0 / p.m
+            } else {
+                1.0
+            },
+            onset: p.disturbance_onset,
+            white: (p.wind_model == WindModel::PaperWhiteNoise).then(|| {
+                WhiteNoise::new(
+                    p.seed,
+                    p.wind_amplitude,
+                    p.disturbance_onset,
+                    p.wind_hold_period,
+                )
+            }),
+            dryden: (p.wind_model == WindModel::Dryden).then(|| {
+                Dryden::new(
+                    p.seed,
+                    p.turbulence_sigma,
+                    p.turbulence_length,
+                    p.turbulence_period,
+                    mean_speed,
+                )
+            }),
+            turbulence_period: p.turbulence_period,
+            drag: matches!(p.wind_model, WindModel::Dryden | WindModel::Constant),
+            wind_mean,
+            k_lin: p.drag_linear,
+            c_q: p.drag_quadratic,
+            pendulum: p.payload_model == PayloadModel::Pendulum,
+            m_p: p.payload_mass,
+            inv_mp: 1.0 / p.payload_mass,
+            cable_length: p.cable_length,
+            cable_stiffness: p.cable_stiffness,
+            cable_damping: p.cable_damping,
+            payload_cq: p.payload_drag_coefficient,
+            pushes: Pushes::new(
+                p.seed,
+                p.push_count,
+                p.push_force,
+                p.push_duration,
+                p.disturbance_onset,
+                p.push_window,
+                start_time,
+                p.solver_step,
+            ),
+            first_order: p.rotor_model == RotorModel::FirstOrder,
+            inv_tau: 1.0 / p.motor_time_constant,
+            k_yaw: p.rotor_yaw_coefficient,
+            f_min: p.rotor_thrust_min,
+            f_max: p.rotor_thrust_max,
+            noise: p.measurement_noise.then(|| {
+                SensorNoise::new(
+                    p.seed,
+                    p.position_noise_std,
+                    p.attitude_noise_std,
+                    p.rate_noise_std,
+                    start_time,
+                    p.noise_period,
+                )
+            }),
+        }
+    }
+
+    /// The initial state. The payload hangs at rest relative to the quadrotor, straight below
+    /// it at L + m_p·g/k (the static stretch), so the cable starts in equilibrium; the rotors
+    /// start at the thrust that holds the vehicle (and payload) in hover, so the default
+    /// all-zero initial state is an equilibrium with every model.
+    pub fn initial_state(&self, p: &PlantParams) -> State {
+        let mut y = [0.0; NX];
+        y[..12].copy_from_slice(&[
+            p.x0,
+            p.y0,
+            p.z0,
+            p.vx0,
+            p.vy0,
+            p.vz0,
+            p.phi0,
+            p.theta0,
+            p.psi0,
+            p.phi_dot0,
+            p.theta_dot0,
+            p.psi_dot0,
+        ]);
+        if self.pendulum {
+            let drop = self.cable_length + self.m_p * self.g / self.cable_stiffness;
+            y[PX..PX + 6].copy_from_slice(&[p.x0, p.y0, p.z0 - drop, p.vx0, p.vy0, p.vz0]);
+        } else {
+            y[PX..PX + 6].copy_from_slice(&[p.x0, p.y0, p.z0, p.vx0, p.vy0, p.vz0]);
+        }
+        let carried = if self.pendulum {
+            self.m + self.m_p
+        } else {
+            self.m
+        };
+        let hover = (carried * self.g / 4.0).clamp(self.f_min, self.f_max);
+        y[F1..F1 + 4].copy_from_slice(&[hover; 4]);
+        y
+    }
+
+    /// The substep context at time `t` (s; the substep midpoint, or the output time):
+    /// held inputs `u` and `d_ext`, and the current Dryden sample `turbulence` (m/s).
+    pub fn context(&self, t: f64, u: &[f64; 4], d_ext: &[f64; 3], turbulence: &[f64; 3]) -> Ctx {
+        let mut c = Ctx {
+            u_req: *u,
+            a_body: *d_ext,
+            paper_on: matches!(
+                self.payload_model,
+                PayloadModel::PaperCase1 | PayloadModel::PaperCase2
+            ) && grid::reached(t, self.onset),
+            ..Ctx::default()
+        };
+        if let Some(w) = &self.white {
+            let s = w.at(t);
+            for (a, s) in c.a_body.iter_mut().zip(s) {
+                *a += self.paper_scale * s;
+            }
+        }
+        let push = self.pushes.force_at(t, self.origin, self.step);
+        if self.pendulum {
+            c.f_payload = push;
+        } else {
+            for (a, f) in c.a_body.iter_mut().zip(push) {
+                *a += f * self.inv_m;
+            }
+        }
+        if self.drag {
+            c.wind = std::array::from_fn(|a| self.wind_mean[a] + turbulence[a]);
+        }
+        if self.first_order {
+            c.f_cmd = rotors::commands(u, self.k_yaw, self.f_min, self.f_max);
+        }
+        c
+    }
+
+    /// The paper payload signal as applied at absolute time `t`, m/s² (before the gate).
+    #[inline]
+    pub fn paper_signal(&self, t: f64) -> [f64; 3] {
+        let s = match self.payload_model {
+            PayloadModel::PaperCase1 => payload::paper_case1(t),
+            PayloadModel::PaperCase2 => payload::paper_case2(t),
+            _ => return [0.0; 3],
+        };
+        s.map(|v| v * self.paper_scale)
+    }
+
+    /// The explicitly time-dependent disturbance acceleration at time `t` (s), m/s²: the
+    /// paper payload signal when it is on. Separate from [`Model::derivative`] because RK4's
+    /// two midpoint stages share their time, so it is evaluated three times per substep,
+    /// not four.
+    #[inline]
+    pub fn timed(&self, c: &Ctx, t: f64) -> [f64; 3] {
+        if c.paper_on {
+            self.paper_signal(t)
+        } else {
+            [0.0; 3]
+        }
+    }
+
+    /// dy/dt for state `y`, with the substep context `c` and the time-dependent disturbance
+    /// `timed` = [`Model::timed`] at the stage time. (Inlined into the RK4 loop: the model
+    /// switches are then branch-predicted constants and the stage arrays stay in registers
+    /// and cache; that halves the cost of a substep.)
+    #[inline(always)]
+    pub fn derivative(&self, c: &Ctx, timed: &[f64; 3], y: &State, dy: &mut State) -> Aux {
+        // One sin/cos per Euler angle per RK4 stage (LLVM fuses each pair into sincos).
+        let (sphi, cphi) = y[PHI].sin_cos();
+        let (sth, cth) = y[THETA].sin_cos();
+        let (spsi, cpsi) = y[PSI].sin_cos();
+
+        let u = if self.first_order {
+            rotors::mix(&[y[F1], y[F1 + 1], y[F1 + 2], y[F1 + 3]], self.k_yaw)
+        } else {
+            c.u_req
+        };
+
+        // Eq. (1), rotational part.
+        let (p, q, r) = (y[PHI_DOT], y[THETA_DOT], y[PSI_DOT]);
+        dy[PHI] = p;
+        dy[THETA] = q;
+        dy[PSI] = r;
+        dy[PHI_DOT] = q * r * self.k_phi + self.l_ix * u[1];
+        dy[THETA_DOT] = p * r * self.k_theta + self.l_iy * u[2];
+        dy[PSI_DOT] = p * q * self.k_psi + self.inv_iz * u[3];
+
+        // Disturbance acceleration d (everything beyond thrust and gravity).
+        let v = [y[VX], y[VX + 1], y[VX + 2]];
+        let mut d = [
+            c.a_body[0] + timed[0],
+            c.a_body[1] + timed[1],
+            c.a_body[2] + timed[2],
+        ];
+        if self.drag {
+            let f = wind::drag(&v, &c.wind, self.k_lin, self.c_q);
+            for i in 0..3 {
+                d[i] += f[i] * self.inv_m;
+            }
+        }
+        let mut tension = 0.0;
+        if self.pendulum {
+            let qp = [y[X], y[X + 1], y[X + 2]];
+            let pp = [y[PX], y[PX + 1], y[PX + 2]];
+            let pv = [y[PVX], y[PVX + 1], y[PVX + 2]];
+            let (t_c, f_q) = payload::cable(
+                &qp,
+                &v,
+                &pp,
+                &pv,
+                self.cable_length,
+                self.cable_stiffness,
+                self.cable_damping,
+            );
+            tension = t_c;
+            let mut f_p = [
+                c.f_payload[0] - f_q[0],
+                c.f_payload[1] - f_q[1],
+                c.f_payload[2] - f_q[2],
+            ];
+            if self.drag {
+                let fd = wind::drag(&pv, &c.wind, 0.0, self.payload_cq);
+                for i in 0..3 {
+                    f_p[i] += fd[i];
+                }
+            }
+            for i in 0..3 {
+                d[i] += f_q[i] * self.inv_m;
+                dy[PX + i] = pv[i];
+                dy[PVX + i] = f_p[i] * self.inv_mp;
+            }
+            dy[PVX + 2] -= self.g;
+        } else {
+            dy[PX..PX + 6].fill(0.0);
+        }
+
+        // Eq. (1), translational part (erratum 1: −g outside the 1/m).
+        let tm = u[0] * self.inv_m;
+        dy[X] = v[0];
+        dy[X + 1] = v[1];
+        dy[X + 2] = v[2];
+        dy[VX] = (cphi * cpsi * sth + sphi * spsi) * tm + d[0];
+        dy[VX + 1] = (cphi * sth * spsi - cpsi * sphi) * tm + d[1];
+        dy[VX + 2] = cth * cphi * tm - self.g + d[2];
+
+        if self.first_order {
+            for i in 0..4 {
+                dy[F1 + i] = (c.f_cmd[i] - y[F1 + i]) * self.inv_tau;
+            }
+        } else {
+            dy[F1..F1 + 4].fill(0.0);
+        }
+        Aux { d, tension, u }
+    }
+
+    /// One classical RK4 substep of `y` from `ta` to `tb` (s) with context `c`.
+    #[inline]
+    pub fn rk4(&self, c: &Ctx, ta: f64, tb: f64, y: &mut State) {
+        let h = tb - ta;
+        let hh = 0.5 * h;
+        let tm = ta + hh;
+        let mut k1 = [0.0; NX];
+        let mut k2 = [0.0; NX];
+        let mut k3 = [0.0; NX];
+        let mut k4 = [0.0; NX];
+        let mut yt = [0.0; NX];
+        let (sa, sm, sb) = (self.timed(c, ta), self.timed(c, tm), self.timed(c, tb));
+        self.derivative(c, &sa, y, &mut k1);
+        for i in 0..NX {
+            yt[i] = y[i] + hh * k1[i];
+        }
+        self.derivative(c, &sm, &yt, &mut k2);
+        for i in 0..NX {
+            yt[i] = y[i] + hh * k2[i];
+        }
+        self.derivative(c, &sm, &yt, &mut k3);
+        for i in 0..NX {
+            yt[i] = y[i] + h * k3[i];
+        }
+        self.derivative(c, &sb, &yt, &mut k4);
+        let h6 = h / 6.0;
+        for i in 0..NX {
+            y[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn model(p: &PlantParams) -> Model {
+        p.validate().unwrap();
+        Model::new(p, 0.0)
+    }
+
+    #[test]
+    fn hover_is_an_equilibrium_of_eq_1() {
+        let p = PlantParams::default();
+        let m = model(&p);
+        let y = m.initial_state(&p);
+        let c = m.context(0.0, &[p.m * p.g, 0.0, 0.0, 0.0], &[0.0; 3], &[0.0; 3]);
+        let mut dy = [1.0; NX];
+        let aux = m.derivative(&c, &m.timed(&c, 0.0), &y, &mut dy);
+        for (i, v) in dy.iter().enumerate() {
+            assert!(v.abs() < 1e-14, "{} derivative {v}", STATE_NAMES[i]);
+        }
+        assert_eq!(aux.d, [0.0; 3]);
+    }
+
+    #[test]
+    fn thrust_direction_and_gyroscopic_terms_are_eq_1() {
+        let p = PlantParams::default();
+        let m = model(&p);
+        let mut y = [0.0; NX];
+        let (phi, theta, psi) = (0.1, -0.2, 0.7);
+        let (pd, qd, rd) = (0.3, -0.5, 1.1);
+        y[PHI] = phi;
+        y[THETA] = theta;
+        y[PSI] = psi;
+        y[PHI_DOT] = pd;
+        y[THETA_DOT] = qd;
+        y[PSI_DOT] = rd;
+        let u = [10.0, 0.1, -0.2, 0.03];
+        let c = m.context(0.0, &u, &[0.5, -0.25, 0.125], &[0.0; 3]);
+        let mut dy = [0.0; NX];
+        m.derivative(&c, &m.timed(&c, 0.0), &y, &mut dy);
+        let (s, co) = (f64::sin, f64::cos);
+        let ax = ((co(phi) * co(psi) * s(theta) + s(phi) * s(psi)) * u[0]) / p.m + 0.5;
+        let ay = ((co(phi) * s(theta) * s(psi) - co(psi) * s(phi)) * u[0]) / p.m - 0.25;
+        let az = (co(theta) * co(phi) * u[0]) / p.m - p.g + 0.125;
+        let pdd = qd * rd * (p.Iy - p.Iz) / p.Ix + p.l / p.Ix * u[1];
+        let qdd = pd * rd * (p.Iz - p.Ix) / p.Iy + p.l / p.Iy * u[2];
+        let rdd = pd * qd * (p.Ix - p.Iy) / p.Iz + u[3] / p.Iz;
+        let want = [ax, ay, az, pdd, qdd, rdd];
+        let got = [
+            dy[VX],
+            dy[VX + 1],
+            dy[VX + 2],
+            dy[PHI_DOT],
+            dy[THETA_DOT],
+            dy[PSI_DOT],
+        ];
+        for i in 0..6 {
+            assert!(
+                (want[i] - got[i]).abs() < 1e-12,
+                "{i}: {} vs {}",
+                want[i],
+                got[i]
+            );
+        }
+        assert_eq!([dy[PHI], dy[THETA], dy[PSI]], [pd, qd, rd]);
+    }
+
+    #[test]
+    fn rk4_is_exact_for_a_cubic() {
+        // With constant angular acceleration φ is quadratic in t: RK4 reproduces it to
+        // rounding in a single (large) step.
+        let p = PlantParams::default();
+        let m = model(&p);
+        let mut y = [0.0; NX];
+        y[PHI_DOT] = 0.2;
+        let c = m.context(0.0, &[0.0, 0.01, 0.0, 0.0], &[0.0; 3], &[0.0; 3]);
+        m.rk4(&c, 0.0, 0.05, &mut y);
+        let a = p.l / p.Ix * 0.01;
+        let want = 0.2 * 0.05 + 0.5 * a * 0.05 * 0.05;
+        assert!((y[PHI] - want).abs() < 1e-16, "{} vs {want}", y[PHI]);
+    }
+}

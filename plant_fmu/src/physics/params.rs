@@ -1,0 +1,1008 @@
+//! Plant parameters, their defaults and their validation.
+//!
+//! The defaults are *exactly the paper's model*: eq. (1) with the Table 1 values, corrected by
+//! errata 1 (gravity outside the 1/m), no disturbance, ideal actuators, perfect sensors.
+//! Everything beyond the paper is switched on by an enumeration or Boolean parameter.
+//!
+//! Frames and units: world frame, z up, SI units throughout (m, s, kg, N, rad).
+
+use quadrotor_controller::persist::{Persist, StateError, StateReader, StateWriter};
+
+/// Generates the FMI-enumeration plumbing of a model-selection enum: 1-based item indices
+/// (the FMI convention: `none` = 1), names as exposed in the modelDescription, and
+/// persistence by index.
+macro_rules! fmi_enum {
+    (
+        $(#[$meta:meta])*
+        $name:ident, $param:literal {
+            $( $(#[$vmeta:meta])* $variant:ident = $idx:literal, $text:literal, $desc:literal; )+
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum $name {
+            $( $(#[$vmeta])* $variant = $idx, )+
+        }
+
+        impl $name {
+            /// Every item, in index order.
+            pub const ALL: &'static [Self] = &[$( Self::$variant, )+];
+
+            /// (name, index, description) of every item: the FMI enumeration's items.
+            pub const ITEMS: &'static [(&'static str, i32, &'static str)] =
+                &[$( ($text, $idx, $desc), )+];
+
+            /// The item with FMI enumeration index `i`, if any.
+            pub fn from_index(i: i32) -> Option<Self> {
+                match i {
+                    $( $idx => Some(Self::$variant), )+
+                    _ => None,
+                }
+            }
+
+            /// The FMI enumeration index (1-based).
+            pub fn index(self) -> i32 {
+                self as i32
+            }
+
+            /// The item name as exposed in the modelDescription.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $( Self::$variant => $text, )+
+                }
+            }
+
+            /// A one-line description for the modelDescription's `<Item description=…>`.
+            pub fn description(self) -> &'static str {
+                match self {
+                    $( Self::$variant => $desc, )+
+                }
+            }
+        }
+
+        impl Persist for $name {
+            fn save(&self, w: &mut StateWriter) {
+                w.i32(self.index());
+            }
+            fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+                let i = r.i32()?;
+                *self = Self::from_index(i).ok_or_else(|| {
+                    StateError(format!(
+                        "The serialized state holds {i} for the parameter {}, which is not one of its enumeration indices.",
+                        $param
+                    ))
+                })?;
+                Ok(())
+            }
+        }
+    };
+}
+
+fmi_enum! {
+    /// The payload disturbance `d_q` of eq. (1).
+    PayloadModel, "payload_model" {
+        /// No payload: the paper's undisturbed model (default).
+        None = 1, "none", "No payload disturbance";
+        /// The paper's Case 1 signals (section "Numerical results"), from `disturbance_onset`.
+        PaperCase1 = 2, "paper_case1", "Paper Case 1: d_q1 = -1.6 sin(0.1t) + 0.8 sin(0.44t), d_q2 = 1.5 sin(0.4t) + 1.5 cos(0.7t), d_q3 = cos(0.7t)";
+        /// The paper's Case 2 signals, from `disturbance_onset`.
+        PaperCase2 = 3, "paper_case2", "Paper Case 2: d_q1 = -1.5 sin(0.2t) + 0.7 cos(0.6t), d_q2 = 2 sin(t), d_q3 = 2 cos(0.3t)";
+        /// A point mass on an elastic, tension-only cable (the experiment's 200 g bottle).
+        Pendulum = 4, "pendulum", "Point-mass payload on a tension-only spring-damper cable";
+    }
+}
+
+fmi_enum! {
+    /// The wind disturbance `d_w` of eq. (1).
+    WindModel, "wind_model" {
+        /// No wind, no aerodynamic drag (default; the paper's model).
+        None = 1, "none", "No wind";
+        /// The paper's wind: per-axis uniform white noise of peak `wind_amplitude`, held over
+        /// `wind_hold_period`, from `disturbance_onset`.
+        PaperWhiteNoise = 2, "paper_white_noise", "Paper wind: uniform white noise with peak wind_amplitude, held over wind_hold_period";
+        /// Mean wind plus MIL-F-8785C Dryden turbulence, acting through aerodynamic drag.
+        Dryden = 3, "dryden", "Mean wind plus Dryden turbulence, acting through aerodynamic drag";
+        /// Mean wind only, acting through aerodynamic drag.
+        Constant = 4, "constant", "Constant mean wind, acting through aerodynamic drag";
+    }
+}
+
+fmi_enum! {
+    /// The actuator model between requested and achieved u1..u4.
+    RotorModel, "rotor_model" {
+        /// Achieved = requested (default; the paper's model).
+        Ideal = 1, "ideal", "Achieved thrusts equal the requested ones";
+        /// Four rotors (plus configuration) with a first-order lag and thrust limits.
+        FirstOrder = 2, "first_order", "Four rotors with first-order lag motor_time_constant and limits [rotor_thrust_min, rotor_thrust_max]";
+    }
+}
+
+/// Every parameter of the plant. `Default` is the paper's undisturbed model.
+///
+/// Field names are the FMU's parameter names.
+#[allow(non_snake_case)] // Ix, Iy, Iz are the paper's (Table 1) and the FMU's names.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlantParams {
+    // ---- Table 1 -------------------------------------------------------------------------
+    /// Quadrotor mass m, kg (Table 1: 1.2).
+    pub m: f64,
+    /// Gravitational acceleration g, m/s², acting along −z (Table 1: 9.8).
+    pub g: f64,
+    /// Arm length l, m: centre of mass to rotor axis (Table 1: 0.16).
+    pub l: f64,
+    /// Roll moment of inertia Ix, kg·m² (Table 1: 1.7e-2).
+    pub Ix: f64,
+    /// Pitch moment of inertia Iy, kg·m² (Table 1: 1.7e-2).
+    pub Iy: f64,
+    /// Yaw moment of inertia Iz, kg·m² (Table 1: 2.8e-2).
+    pub Iz: f64,
+
+    // ---- Initial state (world frame, z up) -------------------------------------------------
+    /// Initial position x, m (0: the paper's "initial states [0, 0, 0]").
+    pub x0: f64,
+    /// Initial position y, m (0).
+    pub y0: f64,
+    /// Initial position z, m (0).
+    pub z0: f64,
+    /// Initial velocity ẋ, m/s (0).
+    pub vx0: f64,
+    /// Initial velocity ẏ, m/s (0).
+    pub vy0: f64,
+    /// Initial velocity ż, m/s (0).
+    pub vz0: f64,
+    /// Initial roll angle φ, rad (0); |φ0| < π/2.
+    pub phi0: f64,
+    /// Initial pitch angle θ, rad (0); |θ0| < π/2.
+    pub theta0: f64,
+    /// Initial yaw angle ψ, rad (0).
+    pub psi0: f64,
+    /// Initial roll-angle rate φ̇, rad/s (0). Eq. (1) integrates Euler-angle rates directly.
+    pub phi_dot0: f64,
+    /// Initial pitch-angle rate θ̇, rad/s (0).
+    pub theta_dot0: f64,
+    /// Initial yaw-angle rate ψ̇, rad/s (0).
+    pub psi_dot0: f64,
+
+    // ---- Integrator ----------------------------------------------------------------------
+    /// Internal fixed RK4 step, s (default 1e-4).
+    ///
+    /// Why 1e-4 s: the fastest dynamics are the closed-loop attitude motion (bandwidth
+    /// ~20 rad/s) and, with the pendulum on, the axial cable spring (~150 rad/s at the default
+    /// stiffness). ωh ≤ 0.015 keeps RK4's local error ((ωh)⁵/120 ≈ 6e-12 per step, ~1e-10
+    /// globally) far below anything a controller can see, and a 1 ms communication step is
+    /// exactly 10 substeps. Substeps sit on the absolute grid `start_time + k·solver_step`.
+    pub solver_step: f64,
+
+    // ---- Disturbances: common ------------------------------------------------------------------
+    /// Erratum 2: `false` (default) treats the paper's built-in disturbance signals
+    /// (paper_case1/2 payload, paper_white_noise wind) as accelerations in m/s², added to
+    /// ẍ, ÿ, z̈ as the paper's text states their unit. `true` reads them as forces in N
+    /// divided by m, as eq. (1) writes. The `d_ext` inputs are always accelerations.
+    pub disturbance_as_force: bool,
+    /// Start time of the paper's disturbances (paper wind, paper payload) and of the payload
+    /// pushes, s (default 0; the paper uses 20 s in Case 1 and 25 s in Case 2). The physical
+    /// models (pendulum, dryden, constant) act from the start: the bottle hangs and the fans
+    /// blow before take-off in the paper's experiment.
+    pub disturbance_onset: f64,
+    /// Seed of every random process (default 1). Each process and axis uses its own stream.
+    pub seed: i32,
+
+    // ---- Payload ------------------------------------------------------------------------------
+    /// Payload disturbance model (default none).
+    pub payload_model: PayloadModel,
+    /// Pendulum payload mass m_p, kg (default 0.2: the experiment's 200 g water bottle).
+    pub payload_mass: f64,
+    /// Unstretched cable length L, m (default 0.5), from the quadrotor's centre of mass.
+    pub cable_length: f64,
+    /// Axial cable stiffness k, N/m (default 4000).
+    ///
+    /// Stiff enough that the static stretch m_p·g/k = 0.49 mm is negligible next to L, soft
+    /// enough that the axial mode ω = √(k(1/m_p + 1/m)) = 153 rad/s keeps ω·solver_step =
+    /// 0.015 at the default step.
+    pub cable_stiffness: f64,
+    /// Axial cable damping c, N·s/m (default 1.0: damping ratio ≈ 2 % of the axial mode,
+    /// a lightly damped string; it does not damp the swing).
+    pub cable_damping: f64,
+    /// Quadratic drag coefficient of the payload ½ρC_dA, N·s²/m² (default 0.008: a bottle
+    /// of ≈0.014 m² frontal area, C_d ≈ 1). Acts only with the dryden and constant winds.
+    pub payload_drag_coefficient: f64,
+    /// Number of random horizontal pushes (default 0), the experiment's "manually adjusts the
+    /// payload": applied to the payload with the pendulum, else to the quadrotor body.
+    pub push_count: i32,
+    /// Force of each push, N (default 1.0).
+    pub push_force: f64,
+    /// Duration of each push, s (default 0.2).
+    pub push_duration: f64,
+    /// Push start times are uniform in [disturbance_onset, disturbance_onset + push_window], s
+    /// (default 30).
+    pub push_window: f64,
+
+    // ---- Wind -----------------------------------------------------------------------------------
+    /// Wind disturbance model (default none).
+    pub wind_model: WindModel,
+    /// Peak value of the paper's white-noise wind, m/s² (default 5: "white noise with a peak
+    /// value of 5").
+    pub wind_amplitude: f64,
+    /// Sample-and-hold period of the paper's white-noise wind, s (default 0.1: the default
+    /// sample time of Simulink's Band-Limited White Noise block, which the paper's
+    /// MATLAB/Simulink study most likely used; the paper does not state it, erratum 11).
+    pub wind_hold_period: f64,
+    /// Mean wind velocity, world x, m/s (default 4: the experiment's anemometer reading; the
+    /// direction is arbitrary). Used by the dryden and constant models.
+    pub wind_mean_x: f64,
+    /// Mean wind velocity, world y, m/s (default 0).
+    pub wind_mean_y: f64,
+    /// Mean wind velocity, world z, m/s (default 0).
+    pub wind_mean_z: f64,
+    /// Dryden turbulence intensity σ, m/s, per axis (default 0.4 ≈ 10 % of a 4 m/s fan).
+    pub turbulence_sigma: f64,
+    /// Dryden turbulence scale length L, m (default 1.0: MIL-F-8785C's vertical scale L_w = h
+    /// at the experiment's 1 m altitude, and the order of an industrial fan's diameter;
+    /// correlation time L/V = 0.25 s at 4 m/s).
+    pub turbulence_length: f64,
+    /// Sample period of the Dryden process, s (default 1e-3), on the absolute grid from
+    /// start_time; the sample is held between grid points.
+    pub turbulence_period: f64,
+    /// Linear aerodynamic drag coefficient k_lin, N·s/m (default 0.25: rotor blade-flapping
+    /// and induced drag, proportional to airspeed; identified values for 1–1.5 kg quadrotors
+    /// are 0.2–0.4 N·s/m). Acts with the dryden and constant winds.
+    pub drag_linear: f64,
+    /// Quadratic aerodynamic drag coefficient c_q = ½ρC_dA, N·s²/m² (default 0.03: ρ = 1.2
+    /// kg/m³, C_d ≈ 1, frame area A ≈ 0.05 m²). At 4 m/s the total drag is 1.5 N = 1.2 m/s².
+    pub drag_quadratic: f64,
+
+    // ---- Rotors -----------------------------------------------------------------------------------
+    /// Actuator model (default ideal).
+    pub rotor_model: RotorModel,
+    /// Yaw reaction-torque coefficient k_yaw, m: u4 = k_yaw(f1 − f2 + f3 − f4) (default 0.016,
+    /// a typical drag-to-thrust ratio of a 10" propeller).
+    pub rotor_yaw_coefficient: f64,
+    /// Motor/rotor first-order time constant τ, s (default 0.02).
+    pub motor_time_constant: f64,
+    /// Minimum thrust of one rotor, N (default 0: rotors do not reverse).
+    pub rotor_thrust_min: f64,
+    /// Maximum thrust of one rotor, N (default 8: 4 × 8 N = 2.7 × the hover thrust of 11.76 N).
+    pub rotor_thrust_max: f64,
+
+    // ---- Sensors ------------------------------------------------------------------------------------
+    /// Adds Gaussian noise to the measured position, attitude and rate outputs (default false).
+    pub measurement_noise: bool,
+    /// Position noise standard deviation, m (default 0.002: motion capture).
+    pub position_noise_std: f64,
+    /// Attitude noise standard deviation, rad (default 0.002).
+    pub attitude_noise_std: f64,
+    /// Rate noise standard deviation, rad/s (default 0.01: a MEMS gyro at 1 kHz).
+    pub rate_noise_std: f64,
+    /// Noise sample period, s (default 1e-3), on the absolute grid from start_time.
+    pub noise_period: f64,
+}
+
+impl Default for PlantParams {
+    fn default() -> Self {
+        Self {
+            m: 1.2,
+            g: 9.8,
+            l: 0.16,
+            Ix: 1.7e-2,
+            Iy: 1.7e-2,
+            Iz: 2.8e-2,
+            x0: 0.0,
+            y0: 0.0,
+            z0: 0.0,
+            vx0: 0.0,
+            vy0: 0.0,
+            vz0: 0.0,
+            phi0: 0.0,
+            theta0: 0.0,
+            psi0: 0.0,
+            phi_dot0: 0.0,
+            theta_dot0: 0.0,
+            psi_dot0: 0.0,
+            solver_step: 1e-4,
+            disturbance_as_force: false,
+            disturbance_onset: 0.0,
+            seed: 1,
+            payload_model: PayloadModel::None,
+            payload_mass: 0.2,
+            cable_length: 0.5,
+            cable_stiffness: 4000.0,
+            cable_damping: 1.0,
+            payload_drag_coefficient: 0.008,
+            push_count: 0,
+            push_force: 1.0,
+            push_duration: 0.2,
+            push_window: 30.0,
+            wind_model: WindModel::None,
+            wind_amplitude: 5.0,
+            wind_hold_period: 0.1,
+            wind_mean_x: 4.0,
+            wind_mean_y: 0.0,
+            wind_mean_z: 0.0,
+            turbulence_sigma: 0.4,
+            turbulence_length: 1.0,
+            turbulence_period: 1e-3,
+            drag_linear: 0.25,
+            drag_quadratic: 0.03,
+            rotor_model: RotorModel::Ideal,
+            rotor_yaw_coefficient: 0.016,
+            motor_time_constant: 0.02,
+            rotor_thrust_min: 0.0,
+            rotor_thrust_max: 8.0,
+            measurement_noise: false,
+            position_noise_std: 0.002,
+            attitude_noise_std: 0.002,
+            rate_noise_std: 0.01,
+            noise_period: 1e-3,
+        }
+    }
+}
+
+/// Largest accepted `push_count`: the push table is built once at construction.
+pub const MAX_PUSH_COUNT: i32 = 100_000;
+
+/// Largest accepted `solver_step`, s.
+pub const MAX_SOLVER_STEP: f64 = 0.1;
+
+fn check(ok: bool, name: &str, value: f64, why: &str) -> Result<(), String> {
+    if ok {
+        Ok(())
+    } else {
+        Err(format!("Parameter {name} = {value} is invalid: {why}."))
+    }
+}
+
+fn positive(name: &str, v: f64, what: &str) -> Result<(), String> {
+    check(
+        v.is_finite() && v > 0.0,
+        name,
+        v,
+        &format!("{what} must be positive and finite"),
+    )
+}
+
+fn non_negative(name: &str, v: f64, what: &str) -> Result<(), String> {
+    check(
+        v.is_finite() && v >= 0.0,
+        name,
+        v,
+        &format!("{what} must be zero or positive and finite"),
+    )
+}
+
+fn finite(name: &str, v: f64, what: &str) -> Result<(), String> {
+    check(v.is_finite(), name, v, &format!("{what} must be finite"))
+}
+
+impl PlantParams {
+    /// Checks every parameter, including those of models that are switched off (a value is
+    /// either meaningful or not, whatever the switches say), and the step-size limits that
+    /// keep RK4 stable and accurate for the stiff parts that are switched on.
+    pub fn validate(&self) -> Result<(), String> {
+        positive("m", self.m, "the mass")?;
+        non_negative("g", self.g, "the gravitational acceleration")?;
+        positive("l", self.l, "the arm length")?;
+        positive("Ix", self.Ix, "the roll moment of inertia")?;
+        positive("Iy", self.Iy, "the pitch moment of inertia")?;
+        positive("Iz", self.Iz, "the yaw moment of inertia")?;
+
+        for (name, v) in [
+            ("x0", self.x0),
+            ("y0", self.y0),
+            ("z0", self.z0),
+            ("vx0", self.vx0),
+            ("vy0", self.vy0),
+            ("vz0", self.vz0),
+            ("psi0", self.psi0),
+            ("phi_dot0", self.phi_dot0),
+            ("theta_dot0", self.theta_dot0),
+            ("psi_dot0", self.psi_dot0),
+        ] {
+            finite(name, v, "an initial state")?;
+        }
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        check(
+            self.phi0.is_finite() && self.phi0.abs() < half_pi,
+            "phi0",
+            self.phi0,
+            "the initial roll angle must satisfy |phi0| < pi/2, the validity range of eq. (1)'s Euler angles",
+        )?;
+        check(
+            self.theta0.is_finite() && self.theta0.abs() < half_pi,
+            "theta0",
+            self.theta0,
+            "the initial pitch angle must satisfy |theta0| < pi/2, the validity range of eq. (1)'s Euler angles",
+        )?;
+
+        check(
+            self.solver_step.is_finite()
+                && self.solver_step > 0.0
+                && self.solver_step <= MAX_SOLVER_STEP,
+            "solver_step",
+            self.solver_step,
+            &format!("the integrator step must be positive and at most {MAX_SOLVER_STEP} s"),
+        )?;
+
+        finite(
+            "disturbance_onset",
+            self.disturbance_onset,
+            "the disturbance onset time",
+        )?;
+
+        positive("payload_mass", self.payload_mass, "the payload mass")?;
+        positive("cable_length", self.cable_length, "the cable length")?;
+        positive(
+            "cable_stiffness",
+            self.cable_stiffness,
+            "the cable stiffness",
+        )?;
+        non_negative("cable_damping", self.cable_damping, "the cable damping")?;
+        non_negative(
+            "payload_drag_coefficient",
+            self.payload_drag_coefficient,
+            "the payload drag coefficient",
+        )?;
+        check(
+            (0..=MAX_PUSH_COUNT).contains(&self.push_count),
+            "push_count",
+            self.push_count as f64,
+            &format!("the number of pushes must be between 0 and {MAX_PUSH_COUNT}"),
+        )?;
+        finite("push_force", self.push_force, "the push force")?;
+        positive("push_duration", self.push_duration, "the push duration")?;
+        non_negative("push_window", self.push_window, "the push window")?;
+
+        non_negative(
+            "wind_amplitude",
+            self.wind_amplitude,
+            "the white-noise peak value",
+        )?;
+        positive(
+            "wind_hold_period",
+            self.wind_hold_period,
+            "the white-noise hold period",
+        )?;
+        finite("wind_mean_x", self.wind_mean_x, "the mean wind")?;
+        finite("wind_mean_y", self.wind_mean_y, "the mean wind")?;
+        finite("wind_mean_z", self.wind_mean_z, "the mean wind")?;
+        non_negative(
+            "turbulence_sigma",
+            self.turbulence_sigma,
+            "the turbulence intensity",
+        )?;
+        positive(
+            "turbulence_length",
+            self.turbulence_length,
+            "the turbulence scale length",
+        )?;
+        positive(
+            "turbulence_period",
+            self.turbulence_period,
+            "the turbulence sample period",
+        )?;
+        non_negative(
+            "drag_linear",
+            self.drag_linear,
+            "the linear drag coefficient",
+        )?;
+        non_negative(
+            "drag_quadratic",
+            self.drag_quadratic,
+            "the quadratic drag coefficient",
+        )?;
+
+        positive(
+            "rotor_yaw_coefficient",
+            self.rotor_yaw_coefficient,
+            "the yaw reaction-torque coefficient",
+        )?;
+        positive(
+            "motor_time_constant",
+            self.motor_time_constant,
+            "the motor time constant",
+        )?;
+        finite(
+            "rotor_thrust_min",
+            self.rotor_thrust_min,
+            "the minimum rotor thrust",
+        )?;
+        finite(
+            "rotor_thrust_max",
+            self.rotor_thrust_max,
+            "the maximum rotor thrust",
+        )?;
+        check(
+            self.rotor_thrust_min <= self.rotor_thrust_max,
+            "rotor_thrust_min",
+            self.rotor_thrust_min,
+            &format!(
+                "the minimum rotor thrust must not exceed rotor_thrust_max = {}",
+                self.rotor_thrust_max
+            ),
+        )?;
+
+        non_negative(
+            "position_noise_std",
+            self.position_noise_std,
+            "the position noise standard deviation",
+        )?;
+        non_negative(
+            "attitude_noise_std",
+            self.attitude_noise_std,
+            "the attitude noise standard deviation",
+        )?;
+        non_negative(
+            "rate_noise_std",
+            self.rate_noise_std,
+            "the rate noise standard deviation",
+        )?;
+        positive("noise_period", self.noise_period, "the noise sample period")?;
+
+        // Step-size limits of the stiff parts that are switched on (RK4 is stable up to
+        // ωh ≈ 2.8; ωh ≤ 1 keeps it accurate).
+        if self.payload_model == PayloadModel::Pendulum {
+            let omega = self.cable_axial_frequency();
+            check(
+                omega * self.solver_step <= 1.0,
+                "solver_step",
+                self.solver_step,
+                &format!(
+                    "with the pendulum payload the cable's axial mode (cable_stiffness = {} N/m) oscillates at {:.1} rad/s, so solver_step must be at most 1/omega = {:.3e} s for a stable and accurate RK4 integration",
+                    self.cable_stiffness,
+                    omega,
+                    1.0 / omega
+                ),
+            )?;
+        }
+        if self.rotor_model == RotorModel::FirstOrder {
+            check(
+                self.solver_step <= self.motor_time_constant,
+                "solver_step",
+                self.solver_step,
+                &format!(
+                    "with the first-order rotor model solver_step must not exceed motor_time_constant = {} s",
+                    self.motor_time_constant
+                ),
+            )?;
+        }
+        Ok(())
+    }
+
+    /// The axial angular frequency of the cable spring between the free quadrotor and the
+    /// payload, rad/s: √(k (1/m_p + 1/m)).
+    pub fn cable_axial_frequency(&self) -> f64 {
+        (self.cable_stiffness * (1.0 / self.payload_mass + 1.0 / self.m)).sqrt()
+    }
+}
+
+quadrotor_controller::persist_fields!(PlantParams {
+    m,
+    g,
+    l,
+    Ix,
+    Iy,
+    Iz,
+    x0,
+    y0,
+    z0,
+    vx0,
+    vy0,
+    vz0,
+    phi0,
+    theta0,
+    psi0,
+    phi_dot0,
+    theta_dot0,
+    psi_dot0,
+    solver_step,
+    disturbance_as_force,
+    disturbance_onset,
+    seed,
+    payload_model,
+    payload_mass,
+    cable_length,
+    cable_stiffness,
+    cable_damping,
+    payload_drag_coefficient,
+    push_count,
+    push_force,
+    push_duration,
+    push_window,
+    wind_model,
+    wind_amplitude,
+    wind_hold_period,
+    wind_mean_x,
+    wind_mean_y,
+    wind_mean_z,
+    turbulence_sigma,
+    turbulence_length,
+    turbulence_period,
+    drag_linear,
+    drag_quadratic,
+    rotor_model,
+    rotor_yaw_coefficient,
+    motor_time_constant,
+    rotor_thrust_min,
+    rotor_thrust_max,
+    measurement_noise,
+    position_noise_std,
+    attitude_noise_std,
+    rate_noise_std,
+    noise_period,
+});
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_papers_table_1_and_valid() {
+        let p = PlantParams::default();
+        assert_eq!((p.m, p.g, p.l), (1.2, 9.8, 0.16));
+        assert_eq!((p.Ix, p.Iy, p.Iz), (1.7e-2, 1.7e-2, 2.8e-2));
+        assert_eq!(p.payload_model, PayloadModel::None);
+        assert_eq!(p.wind_model, WindModel::None);
+        assert_eq!(p.rotor_model, RotorModel::Ideal);
+        assert!(!p.measurement_noise && !p.disturbance_as_force);
+        assert_eq!(p.push_count, 0);
+        p.validate().unwrap();
+        // The defaults of the switched-off models are valid when switched on, too.
+        let on = PlantParams {
+            payload_model: PayloadModel::Pendulum,
+            wind_model: WindModel::Dryden,
+            rotor_model: RotorModel::FirstOrder,
+            measurement_noise: true,
+            push_count: 5,
+            ..PlantParams::default()
+        };
+        on.validate().unwrap();
+        // The documented cable frequency.
+        assert!((on.cable_axial_frequency() - 152.75).abs() < 0.1);
+    }
+
+    #[test]
+    fn enum_indices_round_trip() {
+        for &e in PayloadModel::ALL {
+            assert_eq!(PayloadModel::from_index(e.index()), Some(e));
+            assert!(!e.name().is_empty() && !e.description().is_empty());
+        }
+        for &e in WindModel::ALL {
+            assert_eq!(WindModel::from_index(e.index()), Some(e));
+        }
+        for &e in RotorModel::ALL {
+            assert_eq!(RotorModel::from_index(e.index()), Some(e));
+        }
+        assert_eq!(PayloadModel::None.index(), 1);
+        assert_eq!(PayloadModel::Pendulum.index(), 4);
+        assert_eq!(WindModel::PaperWhiteNoise.name(), "paper_white_noise");
+        assert_eq!(WindModel::Constant.index(), 4);
+        assert_eq!(RotorModel::FirstOrder.index(), 2);
+        assert_eq!(PayloadModel::from_index(0), None);
+        assert_eq!(WindModel::from_index(5), None);
+        assert_eq!(RotorModel::from_index(-1), None);
+    }
+
+    fn rejected(p: PlantParams, name: &str, value: &str) {
+        let e = p.validate().expect_err("invalid parameter accepted");
+        let head = format!("Parameter {name} = {value} is invalid: ");
+        assert!(
+            e.starts_with(&head),
+            "message {e:?} does not start with {head:?}"
+        );
+        assert!(e.ends_with('.'), "not a full sentence: {e:?}");
+    }
+
+    #[test]
+    fn bad_parameters_are_rejected_with_name_and_value() {
+        let d = PlantParams::default;
+        rejected(PlantParams { m: -1.0, ..d() }, "m", "-1");
+        rejected(PlantParams { m: 0.0, ..d() }, "m", "0");
+        rejected(PlantParams { m: f64::NAN, ..d() }, "m", "NaN");
+        rejected(PlantParams { g: -9.8, ..d() }, "g", "-9.8");
+        rejected(PlantParams { l: 0.0, ..d() }, "l", "0");
+        rejected(PlantParams { Ix: 0.0, ..d() }, "Ix", "0");
+        rejected(PlantParams { Iy: -1e-2, ..d() }, "Iy", "-0.01");
+        rejected(
+            PlantParams {
+                Iz: f64::INFINITY,
+                ..d()
+            },
+            "Iz",
+            "inf",
+        );
+        rejected(
+            PlantParams {
+                z0: f64::NAN,
+                ..d()
+            },
+            "z0",
+            "NaN",
+        );
+        rejected(PlantParams { phi0: 1.6, ..d() }, "phi0", "1.6");
+        rejected(
+            PlantParams {
+                theta0: -2.0,
+                ..d()
+            },
+            "theta0",
+            "-2",
+        );
+        rejected(
+            PlantParams {
+                solver_step: 0.0,
+                ..d()
+            },
+            "solver_step",
+            "0",
+        );
+        rejected(
+            PlantParams {
+                solver_step: -1e-4,
+                ..d()
+            },
+            "solver_step",
+            "-0.0001",
+        );
+        rejected(
+            PlantParams {
+                solver_step: 0.5,
+                ..d()
+            },
+            "solver_step",
+            "0.5",
+        );
+        rejected(
+            PlantParams {
+                disturbance_onset: f64::NAN,
+                ..d()
+            },
+            "disturbance_onset",
+            "NaN",
+        );
+        rejected(
+            PlantParams {
+                cable_length: 0.0,
+                ..d()
+            },
+            "cable_length",
+            "0",
+        );
+        rejected(
+            PlantParams {
+                cable_length: -0.5,
+                ..d()
+            },
+            "cable_length",
+            "-0.5",
+        );
+        rejected(
+            PlantParams {
+                payload_mass: 0.0,
+                ..d()
+            },
+            "payload_mass",
+            "0",
+        );
+        rejected(
+            PlantParams {
+                cable_stiffness: -1.0,
+                ..d()
+            },
+            "cable_stiffness",
+            "-1",
+        );
+        rejected(
+            PlantParams {
+                cable_damping: -0.1,
+                ..d()
+            },
+            "cable_damping",
+            "-0.1",
+        );
+        rejected(
+            PlantParams {
+                push_count: -1,
+                ..d()
+            },
+            "push_count",
+            "-1",
+        );
+        rejected(
+            PlantParams {
+                push_count: 1_000_000,
+                ..d()
+            },
+            "push_count",
+            "1000000",
+        );
+        rejected(
+            PlantParams {
+                push_duration: 0.0,
+                ..d()
+            },
+            "push_duration",
+            "0",
+        );
+        rejected(
+            PlantParams {
+                push_window: -1.0,
+                ..d()
+            },
+            "push_window",
+            "-1",
+        );
+        rejected(
+            PlantParams {
+                wind_amplitude: -5.0,
+                ..d()
+            },
+            "wind_amplitude",
+            "-5",
+        );
+        rejected(
+            PlantParams {
+                wind_hold_period: 0.0,
+                ..d()
+            },
+            "wind_hold_period",
+            "0",
+        );
+        rejected(
+            PlantParams {
+                wind_mean_y: f64::NAN,
+                ..d()
+            },
+            "wind_mean_y",
+            "NaN",
+        );
+        rejected(
+            PlantParams {
+                turbulence_sigma: -0.4,
+                ..d()
+            },
+            "turbulence_sigma",
+            "-0.4",
+        );
+        rejected(
+            PlantParams {
+                turbulence_length: 0.0,
+                ..d()
+            },
+            "turbulence_length",
+            "0",
+        );
+        rejected(
+            PlantParams {
+                turbulence_period: 0.0,
+                ..d()
+            },
+            "turbulence_period",
+            "0",
+        );
+        rejected(
+            PlantParams {
+                drag_linear: -0.25,
+                ..d()
+            },
+            "drag_linear",
+            "-0.25",
+        );
+        rejected(
+            PlantParams {
+                drag_quadratic: -0.03,
+                ..d()
+            },
+            "drag_quadratic",
+            "-0.03",
+        );
+        rejected(
+            PlantParams {
+                motor_time_constant: 0.0,
+                ..d()
+            },
+            "motor_time_constant",
+            "0",
+        );
+        rejected(
+            PlantParams {
+                rotor_yaw_coefficient: 0.0,
+                ..d()
+            },
+            "rotor_yaw_coefficient",
+            "0",
+        );
+        rejected(
+            PlantParams {
+                rotor_thrust_min: 9.0,
+                rotor_thrust_max: 8.0,
+                ..d()
+            },
+            "rotor_thrust_min",
+            "9",
+        );
+        rejected(
+            PlantParams {
+                position_noise_std: -1.0,
+                ..d()
+            },
+            "position_noise_std",
+            "-1",
+        );
+        rejected(
+            PlantParams {
+                rate_noise_std: f64::NAN,
+                ..d()
+            },
+            "rate_noise_std",
+            "NaN",
+        );
+        rejected(
+            PlantParams {
+                noise_period: 0.0,
+                ..d()
+            },
+            "noise_period",
+            "0",
+        );
+        // Step-size limits only when the stiff part is on.
+        let coarse = PlantParams {
+            solver_step: 0.01,
+            ..d()
+        };
+        coarse.validate().unwrap();
+        rejected(
+            PlantParams {
+                payload_model: PayloadModel::Pendulum,
+                ..coarse.clone()
+            },
+            "solver_step",
+            "0.01",
+        );
+        rejected(
+            PlantParams {
+                rotor_model: RotorModel::FirstOrder,
+                motor_time_constant: 0.005,
+                ..coarse
+            },
+            "solver_step",
+            "0.01",
+        );
+        // The example message of the brief, verbatim.
+        assert_eq!(
+            PlantParams { m: -1.0, ..d() }.validate().unwrap_err(),
+            "Parameter m = -1 is invalid: the mass must be positive and finite."
+        );
+    }
+
+    #[test]
+    fn params_persist_round_trip_and_reject_bad_enum() {
+        let p = PlantParams {
+            m: 1.3,
+            seed: -7,
+            payload_model: PayloadModel::PaperCase2,
+            wind_model: WindModel::Dryden,
+            rotor_model: RotorModel::FirstOrder,
+            measurement_noise: true,
+            ..PlantParams::default()
+        };
+        let mut w = StateWriter::new();
+        p.save(&mut w);
+        let bytes = w.into_bytes();
+        let mut q = PlantParams::default();
+        let mut r = StateReader::new(&bytes);
+        q.load(&mut r).unwrap();
+        r.finish().unwrap();
+        assert_eq!(p, q);
+
+        // A corrupt enumeration index is refused with the parameter's name.
+        let mut w = StateWriter::new();
+        PayloadModel::None.save(&mut w);
+        let mut bytes = w.into_bytes();
+        bytes[0] = 9;
+        let mut e = PayloadModel::None;
+        let err = e.load(&mut StateReader::new(&bytes)).unwrap_err();
+        assert!(
+            err.0.contains("payload_model") && err.0.contains('9'),
+            "{err}"
+        );
+    }
+}

@@ -1,0 +1,273 @@
+//! Payload disturbances: the paper's Case 1/Case 2 signals `d_q`, the cable-suspended
+//! point-mass pendulum, and the random pushes of the experiment.
+//!
+//! The pendulum replaces the paper's prescribed `d_q(t)` by the physics it stands for: a
+//! point mass m_p on a cable of unstretched length L attached at the quadrotor's centre of
+//! mass. The cable is a tension-only spring–damper, T = max(0, k·s + c·ṡ) for stretch s > 0
+//! and T = 0 when slack: a cable can pull but never push. Its force T·r̂ (r̂ the unit vector
+//! from the quadrotor to the payload) enters the quadrotor's translational dynamics as the
+//! acceleration T·r̂/m, exactly where eq. (1) adds `d_q`; the attitude is unaffected,
+//! consistent with eq. (1)'s attachment at the centre of mass (the paper: "the attitude
+//! system of UAV is not affected by multiple disturbances").
+
+use super::grid;
+use super::rng::{streams, Stream};
+
+/// The paper's Case 1 payload signals d_q1..d_q3 at absolute time `t` (s), m/s²
+/// (section "Numerical results", Case 1).
+#[inline]
+pub fn paper_case1(t: f64) -> [f64; 3] {
+    [
+        -1.6 * (0.1 * t).sin() + 0.8 * (0.44 * t).sin(),
+        1.5 * (0.4 * t).sin() + 1.5 * (0.7 * t).cos(),
+        (0.7 * t).cos(),
+    ]
+}
+
+/// The paper's Case 2 payload signals at absolute time `t` (s), m/s² (Case 2).
+#[inline]
+pub fn paper_case2(t: f64) -> [f64; 3] {
+    [
+        -1.5 * (0.2 * t).sin() + 0.7 * (0.6 * t).cos(),
+        2.0 * t.sin(),
+        2.0 * (0.3 * t).cos(),
+    ]
+}
+
+/// The cable between the quadrotor (position `q`, velocity `vq`) and the payload (`p`, `vp`),
+/// world frame, m and m/s. Returns (tension T ≥ 0 in N, force on the quadrotor T·r̂ in N);
+/// the payload feels the opposite force.
+#[inline]
+pub fn cable(
+    q: &[f64; 3],
+    vq: &[f64; 3],
+    p: &[f64; 3],
+    vp: &[f64; 3],
+    length: f64,
+    stiffness: f64,
+    damping: f64,
+) -> (f64, [f64; 3]) {
+    let r = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+    let dist = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+    // Slack (including the degenerate dist = 0, which implies slack since L > 0).
+    if dist <= length {
+        return (0.0, [0.0; 3]);
+    }
+    let inv = 1.0 / dist;
+    let n = [r[0] * inv, r[1] * inv, r[2] * inv];
+    let stretch_rate = n[0] * (vp[0] - vq[0]) + n[1] * (vp[1] - vq[1]) + n[2] * (vp[2] - vq[2]);
+    let t = (stiffness * (dist - length) + damping * stretch_rate).max(0.0);
+    (t, [t * n[0], t * n[1], t * n[2]])
+}
+
+/// One push: force `force·(cos α, sin α, 0)` N on the substeps with grid index in
+/// [start, start + len).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Push {
+    start: i64,
+    fx: f64,
+    fy: f64,
+}
+
+/// The push schedule, drawn once from the seed at construction.
+///
+/// Start times are uniform in [onset, onset + window] and rounded to the solver grid, and
+/// the duration is rounded to whole substeps (at least one): a push then switches exactly
+/// at substep boundaries, so RK4 never straddles a discontinuity, and what the outputs show
+/// at a communication point is exactly what the next substep applies.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pushes {
+    /// Sorted by start index.
+    pushes: Vec<Push>,
+    /// Duration in substeps.
+    len: i64,
+}
+
+impl Pushes {
+    /// `count` pushes of `force` N lasting `duration` s, starts uniform in
+    /// [onset, onset + window] s, on the solver grid `origin + k·step`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        seed: i32,
+        count: i32,
+        force: f64,
+        duration: f64,
+        onset: f64,
+        window: f64,
+        origin: f64,
+        step: f64,
+    ) -> Self {
+        let times = Stream::new(seed, streams::PUSH_TIME);
+        let dirs = Stream::new(seed, streams::PUSH_DIRECTION);
+        let mut pushes: Vec<Push> = (0..count.max(0) as i64)
+            .map(|i| {
+                let t = onset + window * times.uniform(i);
+                let alpha = std::f64::consts::TAU * dirs.uniform(i);
+                Push {
+                    start: ((t - origin) / step).round() as i64,
+                    fx: force * alpha.cos(),
+                    fy: force * alpha.sin(),
+                }
+            })
+            .collect();
+        pushes.sort_by_key(|p| p.start);
+        Self {
+            pushes,
+            len: ((duration / step).round() as i64).max(1),
+        }
+    }
+
+    /// The total push force during substep `k` of the solver grid, N (horizontal).
+    /// O(log n): the active pushes are those starting in (k − len, k].
+    #[inline]
+    pub fn force(&self, k: i64) -> [f64; 3] {
+        if self.pushes.is_empty() {
+            return [0.0; 3];
+        }
+        let lo = self.pushes.partition_point(|p| p.start <= k - self.len);
+        let hi = self.pushes.partition_point(|p| p.start <= k);
+        let mut f = [0.0; 3];
+        for p in &self.pushes[lo..hi.max(lo)] {
+            f[0] += p.fx;
+            f[1] += p.fy;
+        }
+        f
+    }
+
+    /// The push force at time `t` (s): that of the grid interval containing `t`.
+    #[inline]
+    pub fn force_at(&self, t: f64, origin: f64, step: f64) -> [f64; 3] {
+        if self.pushes.is_empty() {
+            return [0.0; 3];
+        }
+        self.force(grid::floor_index(t, origin, step))
+    }
+
+    /// Start times of the pushes on the grid `origin + k·step`, s (for tests and logs).
+    pub fn start_times(&self, origin: f64, step: f64) -> Vec<f64> {
+        self.pushes
+            .iter()
+            .map(|p| grid::time_of(origin, step, p.start))
+            .collect()
+    }
+
+    /// The rounded push duration, s.
+    pub fn duration(&self, step: f64) -> f64 {
+        self.len as f64 * step
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_signals_are_the_printed_formulas() {
+        for i in 0..1000 {
+            let t = i as f64 * 0.0731;
+            let c1 = paper_case1(t);
+            assert_eq!(c1[0], -1.6 * (0.1 * t).sin() + 0.8 * (0.44 * t).sin());
+            assert_eq!(c1[1], 1.5 * (0.4 * t).sin() + 1.5 * (0.7 * t).cos());
+            assert_eq!(c1[2], (0.7 * t).cos());
+            let c2 = paper_case2(t);
+            assert_eq!(c2[0], -1.5 * (0.2 * t).sin() + 0.7 * (0.6 * t).cos());
+            assert_eq!(c2[1], 2.0 * t.sin());
+            assert_eq!(c2[2], 2.0 * (0.3 * t).cos());
+        }
+        // Spot values (hand-computed).
+        assert!((paper_case1(0.0)[1] - 1.5).abs() < 1e-15);
+        assert!((paper_case2(0.0)[0] - 0.7).abs() < 1e-15);
+        assert!((paper_case2(std::f64::consts::FRAC_PI_2)[1] - 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn cable_pulls_only_when_taut() {
+        let q = [0.0; 3];
+        let v0 = [0.0; 3];
+        // Taut by 1 mm straight below: tension k·s = 4 N, pulling the quadrotor down.
+        let (t, f) = cable(&q, &v0, &[0.0, 0.0, -0.501], &v0, 0.5, 4000.0, 1.0);
+        assert!((t - 4.0).abs() < 1e-9);
+        assert!((f[2] + 4.0).abs() < 1e-9 && f[0] == 0.0);
+        // Slack: no force, whatever the velocities.
+        let (t, f) = cable(
+            &q,
+            &v0,
+            &[0.0, 0.0, -0.3],
+            &[0.0, 0.0, -10.0],
+            0.5,
+            4000.0,
+            1.0,
+        );
+        assert_eq!((t, f), (0.0, [0.0; 3]));
+        // Coincident points (slack, no division by zero).
+        assert_eq!(cable(&q, &v0, &q, &v0, 0.5, 4000.0, 1.0).0, 0.0);
+        // Taut but closing fast: the damper would push, the cable does not.
+        let (t, _) = cable(
+            &q,
+            &v0,
+            &[0.0, 0.0, -0.501],
+            &[0.0, 0.0, 10.0],
+            0.5,
+            4000.0,
+            1.0,
+        );
+        assert_eq!(t, 0.0);
+        // Opening: the damper adds tension.
+        let (t, _) = cable(
+            &q,
+            &v0,
+            &[0.0, 0.0, -0.501],
+            &[0.0, 0.0, -1.0],
+            0.5,
+            4000.0,
+            1.0,
+        );
+        assert!((t - 5.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn pushes_schedule() {
+        let h = 1e-4;
+        let p = Pushes::new(1, 50, 1.0, 0.2, 10.0, 30.0, 0.0, h);
+        let starts = p.start_times(0.0, h);
+        assert_eq!(starts.len(), 50);
+        assert!(starts.windows(2).all(|w| w[0] <= w[1]));
+        assert!(starts
+            .iter()
+            .all(|&t| (10.0 - 1e-9..=40.0 + 1e-9).contains(&t)));
+        assert!((p.duration(h) - 0.2).abs() < 1e-12);
+        // Reproducible; another seed differs.
+        assert_eq!(p, Pushes::new(1, 50, 1.0, 0.2, 10.0, 30.0, 0.0, h));
+        assert_ne!(p, Pushes::new(2, 50, 1.0, 0.2, 10.0, 30.0, 0.0, h));
+        // Force = sum of the active pushes, by brute force.
+        let mut seen_active = 0;
+        for k in (90_000..410_000).step_by(37) {
+            let f = p.force(k);
+            let mut g = [0.0; 3];
+            for pu in &p.pushes {
+                if pu.start <= k && k < pu.start + p.len {
+                    g[0] += pu.fx;
+                    g[1] += pu.fy;
+                }
+            }
+            assert!((f[0] - g[0]).abs() < 1e-12 && (f[1] - g[1]).abs() < 1e-12);
+            assert_eq!(f[2], 0.0);
+            if g != [0.0; 3] {
+                seen_active += 1;
+            }
+        }
+        assert!(seen_active > 100);
+        // A single push has magnitude push_force.
+        let one = Pushes::new(5, 1, 2.5, 0.2, 0.0, 0.0, 0.0, h);
+        let f = one.force(0);
+        assert!(((f[0] * f[0] + f[1] * f[1]).sqrt() - 2.5).abs() < 1e-12);
+        assert_eq!(one.force(-1), [0.0; 3]);
+        assert_eq!(one.force(2000), [0.0; 3]);
+        assert_ne!(one.force(1999), [0.0; 3]);
+        // None at all.
+        assert_eq!(
+            Pushes::new(1, 0, 1.0, 0.2, 0.0, 30.0, 0.0, h).force(5),
+            [0.0; 3]
+        );
+    }
+}

@@ -4,4 +4,5 @@
 
 pub mod control;
 pub mod fmi2;
+pub mod fmu;
 pub mod persist;

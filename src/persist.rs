@@ -355,7 +355,10 @@ mod tests {
         for n in 0..bytes.len() {
             let mut back = Demo::default();
             let mut r = StateReader::new(&bytes[..n]);
-            assert!(back.load(&mut r).is_err(), "truncation to {n} bytes accepted");
+            assert!(
+                back.load(&mut r).is_err(),
+                "truncation to {n} bytes accepted"
+            );
         }
     }
 

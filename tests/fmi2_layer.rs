@@ -83,7 +83,13 @@ mod counter {
             v.real[R::y as usize] = 0.0;
             Ok(())
         }
-        fn do_step(&mut self, v: &mut Values, t: f64, h: f64, _: &Context<'_>) -> Result<(), String> {
+        fn do_step(
+            &mut self,
+            v: &mut Values,
+            t: f64,
+            h: f64,
+            _: &Context<'_>,
+        ) -> Result<(), String> {
             let u = v.real[R::u as usize];
             if u == 13.0 {
                 panic!("the test model was asked to panic");
@@ -91,7 +97,11 @@ mod counter {
             if u == 66.0 {
                 return Err(format!("At t = {t} s the test model diverged (u = {u})."));
             }
-            let speed = if v.integer[I::mode as usize] == 2 { 1.0 } else { 0.5 };
+            let speed = if v.integer[I::mode as usize] == 2 {
+                1.0
+            } else {
+                0.5
+            };
             if !v.boolean[B::frozen as usize] {
                 self.y += speed * v.real[R::k as usize] * v.real[R::gain as usize] * u * h;
             }
@@ -155,21 +165,68 @@ fn instantiate_refuses_bad_arguments() {
     };
     // Wrong GUID, Model Exchange, NULL name, empty name: NULL, with a message.
     let name = CString::new("bad-guid").unwrap();
-    assert!(inst(name.as_ptr(), sys::fmi2Type_fmi2CoSimulation, c"{0}".as_ptr(), &*cb).is_null());
-    assert!(messages_of("bad-guid").iter().any(|m| m.contains("fmuGUID = {0}")));
+    assert!(inst(
+        name.as_ptr(),
+        sys::fmi2Type_fmi2CoSimulation,
+        c"{0}".as_ptr(),
+        &*cb
+    )
+    .is_null());
+    assert!(messages_of("bad-guid")
+        .iter()
+        .any(|m| m.contains("fmuGUID = {0}")));
     let name = CString::new("me-type").unwrap();
-    assert!(inst(name.as_ptr(), sys::fmi2Type_fmi2ModelExchange, guid.as_ptr(), &*cb).is_null());
-    assert!(messages_of("me-type").iter().any(|m| m.contains("fmi2ModelExchange")));
-    assert!(inst(ptr::null(), sys::fmi2Type_fmi2CoSimulation, guid.as_ptr(), &*cb).is_null());
-    assert!(inst(c"".as_ptr(), sys::fmi2Type_fmi2CoSimulation, guid.as_ptr(), &*cb).is_null());
-    assert!(messages_of("").iter().any(|m| m.contains("instance name is NULL or empty")));
+    assert!(inst(
+        name.as_ptr(),
+        sys::fmi2Type_fmi2ModelExchange,
+        guid.as_ptr(),
+        &*cb
+    )
+    .is_null());
+    assert!(messages_of("me-type")
+        .iter()
+        .any(|m| m.contains("fmi2ModelExchange")));
+    assert!(inst(
+        ptr::null(),
+        sys::fmi2Type_fmi2CoSimulation,
+        guid.as_ptr(),
+        &*cb
+    )
+    .is_null());
+    assert!(inst(
+        c"".as_ptr(),
+        sys::fmi2Type_fmi2CoSimulation,
+        guid.as_ptr(),
+        &*cb
+    )
+    .is_null());
+    assert!(messages_of("")
+        .iter()
+        .any(|m| m.contains("instance name is NULL or empty")));
     // NULL functions, NULL logger.
-    assert!(inst(c"x".as_ptr(), sys::fmi2Type_fmi2CoSimulation, guid.as_ptr(), ptr::null()).is_null());
+    assert!(inst(
+        c"x".as_ptr(),
+        sys::fmi2Type_fmi2CoSimulation,
+        guid.as_ptr(),
+        ptr::null()
+    )
+    .is_null());
     let mut no_logger = *cb;
     no_logger.logger = None;
-    assert!(inst(c"x".as_ptr(), sys::fmi2Type_fmi2CoSimulation, guid.as_ptr(), &no_logger).is_null());
+    assert!(inst(
+        c"x".as_ptr(),
+        sys::fmi2Type_fmi2CoSimulation,
+        guid.as_ptr(),
+        &no_logger
+    )
+    .is_null());
     // A NULL resource location and a good call work.
-    let c = inst(c"good".as_ptr(), sys::fmi2Type_fmi2CoSimulation, guid.as_ptr(), &*cb);
+    let c = inst(
+        c"good".as_ptr(),
+        sys::fmi2Type_fmi2CoSimulation,
+        guid.as_ptr(),
+        &*cb,
+    );
     assert!(!c.is_null());
     unsafe { (a.free_instance.unwrap())(c) };
     unsafe { (a.free_instance.unwrap())(ptr::null_mut()) };
@@ -183,7 +240,11 @@ fn get_set_refuse_bad_values_and_change_nothing() {
     let k = R::k as u32;
     let u = R::u as u32;
     // NaN, Inf, out of range: refused with the name and value; nothing changed.
-    for (v, needle) in [(f64::NAN, "k = NaN"), (f64::INFINITY, "k = inf"), (11.0, "k = 11")] {
+    for (v, needle) in [
+        (f64::NAN, "k = NaN"),
+        (f64::INFINITY, "k = inf"),
+        (11.0, "k = 11"),
+    ] {
         let g = Fmu::new(&a, &p.guid);
         assert_eq!(g.set_reals(&[u, k], &[5.0, v]), ERROR);
         assert!(g.last_message().contains(needle), "{}", g.last_message());
@@ -192,13 +253,22 @@ fn get_set_refuse_bad_values_and_change_nothing() {
     }
     // Unknown value references of each type.
     assert_eq!(f.set_real(99, 1.0), ERROR);
-    assert!(f.last_message().contains("value reference 99 is unknown"), "{}", f.last_message());
+    assert!(
+        f.last_message().contains("value reference 99 is unknown"),
+        "{}",
+        f.last_message()
+    );
     let f = Fmu::new(&a, &p.guid);
     assert_eq!(f.set_integer(7, 1), ERROR);
     assert!(f.last_message().contains("value reference 7"));
     let f = Fmu::new(&a, &p.guid);
     assert_eq!(f.set_integer(counter::I::mode as u32, 3), ERROR);
-    assert!(f.last_message().contains("not an item of the enumeration Mode"), "{}", f.last_message());
+    assert!(
+        f.last_message()
+            .contains("not an item of the enumeration Mode"),
+        "{}",
+        f.last_message()
+    );
     let f = Fmu::new(&a, &p.guid);
     let vr = 0u32;
     let s = unsafe { (a.set_string.unwrap())(f.c, &vr, 1, &c"x".as_ptr()) };
@@ -214,13 +284,21 @@ fn get_set_refuse_bad_values_and_change_nothing() {
     // parameters can.
     let f = Fmu::new(&a, &p.guid);
     assert_eq!(f.set_real(R::y as u32, 1.0), ERROR);
-    assert!(f.last_message().contains("outputs are computed"), "{}", f.last_message());
+    assert!(
+        f.last_message().contains("outputs are computed"),
+        "{}",
+        f.last_message()
+    );
     let f = Fmu::new(&a, &p.guid);
     f.initialize();
     assert_eq!(f.set_real(u, 1.0), OK);
     assert_eq!(f.set_real(R::gain as u32, 2.0), OK);
     assert_eq!(f.set_real(k, 1.0), ERROR);
-    assert!(f.last_message().contains("the variable k"), "{}", f.last_message());
+    assert!(
+        f.last_message().contains("the variable k"),
+        "{}",
+        f.last_message()
+    );
 }
 
 #[test]
@@ -237,18 +315,25 @@ fn do_step_checks_time_and_accepts_rounding() {
     // 0.1 + 0.2 = 0.30000000000000004: accepted as t = 0.3 (the stop time).
     let mut t = 0.0;
     let mut lst = 0.0;
-    unsafe { (a.get_real_status.unwrap())(f.c, sys::fmi2StatusKind_fmi2LastSuccessfulTime, &mut lst) };
+    unsafe {
+        (a.get_real_status.unwrap())(f.c, sys::fmi2StatusKind_fmi2LastSuccessfulTime, &mut lst)
+    };
     t += 0.1 + 0.2;
     assert!((lst - t).abs() < 1e-15);
     // Past the stop time: refused.
     assert_eq!(f.do_step(t, 0.1), ERROR);
-    assert!(f.last_message().contains("past the stop time"), "{}", f.last_message());
+    assert!(
+        f.last_message().contains("past the stop time"),
+        "{}",
+        f.last_message()
+    );
 
     let f = Fmu::new(&a, &p.guid);
     f.initialize();
     assert_eq!(f.do_step(0.5, 0.1), ERROR);
     assert!(
-        f.last_message().contains("currentCommunicationPoint = 0.5 but the FMU is at t = 0"),
+        f.last_message()
+            .contains("currentCommunicationPoint = 0.5 but the FMU is at t = 0"),
         "{}",
         f.last_message()
     );
@@ -276,7 +361,12 @@ fn model_errors_and_panics_become_error_and_fatal() {
     f.initialize();
     assert_eq!(f.set_real(R::u as u32, 66.0), OK);
     assert_eq!(f.do_step(0.0, 0.1), ERROR);
-    assert!(f.last_message().contains("the test model diverged (u = 66)"), "{}", f.last_message());
+    assert!(
+        f.last_message()
+            .contains("the test model diverged (u = 66)"),
+        "{}",
+        f.last_message()
+    );
     // In state error, values can still be read and the instance reset.
     assert_eq!(f.get_reals(&[R::y as u32]).0, OK);
     assert_eq!(f.reset(), OK);
@@ -285,7 +375,11 @@ fn model_errors_and_panics_become_error_and_fatal() {
     g.initialize();
     assert_eq!(g.set_real(R::u as u32, 13.0), OK);
     assert_eq!(g.do_step(0.0, 0.1), FATAL);
-    assert!(g.last_message().contains("internal error"), "{}", g.last_message());
+    assert!(
+        g.last_message().contains("internal error"),
+        "{}",
+        g.last_message()
+    );
     // After fatal: nothing but fmi2FreeInstance.
     assert_eq!(g.reset(), ERROR);
     assert_eq!(g.get_reals(&[R::y as u32]).0, ERROR);
@@ -313,19 +407,32 @@ fn debug_logging_categories() {
     let a = api();
     let p = profile();
     let f = Fmu::new(&a, &p.guid);
-    assert_eq!(f.set_debug_logging(true, &["logEvents", "logStatusError"]), OK);
+    assert_eq!(
+        f.set_debug_logging(true, &["logEvents", "logStatusError"]),
+        OK
+    );
     assert_eq!(f.set_debug_logging(false, &["logAll"]), OK);
     f.initialize();
-    assert!(!f.messages().iter().any(|m| m.contains("Counter initialized")));
+    assert!(!f
+        .messages()
+        .iter()
+        .any(|m| m.contains("Counter initialized")));
     let g = Fmu::new(&a, &p.guid);
     g.initialize();
-    assert!(g.messages().iter().any(|m| m.contains("Counter initialized")));
+    assert!(g
+        .messages()
+        .iter()
+        .any(|m| m.contains("Counter initialized")));
     assert_eq!(g.set_debug_logging(true, &["logNoSuchThing"]), ERROR);
     assert!(g.last_message().contains("logNoSuchThing"));
     // A '%' in a message cannot be read as a format directive (the logger gets "%s").
     let h = Fmu::new(&a, &p.guid);
     assert_eq!(h.set_debug_logging(true, &["100%d%s%n"]), ERROR);
-    assert!(h.last_message().contains("100%d%s%n"), "{}", h.last_message());
+    assert!(
+        h.last_message().contains("100%d%s%n"),
+        "{}",
+        h.last_message()
+    );
 }
 
 #[test]
@@ -376,19 +483,43 @@ fn our_c_types_are_the_standard_headers_types() {
     let _: fn(ours::fmi2CallbackFreeMemory) -> sys::fmi2CallbackFreeMemory = |x| x;
     let _: fn(ours::fmi2StepFinished) -> sys::fmi2StepFinished = |x| x;
     // The callback struct: same size, alignment and field offsets.
-    assert_eq!(size_of::<ours::fmi2CallbackFunctions>(), size_of::<sys::fmi2CallbackFunctions>());
-    assert_eq!(align_of::<ours::fmi2CallbackFunctions>(), align_of::<sys::fmi2CallbackFunctions>());
-    assert_eq!(offset_of!(ours::fmi2CallbackFunctions, logger), offset_of!(sys::fmi2CallbackFunctions, logger));
-    assert_eq!(offset_of!(ours::fmi2CallbackFunctions, allocateMemory), offset_of!(sys::fmi2CallbackFunctions, allocateMemory));
-    assert_eq!(offset_of!(ours::fmi2CallbackFunctions, freeMemory), offset_of!(sys::fmi2CallbackFunctions, freeMemory));
-    assert_eq!(offset_of!(ours::fmi2CallbackFunctions, stepFinished), offset_of!(sys::fmi2CallbackFunctions, stepFinished));
-    assert_eq!(offset_of!(ours::fmi2CallbackFunctions, componentEnvironment), offset_of!(sys::fmi2CallbackFunctions, componentEnvironment));
+    assert_eq!(
+        size_of::<ours::fmi2CallbackFunctions>(),
+        size_of::<sys::fmi2CallbackFunctions>()
+    );
+    assert_eq!(
+        align_of::<ours::fmi2CallbackFunctions>(),
+        align_of::<sys::fmi2CallbackFunctions>()
+    );
+    assert_eq!(
+        offset_of!(ours::fmi2CallbackFunctions, logger),
+        offset_of!(sys::fmi2CallbackFunctions, logger)
+    );
+    assert_eq!(
+        offset_of!(ours::fmi2CallbackFunctions, allocateMemory),
+        offset_of!(sys::fmi2CallbackFunctions, allocateMemory)
+    );
+    assert_eq!(
+        offset_of!(ours::fmi2CallbackFunctions, freeMemory),
+        offset_of!(sys::fmi2CallbackFunctions, freeMemory)
+    );
+    assert_eq!(
+        offset_of!(ours::fmi2CallbackFunctions, stepFinished),
+        offset_of!(sys::fmi2CallbackFunctions, stepFinished)
+    );
+    assert_eq!(
+        offset_of!(ours::fmi2CallbackFunctions, componentEnvironment),
+        offset_of!(sys::fmi2CallbackFunctions, componentEnvironment)
+    );
     // The status constants.
     assert_eq!(ours::fmi2OK, sys::fmi2Status_fmi2OK);
     assert_eq!(ours::fmi2Error, sys::fmi2Status_fmi2Error);
     assert_eq!(ours::fmi2Discard, sys::fmi2Status_fmi2Discard);
     assert_eq!(ours::fmi2Fatal, sys::fmi2Status_fmi2Fatal);
     assert_eq!(ours::fmi2CoSimulation, sys::fmi2Type_fmi2CoSimulation);
-    assert_eq!(ours::fmi2LastSuccessfulTime, sys::fmi2StatusKind_fmi2LastSuccessfulTime);
+    assert_eq!(
+        ours::fmi2LastSuccessfulTime,
+        sys::fmi2StatusKind_fmi2LastSuccessfulTime
+    );
     assert_eq!(ours::fmi2Terminated, sys::fmi2StatusKind_fmi2Terminated);
 }

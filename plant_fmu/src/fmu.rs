@@ -6,7 +6,9 @@
 //! communication point, so no output has direct feedthrough (the model structure's empty
 //! dependency lists say so).
 
-use crate::physics::{PayloadModel, Plant, PlantInputs, PlantOutputs, PlantParams, RotorModel, WindModel};
+use crate::physics::{
+    PayloadModel, Plant, PlantInputs, PlantOutputs, PlantParams, RotorModel, WindModel,
+};
 use quadrotor_controller::fmi2::variables::{EnumType, Kind, Values, Variable};
 use quadrotor_controller::fmi2::{Context, DefaultExperiment, Model, ModelInfo};
 use quadrotor_controller::persist::{Persist, StateError, StateReader, StateWriter};
@@ -244,7 +246,12 @@ impl Model for PlantModel {
         }
     }
 
-    fn initialize(&mut self, values: &mut Values, start_time: f64, ctx: &Context<'_>) -> Result<(), String> {
+    fn initialize(
+        &mut self,
+        values: &mut Values,
+        start_time: f64,
+        ctx: &Context<'_>,
+    ) -> Result<(), String> {
         let params = params_from(values)?;
         let plant = Plant::new(params, start_time)?;
         let p = plant.params();
@@ -261,7 +268,13 @@ impl Model for PlantModel {
         Ok(())
     }
 
-    fn do_step(&mut self, values: &mut Values, _t: f64, h: f64, _ctx: &Context<'_>) -> Result<(), String> {
+    fn do_step(
+        &mut self,
+        values: &mut Values,
+        _t: f64,
+        h: f64,
+        _ctx: &Context<'_>,
+    ) -> Result<(), String> {
         let plant = self
             .plant
             .as_mut()
@@ -288,7 +301,9 @@ mod tests {
     fn every_output_is_declared() {
         for name in PlantOutputs::NAMES {
             assert!(
-                VARIABLES.iter().any(|v| v.name == name && v.kind.is_output()),
+                VARIABLES
+                    .iter()
+                    .any(|v| v.name == name && v.kind.is_output()),
                 "output {name} has no variable"
             );
         }

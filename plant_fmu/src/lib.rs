@@ -4,5 +4,5 @@
 //! [`physics::PlantInputs`], [`physics::PlantOutputs`] — with no FMI types; the FMI layer
 //! wraps it.
 
-pub mod physics;
 pub mod fmu;
+pub mod physics;

@@ -74,7 +74,10 @@ fn invalid_parameters_fail_initialization_with_the_name_and_value() {
     assert_eq!(f.enter_init(), OK);
     assert_eq!(f.exit_init(), ERROR);
     let msg = f.last_message();
-    assert!(msg.contains("fmi2ExitInitializationMode") && msg.contains("rotor_thrust_m"), "{msg}");
+    assert!(
+        msg.contains("fmi2ExitInitializationMode") && msg.contains("rotor_thrust_m"),
+        "{msg}"
+    );
     // A range violation is caught when it is set.
     let g = Fmu::new(&a, &p.guid);
     assert_eq!(g.set_real(R::m as u32, -1.0), ERROR);
@@ -135,13 +138,16 @@ fn communication_step_sizes_do_not_change_the_trajectory() {
     let fine = run_with(&[1e-3; 100]);
     let coarse = run_with(&[1e-2; 10]);
     let mixed = run_with(&[2e-3, 5e-3, 1e-3, 1.2e-2, 4e-2, 3e-2, 1e-2]);
-    assert_eq!(bits(&[fine.clone()]), bits(&[coarse]));
+    assert_eq!(bits(std::slice::from_ref(&fine)), bits(&[coarse]));
     assert_eq!(bits(&[fine]), bits(&[mixed]));
 }
 
 #[test]
 fn committed_model_description_is_the_generated_one() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../modelDescription/QuadrotorPlant.xml");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../modelDescription/QuadrotorPlant.xml"
+    );
     let committed = std::fs::read_to_string(path).unwrap_or_default();
     assert!(
         committed == xml::model_description(&INFO),

@@ -1,1 +1,315 @@
-//! (being written)
+//! From the virtual forces of the three axis laws to the total thrust and the desired roll and
+//! pitch, by exact inversion of the translational part of eq. (1) (errata item 3: the paper
+//! never gives this map `G(x)`).
+//!
+//! # The map
+//!
+//! Eq. (1) (with errata item 1's physical reading of gravity) gives the thrust force in the
+//! world frame (N) as `u1·b3(φ, θ, ψ)`, the body z axis
+//!
+//! ```text
+//! b3 = ( cφ cψ sθ + sφ sψ,   cφ sθ sψ − cψ sφ,   cθ cφ ).
+//! ```
+//!
+//! The laws ask for a force `F = (u_x, u_y, u_z)` (N, world frame; `u_z` includes the weight
+//! support). With the desired yaw `ψ_d` given, `F = u1·b3` is solved exactly:
+//!
+//! ```text
+//! u1  = ‖F‖
+//! φ_d = asin((F_x sψ − F_y cψ) / u1)
+//! θ_d = atan2(F_x cψ + F_y sψ, F_z)
+//! ```
+//!
+//! (indeed `F_x sψ − F_y cψ = u1 sφ`, `F_x cψ + F_y sψ = u1 cφ sθ`, `F_z = u1 cφ cθ`, and
+//! `cφ > 0` on the branch `|φ| < 90°`).
+//!
+//! # Limits, in this order
+//!
+//! 1. **Vertical minimum.** A rotor thrust cannot pull down: `F_z` is raised to at least
+//!    `fz_min` (N, default 1 N ≈ 8.5 % of the nominal weight) so the direction stays defined.
+//! 2. **Tilt.** The angle between `F` and the vertical is limited to `max_tilt` (rad, default
+//!    0.61 rad ≈ 35°, leaving margin below the attitude model's singularities and a horizontal
+//!    acceleration of up to `g·tan 35° ≈ 6.9 m/s²`): the horizontal part is scaled down, keeping
+//!    its direction, to `|F_h| ≤ F_z tan(max_tilt)`. The vertical part has priority — altitude is
+//!    kept while the horizontal demand saturates.
+//! 3. **Thrust.** `u1` is clamped to `[u1_min, u1_max]` (N, defaults 0 and 30 N ≈ 2.5 mg for the
+//!    paper's 1.2 kg). The direction (hence `φ_d`, `θ_d`) is kept.
+//!
+//! A non-finite demand component (which a law can only produce from absurd inputs) is treated
+//! as zero and huge ones are capped at ±[`FORCE_CAP`], so the allocation never emits NaN.
+//!
+//! # Applied forces
+//!
+//! [`applied_forces`] gives `u1·b3(φ, θ, ψ)` for the commanded `u1` and the *measured* attitude.
+//! This, not the law's own demand, is what each axis law receives in `applied()`: the ESO
+//! integrates `b0·u`, and if it integrated the demand while the vehicle produced something else
+//! (thrust or tilt saturated, attitude still turning towards `φ_d`, `θ_d`), the difference would
+//! show up in `Z3` as a fake disturbance, which eq. (21) would then "compensate" — a wind-up
+//! that makes saturation and attitude lag far worse. With the applied force, `Z3` only carries
+//! what really is unmodelled.
+
+/// Force components beyond this magnitude (N) are capped before the allocation.
+pub const FORCE_CAP: f64 = 1e9;
+
+/// Limits of the allocation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AllocationParams {
+    /// Maximum angle between the thrust vector and the vertical, rad. Default 0.61 (≈ 35°).
+    pub max_tilt: f64,
+    /// Minimum total thrust, N. Default 0.
+    pub u1_min: f64,
+    /// Maximum total thrust, N. Default 30 (≈ 2.5 × the weight of the 1.2 kg vehicle).
+    pub u1_max: f64,
+    /// Minimum vertical force demand, N (> 0). Default 1.
+    pub fz_min: f64,
+}
+
+impl Default for AllocationParams {
+    fn default() -> Self {
+        AllocationParams {
+            max_tilt: 0.61,
+            u1_min: 0.0,
+            u1_max: 30.0,
+            fz_min: 1.0,
+        }
+    }
+}
+
+impl AllocationParams {
+    pub fn validate(&self) -> Result<(), String> {
+        let all = [
+            ("max_tilt", self.max_tilt),
+            ("u1_min", self.u1_min),
+            ("u1_max", self.u1_max),
+            ("fz_min", self.fz_min),
+        ];
+        for (n, v) in all {
+            if !v.is_finite() {
+                return Err(format!(
+                    "Parameter {n} = {v} is invalid: it must be a finite number."
+                ));
+            }
+        }
+        if !(self.max_tilt > 0.0 && self.max_tilt < 1.5) {
+            return Err(format!(
+                "Parameter max_tilt = {} is invalid: the tilt limit must lie in (0, 1.5) rad (below 86°).",
+                self.max_tilt
+            ));
+        }
+        if self.u1_min < 0.0 {
+            return Err(format!(
+                "Parameter u1_min = {} is invalid: the rotors cannot produce negative total thrust.",
+                self.u1_min
+            ));
+        }
+        if self.fz_min <= 0.0 {
+            return Err(format!(
+                "Parameter fz_min = {} is invalid: the minimum vertical force must be positive so the thrust direction is defined.",
+                self.fz_min
+            ));
+        }
+        if self.u1_max <= self.u1_min || self.u1_max <= self.fz_min {
+            return Err(format!(
+                "Parameter u1_max = {} is invalid: it must exceed u1_min = {} and fz_min = {}.",
+                self.u1_max, self.u1_min, self.fz_min
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Result of one allocation.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Allocation {
+    /// Total thrust u1, N.
+    pub u1: f64,
+    /// Desired roll φ_d, rad.
+    pub phi_d: f64,
+    /// Desired pitch θ_d, rad.
+    pub theta_d: f64,
+    /// The force vector `u1·b3(φ_d, θ_d, ψ_d)` this allocation asks for, N, world frame.
+    pub force: [f64; 3],
+    /// Whether the vertical minimum or the tilt limit changed the direction.
+    pub tilt_limited: bool,
+    /// Whether the thrust limits changed the magnitude.
+    pub thrust_limited: bool,
+}
+
+/// The body z axis `b3(φ, θ, ψ)` of eq. (1) (world frame, unit vector).
+#[inline]
+pub fn body_z(phi: f64, theta: f64, psi: f64) -> [f64; 3] {
+    let (sf, cf) = phi.sin_cos();
+    let (st, ct) = theta.sin_cos();
+    let (sp, cp) = psi.sin_cos();
+    [cf * cp * st + sf * sp, cf * st * sp - cp * sf, ct * cf]
+}
+
+/// The force (N, world frame) the thrust `u1` (N) produces at the attitude `φ, θ, ψ` (rad):
+/// `u1·b3`, fed back to the axis laws (see the module documentation for why).
+#[inline]
+pub fn applied_forces(u1: f64, phi: f64, theta: f64, psi: f64) -> [f64; 3] {
+    let b = body_z(phi, theta, psi);
+    [u1 * b[0], u1 * b[1], u1 * b[2]]
+}
+
+fn sanitize(v: f64) -> f64 {
+    if v.is_nan() {
+        0.0
+    } else {
+        v.clamp(-FORCE_CAP, FORCE_CAP)
+    }
+}
+
+/// Allocates the virtual forces `f = [u_x, u_y, u_z]` (N, world frame) at the desired yaw
+/// `psi_d` (rad) with the limits `p` (see the module documentation).
+#[inline]
+pub fn allocate(f: [f64; 3], psi_d: f64, p: &AllocationParams) -> Allocation {
+    let (mut fx, mut fy, mut fz) = (sanitize(f[0]), sanitize(f[1]), sanitize(f[2]));
+    let mut tilt_limited = false;
+    if fz < p.fz_min {
+        fz = p.fz_min;
+        tilt_limited = true;
+    }
+    let h = (fx * fx + fy * fy).sqrt();
+    let h_max = fz * p.max_tilt.tan();
+    if h > h_max {
+        let s = h_max / h;
+        fx *= s;
+        fy *= s;
+        tilt_limited = true;
+    }
+    let norm = (fx * fx + fy * fy + fz * fz).sqrt();
+    let u1 = norm.clamp(p.u1_min, p.u1_max);
+    let thrust_limited = u1 != norm;
+    let (sp, cp) = psi_d.sin_cos();
+    let phi_d = ((fx * sp - fy * cp) / norm).clamp(-1.0, 1.0).asin();
+    let theta_d = (fx * cp + fy * sp).atan2(fz);
+    let s = u1 / norm;
+    Allocation {
+        u1,
+        phi_d,
+        theta_d,
+        force: [fx * s, fy * s, fz * s],
+        tilt_limited,
+        thrust_limited,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic generator (xorshift64*), uniform in [0, 1).
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn range(&mut self, a: f64, b: f64) -> f64 {
+            a + (b - a) * self.next()
+        }
+    }
+
+    #[test]
+    fn exact_inversion_round_trip_inside_the_limits() {
+        let p = AllocationParams::default();
+        let mut rng = Rng(0x1234_5678_9abc_def1);
+        let mut n = 0;
+        while n < 10_000 {
+            let f = [
+                rng.range(-10.0, 10.0),
+                rng.range(-10.0, 10.0),
+                rng.range(1.0, 25.0),
+            ];
+            let tilt = (f[0].hypot(f[1])).atan2(f[2]);
+            let norm = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+            if tilt >= p.max_tilt || norm >= p.u1_max {
+                continue;
+            }
+            n += 1;
+            let psi = rng.range(-3.2, 3.2);
+            let a = allocate(f, psi, &p);
+            assert!(!a.tilt_limited && !a.thrust_limited);
+            let back = applied_forces(a.u1, a.phi_d, a.theta_d, psi);
+            for i in 0..3 {
+                assert!((back[i] - f[i]).abs() < 1e-12, "{f:?} psi={psi} → {back:?}");
+                assert!((a.force[i] - f[i]).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn tilt_and_thrust_limits_hold_at_extreme_inputs() {
+        let p = AllocationParams::default();
+        let mut rng = Rng(42);
+        let big = [0.0, 1e-3, 1.0, 50.0, 1e4, 1e12, 1e300, f64::INFINITY];
+        for _ in 0..20_000 {
+            let pick = |r: &mut Rng| {
+                let m = big[(r.next() * big.len() as f64) as usize];
+                if r.next() < 0.5 {
+                    -m
+                } else {
+                    m
+                }
+            };
+            let f = [pick(&mut rng), pick(&mut rng), pick(&mut rng)];
+            let psi = rng.range(-10.0, 10.0);
+            let a = allocate(f, psi, &p);
+            assert!(
+                a.u1.is_finite() && a.phi_d.is_finite() && a.theta_d.is_finite(),
+                "{f:?}"
+            );
+            assert!(a.u1 >= p.u1_min && a.u1 <= p.u1_max, "{f:?}: u1 = {}", a.u1);
+            let b = body_z(a.phi_d, a.theta_d, psi);
+            let tilt = b[2].clamp(-1.0, 1.0).acos();
+            assert!(tilt <= p.max_tilt + 1e-9, "{f:?}: tilt = {tilt}");
+            // The commanded force is u1·b3 of the desired attitude.
+            let back = applied_forces(a.u1, a.phi_d, a.theta_d, psi);
+            for (b, f) in back.iter().zip(&a.force) {
+                assert!((b - f).abs() < 1e-9 * (1.0 + a.u1));
+            }
+        }
+        // Horizontal direction is kept when the tilt limit acts.
+        let a = allocate([30.0, 40.0, 10.0], 0.0, &p);
+        assert!(a.tilt_limited);
+        assert!((a.force[1] / a.force[0] - 4.0 / 3.0).abs() < 1e-12);
+        assert!((a.force[2] - 10.0).abs() < 1e-12);
+        // Thrust saturation keeps the direction.
+        let a = allocate([0.0, 0.0, 100.0], 0.0, &p);
+        assert!(a.thrust_limited && a.u1 == 30.0 && a.phi_d == 0.0 && a.theta_d == 0.0);
+        // NaN demand falls back to a vertical minimum thrust, no NaN out.
+        let a = allocate([f64::NAN, f64::NAN, f64::NAN], 0.0, &p);
+        assert_eq!((a.u1, a.phi_d, a.theta_d), (p.fz_min, 0.0, 0.0));
+    }
+
+    #[test]
+    fn validation_names_the_parameter() {
+        let ok = AllocationParams::default();
+        assert!(ok.validate().is_ok());
+        let e = AllocationParams { u1_max: 0.0, ..ok }
+            .validate()
+            .unwrap_err();
+        assert!(e.contains("u1_max = 0"), "{e}");
+        let e = AllocationParams {
+            max_tilt: -0.1,
+            ..ok
+        }
+        .validate()
+        .unwrap_err();
+        assert!(e.contains("max_tilt = -0.1"), "{e}");
+        let e = AllocationParams {
+            fz_min: f64::NAN,
+            ..ok
+        }
+        .validate()
+        .unwrap_err();
+        assert!(e.contains("fz_min = NaN"), "{e}");
+        let e = AllocationParams { u1_min: -1.0, ..ok }
+            .validate()
+            .unwrap_err();
+        assert!(e.contains("u1_min = -1"), "{e}");
+    }
+}

@@ -1,1 +1,305 @@
-//! (being written)
+//! Linear ADRC in Gao's bandwidth parameterisation, one translational axis — the "LADRC"
+//! comparison controller of Tables 2 and 3.
+//!
+//! Z. Gao, "Scaling and bandwidth-parameterization based controller tuning", Proceedings of the
+//! 2003 American Control Conference, pp. 4989–4996. The observer is the same linear ESO as the
+//! paper's method ([`super::eso`], observer bandwidth `ω_o`, gains `3ω_o, 3ω_o², ω_o³`, exact
+//! ZOH, nominal input gain `b0 = 1/m`, gravity in the lumped disturbance), and the control law is
+//!
+//! ```text
+//! u = [ω_c² (x_d − Z1) + 2ω_c (ẋ_d − Z2) + ẍ_d − Z3] / b0          (N)
+//! ```
+//!
+//! — a PD on the *observer's* position and velocity (Gao's form; the paper's method uses the
+//! measured position instead), closed-loop poles at `−ω_c` (double), and the disturbance
+//! estimate cancelled with the *fixed* gain `b0`.
+//!
+//! **Gains.** The paper's reference 38 gives no LADRC gains (errata item 11). Default
+//! `ω_c = √5 ≈ 2.236 rad/s`: `ω_c² = kp = 5`, the same natural frequency `√kp` as the paper's
+//! PD `s² + 8s + 5` (which is over-damped, ζ = 1.79), critically damped instead. With
+//! `use_paper_gains = true` the law uses `kp = 5`, `kd = 8` in place of `ω_c²`, `2ω_c` — then the
+//! only differences from the ESO-RBF law are the fixed gain and `Z1` in place of the measured
+//! position.
+
+use super::eso::Eso;
+use super::eso_rbf::validate_context;
+use super::law::{AxisContext, AxisEstimates, AxisLaw, AxisReference};
+use crate::persist_fields;
+
+/// Parameters of the LADRC law (the same on all three axes).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LadrcParams {
+    /// Observer bandwidth ω_o, rad/s. Default 20 (as the paper's ESO).
+    pub omega_o: f64,
+    /// Controller bandwidth ω_c, rad/s. Default √5 ≈ 2.236.
+    pub omega_c: f64,
+    /// Use `kp`, `kd` instead of `ω_c²`, `2ω_c`. Default false.
+    pub use_paper_gains: bool,
+    /// Position gain used with `use_paper_gains`, 1/s². Default 5.
+    pub kp: f64,
+    /// Velocity gain used with `use_paper_gains`, 1/s. Default 8.
+    pub kd: f64,
+    /// Start the ESO's velocity at the reference velocity (true) or at zero (false, default).
+    pub start_at_reference_velocity: bool,
+}
+
+impl Default for LadrcParams {
+    fn default() -> Self {
+        LadrcParams {
+            omega_o: 20.0,
+            omega_c: 5.0f64.sqrt(),
+            use_paper_gains: false,
+            kp: 5.0,
+            kd: 8.0,
+            start_at_reference_velocity: false,
+        }
+    }
+}
+
+impl LadrcParams {
+    pub fn validate(&self) -> Result<(), String> {
+        let checks = [
+            (
+                "omega_o",
+                self.omega_o,
+                "the observer bandwidth must be positive",
+            ),
+            (
+                "omega_c",
+                self.omega_c,
+                "the controller bandwidth must be positive",
+            ),
+            ("kp", self.kp, "the position gain must be positive"),
+            ("kd", self.kd, "the velocity gain must be positive"),
+        ];
+        for (n, v, why) in checks {
+            if !v.is_finite() {
+                return Err(format!(
+                    "Parameter {n} = {v} is invalid: it must be a finite number."
+                ));
+            }
+            if v <= 0.0 {
+                return Err(format!("Parameter {n} = {v} is invalid: {why}."));
+            }
+        }
+        Ok(())
+    }
+
+    /// The `(kp, kd)` the law uses: `(ω_c², 2ω_c)` or the paper's gains.
+    pub fn gains(&self) -> (f64, f64) {
+        if self.use_paper_gains {
+            (self.kp, self.kd)
+        } else {
+            (self.omega_c * self.omega_c, 2.0 * self.omega_c)
+        }
+    }
+}
+
+/// The LADRC law on one axis.
+#[derive(Debug, Clone)]
+pub struct Ladrc {
+    p: LadrcParams,
+    ctx: AxisContext,
+    kp: f64,
+    kd: f64,
+    eso: Eso,
+    last_y: f64,
+    u_cmd: f64,
+    z_used: [f64; 3],
+    pending: bool,
+}
+
+persist_fields!(Ladrc {
+    eso,
+    last_y,
+    u_cmd,
+    z_used,
+    pending
+});
+
+impl Ladrc {
+    pub fn new(params: &LadrcParams, ctx: &AxisContext) -> Result<Ladrc, String> {
+        params.validate()?;
+        validate_context(ctx)?;
+        let (kp, kd) = params.gains();
+        let mut law = Ladrc {
+            p: *params,
+            ctx: *ctx,
+            kp,
+            kd,
+            eso: Eso::new(params.omega_o, ctx.nominal_gain, ctx.dt),
+            last_y: 0.0,
+            u_cmd: 0.0,
+            z_used: [0.0; 3],
+            pending: false,
+        };
+        law.reset(0.0, &AxisReference::default());
+        Ok(law)
+    }
+
+    pub fn params(&self) -> &LadrcParams {
+        &self.p
+    }
+}
+
+impl AxisLaw for Ladrc {
+    fn reset(&mut self, pos: f64, reference: &AxisReference) {
+        let v0 = if self.p.start_at_reference_velocity {
+            reference.vel
+        } else {
+            0.0
+        };
+        self.eso.reset([pos, v0, -self.ctx.gravity]);
+        self.last_y = pos;
+        self.u_cmd = self.ctx.gravity / self.ctx.nominal_gain;
+        self.z_used = self.eso.z();
+        self.pending = false;
+    }
+
+    fn update(&mut self, pos: f64, r: &AxisReference) -> f64 {
+        if self.pending {
+            self.eso.update(self.last_y, self.u_cmd);
+        }
+        let z = self.eso.z();
+        let u0 = self.kp * (r.pos - z[0]) + self.kd * (r.vel - z[1]) + r.acc;
+        let u = (u0 - z[2]) / self.ctx.nominal_gain;
+        self.z_used = z;
+        self.last_y = pos;
+        self.u_cmd = u;
+        self.pending = true;
+        u
+    }
+
+    fn applied(&mut self, u_applied: f64) {
+        self.eso.update(self.last_y, u_applied);
+        self.pending = false;
+    }
+
+    fn estimates(&self) -> AxisEstimates {
+        AxisEstimates {
+            pos: self.z_used[0],
+            vel: self.z_used[1],
+            disturbance: self.z_used[2] + self.ctx.gravity,
+            gain: self.ctx.nominal_gain,
+            weight_norm: 0.0,
+        }
+    }
+
+    fn clone_box(&self) -> Box<dyn AxisLaw> {
+        Box::new(self.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::law::Axis;
+    use crate::persist::{Persist, StateReader, StateWriter};
+
+    fn ctx() -> AxisContext {
+        AxisContext {
+            axis: Axis::Z,
+            dt: 1e-3,
+            nominal_gain: 1.0 / 1.2,
+            gravity: 9.8,
+        }
+    }
+
+    fn run(law: &mut Ladrc, n: usize, d: f64) -> (Vec<f64>, f64) {
+        let (mut x, mut v, dt) = (0.0f64, 0.0f64, 1e-3);
+        let mut us = Vec::new();
+        let mut last_err = 0.0;
+        for k in 0..n {
+            let t = k as f64 * dt;
+            let r = AxisReference {
+                pos: 1.0,
+                vel: 0.0,
+                acc: 0.0,
+            };
+            let u = law.update(x, &r).clamp(0.0, 30.0);
+            law.applied(u);
+            us.push(u);
+            let a = u / 1.2 - 9.8 + if t > 5.0 { d } else { 0.0 };
+            x += v * dt + 0.5 * a * dt * dt;
+            v += a * dt;
+            last_err = 1.0 - x;
+        }
+        (us, last_err)
+    }
+
+    #[test]
+    fn hover_trim_and_step_with_disturbance() {
+        let mut law = Ladrc::new(&LadrcParams::default(), &ctx()).unwrap();
+        law.reset(
+            1.0,
+            &AxisReference {
+                pos: 1.0,
+                vel: 0.0,
+                acc: 0.0,
+            },
+        );
+        let u = law.update(
+            1.0,
+            &AxisReference {
+                pos: 1.0,
+                vel: 0.0,
+                acc: 0.0,
+            },
+        );
+        assert!((u - 11.76).abs() < 1e-12);
+        // From the ground to 1 m, then a constant 2 m/s² disturbance from t = 5 s: the ESO
+        // removes it, so the final error is ~0.
+        let mut law = Ladrc::new(&LadrcParams::default(), &ctx()).unwrap();
+        law.reset(0.0, &AxisReference::default());
+        let (_, e) = run(&mut law, 15_000, 2.0);
+        assert!(e.abs() < 1e-3, "final error {e}");
+        assert!((law.estimates().disturbance - 2.0).abs() < 1e-3);
+        // Paper gains give a different response.
+        let mut lp = Ladrc::new(
+            &LadrcParams {
+                use_paper_gains: true,
+                ..Default::default()
+            },
+            &ctx(),
+        )
+        .unwrap();
+        lp.reset(0.0, &AxisReference::default());
+        let (u_paper, _) = run(&mut lp, 2000, 0.0);
+        let mut ld = Ladrc::new(&LadrcParams::default(), &ctx()).unwrap();
+        ld.reset(0.0, &AxisReference::default());
+        let (u_def, _) = run(&mut ld, 2000, 0.0);
+        assert!(u_paper.iter().zip(&u_def).any(|(a, b)| (a - b).abs() > 0.1));
+    }
+
+    #[test]
+    fn persist_and_validate() {
+        let mut a = Ladrc::new(&LadrcParams::default(), &ctx()).unwrap();
+        a.reset(0.0, &AxisReference::default());
+        run(&mut a, 300, 0.0);
+        let mut w = StateWriter::new();
+        a.save(&mut w);
+        let bytes = w.into_bytes();
+        let mut b = Ladrc::new(&LadrcParams::default(), &ctx()).unwrap();
+        b.load(&mut StateReader::new(&bytes)).unwrap();
+        let r = AxisReference {
+            pos: 0.3,
+            vel: 0.1,
+            acc: 0.0,
+        };
+        assert_eq!(a.update(0.2, &r).to_bits(), b.update(0.2, &r).to_bits());
+        let e = LadrcParams {
+            omega_c: 0.0,
+            ..Default::default()
+        }
+        .validate()
+        .unwrap_err();
+        assert!(e.contains("omega_c = 0"), "{e}");
+        let e = LadrcParams {
+            omega_o: f64::NAN,
+            ..Default::default()
+        }
+        .validate()
+        .unwrap_err();
+        assert!(e.contains("omega_o = NaN"), "{e}");
+    }
+}

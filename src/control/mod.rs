@@ -19,6 +19,7 @@ pub mod mftsmc;
 pub mod smc;
 
 // Shared by every algorithm: reference, allocation, attitude loop.
+pub mod algorithms;
 pub mod allocation;
 pub mod attitude;
 pub mod command_filter;

@@ -57,9 +57,18 @@ pub fn index_html(info: &ModelInfo) -> String {
                     .collect::<Vec<_>>()
                     .join(", "),
             ),
-            Type::Boolean { start } => ("Boolean".into(), String::new(), start.to_string(), String::new()),
+            Type::Boolean { start } => (
+                "Boolean".into(),
+                String::new(),
+                start.to_string(),
+                String::new(),
+            ),
         };
-        let start = if v.kind.has_start() { start } else { "(calculated)".into() };
+        let start = if v.kind.has_start() {
+            start
+        } else {
+            "(calculated)".into()
+        };
         let _ = writeln!(
             o,
             "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
@@ -78,9 +87,19 @@ pub fn index_html(info: &ModelInfo) -> String {
     if !info.enum_types.is_empty() {
         o.push_str("<h2>Enumerations</h2>\n");
         for t in info.enum_types {
-            let _ = writeln!(o, "<h3>{}</h3>\n<p>{}</p>\n<ul>", escape(t.name), escape(t.description));
+            let _ = writeln!(
+                o,
+                "<h3>{}</h3>\n<p>{}</p>\n<ul>",
+                escape(t.name),
+                escape(t.description)
+            );
             for (n, val, d) in t.items {
-                let _ = writeln!(o, "<li><code>{val}</code> {}: {}</li>", escape(n), escape(d));
+                let _ = writeln!(
+                    o,
+                    "<li><code>{val}</code> {}: {}</li>",
+                    escape(n),
+                    escape(d)
+                );
             }
             o.push_str("</ul>\n");
         }

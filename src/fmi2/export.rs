@@ -178,7 +178,12 @@ unsafe fn slice<'a, T>(p: *const T, n: usize, f: Function, what: &str) -> CallRe
     Ok(std::slice::from_raw_parts(p, n))
 }
 
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, f: Function, what: &str) -> CallResult<&'a mut [T]> {
+unsafe fn slice_mut<'a, T>(
+    p: *mut T,
+    n: usize,
+    f: Function,
+    what: &str,
+) -> CallResult<&'a mut [T]> {
     if n == 0 {
         return Ok(&mut []);
     }
@@ -310,7 +315,11 @@ pub unsafe fn instantiate<M: Model>(
             env: functions.componentEnvironment,
             name: c_string(name.as_deref().unwrap_or("")),
         };
-        let log = Logger::new(name.clone().unwrap_or_default(), Box::new(sink), logging_on != 0);
+        let log = Logger::new(
+            name.clone().unwrap_or_default(),
+            Box::new(sink),
+            logging_on != 0,
+        );
         let info = M::info();
         let fail = |msg: String| {
             log.status(Status::Error, &msg);
@@ -568,7 +577,9 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
         } else {
             // A state returned earlier: overwrite it in place (FMI 2.0 §2.1.8).
             let b = state_box::<M>(*slot).ok_or_else(|| {
-                Fail::error("fmi2GetFMUstate: *FMUstate is neither NULL nor an FMU state of this FMU.")
+                Fail::error(
+                    "fmi2GetFMUstate: *FMUstate is neither NULL nor an FMU state of this FMU.",
+                )
             })?;
             b.snap = snap;
         }
@@ -615,7 +626,9 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     with::<M>(c, f, |inst| {
         let out = out_ptr(size, f, "size")?;
         let b = state_box::<M>(state).ok_or_else(|| {
-            Fail::error("fmi2SerializedFMUstateSize: FMUstate is NULL or not an FMU state of this FMU.")
+            Fail::error(
+                "fmi2SerializedFMUstateSize: FMUstate is NULL or not an FMU state of this FMU.",
+            )
         })?;
         *out = inst.serialize(&b.snap).len();
         Ok(())
@@ -671,9 +684,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 }
 
 pub unsafe fn not_provided<M: Model>(c: fmi2Component, f: Function, why: &str) -> fmi2Status {
-    with::<M>(c, f, |_| {
-        Err(Fail::error(format!("{}: {why}.", f.name())))
-    })
+    with::<M>(c, f, |_| Err(Fail::error(format!("{}: {why}.", f.name()))))
 }
 
 pub unsafe fn do_step<M: Model>(
@@ -779,7 +790,10 @@ mod tests {
             Some(PathBuf::from("/a/b"))
         );
         assert_eq!(resource_path("file:/a%2Fb"), Some(PathBuf::from("/a/b")));
-        assert_eq!(resource_path("/plain/path"), Some(PathBuf::from("/plain/path")));
+        assert_eq!(
+            resource_path("/plain/path"),
+            Some(PathBuf::from("/plain/path"))
+        );
         assert_eq!(resource_path("http://example.com/x"), None);
         assert_eq!(resource_path("file:///bad%zz"), None);
     }

@@ -211,8 +211,7 @@ impl<M: Model> Instance<M> {
 
     fn refresh_initial_outputs(&mut self) {
         if self.state == State::InitializationMode && self.outputs_stale {
-            self.model
-                .init_outputs(&mut self.values, self.start_time);
+            self.model.init_outputs(&mut self.values, self.start_time);
             self.outputs_stale = false;
         }
     }

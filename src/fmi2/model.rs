@@ -3,7 +3,7 @@
 
 use super::logging::{Category, Logger, Status};
 use super::variables::{EnumType, Values, Variable};
-use crate::persist::Persist;
+use crate::persist::{Persist, StateError, StateReader};
 use std::path::Path;
 
 /// `<DefaultExperiment>`.
@@ -75,6 +75,18 @@ pub trait Model: Persist + Clone + Send + 'static {
         start_time: f64,
         ctx: &Context<'_>,
     ) -> Result<(), String>;
+
+    /// Reads a serialized model state (`fmi2DeSerializeFMUstate`). `values` are the snapshot's
+    /// variable values, parameters included, for models whose structure depends on them.
+    fn restore(
+        _values: &Values,
+        _start_time: f64,
+        r: &mut StateReader<'_>,
+    ) -> Result<Self, StateError> {
+        let mut m = Self::new();
+        m.load(r)?;
+        Ok(m)
+    }
 
     /// Advances from `t` by `h > 0` with the inputs held in `values`, then writes the outputs.
     fn do_step(

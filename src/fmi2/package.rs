@@ -55,5 +55,6 @@ pub fn write_fmu(info: &ModelInfo, shared_library: &Path, out: &Path) -> Result<
     }
     zip.finish()
         .map_err(|e| format!("Cannot finish {}: {e}.", tmp.display()))?;
-    std::fs::rename(&tmp, out).map_err(|e| format!("Cannot move {} into place: {e}.", out.display()))
+    std::fs::rename(&tmp, out)
+        .map_err(|e| format!("Cannot move {} into place: {e}.", out.display()))
 }

@@ -178,8 +178,7 @@ pub fn deserialize<M: Model>(b: &[u8]) -> Result<Snapshot<M>, String> {
     for v in values.boolean.iter_mut() {
         *v = r.bool().map_err(e)?;
     }
-    let mut model = M::new();
-    r.get(&mut model)
+    let model = M::restore(&values, start_time, &mut r)
         .map_err(|err| format!("the model state could not be read: {err}"))?;
     r.finish().map_err(e)?;
     if !(time.is_finite() && start_time.is_finite() && last_successful_time.is_finite()) {

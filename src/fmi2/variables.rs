@@ -183,7 +183,12 @@ pub struct Variable {
 }
 
 impl Variable {
-    pub const fn real(kind: Kind, start: f64, unit: &'static str, description: &'static str) -> Self {
+    pub const fn real(
+        kind: Kind,
+        start: f64,
+        unit: &'static str,
+        description: &'static str,
+    ) -> Self {
         Variable {
             name: "",
             vr: 0,

@@ -311,7 +311,11 @@ impl<'a> Fmu<'a> {
                 self.c,
                 i32::from(on),
                 ptrs.len(),
-                if ptrs.is_empty() { ptr::null() } else { ptrs.as_ptr() },
+                if ptrs.is_empty() {
+                    ptr::null()
+                } else {
+                    ptrs.as_ptr()
+                },
             )
         }
     }
@@ -456,13 +460,9 @@ pub fn call(f: &Fmu, p: &Profile, helper: &Fmu, name: &str) -> u32 {
                 ptr::null(),
                 ptr::null_mut(),
             ),
-            "fmi2SetRealInputDerivatives" => (a.set_real_input_derivatives.unwrap())(
-                c,
-                ptr::null(),
-                0,
-                ptr::null(),
-                ptr::null(),
-            ),
+            "fmi2SetRealInputDerivatives" => {
+                (a.set_real_input_derivatives.unwrap())(c, ptr::null(), 0, ptr::null(), ptr::null())
+            }
             "fmi2GetRealOutputDerivatives" => (a.get_real_output_derivatives.unwrap())(
                 c,
                 ptr::null(),
@@ -614,7 +614,12 @@ pub fn run(f: &Fmu, p: &Profile, t0: f64, h: f64, steps: usize) -> Vec<Vec<f64>>
     let mut t = t0;
     for k in 0..steps {
         (p.drive)(f, k, t);
-        assert_eq!(f.do_step(t, h), OK, "step {k} at t = {t}: {}", f.last_message());
+        assert_eq!(
+            f.do_step(t, h),
+            OK,
+            "step {k} at t = {t}: {}",
+            f.last_message()
+        );
         t = t0 + (k + 1) as f64 * h;
         let (s, v) = f.get_reals(&p.outputs);
         assert_eq!(s, OK);
@@ -667,7 +672,11 @@ pub fn state_round_trips(api: &Api, p: &Profile, h: f64, before: usize, after: u
     let check_untouched = |what: &str| {
         let (s, now) = probe.get_reals(&p.outputs);
         assert_eq!(s, OK);
-        assert_eq!(bits(&[now]), bits(&[outputs_before.clone()]), "{what} changed the outputs");
+        assert_eq!(
+            bits(&[now]),
+            bits(std::slice::from_ref(&outputs_before)),
+            "{what} changed the outputs"
+        );
         assert_eq!(probe.set_state(good), OK, "{}", probe.last_message());
     };
     for n in 0..bytes.len() {

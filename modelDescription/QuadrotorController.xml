@@ -1,0 +1,589 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="QuadrotorController"
+  guid="{dcee9cd7-8c4d-8eaf-226e-8592bfae24fe}"
+  description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
+  generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
+  version="0.1.0"
+  variableNamingConvention="flat"
+  numberOfEventIndicators="0">
+  <CoSimulation
+    modelIdentifier="QuadrotorController"
+    needsExecutionTool="false"
+    canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="false"
+    maxOutputDerivativeOrder="0"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="1/kg">
+      <BaseUnit kg="-1"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="1/s2">
+      <BaseUnit s="-2"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="Algorithm" description="The position-control law.">
+      <Enumeration>
+        <Item name="eso_rbf" value="1" description="The paper&apos;s ESO + adaptive RBF-network controller, eqs. (4)-(22)."/>
+        <Item name="ladrc" value="2" description="Linear ADRC, Gao&apos;s bandwidth form: the same ESO with a fixed input gain."/>
+        <Item name="smc" value="3" description="Classical sliding mode with a boundary layer, no disturbance estimate."/>
+        <Item name="mftsmc" value="4" description="Model-free nonsingular terminal sliding mode with a time-delay estimate."/>
+        <Item name="adfoc" value="5" description="Adaptive fractional-order sliding mode with backstepping (Gruenwald-Letnikov)."/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Trajectory" description="The reference the controller follows.">
+      <Enumeration>
+        <Item name="external" value="1" description="The reference inputs x_ref ... psi_ref."/>
+        <Item name="case1" value="2" description="Paper Case 1, eq. (35): x = 5 sin(t/3), y = -5 sin(t/3) cos(t/3), z = 0.7 t."/>
+        <Item name="case2" value="3" description="Paper Case 2 helix: x = 5 sin(t/3), y = 5 cos(t/3), z = 0.8 t."/>
+        <Item name="hover" value="4" description="The flight experiment: hover at [0, 0, 1] m."/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Adaptation" description="Discretisation of the weight update (22).">
+      <Enumeration>
+        <Item name="explicit" value="1" description="The paper&apos;s: control with the current weights, then a forward-Euler update (a ~30 Hz limit cycle in z at gamma = 1000)."/>
+        <Item name="semi_implicit" value="2" description="Update the weights first, then control with the new weights."/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Notices from the model (limits and projections activating, initialization details)."/>
+    <Category name="logStatusWarning" description="Messages of calls that return fmi2Warning."/>
+    <Category name="logStatusDiscard" description="Messages of calls that return fmi2Discard."/>
+    <Category name="logStatusError" description="Messages of calls that return fmi2Error (always with the values involved)."/>
+    <Category name="logStatusFatal" description="Messages of calls that return fmi2Fatal."/>
+    <Category name="logAll" description="All of the categories above."/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="sample_period" valueReference="0" description="Controller sample period." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="1e-6" max="1.0" start="0.001"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="m" valueReference="1" description="Nominal mass (Table 1): the nominal gain 1/m of every law and the hover trim." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" start="1.2"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="g" valueReference="2" description="Nominal gravitational acceleration (Table 1)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" start="9.8"/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="l" valueReference="3" description="Nominal arm length (Table 1), for the attitude loop." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.16"/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="Ix" valueReference="4" description="Nominal roll inertia (Table 1)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.017"/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="Iy" valueReference="5" description="Nominal pitch inertia (Table 1)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.017"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="Iz" valueReference="6" description="Nominal yaw inertia (Table 1)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.028"/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="max_tilt" valueReference="7" description="Tilt limit of the commanded thrust vector (35 degrees)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="0.61"/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="u1_min" valueReference="8" description="Minimum total thrust." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="u1_max" valueReference="9" description="Maximum total thrust (about 2.5 m g)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" start="30.0"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="fz_min" valueReference="10" description="Minimum vertical thrust component kept by the tilt limit." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" start="1.0"/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="att_omega" valueReference="11" description="Attitude-loop bandwidth: kp = omega^2, kd = 2 zeta omega." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="20.0"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="att_zeta" valueReference="12" description="Attitude-loop damping ratio (1: critical)." causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.0"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="u2_max" valueReference="13" description="Limit on |u2| (1000 N: effectively none)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" start="1000.0"/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="u3_max" valueReference="14" description="Limit on |u3| (1000 N: effectively none)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" start="1000.0"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="u4_max" valueReference="15" description="Limit on |u4| (1000 N m: effectively none)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m" start="1000.0"/>
+    </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="cmd_filter_omega" valueReference="16" description="Natural frequency of the attitude command filters (desired rates come from them)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="40.0"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="cmd_filter_zeta" valueReference="17" description="Damping ratio of the attitude command filters." causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.0"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="omega_o" valueReference="18" description="eso_rbf: ESO bandwidth; beta = 3w, 3w^2, w^3 (20: the paper&apos;s 60, 1200, 8000)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="20.0"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="kp" valueReference="19" description="eso_rbf: position gain kp of eq. (21)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s2" start="5.0"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="kd" valueReference="20" description="eso_rbf: velocity gain kd of eq. (21)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="8.0"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="gamma" valueReference="21" description="eso_rbf: adaptation gain of eq. (22) (0 freezes the weights)." causality="parameter" variability="fixed" initial="exact">
+      <Real start="1000.0"/>
+    </ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="rbf_center_span" valueReference="22" description="eso_rbf: RBF centres evenly on [-span, span], the same on both inputs (1: the paper&apos;s c = -1, -0.5, 0, 0.5, 1)." causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.0"/>
+    </ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="rbf_width" valueReference="23" description="eso_rbf: Gaussian width b of eq. (20)." causality="parameter" variability="fixed" initial="exact">
+      <Real start="3.0"/>
+    </ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="g_hat_min" valueReference="24" description="eso_rbf: lower bound of the projection of G-hat (0.5/m)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/kg" start="0.4166666666666667"/>
+    </ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="g_hat_max" valueReference="25" description="eso_rbf: upper bound of the projection of G-hat (2/m)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/kg" start="1.6666666666666667"/>
+    </ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="weight_norm_max" valueReference="26" description="eso_rbf: cap on the norm of the network weights." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/kg" start="100.0"/>
+    </ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="ladrc_omega_o" valueReference="27" description="ladrc: ESO bandwidth." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="20.0"/>
+    </ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="ladrc_omega_c" valueReference="28" description="ladrc: controller bandwidth (sqrt(5): the same kp = 5 as the paper&apos;s law)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="2.23606797749979"/>
+    </ScalarVariable>
+    <!-- index 30 -->
+    <ScalarVariable name="ladrc_kp" valueReference="29" description="ladrc: position gain with ladrc_use_paper_gains." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s2" start="5.0"/>
+    </ScalarVariable>
+    <!-- index 31 -->
+    <ScalarVariable name="ladrc_kd" valueReference="30" description="ladrc: velocity gain with ladrc_use_paper_gains." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="8.0"/>
+    </ScalarVariable>
+    <!-- index 32 -->
+    <ScalarVariable name="smc_lambda" valueReference="31" description="smc: sliding-surface slope." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="2.5"/>
+    </ScalarVariable>
+    <!-- index 33 -->
+    <ScalarVariable name="smc_k" valueReference="32" description="smc: linear reaching gain." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="3.0"/>
+    </ScalarVariable>
+    <!-- index 34 -->
+    <ScalarVariable name="smc_eta" valueReference="33" description="smc: switching gain (above the largest expected disturbance)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" start="8.0"/>
+    </ScalarVariable>
+    <!-- index 35 -->
+    <ScalarVariable name="smc_phi" valueReference="34" description="smc: boundary-layer thickness." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" start="1.0"/>
+    </ScalarVariable>
+    <!-- index 36 -->
+    <ScalarVariable name="smc_observer_omega" valueReference="35" description="smc: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="40.0"/>
+    </ScalarVariable>
+    <!-- index 37 -->
+    <ScalarVariable name="mftsmc_alpha_ratio" valueReference="36" description="mftsmc: alpha of the ultra-local model as a multiple of 1/m." causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.0"/>
+    </ScalarVariable>
+    <!-- index 38 -->
+    <ScalarVariable name="mftsmc_filter_omega" valueReference="37" description="mftsmc: low-pass cut-off of the time-delay estimate of F." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="30.0"/>
+    </ScalarVariable>
+    <!-- index 39 -->
+    <ScalarVariable name="mftsmc_beta" valueReference="38" description="mftsmc: terminal-surface gain beta." causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.5"/>
+    </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="mftsmc_p" valueReference="39" description="mftsmc: exponent numerator p (1 &lt; p/q &lt; 2)." causality="parameter" variability="fixed" initial="exact">
+      <Real start="5.0"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="mftsmc_q" valueReference="40" description="mftsmc: exponent denominator q." causality="parameter" variability="fixed" initial="exact">
+      <Real start="3.0"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="mftsmc_k" valueReference="41" description="mftsmc: reaching gain." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" start="5.0"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="mftsmc_phi" valueReference="42" description="mftsmc: boundary layer on s." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.1"/>
+    </ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="mftsmc_observer_omega" valueReference="43" description="mftsmc: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="40.0"/>
+    </ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="adfoc_c1" valueReference="44" description="adfoc: backstepping gain on e1." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="2.0"/>
+    </ScalarVariable>
+    <!-- index 46 -->
+    <ScalarVariable name="adfoc_c2" valueReference="45" description="adfoc: backstepping gain on e2." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="3.0"/>
+    </ScalarVariable>
+    <!-- index 47 -->
+    <ScalarVariable name="adfoc_lambda" valueReference="46" description="adfoc: weight of the fractional integral in the surface." causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.0"/>
+    </ScalarVariable>
+    <!-- index 48 -->
+    <ScalarVariable name="adfoc_order" valueReference="47" description="adfoc: fractional order a in (0, 1); the surface uses D^(a-1)." causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.8"/>
+    </ScalarVariable>
+    <!-- index 49 -->
+    <ScalarVariable name="adfoc_gamma" valueReference="48" description="adfoc: adaptation rate of the switching gain." causality="parameter" variability="fixed" initial="exact">
+      <Real start="5.0"/>
+    </ScalarVariable>
+    <!-- index 50 -->
+    <ScalarVariable name="adfoc_sigma" valueReference="49" description="adfoc: sigma-modification of the adaptive gain." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.05"/>
+    </ScalarVariable>
+    <!-- index 51 -->
+    <ScalarVariable name="adfoc_epsilon" valueReference="50" description="adfoc: width of the smooth switching function tanh(s/epsilon)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" start="0.2"/>
+    </ScalarVariable>
+    <!-- index 52 -->
+    <ScalarVariable name="adfoc_rho0" valueReference="51" description="adfoc: initial switching gain." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 53 -->
+    <ScalarVariable name="adfoc_observer_omega" valueReference="52" description="adfoc: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="40.0"/>
+    </ScalarVariable>
+    <!-- index 54 -->
+    <ScalarVariable name="x" valueReference="53" description="Measured position x, world frame (z up)." causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 55 -->
+    <ScalarVariable name="y" valueReference="54" description="Measured position y." causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 56 -->
+    <ScalarVariable name="z" valueReference="55" description="Measured position z." causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 57 -->
+    <ScalarVariable name="phi" valueReference="56" description="Measured roll angle." causality="input" variability="continuous">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 58 -->
+    <ScalarVariable name="theta" valueReference="57" description="Measured pitch angle." causality="input" variability="continuous">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 59 -->
+    <ScalarVariable name="psi" valueReference="58" description="Measured yaw angle." causality="input" variability="continuous">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 60 -->
+    <ScalarVariable name="phi_dot" valueReference="59" description="Measured roll-angle rate." causality="input" variability="continuous">
+      <Real unit="rad/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 61 -->
+    <ScalarVariable name="theta_dot" valueReference="60" description="Measured pitch-angle rate." causality="input" variability="continuous">
+      <Real unit="rad/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 62 -->
+    <ScalarVariable name="psi_dot" valueReference="61" description="Measured yaw-angle rate." causality="input" variability="continuous">
+      <Real unit="rad/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 63 -->
+    <ScalarVariable name="x_ref" valueReference="62" description="Reference position x (trajectory = external)." causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 64 -->
+    <ScalarVariable name="y_ref" valueReference="63" description="Reference position y." causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 65 -->
+    <ScalarVariable name="z_ref" valueReference="64" description="Reference position z." causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 66 -->
+    <ScalarVariable name="vx_ref" valueReference="65" description="Reference velocity x." causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 67 -->
+    <ScalarVariable name="vy_ref" valueReference="66" description="Reference velocity y." causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 68 -->
+    <ScalarVariable name="vz_ref" valueReference="67" description="Reference velocity z." causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 69 -->
+    <ScalarVariable name="ax_ref" valueReference="68" description="Reference acceleration x (feed-forward)." causality="input" variability="continuous">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 70 -->
+    <ScalarVariable name="ay_ref" valueReference="69" description="Reference acceleration y." causality="input" variability="continuous">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 71 -->
+    <ScalarVariable name="az_ref" valueReference="70" description="Reference acceleration z." causality="input" variability="continuous">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 72 -->
+    <ScalarVariable name="psi_ref" valueReference="71" description="Reference yaw angle." causality="input" variability="continuous">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 73 -->
+    <ScalarVariable name="u1" valueReference="72" description="Total thrust." causality="output" variability="discrete" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 74 -->
+    <ScalarVariable name="u2" valueReference="73" description="Roll input (a force entering as l/Ix u2, erratum 12)." causality="output" variability="discrete" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 75 -->
+    <ScalarVariable name="u3" valueReference="74" description="Pitch input (a force entering as l/Iy u3)." causality="output" variability="discrete" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 76 -->
+    <ScalarVariable name="u4" valueReference="75" description="Yaw torque." causality="output" variability="discrete" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <!-- index 77 -->
+    <ScalarVariable name="phi_d" valueReference="76" description="Desired roll angle (command-filtered)." causality="output" variability="discrete" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- index 78 -->
+    <ScalarVariable name="theta_d" valueReference="77" description="Desired pitch angle (command-filtered)." causality="output" variability="discrete" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- index 79 -->
+    <ScalarVariable name="psi_d" valueReference="78" description="Desired yaw angle (command-filtered)." causality="output" variability="discrete" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- index 80 -->
+    <ScalarVariable name="x_hat" valueReference="79" description="Estimated position x (ESO Z1, or the law&apos;s observer)." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 81 -->
+    <ScalarVariable name="y_hat" valueReference="80" description="Estimated position y." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 82 -->
+    <ScalarVariable name="z_hat" valueReference="81" description="Estimated position z." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 83 -->
+    <ScalarVariable name="vx_hat" valueReference="82" description="Estimated velocity x (ESO Z2)." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 84 -->
+    <ScalarVariable name="vy_hat" valueReference="83" description="Estimated velocity y." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 85 -->
+    <ScalarVariable name="vz_hat" valueReference="84" description="Estimated velocity z." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 86 -->
+    <ScalarVariable name="d_hat_x" valueReference="85" description="Estimated lumped disturbance x (ESO Z3), comparable with the plant&apos;s d_x." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 87 -->
+    <ScalarVariable name="d_hat_y" valueReference="86" description="Estimated lumped disturbance y." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 88 -->
+    <ScalarVariable name="d_hat_z" valueReference="87" description="Estimated lumped disturbance z, gravity excluded (Z3 + g)." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 89 -->
+    <ScalarVariable name="g_hat_x" valueReference="88" description="Network estimate G-hat of the input gain, x (eq. 19)." causality="output" variability="discrete" initial="calculated">
+      <Real unit="1/kg"/>
+    </ScalarVariable>
+    <!-- index 90 -->
+    <ScalarVariable name="g_hat_y" valueReference="89" description="G-hat, y." causality="output" variability="discrete" initial="calculated">
+      <Real unit="1/kg"/>
+    </ScalarVariable>
+    <!-- index 91 -->
+    <ScalarVariable name="g_hat_z" valueReference="90" description="G-hat, z." causality="output" variability="discrete" initial="calculated">
+      <Real unit="1/kg"/>
+    </ScalarVariable>
+    <!-- index 92 -->
+    <ScalarVariable name="weight_norm" valueReference="91" description="Norm of all adaptive weights (network weights; adfoc: switching gains)." causality="output" variability="discrete" initial="calculated">
+      <Real unit="1/kg"/>
+    </ScalarVariable>
+    <!-- index 93 -->
+    <ScalarVariable name="e_x" valueReference="92" description="Tracking error x_d - x." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 94 -->
+    <ScalarVariable name="e_y" valueReference="93" description="Tracking error y_d - y." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 95 -->
+    <ScalarVariable name="e_z" valueReference="94" description="Tracking error z_d - z." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 96 -->
+    <ScalarVariable name="x_d" valueReference="95" description="Reference position x in use." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 97 -->
+    <ScalarVariable name="y_d" valueReference="96" description="Reference position y in use." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 98 -->
+    <ScalarVariable name="z_d" valueReference="97" description="Reference position z in use." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 99 -->
+    <ScalarVariable name="algorithm" valueReference="0" description="The position-control law." causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Algorithm" start="1"/>
+    </ScalarVariable>
+    <!-- index 100 -->
+    <ScalarVariable name="trajectory" valueReference="1" description="The reference." causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Trajectory" start="2"/>
+    </ScalarVariable>
+    <!-- index 101 -->
+    <ScalarVariable name="adaptation" valueReference="2" description="eso_rbf: discretisation of the weight update (22); semi_implicit by default (see the documentation for the measured figures)." causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Adaptation" start="2"/>
+    </ScalarVariable>
+    <!-- index 102 -->
+    <ScalarVariable name="rbf_nodes" valueReference="3" description="eso_rbf: number of Gaussian nodes (eq. 20)." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="64" start="5"/>
+    </ScalarVariable>
+    <!-- index 103 -->
+    <ScalarVariable name="mftsmc_filter_order" valueReference="4" description="mftsmc: order of the low-pass filter on the estimate of F (1 or 2)." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="2" start="1"/>
+    </ScalarVariable>
+    <!-- index 104 -->
+    <ScalarVariable name="adfoc_memory_length" valueReference="5" description="adfoc: Gruenwald-Letnikov memory in samples (5000 = 5 s at 1 kHz)." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="1000000" start="5000"/>
+    </ScalarVariable>
+    <!-- index 105 -->
+    <ScalarVariable name="start_at_reference_velocity" valueReference="0" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 106 -->
+    <ScalarVariable name="ladrc_use_paper_gains" valueReference="1" description="ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c." causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 107 -->
+    <ScalarVariable name="ladrc_start_at_reference_velocity" valueReference="2" description="ladrc: start the ESO velocity at the reference velocity." causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 108 -->
+    <ScalarVariable name="adfoc_steady_history" valueReference="3" description="adfoc: fill the fractional memory with the initial error at reset." causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="73" dependencies=""/>
+      <Unknown index="74" dependencies=""/>
+      <Unknown index="75" dependencies=""/>
+      <Unknown index="76" dependencies=""/>
+      <Unknown index="77" dependencies=""/>
+      <Unknown index="78" dependencies=""/>
+      <Unknown index="79" dependencies=""/>
+      <Unknown index="80" dependencies=""/>
+      <Unknown index="81" dependencies=""/>
+      <Unknown index="82" dependencies=""/>
+      <Unknown index="83" dependencies=""/>
+      <Unknown index="84" dependencies=""/>
+      <Unknown index="85" dependencies=""/>
+      <Unknown index="86" dependencies=""/>
+      <Unknown index="87" dependencies=""/>
+      <Unknown index="88" dependencies=""/>
+      <Unknown index="89" dependencies=""/>
+      <Unknown index="90" dependencies=""/>
+      <Unknown index="91" dependencies=""/>
+      <Unknown index="92" dependencies=""/>
+      <Unknown index="93" dependencies=""/>
+      <Unknown index="94" dependencies=""/>
+      <Unknown index="95" dependencies=""/>
+      <Unknown index="96" dependencies=""/>
+      <Unknown index="97" dependencies=""/>
+      <Unknown index="98" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="73"/>
+      <Unknown index="74"/>
+      <Unknown index="75"/>
+      <Unknown index="76"/>
+      <Unknown index="77"/>
+      <Unknown index="78"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
+      <Unknown index="85"/>
+      <Unknown index="86"/>
+      <Unknown index="87"/>
+      <Unknown index="88"/>
+      <Unknown index="89"/>
+      <Unknown index="90"/>
+      <Unknown index="91"/>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
+      <Unknown index="94"/>
+      <Unknown index="95"/>
+      <Unknown index="96"/>
+      <Unknown index="97"/>
+      <Unknown index="98"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,101 @@
+//! `fmutool`: the packager of the two FMUs.
+//!
+//! ```text
+//! fmutool xml [--check]                       write (or check) modelDescription/*.xml
+//! fmutool package --lib-dir DIR --out DIR     build/fmu/<id>.fmu from DIR/lib<crate>.so
+//! ```
+//! Bad arguments: a one-line message and exit code 2.
+
+use quadrotor_controller::fmi2::{package, xml, ModelInfo};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// (model, shared-library file name cargo produces, committed description path)
+fn models() -> [(&'static ModelInfo, &'static str); 2] {
+    [
+        (
+            quadrotor_controller::fmu::info(),
+            "libquadrotor_controller.so",
+        ),
+        (quadrotor_plant::fmu::info(), "libquadrotor_plant.so"),
+    ]
+}
+
+fn root() -> PathBuf {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    p.canonicalize().unwrap_or(p)
+}
+
+fn description_path(info: &ModelInfo) -> PathBuf {
+    root()
+        .join("modelDescription")
+        .join(format!("{}.xml", info.model_identifier))
+}
+
+fn usage(msg: &str) -> ExitCode {
+    eprintln!(
+        "fmutool: {msg} (usage: fmutool xml [--check] | fmutool package --lib-dir DIR --out DIR)"
+    );
+    ExitCode::from(2)
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("xml") => {
+            let check = match args.get(1).map(String::as_str) {
+                None => false,
+                Some("--check") => true,
+                Some(other) => return usage(&format!("unknown option {other}")),
+            };
+            let mut stale = false;
+            for (info, _) in models() {
+                let path = description_path(info);
+                let want = xml::model_description(info);
+                if check {
+                    let have = std::fs::read_to_string(&path).unwrap_or_default();
+                    if have != want {
+                        eprintln!("{} is out of date; run scripts/fmutool xml", path.display());
+                        stale = true;
+                    }
+                } else if let Err(e) = std::fs::write(&path, want) {
+                    eprintln!("fmutool: cannot write {}: {e}", path.display());
+                    return ExitCode::FAILURE;
+                } else {
+                    println!("wrote {}", path.display());
+                }
+            }
+            if stale {
+                ExitCode::FAILURE
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Some("package") => {
+            let mut lib_dir = None;
+            let mut out = None;
+            let mut it = args[1..].iter();
+            while let Some(a) = it.next() {
+                match a.as_str() {
+                    "--lib-dir" => lib_dir = it.next().map(PathBuf::from),
+                    "--out" => out = it.next().map(PathBuf::from),
+                    other => return usage(&format!("unknown option {other}")),
+                }
+            }
+            let (Some(lib_dir), Some(out)) = (lib_dir, out) else {
+                return usage("package needs --lib-dir and --out");
+            };
+            for (info, lib) in models() {
+                let fmu = out.join(format!("{}.fmu", info.model_identifier));
+                if let Err(e) = package::write_fmu(info, &lib_dir.join(lib), &fmu) {
+                    eprintln!("fmutool: {e}");
+                    return ExitCode::FAILURE;
+                }
+                println!("wrote {}", fmu.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Some(other) => usage(&format!("unknown command {other}")),
+        None => usage("no command given"),
+    }
+}

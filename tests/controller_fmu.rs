@@ -1,0 +1,209 @@
+//! The controller FMU through its C functions (typed by the FMI 2.0 headers): the shared
+//! conformance suites for every algorithm, and behaviour specific to the controller.
+
+#[macro_use]
+mod harness;
+
+use harness::*;
+use quadrotor_controller::fmi2::xml;
+use quadrotor_controller::fmu::{ControllerModel, I, INFO, R};
+
+quadrotor_controller::fmi2_export!(@module controller_fmi, ControllerModel, fmi_sys::fmi2, []);
+
+fn api() -> Api {
+    fmi2_api!(controller_fmi)
+}
+
+fn profile(configure: fn(&Fmu)) -> Profile {
+    Profile {
+        guid: xml::guid(&INFO),
+        input: (R::z as u32, 0.1),
+        output: R::u1 as u32,
+        fixed_parameter: (R::kp as u32, 4.0),
+        out_of_range: (R::sample_period as u32, 2.0),
+        outputs: vec![
+            R::u1 as u32,
+            R::u2 as u32,
+            R::u3 as u32,
+            R::u4 as u32,
+            R::d_hat_x as u32,
+            R::g_hat_z as u32,
+            R::weight_norm as u32,
+        ],
+        configure,
+        // A wobbling measured position, so every filter and the network are busy.
+        drive: |f, k, t| {
+            let vals = [
+                0.3 * (2.0 * t).sin(),
+                -0.2 * t,
+                0.5 * t + 0.01 * ((k % 5) as f64),
+                0.01,
+                -0.02,
+            ];
+            let vrs = [
+                R::x as u32,
+                R::y as u32,
+                R::z as u32,
+                R::phi as u32,
+                R::theta as u32,
+            ];
+            assert_eq!(f.set_reals(&vrs, &vals), OK);
+        },
+    }
+}
+
+fn algorithm(f: &Fmu, index: i32) {
+    assert_eq!(f.set_integer(I::algorithm as u32, index), OK);
+}
+
+const CONFIGURE: [fn(&Fmu); 5] = [
+    |f| algorithm(f, 1),
+    |f| algorithm(f, 2),
+    |f| algorithm(f, 3),
+    |f| algorithm(f, 4),
+    |f| algorithm(f, 5),
+];
+
+#[test]
+fn every_function_in_every_state() {
+    assert_eq!(state_machine_matrix(&api(), &profile(CONFIGURE[0])), 150);
+}
+
+#[test]
+fn fmu_state_round_trips_for_every_algorithm() {
+    for configure in CONFIGURE {
+        state_round_trips(&api(), &profile(configure), 1e-3, 200, 200);
+    }
+}
+
+#[test]
+fn zero_error_at_hover_gives_hover_thrust_for_every_algorithm() {
+    let a = api();
+    for (k, configure) in CONFIGURE.iter().enumerate() {
+        let p = profile(*configure);
+        let f = Fmu::new(&a, &p.guid);
+        configure(&f);
+        assert_eq!(f.set_integer(I::trajectory as u32, 4), OK); // hover at [0, 0, 1]
+        f.initialize();
+        assert_eq!(f.set_real(R::z as u32, 1.0), OK);
+        let mut t = 0.0;
+        for _ in 0..500 {
+            assert_eq!(f.do_step(t, 1e-3), OK);
+            t += 1e-3;
+        }
+        let u = f
+            .get_reals(&[R::u1 as u32, R::u2 as u32, R::u3 as u32, R::u4 as u32])
+            .1;
+        assert!(
+            (u[0] - 1.2 * 9.8).abs() < 1e-6,
+            "algorithm {}: u1 = {}",
+            k + 1,
+            u[0]
+        );
+        for v in &u[1..] {
+            assert!(v.abs() < 1e-9, "algorithm {}: {u:?}", k + 1);
+        }
+    }
+}
+
+#[test]
+fn outputs_stay_finite_and_within_limits_under_saturation() {
+    let a = api();
+    for configure in CONFIGURE {
+        let p = profile(configure);
+        let f = Fmu::new(&a, &p.guid);
+        configure(&f);
+        f.initialize();
+        let mut t = 0.0;
+        for k in 0..2000 {
+            // The vehicle "measured" 50 m away and jumping: every limit is hit.
+            let z = if k % 400 < 200 { -50.0 } else { 50.0 };
+            assert_eq!(f.set_reals(&[R::x as u32, R::z as u32], &[z, z]), OK);
+            assert_eq!(f.do_step(t, 1e-3), OK, "{}", f.last_message());
+            t += 1e-3;
+            let v = f
+                .get_reals(&[R::u1 as u32, R::phi_d as u32, R::theta_d as u32])
+                .1;
+            assert!(v.iter().all(|x| x.is_finite()));
+            assert!((0.0..=30.0 + 1e-9).contains(&v[0]), "u1 = {}", v[0]);
+            let tilt = (v[1].cos() * v[2].cos()).acos();
+            assert!(tilt <= 0.61 + 1e-6, "tilt {tilt}");
+        }
+    }
+}
+
+#[test]
+fn nan_inputs_are_rejected_without_changing_the_state() {
+    let a = api();
+    let p = profile(CONFIGURE[0]);
+    let f = Fmu::new(&a, &p.guid);
+    f.initialize();
+    assert_eq!(f.do_step(0.0, 1e-3), OK);
+    let before = f.get_reals(&p.outputs).1;
+    let (_, good) = f.get_state();
+    assert_eq!(
+        f.set_reals(&[R::x as u32, R::y as u32], &[1.0, f64::NAN]),
+        ERROR
+    );
+    assert!(f.last_message().contains("y = NaN"), "{}", f.last_message());
+    assert_eq!(bits(&[f.get_reals(&p.outputs).1]), bits(&[before]));
+    // x was not set either: restoring the state, x is still 0.
+    assert_eq!(f.set_state(good), OK);
+    assert_eq!(f.get_real(R::x as u32), 0.0);
+    f.free_state(good);
+}
+
+#[test]
+fn impossible_settings_fail_initialization_naming_the_parameter() {
+    let a = api();
+    let p = profile(CONFIGURE[0]);
+    for (vr, value, needle) in [
+        (R::omega_o as u32, -3.0, "omega_o = -3"),
+        (R::kp as u32, 0.0, "kp = 0"),
+        (R::rbf_width as u32, -1.0, "width"),
+        (R::u1_max as u32, -1.0, "u1_m"),
+    ] {
+        let f = Fmu::new(&a, &p.guid);
+        assert_eq!(f.set_real(vr, value), OK);
+        assert_eq!(f.setup(0.0, None), OK);
+        assert_eq!(f.enter_init(), OK);
+        assert_eq!(f.exit_init(), ERROR);
+        assert!(
+            f.last_message().contains(needle),
+            "{needle}: {}",
+            f.last_message()
+        );
+    }
+}
+
+#[test]
+fn a_long_step_runs_every_sample_and_equals_short_steps() {
+    let a = api();
+    let p = profile(CONFIGURE[0]);
+    let run_with = |h: f64, n: usize| {
+        let f = Fmu::new(&a, &p.guid);
+        f.initialize();
+        assert_eq!(f.set_real(R::z as u32, 0.2), OK);
+        let mut t = 0.0;
+        for _ in 0..n {
+            assert_eq!(f.do_step(t, h), OK);
+            t += h;
+        }
+        f.get_reals(&p.outputs).1
+    };
+    // With held inputs, 10 steps of 10 ms run the same 100 samples as 100 steps of 1 ms.
+    assert_eq!(bits(&[run_with(1e-3, 100)]), bits(&[run_with(1e-2, 10)]));
+}
+
+#[test]
+fn committed_model_description_is_the_generated_one() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/modelDescription/QuadrotorController.xml"
+    );
+    let committed = std::fs::read_to_string(path).unwrap_or_default();
+    assert!(
+        committed == xml::model_description(&INFO),
+        "{path} differs from what the code generates: run `cargo run -p fmutool -- xml`"
+    );
+}

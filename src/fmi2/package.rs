@@ -58,3 +58,55 @@ pub fn write_fmu(info: &ModelInfo, shared_library: &Path, out: &Path) -> Result<
     std::fs::rename(&tmp, out)
         .map_err(|e| format!("Cannot move {} into place: {e}.", out.display()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_packagings_are_byte_identical() {
+        let dir = std::env::temp_dir().join(format!("fmu-pack-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let so = dir.join("lib.so");
+        std::fs::write(&so, b"\x7fELF not really a library").unwrap();
+        let info = crate::fmu::info();
+        let (a, b) = (dir.join("a/X.fmu"), dir.join("b/X.fmu"));
+        write_fmu(info, &so, &a).unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(1100)); // a different wall-clock second
+        write_fmu(info, &so, &b).unwrap();
+        let (da, db) = (std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+        assert_eq!(da, db);
+        // Entries sorted, with the fixed timestamp.
+        let mut zip = zip::ZipArchive::new(std::fs::File::open(&a).unwrap()).unwrap();
+        let names: Vec<String> = (0..zip.len())
+            .map(|i| zip.by_index(i).unwrap().name().unwrap().to_string())
+            .collect();
+        let mut sorted = names.clone();
+        sorted.sort();
+        assert_eq!(names, sorted);
+        assert_eq!(
+            names,
+            [
+                "binaries/linux64/QuadrotorController.so",
+                "documentation/index.html",
+                "modelDescription.xml"
+            ]
+        );
+        for i in 0..zip.len() {
+            let f = zip.by_index(i).unwrap();
+            assert_eq!(f.last_modified(), Some(DateTime::default()));
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_missing_library_is_a_clear_error() {
+        let err = write_fmu(
+            crate::fmu::info(),
+            Path::new("/nonexistent/lib.so"),
+            Path::new("/tmp/never.fmu"),
+        )
+        .unwrap_err();
+        assert!(err.contains("/nonexistent/lib.so"), "{err}");
+    }
+}

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{dcee9cd7-8c4d-8eaf-226e-8592bfae24fe}"
+  guid="{5a9c0564-9623-f2ab-056c-6678d40490ae}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   version="0.1.0"
@@ -101,211 +101,211 @@
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="m" valueReference="1" description="Nominal mass (Table 1): the nominal gain 1/m of every law and the hover trim." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" start="1.2"/>
+      <Real unit="kg" min="1e-6" start="1.2"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="g" valueReference="2" description="Nominal gravitational acceleration (Table 1)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" start="9.8"/>
+      <Real unit="m/s2" min="0.0" start="9.8"/>
     </ScalarVariable>
     <!-- index 4 -->
     <ScalarVariable name="l" valueReference="3" description="Nominal arm length (Table 1), for the attitude loop." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.16"/>
+      <Real unit="m" min="1e-9" start="0.16"/>
     </ScalarVariable>
     <!-- index 5 -->
     <ScalarVariable name="Ix" valueReference="4" description="Nominal roll inertia (Table 1)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="0.017"/>
+      <Real unit="kg.m2" min="1e-9" start="0.017"/>
     </ScalarVariable>
     <!-- index 6 -->
     <ScalarVariable name="Iy" valueReference="5" description="Nominal pitch inertia (Table 1)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="0.017"/>
+      <Real unit="kg.m2" min="1e-9" start="0.017"/>
     </ScalarVariable>
     <!-- index 7 -->
     <ScalarVariable name="Iz" valueReference="6" description="Nominal yaw inertia (Table 1)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" start="0.028"/>
+      <Real unit="kg.m2" min="1e-9" start="0.028"/>
     </ScalarVariable>
     <!-- index 8 -->
     <ScalarVariable name="max_tilt" valueReference="7" description="Tilt limit of the commanded thrust vector (35 degrees)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" start="0.61"/>
+      <Real unit="rad" min="0.0" max="1.5" start="0.61"/>
     </ScalarVariable>
     <!-- index 9 -->
     <ScalarVariable name="u1_min" valueReference="8" description="Minimum total thrust." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" start="0.0"/>
+      <Real unit="N" min="0.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 10 -->
     <ScalarVariable name="u1_max" valueReference="9" description="Maximum total thrust (about 2.5 m g)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" start="30.0"/>
+      <Real unit="N" min="0.0" start="30.0"/>
     </ScalarVariable>
     <!-- index 11 -->
     <ScalarVariable name="fz_min" valueReference="10" description="Minimum vertical thrust component kept by the tilt limit." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" start="1.0"/>
+      <Real unit="N" min="0.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 12 -->
     <ScalarVariable name="att_omega" valueReference="11" description="Attitude-loop bandwidth: kp = omega^2, kd = 2 zeta omega." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="20.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="20.0"/>
     </ScalarVariable>
     <!-- index 13 -->
     <ScalarVariable name="att_zeta" valueReference="12" description="Attitude-loop damping ratio (1: critical)." causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0"/>
+      <Real min="0.0" max="10.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 14 -->
     <ScalarVariable name="u2_max" valueReference="13" description="Limit on |u2| (1000 N: effectively none)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" start="1000.0"/>
+      <Real unit="N" min="0.0" start="1000.0"/>
     </ScalarVariable>
     <!-- index 15 -->
     <ScalarVariable name="u3_max" valueReference="14" description="Limit on |u3| (1000 N: effectively none)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" start="1000.0"/>
+      <Real unit="N" min="0.0" start="1000.0"/>
     </ScalarVariable>
     <!-- index 16 -->
     <ScalarVariable name="u4_max" valueReference="15" description="Limit on |u4| (1000 N m: effectively none)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.m" start="1000.0"/>
+      <Real unit="N.m" min="0.0" start="1000.0"/>
     </ScalarVariable>
     <!-- index 17 -->
     <ScalarVariable name="cmd_filter_omega" valueReference="16" description="Natural frequency of the attitude command filters (desired rates come from them)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="40.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
     </ScalarVariable>
     <!-- index 18 -->
     <ScalarVariable name="cmd_filter_zeta" valueReference="17" description="Damping ratio of the attitude command filters." causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0"/>
+      <Real min="0.0" max="10.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 19 -->
     <ScalarVariable name="omega_o" valueReference="18" description="eso_rbf: ESO bandwidth; beta = 3w, 3w^2, w^3 (20: the paper&apos;s 60, 1200, 8000)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="20.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="20.0"/>
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable name="kp" valueReference="19" description="eso_rbf: position gain kp of eq. (21)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s2" start="5.0"/>
+      <Real unit="1/s2" min="0.0" max="10000.0" start="5.0"/>
     </ScalarVariable>
     <!-- index 21 -->
     <ScalarVariable name="kd" valueReference="20" description="eso_rbf: velocity gain kd of eq. (21)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" start="8.0"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="8.0"/>
     </ScalarVariable>
     <!-- index 22 -->
     <ScalarVariable name="gamma" valueReference="21" description="eso_rbf: adaptation gain of eq. (22) (0 freezes the weights)." causality="parameter" variability="fixed" initial="exact">
-      <Real start="1000.0"/>
+      <Real min="0.0" max="1000000000.0" start="1000.0"/>
     </ScalarVariable>
     <!-- index 23 -->
     <ScalarVariable name="rbf_center_span" valueReference="22" description="eso_rbf: RBF centres evenly on [-span, span], the same on both inputs (1: the paper&apos;s c = -1, -0.5, 0, 0.5, 1)." causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0"/>
+      <Real min="0.0" max="1000.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 24 -->
     <ScalarVariable name="rbf_width" valueReference="23" description="eso_rbf: Gaussian width b of eq. (20)." causality="parameter" variability="fixed" initial="exact">
-      <Real start="3.0"/>
+      <Real min="0.0" max="1000.0" start="3.0"/>
     </ScalarVariable>
     <!-- index 25 -->
     <ScalarVariable name="g_hat_min" valueReference="24" description="eso_rbf: lower bound of the projection of G-hat (0.5/m)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/kg" start="0.4166666666666667"/>
+      <Real unit="1/kg" min="0.0" start="0.4166666666666667"/>
     </ScalarVariable>
     <!-- index 26 -->
     <ScalarVariable name="g_hat_max" valueReference="25" description="eso_rbf: upper bound of the projection of G-hat (2/m)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/kg" start="1.6666666666666667"/>
+      <Real unit="1/kg" min="0.0" start="1.6666666666666667"/>
     </ScalarVariable>
     <!-- index 27 -->
     <ScalarVariable name="weight_norm_max" valueReference="26" description="eso_rbf: cap on the norm of the network weights." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/kg" start="100.0"/>
+      <Real unit="1/kg" min="0.0" start="100.0"/>
     </ScalarVariable>
     <!-- index 28 -->
     <ScalarVariable name="ladrc_omega_o" valueReference="27" description="ladrc: ESO bandwidth." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="20.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="20.0"/>
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="ladrc_omega_c" valueReference="28" description="ladrc: controller bandwidth (sqrt(5): the same kp = 5 as the paper&apos;s law)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="2.23606797749979"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="2.23606797749979"/>
     </ScalarVariable>
     <!-- index 30 -->
     <ScalarVariable name="ladrc_kp" valueReference="29" description="ladrc: position gain with ladrc_use_paper_gains." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s2" start="5.0"/>
+      <Real unit="1/s2" min="0.0" max="10000.0" start="5.0"/>
     </ScalarVariable>
     <!-- index 31 -->
     <ScalarVariable name="ladrc_kd" valueReference="30" description="ladrc: velocity gain with ladrc_use_paper_gains." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" start="8.0"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="8.0"/>
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable name="smc_lambda" valueReference="31" description="smc: sliding-surface slope." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" start="2.5"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="2.5"/>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="smc_k" valueReference="32" description="smc: linear reaching gain." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" start="3.0"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="3.0"/>
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="smc_eta" valueReference="33" description="smc: switching gain (above the largest expected disturbance)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" start="8.0"/>
+      <Real unit="m/s2" min="0.0" max="10000.0" start="8.0"/>
     </ScalarVariable>
     <!-- index 35 -->
     <ScalarVariable name="smc_phi" valueReference="34" description="smc: boundary-layer thickness." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" start="1.0"/>
+      <Real unit="m/s" min="0.0" max="10000.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="smc_observer_omega" valueReference="35" description="smc: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="40.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
     </ScalarVariable>
     <!-- index 37 -->
     <ScalarVariable name="mftsmc_alpha_ratio" valueReference="36" description="mftsmc: alpha of the ultra-local model as a multiple of 1/m." causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0"/>
+      <Real min="0.0" max="1000.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 38 -->
     <ScalarVariable name="mftsmc_filter_omega" valueReference="37" description="mftsmc: low-pass cut-off of the time-delay estimate of F." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="30.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="30.0"/>
     </ScalarVariable>
     <!-- index 39 -->
     <ScalarVariable name="mftsmc_beta" valueReference="38" description="mftsmc: terminal-surface gain beta." causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.5"/>
+      <Real min="0.0" max="10000.0" start="1.5"/>
     </ScalarVariable>
     <!-- index 40 -->
     <ScalarVariable name="mftsmc_p" valueReference="39" description="mftsmc: exponent numerator p (1 &lt; p/q &lt; 2)." causality="parameter" variability="fixed" initial="exact">
-      <Real start="5.0"/>
+      <Real min="0.0" max="1000.0" start="5.0"/>
     </ScalarVariable>
     <!-- index 41 -->
     <ScalarVariable name="mftsmc_q" valueReference="40" description="mftsmc: exponent denominator q." causality="parameter" variability="fixed" initial="exact">
-      <Real start="3.0"/>
+      <Real min="0.0" max="1000.0" start="3.0"/>
     </ScalarVariable>
     <!-- index 42 -->
     <ScalarVariable name="mftsmc_k" valueReference="41" description="mftsmc: reaching gain." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" start="5.0"/>
+      <Real unit="m/s2" min="0.0" max="10000.0" start="5.0"/>
     </ScalarVariable>
     <!-- index 43 -->
     <ScalarVariable name="mftsmc_phi" valueReference="42" description="mftsmc: boundary layer on s." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.1"/>
+      <Real unit="m" min="0.0" max="10000.0" start="0.1"/>
     </ScalarVariable>
     <!-- index 44 -->
     <ScalarVariable name="mftsmc_observer_omega" valueReference="43" description="mftsmc: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="40.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
     </ScalarVariable>
     <!-- index 45 -->
     <ScalarVariable name="adfoc_c1" valueReference="44" description="adfoc: backstepping gain on e1." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" start="2.0"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="2.0"/>
     </ScalarVariable>
     <!-- index 46 -->
     <ScalarVariable name="adfoc_c2" valueReference="45" description="adfoc: backstepping gain on e2." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" start="3.0"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="3.0"/>
     </ScalarVariable>
     <!-- index 47 -->
     <ScalarVariable name="adfoc_lambda" valueReference="46" description="adfoc: weight of the fractional integral in the surface." causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0"/>
+      <Real min="0.0" max="1000.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 48 -->
     <ScalarVariable name="adfoc_order" valueReference="47" description="adfoc: fractional order a in (0, 1); the surface uses D^(a-1)." causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.8"/>
+      <Real min="0.0" max="1.0" start="0.8"/>
     </ScalarVariable>
     <!-- index 49 -->
     <ScalarVariable name="adfoc_gamma" valueReference="48" description="adfoc: adaptation rate of the switching gain." causality="parameter" variability="fixed" initial="exact">
-      <Real start="5.0"/>
+      <Real min="0.0" max="1000000.0" start="5.0"/>
     </ScalarVariable>
     <!-- index 50 -->
     <ScalarVariable name="adfoc_sigma" valueReference="49" description="adfoc: sigma-modification of the adaptive gain." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="0.05"/>
+      <Real unit="s" min="0.0" max="1000.0" start="0.05"/>
     </ScalarVariable>
     <!-- index 51 -->
     <ScalarVariable name="adfoc_epsilon" valueReference="50" description="adfoc: width of the smooth switching function tanh(s/epsilon)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" start="0.2"/>
+      <Real unit="m/s" min="0.0" max="1000.0" start="0.2"/>
     </ScalarVariable>
     <!-- index 52 -->
     <ScalarVariable name="adfoc_rho0" valueReference="51" description="adfoc: initial switching gain." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" start="0.0"/>
+      <Real unit="m/s2" min="0.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 53 -->
     <ScalarVariable name="adfoc_observer_omega" valueReference="52" description="adfoc: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="40.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
     </ScalarVariable>
     <!-- index 54 -->
     <ScalarVariable name="x" valueReference="53" description="Measured position x, world frame (z up)." causality="input" variability="continuous">

@@ -157,11 +157,12 @@ fn nan_inputs_are_rejected_without_changing_the_state() {
 fn impossible_settings_fail_initialization_naming_the_parameter() {
     let a = api();
     let p = profile(CONFIGURE[0]);
+    // Inside the declared ranges (so fmi2SetReal accepts them) but impossible together.
     for (vr, value, needle) in [
-        (R::omega_o as u32, -3.0, "omega_o = -3"),
+        (R::omega_o as u32, 0.0, "omega_o = 0"),
         (R::kp as u32, 0.0, "kp = 0"),
-        (R::rbf_width as u32, -1.0, "width"),
-        (R::u1_max as u32, -1.0, "u1_m"),
+        (R::rbf_width as u32, 0.0, "width"),
+        (R::u1_max as u32, 5.0, "u1_m"),
     ] {
         let f = Fmu::new(&a, &p.guid);
         assert_eq!(f.set_real(vr, value), OK);
@@ -206,4 +207,28 @@ fn committed_model_description_is_the_generated_one() {
         committed == xml::model_description(&INFO),
         "{path} differs from what the code generates: run `cargo run -p fmutool -- xml`"
     );
+}
+
+#[test]
+fn reset_restores_the_start_state_for_every_algorithm() {
+    let a = api();
+    for configure in CONFIGURE {
+        let p = profile(configure);
+        let f = Fmu::new(&a, &p.guid);
+        let fly = |f: &Fmu| {
+            configure(f);
+            f.initialize();
+            bits(&run(f, &p, 0.0, 1e-3, 300))
+        };
+        let first = fly(&f);
+        assert_eq!(f.reset(), OK);
+        // After fmi2Reset every variable has its start value again (the algorithm too)...
+        assert_eq!(f.setup(0.0, None), OK);
+        assert_eq!(f.enter_init(), OK);
+        assert_eq!(f.get_integer(I::algorithm as u32), (OK, 1));
+        assert_eq!(f.get_real(R::u1 as u32), 1.2 * 9.8);
+        // ...and the same configuration flies bit for bit the same again.
+        assert_eq!(f.reset(), OK);
+        assert_eq!(fly(&f), first);
+    }
 }

@@ -58,3 +58,35 @@ def test_controller_simulates_standalone(controller_fmu):
     assert np.all(np.isfinite(u1))
     assert u1[-1] > 1.2 * 9.8
     assert np.all(res["z_d"] == 1.0)
+
+
+@pytest.mark.parametrize(
+    "models",
+    [
+        {"payload_model": "paper_case1", "disturbance_onset": 0.2},
+        {"payload_model": "paper_case2", "disturbance_onset": 0.2, "disturbance_as_force": True},
+        {"payload_model": "pendulum", "push_count": 3, "push_window": 0.5},
+        {"wind_model": "paper_white_noise"},
+        {"wind_model": "dryden"},
+        {"wind_model": "constant"},
+        {"rotor_model": "first_order"},
+        {"measurement_noise": True},
+    ],
+    ids=lambda m: ",".join(f"{k}={v}" for k, v in m.items()),
+)
+def test_plant_runs_with_each_model_on(plant_fmu, models):
+    md = fmpy.read_model_description(plant_fmu)
+    start = {}
+    for name, value in models.items():
+        var = next(v for v in md.modelVariables if v.name == name)
+        if var.type == "Enumeration":
+            value = next(i.value for i in var.declaredType.items if i.name == value)
+        start[name] = value
+    start.update({"u1": 1.4 * 9.8, "z0": 1.0})
+    res = fmpy.simulate_fmu(
+        plant_fmu, stop_time=1.0, step_size=1e-3, start_values=start,
+        output=["z", "z_true", "d_x", "d_z", "cable_tension", "u1_actual"],
+    )
+    for name in res.dtype.names:
+        assert np.all(np.isfinite(res[name])), name
+    assert res["time"][-1] == pytest.approx(1.0)

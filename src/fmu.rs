@@ -554,6 +554,38 @@ mod tests {
         assert_eq!(l, AlgorithmParams::default());
     }
 
+    /// Every rejection names the parameter by its FMU variable name: zero out each Real
+    /// parameter (where its range allows) for each algorithm, and when initialization refuses
+    /// it, the message must say "NAME = 0".
+    #[test]
+    fn validation_messages_use_the_fmu_names() {
+        use crate::fmi2::variables::Type;
+        let mut refused = 0;
+        for alg in Algorithm::ALL {
+            for var in VARIABLES.iter().filter(|v| v.kind == Kind::FixedParameter) {
+                let Type::Real { min, .. } = var.ty else {
+                    continue;
+                };
+                if min.is_some_and(|lo| lo > 0.0) {
+                    continue;
+                }
+                let mut v = Values::from_start(VARIABLES);
+                v.integer[I::algorithm as usize] = alg.index();
+                v.real[var.vr as usize] = 0.0;
+                if let Err(msg) = build(&v) {
+                    refused += 1;
+                    assert!(
+                        msg.contains(&format!("{} = 0", var.name)),
+                        "{} = 0 with {}: the message does not name it: {msg}",
+                        var.name,
+                        alg.name()
+                    );
+                }
+            }
+        }
+        assert!(refused > 30, "only {refused} refusals checked");
+    }
+
     #[test]
     fn enumerations_match_the_rust_enums() {
         for (name, value, _) in ALGORITHM.items {

@@ -65,14 +65,10 @@ impl Default for AttitudeParams {
 impl AttitudeParams {
     pub fn validate(&self) -> Result<(), String> {
         let positive = [
-            ("ix", self.ix, "the roll inertia must be positive"),
-            ("iy", self.iy, "the pitch inertia must be positive"),
-            ("iz", self.iz, "the yaw inertia must be positive"),
-            (
-                "arm_length",
-                self.arm_length,
-                "the arm length must be positive",
-            ),
+            ("Ix", self.ix, "the roll inertia must be positive"),
+            ("Iy", self.iy, "the pitch inertia must be positive"),
+            ("Iz", self.iz, "the yaw inertia must be positive"),
+            ("l", self.arm_length, "the arm length must be positive"),
             (
                 "att_omega",
                 self.att_omega,
@@ -321,6 +317,6 @@ mod tests {
         }
         .validate()
         .unwrap_err();
-        assert!(e.contains("ix = inf"), "{e}");
+        assert!(e.contains("Ix = inf"), "{e}");
     }
 }

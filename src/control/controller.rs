@@ -72,9 +72,9 @@ impl ControllerParams {
     /// Checks every parameter; the message is a full sentence naming parameter and value.
     pub fn validate(&self) -> Result<(), String> {
         let reals = [
-            ("dt", self.dt),
-            ("mass", self.mass),
-            ("gravity", self.gravity),
+            ("sample_period", self.dt),
+            ("m", self.mass),
+            ("g", self.gravity),
             ("cmd_filter_omega", self.cmd_filter_omega),
             ("cmd_filter_zeta", self.cmd_filter_zeta),
         ];
@@ -87,19 +87,19 @@ impl ControllerParams {
         }
         if self.dt <= 0.0 || self.dt > 0.1 {
             return Err(format!(
-                "Parameter dt = {} is invalid: the sample period must lie in (0, 0.1] s.",
+                "Parameter sample_period = {} is invalid: the sample period must lie in (0, 0.1] s.",
                 self.dt
             ));
         }
         if self.mass <= 0.0 {
             return Err(format!(
-                "Parameter mass = {} is invalid: the nominal mass must be positive.",
+                "Parameter m = {} is invalid: the nominal mass must be positive.",
                 self.mass
             ));
         }
         if self.gravity < 0.0 {
             return Err(format!(
-                "Parameter gravity = {} is invalid: gravity must not be negative.",
+                "Parameter g = {} is invalid: gravity must not be negative.",
                 self.gravity
             ));
         }
@@ -992,9 +992,9 @@ mod tests {
         let d = ControllerParams::default();
         assert!(d.validate().is_ok());
         let e = ControllerParams { dt: 0.0, ..d }.validate().unwrap_err();
-        assert!(e.contains("dt = 0"), "{e}");
+        assert!(e.contains("sample_period = 0"), "{e}");
         let e = ControllerParams { mass: -1.0, ..d }.validate().unwrap_err();
-        assert!(e.contains("mass = -1"), "{e}");
+        assert!(e.contains("m = -1"), "{e}");
         let e = ControllerParams {
             cmd_filter_omega: f64::NAN,
             ..d

@@ -181,7 +181,7 @@ impl EsoRbfParams {
             ("kp", self.kp),
             ("kd", self.kd),
             ("gamma", self.gamma),
-            ("rbf_centre_span", self.rbf_centre_span),
+            ("rbf_center_span", self.rbf_centre_span),
             ("rbf_width", self.rbf_width),
             ("g_hat_min", self.g_hat_min),
             ("g_hat_max", self.g_hat_max),

@@ -60,17 +60,17 @@ impl LadrcParams {
     pub fn validate(&self) -> Result<(), String> {
         let checks = [
             (
-                "omega_o",
+                "ladrc_omega_o",
                 self.omega_o,
                 "the observer bandwidth must be positive",
             ),
             (
-                "omega_c",
+                "ladrc_omega_c",
                 self.omega_c,
                 "the controller bandwidth must be positive",
             ),
-            ("kp", self.kp, "the position gain must be positive"),
-            ("kd", self.kd, "the velocity gain must be positive"),
+            ("ladrc_kp", self.kp, "the position gain must be positive"),
+            ("ladrc_kd", self.kd, "the velocity gain must be positive"),
         ];
         for (n, v, why) in checks {
             if !v.is_finite() {

@@ -12,16 +12,23 @@ extra delay. Connections are made by equal variable names (plant output ``x`` ->
 input ``x``, controller output ``u1`` -> plant input ``u1``). The value-reference arrays and
 buffers are allocated once; in the loop, the controller's input buffer *is* the first part of
 the plant's output buffer (and the plant's input buffer the first part of the controller's
-output buffer), so a connection costs no copy.
+output buffer), so a connection costs no copy. Those buffers are the rows of the recording
+itself (row k of preallocated arrays, addressed by two integer ranges), so recording costs no
+copy either; the FMI functions are called through ctypes prototypes of our own that take plain
+addresses, and the six statuses of a step are checked once (no fmpy wrapper per call).
+
+The result has n + 1 rows, t_0 .. t_n. Row k < n holds y(t_k) and the outputs of the
+controller's sample k (u_k, and the reference x_d(t_k) it used); the last row holds y(t_n)
+beside the outputs of sample n - 1, still held (there is no sample at the stop time).
 """
 
 from __future__ import annotations
 
 import ctypes
-import os
+import itertools
 import shutil
-import tempfile
 import time
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -43,6 +50,7 @@ except Exception:  # pragma: no cover - fmpy ships the proxy for linux64
     addLoggerProxy = None
 
 STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
+COUPLINGS = ("gauss-seidel", "jacobi", "fmpy-jacobi")
 
 
 class FmuError(RuntimeError):
@@ -57,6 +65,54 @@ class FmuError(RuntimeError):
         super().__init__(f"{unit}: {function} failed at t = {t:.6g} s: {last}")
 
 
+_SLAVES: "weakref.WeakValueDictionary[int, Slave]" = weakref.WeakValueDictionary()
+_NEXT_ID = itertools.count(1)
+
+
+def _register(slave) -> int:
+    env_id = next(_NEXT_ID)
+    _SLAVES[env_id] = slave
+    return env_id
+
+
+ORPHAN_MESSAGES: list[tuple[str, int, str, str]] = []
+"""(instance, status, category, message) of FMUs instantiated by others (e.g. fmpy's own
+``simulate_ssp``, whose callbacks carry no componentEnvironment) while our dispatcher holds
+fmpy's proxy; bounded to the last 1000."""
+
+
+def _dispatch(env, instance, status, category, message):
+    slave = _SLAVES.get(env) if env else None
+    if slave is not None:
+        slave._log(status, category or b"", message or b"")
+    else:
+        ORPHAN_MESSAGES.append(
+            (
+                (instance or b"").decode(errors="replace"),
+                status,
+                (category or b"").decode(errors="replace"),
+                (message or b"").decode(errors="replace"),
+            )
+        )
+        del ORPHAN_MESSAGES[:-1000]
+
+
+_DISPATCH_LOGGER = fmi2CallbackLoggerTYPE(_dispatch)
+_ALLOCATE = fmi2CallbackAllocateMemoryTYPE(calloc)
+_FREE = fmi2CallbackFreeMemoryTYPE(free)
+
+
+def claim_logger_proxy():
+    """Points fmpy's native logger proxy (one global target per process) at our dispatcher
+    again, in case other code registered its own logger since (fmpy's simulate_fmu does)."""
+    if addLoggerProxy is not None:
+        cb = fmi2CallbackFunctions()
+        cb.logger = _DISPATCH_LOGGER
+        cb.allocateMemory = _ALLOCATE
+        cb.freeMemory = _FREE
+        addLoggerProxy(ctypes.byref(cb))
+
+
 class Slave:
     """One FMU instance, with its log messages collected."""
 
@@ -68,11 +124,17 @@ class Slave:
         self.messages: list[tuple[int, str, str]] = []
         self._own_unzipdir = unzipdir is None
         self.unzipdir = unzipdir or extract(path)
-        self._logger = fmi2CallbackLoggerTYPE(self._log)
+        # fmpy's native logger proxy keeps ONE global target (the logger of the last callbacks
+        # struct it was given), so every FMU in the process logs through whichever Python
+        # logger was registered last. One process-wide dispatcher, never freed, routes each
+        # message to its Slave by the componentEnvironment we hand the FMU (instance name as
+        # a fallback).
+        self._env_id = _register(self)
         cb = fmi2CallbackFunctions()
-        cb.logger = self._logger
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        cb.logger = _DISPATCH_LOGGER
+        cb.allocateMemory = _ALLOCATE
+        cb.freeMemory = _FREE
+        cb.componentEnvironment = self._env_id
         if addLoggerProxy is not None:
             addLoggerProxy(ctypes.byref(cb))
         self._callbacks = cb
@@ -85,7 +147,7 @@ class Slave:
         self._call("fmi2Instantiate", lambda: self.fmu.instantiate(callbacks=cb, loggingOn=False), 0.0)
         self.time = 0.0
 
-    def _log(self, env, instance, status, category, message):
+    def _log(self, status, category, message):
         self.messages.append((status, category.decode(errors="replace"), message.decode(errors="replace")))
 
     def error_messages(self) -> list[str]:
@@ -153,9 +215,16 @@ class Slave:
             shutil.rmtree(self.unzipdir, ignore_errors=True)
 
 
-def _array(n):
-    arr = np.zeros(n, dtype=np.float64)
-    return arr, arr.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+_GET_SET = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p)
+_DO_STEP = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
+
+
+def _raw(fmu, name):
+    """A fresh ctypes function object for one FMI function of ``fmu``'s library, taking pointers
+    as plain addresses (fmpy's own function objects, shared with fmpy, are left untouched).
+    The loop calls these directly: no Python wrapper per call, the status is checked by the loop."""
+    proto = _DO_STEP if name == "fmi2DoStep" else _GET_SET
+    return proto((name, fmu.dll))
 
 
 @dataclass
@@ -203,12 +272,24 @@ class CoSimulation:
         record_plant: list[str] | None = None,
         record_controller: list[str] | None = None,
         start: float = 0.0,
+        coupling: str = "gauss-seidel",
     ) -> Result:
         """Flies ``duration`` seconds; on an FMU error returns what was recorded up to it, with
-        ``result.error`` set."""
+        ``result.error`` set.
+
+        ``coupling``: ``"gauss-seidel"`` (default: the plant gets u_k of the sample at t_k),
+        ``"jacobi"`` (both FMUs step on the values of the previous communication point: the
+        plant integrates [t_k, t_k + h) with u_{k-1}, the first step with the controller's
+        outputs before its first sample), or ``"fmpy-jacobi"`` (Jacobi with every connection
+        starting at 0, as ``fmpy.ssp.simulate_ssp`` does: the controller's first sample sees
+        y = 0 and the plant's first step gets u = 0). The row layout is the same for all three.
+        """
         if not (step > 0 and duration > 0):
             raise ValueError(f"duration and step must be positive (got {duration}, {step})")
+        if coupling not in COUPLINGS:
+            raise ValueError(f"coupling must be one of {', '.join(COUPLINGS)}, not {coupling!r}")
         c, p = self.controller, self.plant
+        claim_logger_proxy()
         if self._initialized:
             c.reset()
             p.reset()
@@ -223,52 +304,95 @@ class CoSimulation:
         rec_p = list(self.to_controller) + [n for n in (record_plant or []) if n not in self.to_controller]
         rec_c = list(self.to_plant) + [n for n in (record_controller or []) if n not in self.to_plant]
         n_p, n_c = len(rec_p), len(rec_c)
-        vr_p_out = (ctypes.c_uint * n_p)(*[p.vr(n) for n in rec_p])
-        vr_c_in = (ctypes.c_uint * len(self.to_controller))(*[c.vr(n) for n in self.to_controller])
-        vr_c_out = (ctypes.c_uint * n_c)(*[c.vr(n) for n in rec_c])
-        vr_p_in = (ctypes.c_uint * len(self.to_plant))(*[p.vr(n) for n in self.to_plant])
-        buf_p, ptr_p = _array(n_p)
-        buf_c, ptr_c = _array(n_c)
         n_conn_c, n_conn_p = len(self.to_controller), len(self.to_plant)
-        rows_p = np.full((n_steps + 1, n_p), np.nan)
-        rows_c = np.full((n_steps + 1, n_c), np.nan)
+        # Value references as C arrays, passed to the FMI functions by address.
+        vr_p_out = (ctypes.c_uint * n_p)(*[p.vr(n) for n in rec_p])
+        vr_c_in = (ctypes.c_uint * n_conn_c)(*[c.vr(n) for n in self.to_controller])
+        vr_c_out = (ctypes.c_uint * n_c)(*[c.vr(n) for n in rec_c])
+        vr_p_in = (ctypes.c_uint * n_conn_p)(*[p.vr(n) for n in self.to_plant])
+        a_vr_p_out, a_vr_c_in, a_vr_c_out, a_vr_p_in = (
+            ctypes.addressof(a) for a in (vr_p_out, vr_c_in, vr_c_out, vr_p_in)
+        )
+        # The recording *is* the buffer: each step the plant's outputs are read straight into
+        # row k of rows_p, whose first n_conn_c entries are then the controller's inputs, and
+        # the controller's outputs into row k of rows_c, whose first n_conn_p entries are the
+        # plant's inputs. No copy, no per-step allocation: the row addresses are two ranges.
+        rows_p = np.zeros((n_steps + 1, n_p), dtype=np.float64)
+        rows_c = np.zeros((n_steps + 1, n_c), dtype=np.float64)
+        stride_p, stride_c = 8 * n_p, 8 * n_c
+        base_p, base_c = rows_p.ctypes.data, rows_c.ctypes.data
+        times_list = [start + k * step for k in range(n_steps)]
 
-        cf, pf = c.fmu, p.fmu
-        cc, pc = cf.component, pf.component
-        c_get, c_set, c_step = cf.fmi2GetReal, cf.fmi2SetReal, cf.fmi2DoStep
-        p_get, p_set, p_step = pf.fmi2GetReal, pf.fmi2SetReal, pf.fmi2DoStep
+        c_get, c_set, c_step = _raw(c.fmu, "fmi2GetReal"), _raw(c.fmu, "fmi2SetReal"), _raw(c.fmu, "fmi2DoStep")
+        p_get, p_set, p_step = _raw(p.fmu, "fmi2GetReal"), _raw(p.fmu, "fmi2SetReal"), _raw(p.fmu, "fmi2DoStep")
+        cc, pc = c.fmu.component, p.fmu.component
         error = None
-        k = 0
-        t = start
+        k = n_steps
+        t = stop
+        statuses = None
         wall0 = time.perf_counter()
-        try:
-            for k in range(n_steps):
-                t = start + k * step
-                unit, fn = "plant", "fmi2GetReal"
-                p_get(pc, vr_p_out, n_p, ptr_p)
-                rows_p[k] = buf_p
-                unit, fn = "controller", "fmi2SetReal"
-                c_set(cc, vr_c_in, n_conn_c, ptr_p)
-                fn = "fmi2DoStep"
-                c_step(cc, t, step, 1)
-                fn = "fmi2GetReal"
-                c_get(cc, vr_c_out, n_c, ptr_c)
-                rows_c[k] = buf_c
-                unit, fn = "plant", "fmi2SetReal"
-                p_set(pc, vr_p_in, n_conn_p, ptr_c)
-                fn = "fmi2DoStep"
-                p_step(pc, t, step, 1)
-            k = n_steps
+        if coupling == "gauss-seidel":
+            for t, rp, rc in zip(
+                times_list,
+                range(base_p, base_p + stride_p * n_steps, stride_p),
+                range(base_c, base_c + stride_c * n_steps, stride_c),
+            ):
+                s1 = p_get(pc, a_vr_p_out, n_p, rp)
+                s2 = c_set(cc, a_vr_c_in, n_conn_c, rp)
+                s3 = c_step(cc, t, step, 1)
+                s4 = c_get(cc, a_vr_c_out, n_c, rc)
+                s5 = p_set(pc, a_vr_p_in, n_conn_p, rc)
+                s6 = p_step(pc, t, step, 1)
+                if (s1 | s2 | s3 | s4 | s5 | s6) > 1:  # fmi2Discard, fmi2Error, fmi2Fatal
+                    statuses = (s1, s2, s3, s4, s5, s6)
+                    break
+        else:
+            # Jacobi: the plant steps on the controller outputs of the previous row. Before the
+            # first step those are the controller's outputs after initialisation ("jacobi") or
+            # zeros ("fmpy-jacobi", which also feeds the controller's first sample zeros).
+            zeros_p = np.zeros(max(n_conn_c, 1))
+            before_c = np.zeros(n_c)
+            if coupling == "jacobi":
+                c_get(cc, a_vr_c_out, n_c, before_c.ctypes.data)
+            first_c_in = zeros_p.ctypes.data if coupling == "fmpy-jacobi" else base_p
+            for t, rp, rc, c_in, p_in in zip(
+                times_list,
+                range(base_p, base_p + stride_p * n_steps, stride_p),
+                range(base_c, base_c + stride_c * n_steps, stride_c),
+                itertools.chain((first_c_in,), range(base_p + stride_p, base_p + stride_p * n_steps, stride_p)),
+                itertools.chain((before_c.ctypes.data,), range(base_c, base_c + stride_c * (n_steps - 1), stride_c)),
+            ):
+                s1 = p_get(pc, a_vr_p_out, n_p, rp)
+                s2 = c_set(cc, a_vr_c_in, n_conn_c, c_in)
+                s3 = c_step(cc, t, step, 1)
+                s4 = c_get(cc, a_vr_c_out, n_c, rc)
+                s5 = p_set(pc, a_vr_p_in, n_conn_p, p_in)
+                s6 = p_step(pc, t, step, 1)
+                if (s1 | s2 | s3 | s4 | s5 | s6) > 1:
+                    statuses = (s1, s2, s3, s4, s5, s6)
+                    break
+        if statuses is not None:
+            k = int(round((t - start) / step))
+            for status, unit, fn in zip(
+                statuses,
+                ("plant", "controller", "controller", "controller", "plant", "plant"),
+                ("fmi2GetReal", "fmi2SetReal", "fmi2DoStep", "fmi2GetReal", "fmi2SetReal", "fmi2DoStep"),
+            ):
+                if status > 1:
+                    slave = c if unit == "controller" else p
+                    msgs = slave.error_messages() or [f"{fn} returned {STATUS[status] if status < len(STATUS) else status}"]
+                    error = FmuError(slave.name, fn, t, msgs)
+                    break
+        if error is None:
             t = stop
-            p_get(pc, vr_p_out, n_p, ptr_p)
-            rows_p[k] = buf_p
-            c_get(cc, vr_c_out, n_c, ptr_c)
-            rows_c[k] = buf_c
-        except FMICallException:
-            slave = c if unit == "controller" else p
-            error = FmuError(slave.name, fn, t, slave.error_messages())
+            s1 = p_get(pc, a_vr_p_out, n_p, base_p + stride_p * n_steps)
+            s2 = c_get(cc, a_vr_c_out, n_c, base_c + stride_c * n_steps)
+            if s1 > 1 or s2 > 1:
+                slave = p if s1 > 1 else c
+                error = FmuError(slave.name, "fmi2GetReal", t, slave.error_messages() or ["fmi2GetReal failed"])
+                k = n_steps
         wall = time.perf_counter() - wall0
-        last = k + 1 if error is None else k
+        last = n_steps + 1 if error is None else k
         times = start + np.arange(last) * step
         series = {}
         for i, n in enumerate(rec_p):

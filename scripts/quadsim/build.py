@@ -1,0 +1,75 @@
+"""The FMUs a run needs: built with scripts/build-fmus when missing or older than the sources."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+FMU_DIR = os.path.join(ROOT, "build", "fmu")
+CONTROLLER_FMU = os.path.join(FMU_DIR, "QuadrotorController.fmu")
+PLANT_FMU = os.path.join(FMU_DIR, "QuadrotorPlant.fmu")
+FMUS = (CONTROLLER_FMU, PLANT_FMU)
+
+# What the FMUs are built from: both crates, the packager, the manifests.
+SOURCE_TREES = ("src", os.path.join("plant_fmu", "src"), os.path.join("scripts", "fmutool", "src"))
+SOURCE_FILES = (
+    "Cargo.toml",
+    "Cargo.lock",
+    os.path.join("plant_fmu", "Cargo.toml"),
+    os.path.join("scripts", "fmutool", "Cargo.toml"),
+)
+
+
+class BuildError(RuntimeError):
+    pass
+
+
+def newest_source(root: str = ROOT) -> tuple[float, str]:
+    """(mtime, path) of the newest source file."""
+    newest = (0.0, "")
+    for tree in SOURCE_TREES:
+        for dirpath, _, files in os.walk(os.path.join(root, tree)):
+            for f in files:
+                p = os.path.join(dirpath, f)
+                try:
+                    m = os.stat(p).st_mtime
+                except OSError:
+                    continue
+                if m > newest[0]:
+                    newest = (m, p)
+    for f in SOURCE_FILES:
+        p = os.path.join(root, f)
+        if os.path.exists(p):
+            m = os.stat(p).st_mtime
+            if m > newest[0]:
+                newest = (m, p)
+    return newest
+
+
+def stale_reason(root: str = ROOT) -> str | None:
+    """Why the FMUs need a build, or None if they are up to date."""
+    missing = [p for p in FMUS if not os.path.exists(p)]
+    if missing:
+        return f"{os.path.relpath(missing[0], root)} is missing"
+    oldest = min(os.stat(p).st_mtime for p in FMUS)
+    m, src = newest_source(root)
+    if m > oldest:
+        return f"{os.path.relpath(src, root)} is newer than the FMUs"
+    return None
+
+
+def ensure_fmus(quiet: bool = False) -> tuple[str, str]:
+    """Builds the FMUs if needed (scripts/build-fmus) and returns their paths."""
+    reason = stale_reason()
+    if reason:
+        if not quiet:
+            print(f"building the FMUs ({reason}): scripts/build-fmus", file=sys.stderr, flush=True)
+        proc = subprocess.run([os.path.join(ROOT, "scripts", "build-fmus")], cwd=ROOT, stdout=sys.stderr)
+        if proc.returncode != 0:
+            raise BuildError(f"scripts/build-fmus failed with exit code {proc.returncode}")
+        still = stale_reason()
+        if still and not quiet:
+            print(f"warning: after scripts/build-fmus, {still}", file=sys.stderr, flush=True)
+    return CONTROLLER_FMU, PLANT_FMU

@@ -1,0 +1,536 @@
+"""The terminal table, DIR/report.md and the PNG figures of a scenario run."""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+from .runner import CSV_COLUMNS, unit_of
+from .scenarios import ALGORITHMS, AXES, ESTIMATORS
+
+COLORS = {
+    "eso_rbf": "#d62728",  # red: the paper's method
+    "ladrc": "#1f77b4",  # blue
+    "smc": "#2ca02c",  # green
+    "mftsmc": "#ff7f0e",  # orange
+    "adfoc": "#9467bd",  # purple
+}
+"""One colour per algorithm, the same in every figure of every scenario."""
+REF_STYLE = dict(color="black", linestyle="--", linewidth=1.2)
+
+METRIC_LABEL = {
+    "rmse": "RMSE",
+    "mean_abs_error": "mean |e|",
+    "mean_abs_error_after_onset": "mean |e| after onset",
+    "rmse_after_onset": "RMSE after onset",
+}
+
+
+def _f(v, width=7):
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-".rjust(width)
+    if abs(v) >= 100:
+        return f"{v:{width}.1f}"
+    return f"{v:{width}.4f}"
+
+
+def _secondary(metric: str) -> list[str]:
+    if metric == "rmse":
+        return ["rmse_after_onset"]
+    return ["mean_abs_error", "rmse_after_onset"]
+
+
+def _moved(doc: dict) -> dict:
+    """axis -> set of algorithms whose rank differs from the paper's."""
+    return {a: set(doc["ordering"][a].get("moved") or []) for a in AXES}
+
+
+def table_text(doc: dict) -> str:
+    metric = doc["paper_metric"]
+    algs = doc["algorithms"]
+    paper = doc["paper"]
+    moved = _moved(doc)
+    sec = _secondary(metric)
+    lines = []
+    lines.append(f"{doc['scenario']}: {doc['title']}")
+    lines.append(
+        f"  {doc['duration']:g} s, step {doc['step']:g} s, seed {doc['seed']}, onset {doc['onset']:g} s, "
+        f"engine {doc['engine']}; paper: {doc['paper_source'] or '-'}"
+    )
+    mlabel = METRIC_LABEL.get(metric, metric)
+    w = 8
+    group1 = 3 * (2 * (w + 1) + 1)
+    top = f"  {'':<10}|{(' ' + mlabel + ', m: ours / paper'):<{group1}}"
+    sub = f"  {'algorithm':<10}|" + "".join(f"{a + ' ours':>{w + 1}}{a + ' paper':>{w + 1}} " for a in AXES)
+    for s_ in sec:
+        title = f" {METRIC_LABEL.get(s_, s_)}, m"
+        top += f"|{title:<{3 * w + 1}}"
+        sub += "|" + "".join(f"{a:>{w}}" for a in AXES) + " "
+    top += "| loop"
+    sub += "|    s"
+    lines += [top, sub, "  " + "-" * (len(sub) - 2)]
+    order = [a for a in ALGORITHMS if a in algs or a in doc["errors"]]
+    for alg in order:
+        if alg in doc["errors"]:
+            e = doc["errors"][alg]
+            t = "?" if e["time"] is None else f"{e['time']:.6g}"
+            lines.append(f"  {alg:<10}| FMU error in {e['unit']}.{e['function']} at t = {t} s: {e['message']}")
+            continue
+        m = algs[alg]
+        row = f"  {alg:<10}|"
+        for a in AXES:
+            mark = "*" if alg in moved[a] else " "
+            pv = paper.get(alg, {}).get(a)
+            row += f"{_f(m[metric][a], w)}{mark}{_f(pv, w)}  "
+        for s_ in sec:
+            row += "|" + "".join(_f(m[s_][a], w) for a in AXES) + " "
+        row += f"|{m['wall_seconds']:5.2f}"
+        if m.get("lost"):
+            row += "  LOST (error > %g m at the end)" % doc.get("lost_threshold_m", 2.0)
+        lines.append(row)
+    if any(doc["ordering"][a].get("paper") for a in AXES):
+        lines.append(f"  {mlabel} in m. * = this controller's rank on that axis differs from the paper's.")
+    elif paper:
+        lines.append(f"  {mlabel} in m; the paper gives values for {', '.join(paper)} only: compared, not ranked.")
+    else:
+        lines.append(f"  {mlabel} in m; the paper prints no values for this case.")
+    for a in AXES:
+        o = doc["ordering"][a]
+        if o.get("paper"):
+            verdict = "DIFFERS" if o["differs"] else "same"
+            lines.append(
+                f"  ordering {a}: paper {' < '.join(o['paper'])}; ours {' < '.join(o['ours'])} -- {verdict}"
+            )
+    beat = []
+    for a in AXES:
+        b = doc["ordering"][a].get("beat_eso_rbf") or []
+        if b and "eso_rbf" in algs:
+            ref = algs["eso_rbf"][metric][a]
+            beat.append(f"{a}: " + ", ".join(f"{x} {algs[x][metric][a]:.4f}" for x in b) + f" <= eso_rbf {ref:.4f}")
+    if beat:
+        lines.append("  baselines doing as well as or better than eso_rbf (" + mlabel + "): " + "; ".join(beat))
+    elif "eso_rbf" in algs and len(algs) > 1:
+        lines.append(f"  eso_rbf has the lowest {mlabel} on every axis.")
+    return "\n".join(lines)
+
+
+# ---- report.md --------------------------------------------------------------------------------
+
+
+def _md_label(metric: str) -> str:
+    return METRIC_LABEL.get(metric, metric).replace("|e|", "abs. error")  # no '|' in a table
+
+
+def _md_table(doc: dict) -> list[str]:
+    metric = doc["paper_metric"]
+    algs = doc["algorithms"]
+    paper = doc["paper"]
+    moved = _moved(doc)
+    sec = _secondary(metric)
+    mlabel = _md_label(metric)
+    head = ["algorithm"]
+    for a in AXES:
+        head += [f"{a}: {mlabel}", f"{a}: paper"]
+    for s in sec:
+        head += [f"{a}: {_md_label(s)}" for a in AXES]
+    head += ["loop s", "real-time factor"]
+    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for alg in ALGORITHMS:
+        if alg in doc["errors"]:
+            e = doc["errors"][alg]
+            t = "?" if e["time"] is None else f"{e['time']:.6g}"
+            out.append(f"| {alg} | FMU error in {e['unit']}.{e['function']} at t = {t} s: {e['message']} |" + " |" * (len(head) - 2))
+            continue
+        if alg not in algs:
+            continue
+        m = algs[alg]
+        cells = [f"**{alg}**" if alg == "eso_rbf" else alg]
+        for a in AXES:
+            v = _f(m[metric][a]).strip() + (" \\*" if alg in moved[a] else "")
+            cells += [v, _f(paper.get(alg, {}).get(a)).strip()]
+        for s in sec:
+            cells += [_f(m[s][a]).strip() for a in AXES]
+        rtf = m.get("real_time_factor")
+        cells += [f"{m['wall_seconds']:.2f}", "-" if rtf is None else f"{rtf:.0f}"]
+        if m.get("lost"):
+            cells[0] += " (lost)"
+        out.append("| " + " | ".join(cells) + " |")
+    return out
+
+
+def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
+    doc = sr.metrics
+    sc = sr.scenario
+    metric = doc["paper_metric"]
+    mlabel = _md_label(metric)
+    L = [f"# {sc.name}: {sc.title}", ""]
+    if sc.paper_reference:
+        L += [f"Paper: {sc.paper_reference}.", ""]
+    if sc.description:
+        L += [sc.description, ""]
+    L += [
+        f"Run: {doc['duration']:g} s at a {doc['step']:g} s communication step, seed {doc['seed']}, "
+        f"disturbance onset {doc['onset']:g} s, engine `{doc['engine']}`. Reproduce with `{command}`.",
+        "",
+        "## Results beside the paper",
+        "",
+        f"{sc.table.get('title', mlabel)}. Paper: {doc['paper_source'] or 'no printed values'}. "
+        f"Our errors are the true position (no sensor noise) minus the reference the controller used, "
+        f"at every controller sample; \"after onset\" is t >= {doc['onset']:g} s.",
+        "",
+    ]
+    L += _md_table(doc)
+    L.append("")
+    if any(doc["ordering"][a].get("paper") for a in AXES):
+        L += ["\\* this controller's rank on that axis differs from its rank in the paper.", ""]
+    for a in AXES:
+        o = doc["ordering"][a]
+        if o.get("paper"):
+            L.append(
+                f"- ordering on {a}: paper {' < '.join(o['paper'])}; ours {' < '.join(o['ours'])}"
+                f" ({'differs' if o['differs'] else 'same'})"
+            )
+    if doc["paper_metric"] == "rmse":
+        for a in AXES:
+            o = (doc.get("ordering_after_onset") or {}).get(a) or {}
+            if o.get("paper"):
+                L.append(
+                    f"- ordering on {a} by the RMSE after the onset: ours {' < '.join(o['ours'])}"
+                    f" ({'differs from' if o['differs'] else 'same as'} the paper's whole-run ordering)"
+                )
+    algs = doc["algorithms"]
+    for a in AXES:
+        b = doc["ordering"][a].get("beat_eso_rbf") or []
+        if b:
+            L.append(f"- on {a}, " + ", ".join(f"{x} ({algs[x][metric][a]:.4f} m)" for x in b)
+                     + f" {'does' if len(b) == 1 else 'do'} as well as or better than eso_rbf ({algs['eso_rbf'][metric][a]:.4f} m)")
+    lost = [a for a, m in algs.items() if m.get("lost")]
+    if lost:
+        L.append(f"- lost (error above {doc['lost_threshold_m']:g} m in the last tenth of the run): {', '.join(lost)}")
+    L += ["", "### More metrics", ""]
+    head = ["algorithm"] + [f"{k} {a}" for k in ("mean abs", "max abs", "max abs after onset") for a in AXES]
+    L += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for alg, m in algs.items():
+        cells = [alg] + [_f(m[k][a]).strip() for k in ("mean_abs_error", "max_abs_error", "max_abs_error_after_onset") for a in AXES]
+        L.append("| " + " | ".join(cells) + " |")
+    L += ["", "Disturbance estimate RMSE after the onset (d_hat against the plant's true d, m/s^2; "
+          "smc and adfoc have no estimate):", ""]
+    L += ["| algorithm | x | y | z |", "|---|---|---|---|"]
+    for alg, m in algs.items():
+        d = m["disturbance_estimate_rmse"]
+        L.append(f"| {alg} | " + " | ".join(_f(d[a]).strip() for a in AXES) + " |")
+    if doc["errors"]:
+        L += ["", "## FMU errors", ""]
+        for alg, e in doc["errors"].items():
+            t = "?" if e["time"] is None else f"{e['time']:.6g}"
+            L.append(f"- **{alg}**: {e['unit']}.{e['function']} at t = {t} s: {e['message']} "
+                     f"(its time series up to the error is in {alg}.csv; it has no metrics)")
+    L += ["", "## Choices the paper leaves open", ""]
+    for k, v in sc.choices.items():
+        L.append(f"- **{k.replace('_', ' ')}**: {v}")
+    L += [
+        "",
+        "## Parameters",
+        "",
+        "Controller (every algorithm; `algorithm` set per run):",
+        "",
+        "```json",
+        _json(doc["controller_parameters"]),
+        "```",
+        "",
+        "Plant:",
+        "",
+        "```json",
+        _json(doc["plant_parameters"]),
+        "```",
+        "",
+    ]
+    if doc.get("algorithm_parameters"):
+        L += ["Per algorithm:", "", "```json", _json(doc["algorithm_parameters"]), "```", ""]
+    if doc.get("overrides"):
+        L += ["Command-line overrides (`--set`):", "", "```json", _json(doc["overrides"]), "```", ""]
+    L += [
+        f"Files: `metrics.json`, one `<algorithm>.csv` per algorithm (every {doc['csv_step']:g} s; "
+        "metrics use every step), and the figures. CSV columns and units: "
+        + ", ".join(f"`{c}` [{unit_of(c)}]" for c in CSV_COLUMNS) + ".",
+        "",
+    ]
+    L += ["## Figures", ""]
+    for fname, caption in figures:
+        L += [f"![{caption}]({fname})", "", f"*{caption}*", ""]
+    text = "\n".join(L)
+    with open(os.path.join(sr.out_dir, "report.md"), "w") as f:
+        f.write(text)
+    return text
+
+
+def _json(v) -> str:
+    import json
+
+    return json.dumps(v, indent=2)
+
+
+# ---- figures ------------------------------------------------------------------------------------
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    plt.rcParams.update({"font.size": 10, "axes.grid": True, "grid.alpha": 0.3, "legend.fontsize": 9})
+    return plt
+
+
+def _limits(values: list, pad=0.08):
+    vals = [np.asarray(v) for v in values if v is not None and len(v)]
+    if not vals:
+        return None
+    lo = min(float(np.nanmin(v)) for v in vals)
+    hi = max(float(np.nanmax(v)) for v in vals)
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return None
+    span = hi - lo if hi > lo else max(abs(hi), 1.0) * 0.1
+    return lo - pad * span, hi + pad * span
+
+
+def _label(alg, runs, metrics):
+    m = metrics["algorithms"].get(alg)
+    if m is None:
+        return f"{alg} (FMU error)"
+    return f"{alg} (lost)" if m.get("lost") else alg
+
+
+def _draw_order(runs: dict, doc: dict) -> list[str]:
+    """Lost algorithms first (underneath), then the others with eso_rbf last (on top)."""
+    lost = [a for a in runs if (doc["algorithms"].get(a) or {}).get("lost", True)]
+    rest = [a for a in ALGORITHMS if a in runs and a not in lost]
+    return lost + rest[::-1]
+
+
+def _legend(fig, ax_with_lines, ncol=6):
+    handles, labels = ax_with_lines.get_legend_handles_labels()
+    order = sorted(range(len(labels)), key=lambda i: (labels[i] != "reference", list(COLORS).index(labels[i].split()[0]) if labels[i].split()[0] in COLORS else -1))
+    fig.legend([handles[i] for i in order], [labels[i] for i in order], loc="upper center", ncol=ncol,
+               bbox_to_anchor=(0.5, 0.962), frameon=False)
+
+
+def _onset(ax, onset, duration):
+    if 0 < onset < duration:
+        ax.axvline(onset, color="0.4", linestyle=":", linewidth=1.0)
+
+
+def _save(fig, sr, fname, caption, out, top=0.935):
+    fig.tight_layout(rect=(0, 0, 1, top))
+    fig.savefig(os.path.join(sr.out_dir, fname), dpi=110)
+    out.append((fname, caption))
+
+
+def make_figures(sr) -> list[tuple[str, str]]:
+    """The PNG figures of a scenario run; returns [(file name, caption)]."""
+    plt = _plt()
+    doc = sr.metrics
+    runs = {a: r for a, r in sr.runs.items() if r.data}
+    if not runs:
+        return []
+    sc = sr.scenario
+    out = []
+    order = _draw_order(runs, doc)
+    lost = {a for a in runs if (doc["algorithms"].get(a) or {}).get("lost", True)}
+    scale_algs = [a for a in runs if a not in lost] or list(runs)
+    first = runs[scale_algs[0]].data
+    name = sc.name
+
+    def style(alg, lw=1.0):
+        return dict(color=COLORS[alg], linewidth=lw * (0.7 if alg in lost else 1.0),
+                    alpha=0.55 if alg in lost else 0.95, label=_label(alg, runs, doc))
+
+    # 1. 3D path with the reference (the paper's Figs. 4, 8, 11)
+    fig = plt.figure(figsize=(8.5, 7))
+    ax = fig.add_subplot(111, projection="3d")
+    ax.plot(first["x_d"], first["y_d"], first["z_d"], label="reference", **REF_STYLE)
+    for alg in order:
+        d = runs[alg].data
+        ax.plot(d["x_true"], d["y_true"], d["z_true"], **style(alg, 1.1))
+    for key, setter in (("x", ax.set_xlim), ("y", ax.set_ylim), ("z", ax.set_zlim)):
+        lim = _limits([first[f"{key}_d"]] + [runs[a].data[f"{key}_true"] for a in scale_algs])
+        if lim:
+            setter(*lim)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    _legend(fig, ax)
+    fig.suptitle(f"{name}: 3D path (true position) and the reference")
+    _save(fig, sr, "path3d.png", f"{name}: 3D path of every controller with the reference (cf. the paper's Figs. 4, 8, 11)", out)
+    plt.close(fig)
+
+    # 2. per-axis tracking and error (Figs. 5, 9, 12)
+    fig, axes = plt.subplots(3, 2, figsize=(13, 9.5), sharex=True)
+    for i, a in enumerate(AXES):
+        axp, axe = axes[i]
+        axp.plot(first["time"], first[f"{a}_d"], label="reference", **REF_STYLE)
+        errs = []
+        for alg in order:
+            d = runs[alg].data
+            e = d[f"{a}_true"] - d[f"{a}_d"]
+            axp.plot(d["time"], d[f"{a}_true"], **style(alg))
+            axe.plot(d["time"], e, **style(alg, 0.9))
+            if alg in scale_algs:
+                errs.append(e)
+        for ax, lim in ((axp, _limits([first[f"{a}_d"]] + [runs[x].data[f"{a}_true"] for x in scale_algs])),
+                        (axe, _limits(errs))):
+            if lim:
+                ax.set_ylim(*lim)
+            _onset(ax, sc.onset, sr.duration)
+        axp.set_ylabel(f"{a} [m]")
+        axe.set_ylabel(f"{a} - {a}_d [m]")
+    axes[0][0].set_title("true position and reference")
+    axes[0][1].set_title("tracking error (true position - reference)")
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    _legend(fig, axes[0][0])
+    fig.suptitle(f"{name}: per-axis tracking (dotted: disturbance onset at {sc.onset:g} s)")
+    _save(fig, sr, "tracking.png", f"{name}: position against the reference and the tracking error per axis (cf. Figs. 5, 9, 12)", out)
+    plt.close(fig)
+
+    # 3. control inputs (Figs. 6, 10, 17): whole run (every csv step) and 2 s at full rate
+    zooms = {a: r.zoom for a, r in runs.items() if r.zoom and len(r.zoom.get("time", []))}
+    fig, axes = plt.subplots(4, 2, figsize=(14, 10), sharex="col", gridspec_kw={"width_ratios": [2.2, 1]})
+    labels = ["u1: total thrust [N]", "u2: roll input [N]", "u3: pitch input [N]", "u4: yaw torque [N m]"]
+    for i in range(4):
+        key = f"u{i + 1}"
+        vals = []
+        for alg in order:
+            d = runs[alg].data
+            axes[i][0].plot(d["time"], d[key], **style(alg, 0.8))
+            if alg in scale_algs:
+                vals.append(d[key])
+            z = zooms.get(alg)
+            if z is not None:
+                w = z["time"] <= z["time"][0] + 2.0
+                axes[i][1].plot(z["time"][w], z[key][w], **style(alg, 0.9))
+        lim = _limits(vals, pad=0.05)
+        if lim:
+            axes[i][0].set_ylim(*lim)
+            axes[i][1].set_ylim(*lim)
+        axes[i][0].set_ylabel(labels[i])
+        _onset(axes[i][0], sc.onset, sr.duration)
+    axes[0][0].set_title(f"whole run (every {doc['csv_step']:g} s)")
+    if zooms:
+        z0 = next(iter(zooms.values()))["time"][0]
+        axes[0][1].set_title(f"{z0:g} to {z0 + 2:g} s, every step")
+    axes[-1][0].set_xlabel("time [s]")
+    axes[-1][1].set_xlabel("time [s]")
+    _legend(fig, axes[0][0])
+    fig.suptitle(f"{name}: control inputs requested by the controllers (cf. Figs. 6, 10, 17)")
+    _save(fig, sr, "controls.png", f"{name}: control inputs u1..u4, whole run and a 2 s window at full rate", out)
+    plt.close(fig)
+
+    # 4. disturbances with the estimates over them (Figs. 3, 7): one column per estimator
+    est = [a for a in ALGORITHMS if a in runs and a in ESTIMATORS]
+    cols = est or [order[-1]]
+    fig, axes = plt.subplots(3, len(cols), figsize=(4.8 * len(cols) + 1.5, 8.5), sharex=True, squeeze=False)
+    for j, alg in enumerate(cols):
+        d = runs[alg].data
+        for i, a in enumerate(AXES):
+            ax = axes[i][j]
+            ax.plot(d["time"], d[f"d_{a}"], color="black", linewidth=0.9, label="true d (plant)")
+            if alg in ESTIMATORS:
+                ax.plot(d["time"], d[f"d_hat_{a}"], color=COLORS[alg], linewidth=0.8, alpha=0.85, label=f"{alg} estimate")
+            lim = _limits([d[f"d_{a}"]], pad=0.25)
+            if lim:
+                ax.set_ylim(*lim)
+            _onset(ax, sc.onset, sr.duration)
+            if j == 0:
+                ax.set_ylabel(f"d_{a} [m/s^2]")
+            if i == 0:
+                ax.set_title(f"{alg}'s flight" + (" (lost)" if alg in lost else "") if alg in ESTIMATORS else "true disturbance")
+                ax.legend(loc="upper left")
+            if i == 2:
+                ax.set_xlabel("time [s]")
+    fig.suptitle(f"{name}: lumped disturbance acceleration beyond thrust and gravity (true, black) and the observers' estimates")
+    _save(fig, sr, "disturbances.png", f"{name}: true lumped disturbance and the ESO / observer estimates over it (cf. Figs. 3, 7)", out, top=0.96)
+    plt.close(fig)
+
+    # 4b. the same over 5 s at full rate (the estimates' lag shows there), each estimate over
+    # the true disturbance of its own flight
+    zcols = [a for a in cols if a in zooms]
+    if zcols:
+        fig, axes = plt.subplots(3, len(zcols), figsize=(4.8 * len(zcols) + 1.5, 8.5), sharex=True, squeeze=False)
+        for j, alg in enumerate(zcols):
+            z = zooms[alg]
+            for i, a in enumerate(AXES):
+                ax = axes[i][j]
+                ax.plot(z["time"], z[f"d_{a}"], color="black", linewidth=1.1, label="true d (plant)")
+                if alg in ESTIMATORS:
+                    ax.plot(z["time"], z[f"d_hat_{a}"], color=COLORS[alg], linewidth=1.0, label=f"{alg} estimate")
+                if j == 0:
+                    ax.set_ylabel(f"d_{a} [m/s^2]")
+                if i == 0:
+                    ax.set_title(f"{alg}'s flight" + (" (lost)" if alg in lost else ""))
+                    ax.legend(loc="upper left")
+                if i == 2:
+                    ax.set_xlabel("time [s]")
+        z = zooms[zcols[0]]
+        fig.suptitle(f"{name}: disturbance and estimates, {z['time'][0]:g} to {z['time'][-1]:.4g} s, every step")
+        _save(fig, sr, "disturbances_zoom.png", f"{name}: disturbance and estimates over 5 s at full rate", out, top=0.96)
+        plt.close(fig)
+
+    # 5. attitude (Fig. 13)
+    fig, axes = plt.subplots(3, 1, figsize=(12, 8.5), sharex=True)
+    for i, (ang, sym) in enumerate((("phi", "roll"), ("theta", "pitch"), ("psi", "yaw"))):
+        ax = axes[i]
+        vals = []
+        for alg in order:
+            d = runs[alg].data
+            ax.plot(d["time"], np.degrees(d[ang]), **style(alg, 0.9))
+            ax.plot(d["time"], np.degrees(d[f"{ang}_d"]), color=COLORS[alg], linewidth=0.7, linestyle="--", alpha=0.5)
+            if alg in scale_algs:
+                vals += [np.degrees(d[ang]), np.degrees(d[f"{ang}_d"])]
+        lim = _limits(vals, pad=0.05)
+        if lim:
+            ax.set_ylim(*lim)
+        ax.set_ylabel(f"{sym} {ang} [deg]")
+        _onset(ax, sc.onset, sr.duration)
+    axes[-1].set_xlabel("time [s]")
+    _legend(fig, axes[0])
+    fig.suptitle(f"{name}: attitude, measured (solid) and commanded (dashed) (cf. Fig. 13)")
+    _save(fig, sr, "attitude.png", f"{name}: attitude angles and their commands (cf. Fig. 13)", out)
+    plt.close(fig)
+    return out
+
+
+def summary_lines(docs: list[dict]) -> list[str]:
+    """One paragraph per scenario: eso_rbf against the paper, the best controller per axis,
+    where our ordering differs from the paper's, lost controllers and FMU errors."""
+    out = ["Summary"]
+    for doc in docs:
+        metric = doc["paper_metric"]
+        mlabel = METRIC_LABEL.get(metric, metric)
+        algs = doc["algorithms"]
+        head = f"  {doc['scenario']} ({mlabel}, m):"
+        if "eso_rbf" in algs:
+            ours = algs["eso_rbf"][metric]
+            p = doc["paper"].get("eso_rbf")
+            head += " eso_rbf " + ", ".join(
+                f"{a} {ours[a]:.4f}" + (f" (paper {p[a]:g})" if p else "") for a in AXES)
+        out.append(head)
+        alive = {a: m for a, m in algs.items() if not m.get("lost")}
+        if alive:
+            best = [min(alive, key=lambda x, a=a: alive[x][metric][a]) for a in AXES]
+            out.append("    lowest: " + ", ".join(f"{a} {b}" for a, b in zip(AXES, best)))
+        differs = [a for a in AXES if doc["ordering"][a].get("differs")]
+        same = [a for a in AXES if doc["ordering"][a].get("paper") and not doc["ordering"][a].get("differs")]
+        if differs or same:
+            out.append("    ordering vs the paper: " + (f"differs on {', '.join(differs)}" if differs else "")
+                       + ("; " if differs and same else "") + (f"same on {', '.join(same)}" if same else ""))
+        lost = [a for a, m in algs.items() if m.get("lost")]
+        if lost:
+            out.append(f"    lost: {', '.join(lost)}")
+        for alg, e in (doc.get("errors") or {}).items():
+            t = "?" if e["time"] is None else f"{e['time']:.6g}"
+            out.append(f"    FMU error: {alg} at t = {t} s: {e['message']}")
+    return out

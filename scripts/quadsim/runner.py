@@ -1,0 +1,310 @@
+"""Flies a scenario for a set of algorithms and writes DIR/metrics.json and DIR/<algorithm>.csv.
+
+Engines:
+
+* ``master`` -- :class:`quadsim.master.CoSimulation` (Gauss-Seidel, the controller first), one
+  pair of instances reused across the algorithms with fmi2Reset (fresh instances after an FMU
+  error);
+* ``ssp`` -- ``build/fmu/QuadrotorSystem.ssp`` through ``fmpy.ssp.simulate_ssp`` (Jacobi; see
+  :mod:`quadsim.ssp`). Its ``wall_seconds`` is the whole ``simulate_ssp`` call (fmpy loads and
+  initialises the FMUs inside it) and its time series start at t = h.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import metrics as M
+from .master import CoSimulation, FmuError
+from .scenarios import AXES, Scenario
+
+RECORD_PLANT = [
+    "x_true", "y_true", "z_true", "vx", "vy", "vz",
+    "d_x", "d_y", "d_z",
+    "u1_actual", "u2_actual", "u3_actual", "u4_actual",
+    "wind_x", "wind_y", "wind_z",
+    "payload_x", "payload_y", "payload_z", "cable_tension",
+]
+RECORD_CONTROLLER = [
+    "x_d", "y_d", "z_d", "phi_d", "theta_d", "psi_d",
+    "x_hat", "y_hat", "z_hat", "vx_hat", "vy_hat", "vz_hat",
+    "d_hat_x", "d_hat_y", "d_hat_z",
+    "g_hat_x", "g_hat_y", "g_hat_z", "weight_norm",
+]
+RECORD = {"plant": RECORD_PLANT + ["x", "y", "z", "phi", "theta", "psi", "phi_dot", "theta_dot", "psi_dot"],
+          "controller": RECORD_CONTROLLER + ["u1", "u2", "u3", "u4"]}
+
+# CSV columns, in order: time; reference; true state; measured position; attitude (and its
+# command); control (requested, achieved); true disturbance; estimate; wind; network; payload.
+CSV_COLUMNS = [
+    "time",
+    "x_d", "y_d", "z_d",
+    "x_true", "y_true", "z_true", "vx", "vy", "vz",
+    "x", "y", "z",
+    "phi", "theta", "psi", "phi_d", "theta_d", "psi_d", "phi_dot", "theta_dot", "psi_dot",
+    "u1", "u2", "u3", "u4", "u1_actual", "u2_actual", "u3_actual", "u4_actual",
+    "d_x", "d_y", "d_z", "d_hat_x", "d_hat_y", "d_hat_z",
+    "wind_x", "wind_y", "wind_z",
+    "x_hat", "y_hat", "z_hat", "vx_hat", "vy_hat", "vz_hat",
+    "g_hat_x", "g_hat_y", "g_hat_z", "weight_norm",
+    "payload_x", "payload_y", "payload_z", "cable_tension",
+]
+CSV_UNITS = {
+    "time": "s", "u1": "N", "u2": "N", "u3": "N", "u4": "N.m",
+    "u1_actual": "N", "u2_actual": "N", "u3_actual": "N", "u4_actual": "N.m",
+    "cable_tension": "N", "weight_norm": "1/kg",
+}
+
+
+def unit_of(col: str) -> str:
+    if col in CSV_UNITS:
+        return CSV_UNITS[col]
+    if col.startswith(("phi", "theta", "psi")):
+        return "rad/s" if col.endswith("_dot") else "rad"
+    if col.startswith(("vx", "vy", "vz")):
+        return "m/s"
+    if col.startswith(("d_x", "d_y", "d_z", "d_hat")):
+        return "m/s2"
+    if col.startswith("wind"):
+        return "m/s (dryden, constant) or m/s2 (paper_white_noise)"
+    if col.startswith("g_hat"):
+        return "1/kg"
+    return "m"
+
+
+@dataclass
+class AlgorithmRun:
+    algorithm: str
+    metrics: dict | None = None
+    error: FmuError | None = None
+    data: dict = field(default_factory=dict)  # the CSV's columns (decimated), for the figures
+    zoom: dict = field(default_factory=dict)  # full-rate columns over runner.zoom_window
+
+
+@dataclass
+class ScenarioRun:
+    scenario: Scenario
+    duration: float
+    step: float
+    seed: int
+    engine: str
+    out_dir: str
+    runs: dict = field(default_factory=dict)  # algorithm -> AlgorithmRun
+    metrics: dict = field(default_factory=dict)
+    csv_stride: int = 1
+
+    @property
+    def errors(self) -> dict:
+        return {a: r.error for a, r in self.runs.items() if r.error is not None}
+
+
+def csv_text(data: dict, n: int) -> str:
+    """The CSV, deterministic: fixed columns, %.10g."""
+    header = ",".join(CSV_COLUMNS)
+    cols = [data[c] for c in CSV_COLUMNS]
+    mat = np.column_stack(cols) if n else np.zeros((0, len(cols)))
+    lines = [header]
+    fmt = ",".join(["%.10g"] * len(cols))
+    lines.extend(fmt % tuple(row) for row in mat.tolist())
+    return "\n".join(lines) + "\n"
+
+
+def _columns(result, stride: int, duration: float, step: float) -> tuple[dict, int]:
+    keep = M.sample_mask(result.time, duration, step)
+    idx = np.nonzero(keep)[0][::stride]
+    data = {"time": result.time[idx]}
+    for c in CSV_COLUMNS[1:]:
+        data[c] = np.asarray(result[c])[idx]
+    return data, len(idx)
+
+
+ZOOM_SECONDS = 5.0
+
+
+def zoom_window(duration: float, onset: float) -> tuple[float, float]:
+    """The 5 s window the zoomed figures show at full rate: from 5 s after the onset when the
+    run is long enough, else the last 5 s."""
+    t0 = onset + 5.0 if onset + 5.0 + ZOOM_SECONDS <= duration else max(0.0, duration - ZOOM_SECONDS)
+    return t0, min(duration, t0 + ZOOM_SECONDS)
+
+
+def _zoom(result, duration, step, onset) -> dict:
+    t0, t1 = zoom_window(duration, onset)
+    keep = M.sample_mask(result.time, duration, step) & (result.time >= t0 - 1e-9) & (result.time <= t1 + 1e-9)
+    return {c: np.array(result[c] if c != "time" else result.time)[keep] for c in CSV_COLUMNS}
+
+
+def check_parameters(controller_md, plant_md, scenario: Scenario, algorithms, sets) -> None:
+    """Raises ValueError (one line) for a parameter either FMU does not have, an enumeration
+    item it does not know or a value of the wrong type -- before anything flies."""
+    for alg in algorithms:
+        cp, pp = scenario.parameters(alg, None, sets)
+        for md, params, unit in ((controller_md, cp, "controller"), (plant_md, pp, "plant")):
+            variables = {v.name: v for v in md.modelVariables}
+            for name, value in params.items():
+                v = variables.get(name)
+                if v is None or v.causality != "parameter":
+                    raise ValueError(f"the {unit} FMU has no parameter {name!r}")
+                if v.type == "Enumeration":
+                    items = [i.name for i in v.declaredType.items]
+                    if isinstance(value, str) and value not in items:
+                        raise ValueError(f"{unit}.{name}: {value!r} is not one of {', '.join(items)}")
+                    if not isinstance(value, (str, int)) or isinstance(value, bool):
+                        raise ValueError(f"{unit}.{name} takes one of {', '.join(items)}")
+                elif v.type == "Boolean":
+                    if not isinstance(value, bool):
+                        raise ValueError(f"{unit}.{name} takes true or false, not {value!r}")
+                elif v.type == "Integer":
+                    if not isinstance(value, int) or isinstance(value, bool):
+                        raise ValueError(f"{unit}.{name} takes an integer, not {value!r}")
+                elif v.type == "Real":
+                    if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
+                        raise ValueError(f"{unit}.{name} takes a finite number, not {value!r}")
+
+
+def _fmu_error_dict(err: FmuError, algorithm: str) -> dict:
+    return {
+        "algorithm": algorithm,
+        "unit": err.unit,
+        "function": err.function,
+        "time": None if err.time is None or (isinstance(err.time, float) and math.isnan(err.time)) else float(err.time),
+        "message": err.messages[-1] if err.messages else str(err),
+        "messages": list(err.messages),
+    }
+
+
+def run_scenario(
+    scenario: Scenario,
+    algorithms: list,
+    controller_fmu: str,
+    plant_fmu: str,
+    out_dir: str,
+    duration: float | None = None,
+    step: float | None = None,
+    seed: int | None = None,
+    engine: str = "master",
+    sets: dict | None = None,
+    csv_step: float = 0.01,
+    ssp_path: str | None = None,
+    log=None,
+    coupling: str = "gauss-seidel",
+) -> ScenarioRun:
+    log = log or (lambda msg: print(msg, file=sys.stderr, flush=True))
+    duration = scenario.duration if duration is None else duration
+    step = scenario.step if step is None else step
+    seed = scenario.seed if seed is None else seed
+    stride = max(1, int(round(csv_step / step))) if csv_step and csv_step > 0 else 1
+    os.makedirs(out_dir, exist_ok=True)
+    sr = ScenarioRun(scenario, duration, step, seed, engine, out_dir, csv_stride=stride)
+    sr.coupling = "fmpy-jacobi (fmpy.ssp.simulate_ssp)" if engine == "ssp" else coupling
+    sim = None
+    try:
+        for alg in algorithms:
+            cp, pp = scenario.parameters(alg, seed, sets)
+            run = AlgorithmRun(alg)
+            sr.runs[alg] = run
+            t0 = time.perf_counter()
+            try:
+                if engine == "ssp":
+                    from .ssp import fly_ssp
+
+                    extra = [("plant", "disturbance_onset", scenario.onset)]  # --onset may move it
+                    extra += [("controller", k, v) for k, v in (sets or {}).get("controller", {}).items()]
+                    extra += [("plant", k, v) for k, v in (sets or {}).get("plant", {}).items()]
+                    result = fly_ssp(ssp_path, scenario, alg, duration, step, seed, extra)
+                else:
+                    if sim is None:
+                        sim = CoSimulation(controller_fmu, plant_fmu)
+                    result = sim.run(
+                        duration, step, controller_params=cp, plant_params=pp,
+                        record_plant=RECORD["plant"], record_controller=RECORD["controller"],
+                        coupling=coupling,
+                    )
+            except FmuError as e:  # raised while setting parameters or initialising
+                result = None
+                run.error = e
+            if result is not None and result.error is not None:
+                run.error = result.error
+            if run.error is not None:
+                where = f"t = {run.error.time:.6g} s" if isinstance(run.error.time, float) and not math.isnan(run.error.time) else "t unknown"
+                msg = run.error.messages[-1] if run.error.messages else str(run.error)
+                log(f"  {alg}: FMU ERROR in {run.error.unit}.{run.error.function} at {where}: {msg}")
+                if sim is not None:  # the instances may be in the error state: start afresh
+                    sim.close()
+                    sim = None
+            if result is not None and len(result.time):
+                data, n = _columns(result, stride, duration, step)
+                run.data = data
+                run.zoom = _zoom(result, duration, step, scenario.onset)
+                with open(os.path.join(out_dir, f"{alg}.csv"), "w", newline="\n") as f:
+                    f.write(csv_text(data, n))
+                if run.error is None:
+                    run.metrics = M.compute(result, alg, duration, step, scenario.onset)
+                    log(
+                        f"  {alg}: {duration:g} s in {result.wall_seconds:.2f} s (loop), "
+                        f"{time.perf_counter() - t0:.2f} s in all; rmse "
+                        + " ".join(f"{a}={run.metrics['rmse'][a]:.4f}" for a in AXES)
+                    )
+            del result
+    finally:
+        if sim is not None:
+            sim.close()
+    sr.metrics = metrics_document(sr, sets)
+    with open(os.path.join(out_dir, "metrics.json"), "w") as f:
+        json.dump(sr.metrics, f, indent=2, sort_keys=False)
+        f.write("\n")
+    return sr
+
+
+def _clean(v):
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if isinstance(v, dict):
+        return {k: _clean(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_clean(x) for x in v]
+    return v
+
+
+def metrics_document(sr: ScenarioRun, sets: dict | None) -> dict:
+    sc = sr.scenario
+    algs = {a: r.metrics for a, r in sr.runs.items() if r.metrics is not None}
+    metric = sc.metric
+    ours = {a: m[metric] for a, m in algs.items()}
+    cp = dict(sc.controller, **(sets or {}).get("controller", {}))
+    pp = dict(sc.plant, disturbance_onset=sc.onset, seed=int(sr.seed), **(sets or {}).get("plant", {}))
+    doc = {
+        "scenario": sc.name,
+        "duration": float(sr.duration),
+        "step": float(sr.step),
+        "seed": int(sr.seed),
+        "algorithms": algs,
+        "paper": sc.paper,
+        "paper_metric": metric,
+        "paper_source": sc.table.get("source", ""),
+        "title": sc.title,
+        "engine": sr.engine,
+        "coupling": getattr(sr, "coupling", "gauss-seidel"),
+        "onset": float(sc.onset),
+        "ordering": M.compare_ordering(ours, sc.paper),
+        # the same ranking on the after-onset window (free of the start transient), against the
+        # paper's whole-run numbers, which are all the paper gives
+        "ordering_after_onset": M.compare_ordering(
+            {a: m["rmse_after_onset" if metric == "rmse" else metric] for a, m in algs.items()}, sc.paper),
+        "errors": {a: _fmu_error_dict(r.error, a) for a, r in sr.runs.items() if r.error is not None},
+        "csv_step": float(sr.step * sr.csv_stride),
+        "controller_parameters": cp,
+        "plant_parameters": pp,
+        "algorithm_parameters": sc.algorithm_params,
+        "overrides": sets or {},
+        "choices": sc.choices,
+        "lost_threshold_m": M.LOST_THRESHOLD,
+    }
+    return _clean(doc)

@@ -1,0 +1,178 @@
+"""The paper's scenarios, read from the JSON data files in ``scenarios/``.
+
+A scenario file holds (see ``scenarios/case1.json``):
+
+* ``name``, ``title``, ``paper_reference``: what it is and where in the paper;
+* ``duration`` (s), ``step`` (s), ``seed``, ``onset`` (s): the run, and the disturbance onset
+  (it becomes the plant's ``disturbance_onset`` and the start of the after-onset window);
+* ``controller``, ``plant``: parameters of the two FMUs by name (enumerations by item name);
+* ``algorithm_params`` (optional): ``{algorithm: {"controller": {...}, "plant": {...}}}``;
+* ``paper_algorithms``: the controllers the paper flew in this case;
+* ``table``: ``{"metric": ..., "title": ..., "source": ...}`` -- which of our metrics the paper's
+  numbers are comparable with (``rmse`` for Tables 2 and 3, ``mean_abs_error_after_onset`` for
+  the flight test);
+* ``paper``: ``{algorithm: {"x": .., "y": .., "z": ..}}``, the paper's printed values (empty
+  where the paper prints none);
+* ``choices``: ``{topic: sentence}``, every decision the paper leaves open.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SCENARIO_DIR = os.path.join(HERE, "scenarios")
+
+ALGORITHMS = {
+    "eso_rbf": "ESO + adaptive RBF network position law (the paper's method, eqs. 4, 19-22)",
+    "ladrc": "linear ADRC: ESO + PD on the estimated states (the paper's ref. 38)",
+    "smc": "classical sliding-mode control with a boundary layer",
+    "mftsmc": "model-free terminal sliding mode (the paper's ref. 39)",
+    "adfoc": "adaptive fractional-order sliding mode / backstepping (the paper's ref. 40)",
+}
+"""The controller FMU's ``algorithm`` items, in the FMU's order, with a one-line summary."""
+
+ESTIMATORS = ("eso_rbf", "ladrc", "mftsmc")
+"""Algorithms whose ``d_hat_*`` outputs are a disturbance estimate (smc and adfoc output 0:
+they reject the disturbance by robustness only)."""
+
+AXES = ("x", "y", "z")
+
+
+class ScenarioError(ValueError):
+    """A scenario file that cannot be used (one-line message)."""
+
+
+@dataclass
+class Scenario:
+    name: str
+    title: str
+    duration: float
+    step: float
+    seed: int
+    onset: float
+    controller: dict
+    plant: dict
+    paper: dict
+    table: dict
+    choices: dict
+    paper_algorithms: list
+    algorithm_params: dict = field(default_factory=dict)
+    paper_reference: str = ""
+    description: str = ""
+    path: str = ""
+
+    @property
+    def ssp_default_algorithm(self) -> str:
+        return "eso_rbf"
+
+    @property
+    def metric(self) -> str:
+        return self.table.get("metric", "rmse")
+
+    def parameters(self, algorithm: str, seed: int | None = None, sets: dict | None = None):
+        """(controller parameters, plant parameters) for one algorithm; ``sets`` =
+        ``{"controller": {...}, "plant": {...}}`` overrides given on the command line."""
+        cp = dict(self.controller)
+        cp["algorithm"] = algorithm
+        pp = dict(self.plant)
+        pp["disturbance_onset"] = self.onset
+        pp["seed"] = self.seed if seed is None else int(seed)
+        extra = self.algorithm_params.get(algorithm, {})
+        cp.update(extra.get("controller", {}))
+        pp.update(extra.get("plant", {}))
+        if sets:
+            cp.update(sets.get("controller", {}))
+            pp.update(sets.get("plant", {}))
+        return cp, pp
+
+
+def names() -> list[str]:
+    return sorted(f[:-5] for f in os.listdir(SCENARIO_DIR) if f.endswith(".json"))
+
+
+ORDER = ("case1", "case2", "case3", "experiment")
+
+
+def ordered_names() -> list[str]:
+    all_names = names()
+    return [n for n in ORDER if n in all_names] + [n for n in all_names if n not in ORDER]
+
+
+def _number(d, key, where, positive=True):
+    v = d.get(key)
+    if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
+        raise ScenarioError(f"{where}: {key!r} must be a finite number")
+    if positive and v <= 0:
+        raise ScenarioError(f"{where}: {key!r} must be positive")
+    return float(v)
+
+
+def load(name_or_path: str) -> Scenario:
+    """A scenario by name (``case1``) or by the path of a JSON file of the same shape."""
+    if name_or_path.endswith(".json") or os.sep in name_or_path:
+        path = name_or_path
+    else:
+        path = os.path.join(SCENARIO_DIR, name_or_path + ".json")
+    if not os.path.isfile(path):
+        raise ScenarioError(
+            f"unknown scenario {name_or_path!r} (known: {', '.join(ordered_names())}, or a .json file)"
+        )
+    try:
+        with open(path) as f:
+            d = json.load(f)
+    except (OSError, json.JSONDecodeError) as e:
+        raise ScenarioError(f"{path}: cannot read the scenario: {e}") from None
+    where = os.path.basename(path)
+    if not isinstance(d, dict):
+        raise ScenarioError(f"{where}: a scenario is a JSON object")
+    for key in ("name", "controller", "plant", "choices"):
+        if key not in d:
+            raise ScenarioError(f"{where}: missing {key!r}")
+    for key in ("controller", "plant", "choices"):
+        if not isinstance(d[key], dict):
+            raise ScenarioError(f"{where}: {key!r} must be an object")
+    if "disturbance_onset" in d["plant"]:
+        raise ScenarioError(f"{where}: give the onset as the top-level 'onset', not plant.disturbance_onset")
+    if "algorithm" in d["controller"] or "seed" in d["plant"]:
+        raise ScenarioError(f"{where}: 'algorithm' and 'seed' are chosen per run, not in the parameters")
+    seed = d.get("seed", 1)
+    if not isinstance(seed, int) or isinstance(seed, bool):
+        raise ScenarioError(f"{where}: 'seed' must be an integer")
+    paper = d.get("paper", {}) or {}
+    for alg, vals in paper.items():
+        if alg not in ALGORITHMS:
+            raise ScenarioError(f"{where}: paper values for unknown algorithm {alg!r}")
+        if set(vals) != set(AXES):
+            raise ScenarioError(f"{where}: paper values of {alg} need exactly x, y, z")
+    algp = d.get("algorithm_params", {}) or {}
+    for alg, extra in algp.items():
+        if alg not in ALGORITHMS:
+            raise ScenarioError(f"{where}: algorithm_params for unknown algorithm {alg!r}")
+        if not set(extra) <= {"controller", "plant"}:
+            raise ScenarioError(f"{where}: algorithm_params.{alg} takes 'controller' and 'plant'")
+    return Scenario(
+        name=str(d["name"]),
+        title=str(d.get("title", d["name"])),
+        description=str(d.get("description", "")),
+        paper_reference=str(d.get("paper_reference", "")),
+        duration=_number(d, "duration", where),
+        step=_number(d, "step", where),
+        seed=seed,
+        onset=_number(d, "onset", where, positive=False),
+        controller=dict(d["controller"]),
+        plant=dict(d["plant"]),
+        paper=paper,
+        table=dict(d.get("table", {"metric": "rmse"})),
+        choices=dict(d["choices"]),
+        paper_algorithms=list(d.get("paper_algorithms", list(paper))),
+        algorithm_params=algp,
+        path=os.path.abspath(path),
+    )
+
+
+def load_all() -> list[Scenario]:
+    return [load(n) for n in ordered_names()]

@@ -1,0 +1,748 @@
+"""Monte Carlo robustness campaigns (issue 7): many seeded flights per controller, on Dask.
+
+    scripts/fly sweep SCENARIO --runs N [--algorithms A,B|all] [--vary UNIT.NAME=LOW:HIGH ...]
+                     [--duration S] [--step S] [--seed N] [--workers K | --scheduler ADDRESS]
+                     [--out DIR] [--resume]
+
+A *run* is one run index i in 0 .. N-1: one plant seed and one draw of every ``--vary``
+parameter, flown by every algorithm (so the algorithms are compared on the same conditions,
+paired by run). One (run, algorithm) pair is one *flight*, one task and one row of runs.csv.
+
+Seeds and draws (independent of the number of workers, of their order and of ``--runs``):
+
+* run i's plant ``seed`` is the first 4 bytes (big-endian) of
+  SHA-256("quadsim.sweep seed {base} {i}"), masked to 31 bits (the FMU's Integer range), where
+  ``base`` is ``--seed`` (default: the scenario's seed);
+* each ``--vary UNIT.NAME=LOW:HIGH`` takes u = (the first 8 bytes of
+  SHA-256("quadsim.sweep draw {base} {i} UNIT.NAME") >> 11) / 2**53, uniform in [0, 1) -- a
+  generator seeded by (base seed, run index, parameter name) -- and draws LOW + (HIGH - LOW) u
+  for a Real parameter, LOW + floor((HIGH - LOW + 1) u) for an Integer one (LOW, HIGH whole).
+
+Only parameters of the named FMU (causality ``parameter``, type Real or Integer; not
+``controller.algorithm`` nor ``plant.seed``, which the sweep sets itself), with LOW <= HIGH
+inside the FMU's declared range, are accepted: anything else is refused before anything runs
+(one line, exit status 2). ``plant.m=1.0:1.4`` varies the vehicle while the controller keeps
+its nominal model (``controller.m``), which is the point.
+
+Where the flights run: by default a ``LocalCluster`` with one worker process per core
+(``--workers K`` to choose), one thread each; ``--scheduler tcp://host:8786`` uses an existing
+Dask cluster (its workers need the same Python packages: numpy, fmpy, dask/distributed; not
+this repository). The package's code and the FMUs travel to the workers as bytes in one worker
+plugin (``quadsim.sweep_ship``), written once per worker into its own local directory keyed by
+content hash; each worker process keeps its FMU instances between flights
+(``quadsim.sweep_worker``), so a flight costs its flight.
+
+What a sweep writes in DIR (default ``results/sweep-SCENARIO``):
+
+* ``sweep.json`` -- the sweep's definition (scenario parameters, algorithms, runs, duration, step,
+  seed, varied parameters, the FMUs' SHA-256), written first; ``--resume`` checks it;
+* ``runs.csv`` -- one row per flight, appended and flushed as each finishes (an interrupted sweep
+  loses nothing), sorted by run index and algorithm (the FMU's order) at the end. Columns: run,
+  seed, one column per varied parameter (``plant.m``: the value set, read back from the FMU after
+  the flight), algorithm, status (ok, fmu_error, diverged, worker_error), rmse_x/y/z and
+  max_error_x/y/z (m, the true position against the reference over the whole flight, from
+  ``quadsim.metrics``), wall_seconds (the worker's time for the flight: parameters,
+  initialisation, the loop, the metrics; not the one-time loading of the FMUs), message.
+  Numbers are written with ``repr`` (shortest exact round trip), so the file does not depend
+  on where a flight ran -- except wall_seconds, which is a measurement;
+* ``summary.json``, ``report.md`` and the figures ``rmse_boxplot.png`` and
+  ``eso_rbf_vs_BASELINE.png`` (``quadsim.sweep_report``), written at the end from runs.csv.
+
+``--resume`` flies only the (run, algorithm) pairs missing from DIR/runs.csv (a row with status
+worker_error -- a worker that died or a task that raised, not a property of the flight -- counts
+as missing); the sweep must be the same (same sweep.json but for ``--runs``, which may grow).
+The final files are then the same as an uninterrupted sweep's, wall_seconds apart. Without
+``--resume``, a DIR that already holds a runs.csv is refused.
+
+Exit status: 0 when the sweep completed (failed flights are results: recorded and counted); 1
+when it could not run (FMU build, cluster) or flights failed in the workers (worker_error: run
+--resume); 130 / 143 when interrupted by SIGINT / SIGTERM (what was flown is in runs.csv); 2 for
+bad arguments (one line on stderr).
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import math
+import os
+import signal
+import sys
+import time
+import uuid
+from dataclasses import dataclass, field
+
+from . import scenarios as S
+from .scenarios import AXES
+
+STATUSES = ("ok", "fmu_error", "diverged", "worker_error")
+RESERVED = {("controller", "algorithm"), ("plant", "seed")}
+FORMAT = 1
+
+
+class SweepError(Exception):
+    """A sweep that cannot start or go on (one line); exit status 1."""
+
+
+def _usage(msg):
+    from .cli import UsageError
+
+    return UsageError(msg)
+
+
+# --- the definition of a sweep ---------------------------------------------------------------
+
+
+@dataclass
+class Vary:
+    unit: str
+    name: str
+    low: float
+    high: float
+    type: str = "Real"
+
+    @property
+    def column(self) -> str:
+        return f"{self.unit}.{self.name}"
+
+
+@dataclass
+class Sweep:
+    scenario: S.Scenario
+    algorithms: list
+    runs: int
+    duration: float
+    step: float
+    seed: int
+    vary: list
+    controller_fmu: str
+    plant_fmu: str
+    fmu_hashes: tuple = ()
+    columns: list = field(default_factory=list)
+
+    def __post_init__(self):
+        if not self.fmu_hashes:
+            self.fmu_hashes = (sha256_file(self.controller_fmu), sha256_file(self.plant_fmu))
+        self.columns = (
+            ["run", "seed"] + [v.column for v in self.vary] + ["algorithm", "status"]
+            + [f"rmse_{a}" for a in AXES] + [f"max_error_{a}" for a in AXES] + ["wall_seconds", "message"]
+        )
+
+
+def sha256_file(path: str) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def run_seed(base: int, run: int) -> int:
+    """The plant seed of run ``run`` (see the module docstring)."""
+    d = hashlib.sha256(f"quadsim.sweep seed {int(base)} {int(run)}".encode()).digest()
+    return int.from_bytes(d[:4], "big") & 0x7FFFFFFF
+
+
+def unit_draw(base: int, run: int, column: str) -> float:
+    """u in [0, 1) for (base seed, run index, parameter name): 53 bits of a SHA-256."""
+    d = hashlib.sha256(f"quadsim.sweep draw {int(base)} {int(run)} {column}".encode()).digest()
+    return (int.from_bytes(d[:8], "big") >> 11) / float(1 << 53)
+
+
+def draw(base: int, run: int, v: Vary):
+    u = unit_draw(base, run, v.column)
+    if v.type == "Integer":
+        lo, hi = int(v.low), int(v.high)
+        return min(hi, lo + int(math.floor((hi - lo + 1) * u)))
+    return min(float(v.high), float(v.low) + (float(v.high) - float(v.low)) * u)
+
+
+def run_values(sw: Sweep, run: int) -> dict:
+    """column -> value of run ``run``'s varied parameters."""
+    return {v.column: draw(sw.seed, run, v) for v in sw.vary}
+
+
+def task(sw: Sweep, run: int, algorithm: str) -> dict:
+    """What a worker needs to fly one pair (quadsim.sweep_worker.fly_task)."""
+    values = run_values(sw, run)
+    sets = {"controller": {}, "plant": {}}
+    for v in sw.vary:
+        sets[v.unit][v.name] = values[v.column]
+    seed = run_seed(sw.seed, run)
+    cp, pp = sw.scenario.parameters(algorithm, seed, sets)
+    return {
+        "run": run, "algorithm": algorithm, "seed": seed,
+        "duration": sw.duration, "step": sw.step, "onset": sw.scenario.onset,
+        "controller_params": cp, "plant_params": pp,
+        "fmus": list(sw.fmu_hashes),
+        "varied": [[v.unit, v.name, v.type, values[v.column]] for v in sw.vary],
+    }
+
+
+def ordered(algorithms) -> list:
+    """Algorithms in the controller FMU's order (that of runs.csv and of the reports)."""
+    order = {a: k for k, a in enumerate(S.ALGORITHMS)}
+    return sorted(algorithms, key=lambda a: (order.get(a, len(order)), a))
+
+
+def pairs(sw: Sweep) -> list:
+    """Every (run, algorithm) pair of the sweep, in runs.csv's order."""
+    algs = ordered(sw.algorithms)
+    return [(i, a) for i in range(sw.runs) for a in algs]
+
+
+def definition(sw: Sweep) -> dict:
+    """The content of sweep.json: everything a flight's outcome depends on, and the rules."""
+    sc = sw.scenario
+    params = {a: dict(zip(("controller", "plant"), sc.parameters(a, 0))) for a in sw.algorithms}
+    for p in params.values():
+        p["plant"].pop("seed", None)
+    return {
+        "format": FORMAT,
+        "scenario": sc.name,
+        "algorithms": ordered(sw.algorithms),
+        "runs": sw.runs,
+        "duration": sw.duration,
+        "step": sw.step,
+        "seed": sw.seed,
+        "onset": sc.onset,
+        "vary": [{"name": v.column, "low": v.low, "high": v.high, "type": v.type} for v in sw.vary],
+        "fmu_sha256": {"controller": sw.fmu_hashes[0], "plant": sw.fmu_hashes[1]},
+        "parameters": params,
+        "seed_rule": "plant seed of run i: first 4 bytes (big-endian) of SHA-256('quadsim.sweep seed {seed} {i}') & 0x7fffffff",
+        "draw_rule": "u = (first 8 bytes of SHA-256('quadsim.sweep draw {seed} {i} {UNIT.NAME}') >> 11) / 2**53; "
+                     "Real: LOW + (HIGH - LOW) u; Integer: LOW + floor((HIGH - LOW + 1) u)",
+    }
+
+
+# --- checking the arguments -------------------------------------------------------------------
+
+
+def _number(text, what):
+    try:
+        v = float(text)
+    except ValueError:
+        raise _usage(f"{what}: {text!r} is not a number") from None
+    if not math.isfinite(v):
+        raise _usage(f"{what}: {text} is not finite")
+    return v
+
+
+def parse_vary(items) -> list:
+    out, seen = [], set()
+    for item in items or []:
+        key, eq, rng = item.partition("=")
+        unit, dot, name = key.partition(".")
+        lo_text, colon, hi_text = rng.partition(":")
+        if not eq or not dot or not name or unit not in ("controller", "plant") or not colon:
+            raise _usage(f"--vary takes plant.NAME=LOW:HIGH or controller.NAME=LOW:HIGH, not {item!r}")
+        lo, hi = _number(lo_text, f"--vary {key}"), _number(hi_text, f"--vary {key}")
+        if lo > hi:
+            raise _usage(f"--vary {key}: LOW {lo_text} is above HIGH {hi_text}")
+        if key in seen:
+            raise _usage(f"--vary {key} is given twice")
+        seen.add(key)
+        out.append(Vary(unit, name, lo, hi))
+    return out
+
+
+def check_vary(vary: list, controller_md, plant_md) -> None:
+    """Fills in each parameter's type; UsageError for a name the FMU does not have as a settable
+    Real or Integer parameter, or a range outside the FMU's declared one."""
+    mds = {"controller": controller_md, "plant": plant_md}
+    for v in vary:
+        key = v.column
+        if (v.unit, v.name) in RESERVED:
+            raise _usage(f"--vary {key}: the sweep sets it ({'--algorithms' if v.name == 'algorithm' else '--seed'})")
+        var = {x.name: x for x in mds[v.unit].modelVariables}.get(v.name)
+        if var is None:
+            raise _usage(f"--vary {key}: the {v.unit} FMU has no variable {v.name!r}")
+        if var.causality != "parameter" or var.variability not in ("fixed", "tunable"):
+            raise _usage(f"--vary {key}: not a parameter of the {v.unit} FMU (causality {var.causality}, variability {var.variability})")
+        if var.type not in ("Real", "Integer"):
+            raise _usage(f"--vary {key}: a {var.type} parameter cannot be drawn from a range (Real or Integer only)")
+        if var.type == "Integer" and (v.low != int(v.low) or v.high != int(v.high)):
+            raise _usage(f"--vary {key}: an Integer parameter takes whole LOW:HIGH")
+        lo_decl = getattr(var, "min", None)
+        hi_decl = getattr(var, "max", None)
+        if lo_decl is not None and v.low < float(lo_decl):
+            raise _usage(f"--vary {key}: LOW {v.low:g} is below the FMU's minimum {lo_decl}")
+        if hi_decl is not None and v.high > float(hi_decl):
+            raise _usage(f"--vary {key}: HIGH {v.high:g} is above the FMU's maximum {hi_decl}")
+        v.type = var.type
+        if v.type == "Integer":
+            v.low, v.high = int(v.low), int(v.high)
+
+
+def _count(kind):
+    import argparse
+
+    def parse(text):
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{kind} must be a whole number, not {text!r}") from None
+        if v < 1:
+            raise argparse.ArgumentTypeError(f"{kind} must be at least 1, not {v}")
+        return v
+
+    return parse
+
+
+def register(sub) -> None:
+    """The ``sweep`` subcommand of ``quadsim.cli``."""
+    from .cli import _positive, _seed
+
+    p = sub.add_parser("sweep", help="Monte Carlo campaign: many seeded flights per algorithm on Dask, resumable")
+    p.add_argument("scenario", metavar="SCENARIO", help="case1, case2, case3, experiment (or a scenario .json file)")
+    p.add_argument("--runs", type=_count("--runs"), required=True, metavar="N", help="number of runs (seeds); each is flown by every algorithm")
+    p.add_argument("--algorithms", metavar="A,B|all", help="comma-separated algorithms (default: all)")
+    p.add_argument("--vary", action="append", metavar="UNIT.NAME=LOW:HIGH",
+                   help="draw this FMU parameter uniformly in [LOW, HIGH] per run, e.g. plant.m=1.0:1.4 (repeatable)")
+    p.add_argument("--duration", type=_positive("--duration"), metavar="S", help="flight time, s (default: the scenario's)")
+    p.add_argument("--step", type=_positive("--step"), metavar="S", help="communication step, s (default: the scenario's)")
+    p.add_argument("--seed", type=_seed, metavar="N", help="base seed; run i's seed is derived from it and i (default: the scenario's)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_count("--workers"), metavar="K", help="LocalCluster worker processes (default: one per core)")
+    where.add_argument("--scheduler", metavar="ADDRESS", help="use an existing Dask cluster, e.g. tcp://host:8786")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: results/sweep-SCENARIO)")
+    p.add_argument("--resume", action="store_true", help="fly only the (run, algorithm) pairs missing from DIR/runs.csv")
+
+
+def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
+    """A checked Sweep from parsed arguments (UsageError for anything wrong); builds the FMUs
+    when they are missing or stale, unless their paths are given."""
+    from . import cli
+
+    try:
+        sc = S.load(args.scenario)
+    except S.ScenarioError as e:
+        raise _usage(str(e)) from None
+    algorithms = cli.parse_algorithms(args.algorithms)
+    duration = sc.duration if args.duration is None else args.duration
+    step = sc.step if args.step is None else args.step
+    n = round(duration / step)
+    if n < 1 or abs(n * step - duration) > 1e-9 * max(1.0, duration):
+        raise _usage(f"--duration {duration:g} s must be a whole number (>= 1) of --step {step:g} s")
+    vary = parse_vary(args.vary)
+    if args.scheduler is not None and not args.scheduler.strip():
+        raise _usage("--scheduler needs an address, e.g. tcp://host:8786")
+    if controller_fmu is None:
+        from .build import BuildError, ensure_fmus
+
+        try:
+            controller_fmu, plant_fmu = ensure_fmus()
+        except BuildError as e:
+            raise SweepError(str(e)) from None
+    from fmpy import read_model_description
+
+    cmd, pmd = read_model_description(controller_fmu), read_model_description(plant_fmu)
+    fmu_algs = [i.name for v in cmd.modelVariables if v.name == "algorithm" for i in v.declaredType.items]
+    missing = [a for a in algorithms if a not in fmu_algs]
+    if missing:
+        raise _usage(f"the controller FMU does not know algorithm {missing[0]!r}")
+    check_vary(vary, cmd, pmd)
+    from . import runner
+
+    try:
+        runner.check_parameters(cmd, pmd, sc, algorithms, None)
+    except ValueError as e:
+        raise _usage(str(e)) from None
+    seed = sc.seed if args.seed is None else args.seed
+    return Sweep(sc, algorithms, args.runs, float(duration), float(step), int(seed), vary, controller_fmu, plant_fmu)
+
+
+# --- runs.csv -----------------------------------------------------------------------------------
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return str(v).lower()
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return repr(v)
+    return str(v)
+
+
+def format_row(sw: Sweep, row: dict) -> list:
+    """runs.csv fields of a flight's result (quadsim.sweep_worker.fly_task's dict)."""
+    run = int(row["run"])
+    values = run_values(sw, run)
+    return (
+        [str(run), str(run_seed(sw.seed, run))]
+        + [_fmt(values[v.column]) for v in sw.vary]
+        + [row["algorithm"], row["status"]]
+        + [_fmt(None if row["rmse"].get(a) is None else float(row["rmse"][a])) for a in AXES]
+        + [_fmt(None if row["max_error"].get(a) is None else float(row["max_error"][a])) for a in AXES]
+        + [_fmt(float(row.get("wall_seconds") or 0.0)), " ".join(str(row.get("message", "")).split())]
+    )
+
+
+class RunsFile:
+    """DIR/runs.csv opened for appending; every row is flushed as it is written."""
+
+    def __init__(self, path: str, columns: list):
+        self.path = path
+        new = not os.path.exists(path) or os.path.getsize(path) == 0
+        self.f = open(path, "a", newline="")
+        self.w = csv.writer(self.f, lineterminator="\n")
+        if new:
+            self.w.writerow(columns)
+            self.f.flush()
+
+    def write(self, fields: list) -> None:
+        self.w.writerow(fields)
+        self.f.flush()
+
+    def close(self) -> None:
+        self.f.close()
+
+
+def read_runs(path: str, columns: list) -> list:
+    """The complete rows of an existing runs.csv (lists of strings). A last line cut short (a
+    sweep killed while writing it) is removed from the file."""
+    if not os.path.exists(path):
+        return []
+    with open(path, "rb") as f:
+        data = f.read()
+    if data and not data.endswith(b"\n"):
+        cut = data.rfind(b"\n") + 1
+        with open(path, "r+b") as f:
+            f.truncate(cut)
+        data = data[:cut]
+    lines = data.decode().splitlines(keepends=True)
+    if not lines:
+        return []
+    rows = list(csv.reader(lines))
+    if rows[0] != columns:
+        raise SweepError(f"{path}: its columns are not this sweep's ({','.join(rows[0][:6])}...)")
+    return [r for r in rows[1:] if len(r) == len(columns)]
+
+
+def sort_key(fields: list, columns: list):
+    order = {a: k for k, a in enumerate(S.ALGORITHMS)}
+    alg = fields[columns.index("algorithm")]
+    return (int(fields[0]), order.get(alg, len(order)), alg)
+
+
+def write_sorted(path: str, columns: list, rows: list) -> None:
+    tmp = path + ".tmp"
+    with open(tmp, "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(columns)
+        for r in sorted(rows, key=lambda r: sort_key(r, columns)):
+            w.writerow(r)
+    os.replace(tmp, path)
+
+
+# --- running --------------------------------------------------------------------------------------
+
+
+def package_files() -> tuple[str, dict]:
+    """(SHA-256, {relative path: bytes}) of the quadsim package's Python files."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    files = {}
+    for name in sorted(os.listdir(here)):
+        if name.endswith(".py"):
+            with open(os.path.join(here, name), "rb") as f:
+                files[f"quadsim/{name}"] = f.read()
+    h = hashlib.sha256()
+    for rel, data in files.items():
+        h.update(rel.encode() + b"\0" + hashlib.sha256(data).digest())
+    return h.hexdigest(), files
+
+
+def ship(client, sw: Sweep) -> None:
+    """Sends the code and the FMUs to every worker of ``client``'s cluster (and to workers that
+    join later) as one worker plugin; see quadsim.sweep_ship."""
+    import cloudpickle
+
+    from . import sweep_ship
+
+    cloudpickle.register_pickle_by_value(sweep_ship)
+    code_hash, files = package_files()
+    fmus = {}
+    for path, h in zip((sw.controller_fmu, sw.plant_fmu), sw.fmu_hashes):
+        with open(path, "rb") as f:
+            data = f.read()
+        if hashlib.sha256(data).hexdigest() != h:
+            raise SweepError(f"{path} changed while the sweep was starting")
+        fmus[h] = data
+    client.register_plugin(sweep_ship.SweepShipment(code_hash, files, fmus), name=sweep_ship.PLUGIN_NAME)
+
+
+def _progress(total: int, desc: str, enabled: bool):
+    if not enabled:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="flight", file=sys.stderr, mininterval=0.5, smoothing=0.05,
+                dynamic_ncols=True, bar_format="{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} flights "
+                "[{elapsed}<{remaining}, {rate_fmt}]")
+
+
+def _results_serial(sw: Sweep, todo: list):
+    from . import sweep_worker
+
+    sweep_worker.install({sw.fmu_hashes[0]: sw.controller_fmu, sw.fmu_hashes[1]: sw.plant_fmu})
+    try:
+        for run, alg in todo:
+            t = task(sw, run, alg)
+            try:
+                yield sweep_worker.fly_task(t)
+            except Exception as e:
+                yield _worker_error(run, alg, e)
+    finally:
+        sweep_worker.close_all()
+
+
+def _worker_error(run, alg, e) -> dict:
+    return {"run": run, "algorithm": alg, "status": "worker_error", "message": f"{type(e).__name__}: {e}",
+            "rmse": {}, "max_error": {}, "wall_seconds": 0.0}
+
+
+def _results_dask(sw: Sweep, todo: list, client, ship_first: bool = True):
+    """The flights' result dicts in completion order, at most a few per worker thread in flight."""
+    from distributed import as_completed
+
+    from . import sweep_ship
+
+    if ship_first:
+        ship(client, sw)
+    threads = max(1, sum(client.nthreads().values()))
+    window = max(16, 4 * threads)
+    token = uuid.uuid4().hex[:8]
+    pending = iter(todo)
+    which = {}
+    ac = as_completed(loop=client.loop)
+
+    def submit_next():
+        nxt = next(pending, None)
+        if nxt is None:
+            return
+        run, alg = nxt
+        fut = client.submit(sweep_ship.fly, task(sw, run, alg), key=f"quadsim-sweep-{token}-{run}-{alg}",
+                            pure=False)
+        which[fut.key] = nxt
+        ac.add(fut)
+
+    for _ in range(window):
+        submit_next()
+    try:
+        for fut in ac:
+            run, alg = which.pop(fut.key)
+            try:
+                row = fut.result()
+            except Exception as e:  # the task raised, or its worker died (KilledWorker)
+                row = _worker_error(run, alg, e)
+            fut.release()
+            submit_next()
+            yield row
+    finally:
+        for fut in list(ac.futures):
+            fut.cancel()
+
+
+def prepare(sw: Sweep, out: str, resume: bool = False) -> dict:
+    """Checks DIR against the sweep before anything flies; returns the (run, algorithm) pairs
+    already in DIR/runs.csv (with ``resume``), their rows as lists of strings. UsageError for a
+    DIR that holds another sweep, or a runs.csv without ``resume``."""
+    runs_path = os.path.join(out, "runs.csv")
+    def_path = os.path.join(out, "sweep.json")
+    doc = definition(sw)
+    done = {}
+    if not (os.path.exists(runs_path) and os.path.getsize(runs_path) > 0):
+        return done
+    if not resume:
+        raise _usage(f"{runs_path} exists: add --resume to complete that sweep, or choose another --out")
+    try:
+        with open(def_path) as f:
+            old = json.load(f)
+    except (OSError, json.JSONDecodeError):
+        raise _usage(f"{out} has a runs.csv but no readable sweep.json: not a sweep this command can resume") from None
+    diff = [k for k in doc if k != "runs" and old.get(k) != doc[k]]
+    if diff:
+        what = {"fmu_sha256": "the FMUs differ from the sweep's (rebuilt since?)"}.get(diff[0], f"its {diff[0]!r} differs")
+        raise _usage(f"--resume: {out} holds another sweep: {what}; use the same arguments or another --out")
+    if doc["runs"] < old.get("runs", 0):
+        raise _usage(f"--resume: {out} has {old['runs']} runs; --runs cannot shrink")
+    cols = sw.columns
+    for r in read_runs(runs_path, cols):
+        run, alg = int(r[0]), r[cols.index("algorithm")]
+        if r[cols.index("status")] == "worker_error" or (run, alg) in done:
+            continue
+        expect = [str(run), str(run_seed(sw.seed, run))] + [_fmt(x) for x in run_values(sw, run).values()]
+        if r[: len(expect)] != expect:
+            raise SweepError(f"{runs_path}: run {run}'s seed or drawn values are not this sweep's")
+        done[(run, alg)] = r
+    return done
+
+
+def run_sweep(sw: Sweep, out: str, client=None, resume: bool = False, progress: bool = True, log=None,
+              done: dict | None = None) -> dict:
+    """Flies the missing pairs of ``sw`` (all of them unless ``resume``), on ``client``'s Dask
+    cluster or, when ``client`` is None, one by one in this process; writes DIR's files and
+    returns the summary (quadsim.sweep_report.summarize). ``done``: :func:`prepare`'s answer,
+    when the caller already has it."""
+    from . import sweep_report
+
+    log = log or (lambda m: print(m, file=sys.stderr, flush=True))
+    os.makedirs(out, exist_ok=True)
+    if done is None:
+        done = prepare(sw, out, resume)
+    runs_path = os.path.join(out, "runs.csv")
+    doc = definition(sw)
+    if done or os.path.exists(runs_path):
+        # Rewrite without the rows that will be flown again (worker_error, duplicates, a cut line).
+        write_sorted(runs_path, sw.columns, list(done.values()))
+    with open(os.path.join(out, "sweep.json"), "w") as f:
+        json.dump(doc, f, indent=2)
+        f.write("\n")
+    todo = [p for p in pairs(sw) if p not in done]
+    total = len(pairs(sw))
+    where = "in this process" if client is None else f"on {len(client.nthreads())} Dask worker(s)"
+    log(f"sweep {sw.scenario.name}: {sw.runs} runs x {len(sw.algorithms)} algorithm(s) = {total} flights of "
+        f"{sw.duration:g} s at {sw.step:g} s" + (f"; {len(done)} already in {runs_path}" if done else "")
+        + f"; {len(todo)} to fly {where}")
+    rf = RunsFile(runs_path, sw.columns)
+    bar = _progress(len(todo), f"{sw.scenario.name}", progress)
+    t0 = time.perf_counter()
+    failed = 0
+    results = None
+    try:
+        results = _results_serial(sw, todo) if client is None else _results_dask(sw, todo, client)
+        for row in results:
+            rf.write(format_row(sw, row))
+            failed += row["status"] != "ok"
+            if bar is not None:
+                bar.update(1)
+                if failed:
+                    bar.set_postfix_str(f"{failed} failed", refresh=False)
+    finally:
+        if results is not None:
+            results.close()
+        if bar is not None:
+            bar.close()
+        rf.close()
+    elapsed = time.perf_counter() - t0
+    if todo and elapsed > 0:
+        log(f"flew {len(todo)} flights in {elapsed:.1f} s ({len(todo) / elapsed:.2f} flights/s)"
+            + (f"; {failed} failed" if failed else ""))
+    rows = read_runs(runs_path, sw.columns)
+    write_sorted(runs_path, sw.columns, rows)
+    rows = read_runs(runs_path, sw.columns)
+    summary = sweep_report.summarize(doc, sw.columns, rows)
+    sweep_report.write(out, doc, sw.columns, rows, summary)
+    return summary
+
+
+# --- the cluster ---------------------------------------------------------------------------------
+
+
+def cores() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def local_cluster(workers: int):
+    """A LocalCluster of ``workers`` processes with one thread each, on 127.0.0.1, no dashboard
+    (its HTTP endpoint on a free port), its logs limited to errors."""
+    import logging
+
+    from distributed import LocalCluster
+
+    logging.getLogger("distributed").setLevel(logging.ERROR)
+    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                        dashboard_address=None, scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+                        silence_logs=logging.ERROR)
+
+
+def connect(scheduler: str, timeout: float = 10.0):
+    from distributed import Client
+
+    try:
+        return Client(scheduler, timeout=f"{timeout}s", set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as e:
+        raise SweepError(f"cannot reach the Dask scheduler at {scheduler}: {' '.join(str(e).split()) or type(e).__name__}") from None
+
+
+class _Interrupted(BaseException):
+    def __init__(self, signum):
+        self.signum = signum
+
+
+def main(args) -> int:
+    from .build import ROOT
+
+    try:
+        sw = build_sweep(args)
+    except SweepError as e:
+        print(f"quadsim: {e}", file=sys.stderr)
+        return 1
+    out = args.out or os.path.join(ROOT, "results", f"sweep-{sw.scenario.name}")
+    from .cli import check_writable
+
+    check_writable(out)
+    try:
+        done = prepare(sw, out, args.resume)
+    except SweepError as e:
+        print(f"quadsim: {e}", file=sys.stderr)
+        return 1
+
+    def on_signal(signum, frame):
+        raise _Interrupted(signum)
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGTERM, signal.SIGINT)}
+    cluster = client = None
+    try:
+        if not [p for p in pairs(sw) if p not in done]:
+            pass  # nothing to fly: no cluster, the final files are rewritten from runs.csv
+        elif args.scheduler:
+            client = connect(args.scheduler)
+        else:
+            from distributed import Client
+
+            cluster = local_cluster(args.workers or cores())
+            client = Client(cluster, set_as_default=False)
+        summary = run_sweep(sw, out, client=client, resume=args.resume, done=done)
+    except _Interrupted as e:
+        rows = max(0, _line_count(os.path.join(out, "runs.csv")) - 1)
+        print(f"quadsim: interrupted; {rows} flight(s) are in {out}/runs.csv: the same command with --resume "
+              "flies the rest", file=sys.stderr)
+        return 128 + e.signum
+    except SweepError as e:
+        print(f"quadsim: {e}", file=sys.stderr)
+        return 1
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+        for thing in (client, cluster):
+            if thing is not None:
+                try:
+                    thing.close()
+                except BaseException:
+                    pass
+    from . import sweep_report
+
+    print(sweep_report.table_text(summary))
+    print(f"wrote {out}/runs.csv, summary.json, report.md", file=sys.stderr)
+    lost = sum(f["worker_error"] for f in summary["failed"].values())
+    if lost:
+        print(f"quadsim: {lost} flight(s) failed in the Dask workers, not in the FMUs (status worker_error, "
+              "message in runs.csv): the same command with --resume flies them again", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _line_count(path: str) -> int:
+    try:
+        with open(path, "rb") as f:
+            return sum(1 for _ in f)
+    except OSError:
+        return 0

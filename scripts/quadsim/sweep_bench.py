@@ -1,0 +1,114 @@
+"""Sweep throughput with 1 and 2 Dask workers: ``python -m quadsim.sweep_bench`` (with
+``scripts/`` on ``PYTHONPATH``, e.g. ``PYTHONPATH=scripts .venv/bin/python -m quadsim.sweep_bench``).
+
+Starts two LocalClusters (1 and 2 worker processes, one thread each), ships the code and FMUs to
+both and warms every worker up (its FMUs loaded, its instances made), then flies the same sweep
+-- ``--runs`` runs of ``--scenario`` for one ``--algorithm``, ``--duration`` s each, run i with
+its own derived seed -- on each cluster, interleaved (1, 2, 1, 2, ...) ``--reps`` times, through
+the sweep's own dispatch (``quadsim.sweep._results_dask``: one task per flight, results in
+completion order). A batch is timed from its first submission to its last result; nothing is
+written to disk. One run is one flight here (a single algorithm).
+
+Prints ONE JSON line on stdout (progress on stderr):
+
+    {"benchmark": "quadsim.sweep", "runs_per_second": {"1": R1, "2": R2}, "ratio": R2 / R1,
+     "runs_per_second_reps": {"1": [...], "2": [...]}, "ratio_reps": [...], "runs": N,
+     "duration_s": S, "step_s": H, "scenario": "...", "algorithm": "...", "reps": K,
+     "cores": C, "statistic": "median over reps; ratio = median of the per-rep ratios"}
+
+Options: ``--runs`` (default 40), ``--duration`` (5), ``--reps`` (3), ``--scenario`` (case2),
+``--algorithm`` (eso_rbf), ``--seed`` (1). Exit status 1 if a flight failed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+
+from . import scenarios as S
+from . import sweep as W
+from .build import CONTROLLER_FMU, PLANT_FMU
+
+
+def _log(msg):
+    print(f"sweep_bench: {msg}", file=sys.stderr, flush=True)
+
+
+def batch(sw, client) -> float:
+    """Flies all of ``sw``'s pairs on ``client``; returns flights per second."""
+    todo = W.pairs(sw)
+    t0 = time.perf_counter()
+    bad = 0
+    for row in W._results_dask(sw, todo, client, ship_first=False):
+        W.format_row(sw, row)
+        bad += row["status"] != "ok"
+    dt = time.perf_counter() - t0
+    if bad:
+        raise RuntimeError(f"{bad} flight(s) failed; see a sweep of the same arguments for the messages")
+    return len(todo) / dt
+
+
+def measure(runs=40, duration=5.0, reps=3, scenario="case2", algorithm="eso_rbf", seed=1,
+            controller_fmu=CONTROLLER_FMU, plant_fmu=PLANT_FMU, log=_log) -> dict:
+    from distributed import Client
+
+    sc = S.load(scenario)
+    mk = lambda n, s: W.Sweep(sc, [algorithm], n, float(duration), sc.step, s, [], controller_fmu, plant_fmu)  # noqa: E731
+    clusters, clients = {}, {}
+    try:
+        for k in (1, 2):
+            clusters[k] = W.local_cluster(k)
+            clients[k] = Client(clusters[k], set_as_default=False)
+            warm = mk(2 * k, seed + 10_000)
+            W.ship(clients[k], warm)
+            batch(warm, clients[k])  # every worker loads its FMUs once, outside the timing
+            log(f"{k} worker(s) ready")
+        rps = {1: [], 2: []}
+        for r in range(reps):
+            for k in (1, 2):
+                rps[k].append(batch(mk(runs, seed + r), clients[k]))
+            log(f"rep {r + 1}/{reps}: {rps[1][-1]:.2f} and {rps[2][-1]:.2f} runs/s")
+    finally:
+        for c in list(clients.values()) + list(clusters.values()):
+            try:
+                c.close()
+            except Exception:
+                pass
+    ratios = [b / a for a, b in zip(rps[1], rps[2])]
+    return {
+        "benchmark": "quadsim.sweep",
+        "runs_per_second": {"1": statistics.median(rps[1]), "2": statistics.median(rps[2])},
+        "ratio": statistics.median(ratios),
+        "runs_per_second_reps": {"1": rps[1], "2": rps[2]},
+        "ratio_reps": ratios,
+        "runs": runs, "duration_s": float(duration), "step_s": sc.step, "scenario": sc.name,
+        "algorithm": algorithm, "reps": reps, "cores": W.cores(),
+        "statistic": "median over reps; ratio = median of the per-rep ratios",
+    }
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m quadsim.sweep_bench", description=__doc__.split("\n\n")[0])
+    p.add_argument("--runs", type=int, default=40)
+    p.add_argument("--duration", type=float, default=5.0)
+    p.add_argument("--reps", type=int, default=3)
+    p.add_argument("--scenario", default="case2")
+    p.add_argument("--algorithm", default="eso_rbf", choices=list(S.ALGORITHMS))
+    p.add_argument("--seed", type=int, default=1)
+    a = p.parse_args(argv)
+    if a.runs < 1 or a.reps < 1 or not a.duration > 0:
+        p.error("--runs and --reps must be at least 1, --duration positive")
+    try:
+        out = measure(a.runs, a.duration, a.reps, a.scenario, a.algorithm, a.seed)
+    except RuntimeError as e:
+        print(f"sweep_bench: {e}", file=sys.stderr)
+        return 1
+    print(json.dumps(out), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

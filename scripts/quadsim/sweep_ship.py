@@ -1,0 +1,102 @@
+"""What a sweep sends to every Dask worker: the ``quadsim`` package's code and the two FMUs, as
+bytes (no shared file system needed), in one worker plugin.
+
+This module imports nothing of ``quadsim`` and is pickled BY VALUE (``cloudpickle
+.register_pickle_by_value``), so a worker that has never seen ``quadsim`` can unpickle the
+plugin. Its ``setup`` (run by Dask on every worker, and on every worker that joins later)
+writes, once per content hash, the package into ``<worker local dir>/quadsim-sweep/code-<hash>/``
+and each FMU into ``<worker local dir>/quadsim-sweep/fmu/<hash>.fmu`` (the worker's own
+temporary directory, which Dask removes when the worker closes), puts the code first on
+``sys.path`` (dropping a ``quadsim`` imported from elsewhere, so that every worker runs the
+client's code) and tells ``quadsim.sweep_worker`` where the FMUs are. ``teardown`` frees the
+cached FMU instances.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+
+from distributed.diagnostics.plugin import WorkerPlugin
+
+PLUGIN_NAME = "quadsim-sweep"
+
+
+def _write_once(path: str, data: bytes) -> None:
+    if os.path.isfile(path) and os.path.getsize(path) == len(data):
+        return
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    tmp = f"{path}.{os.getpid()}.part"
+    with open(tmp, "wb") as f:
+        f.write(data)
+    os.replace(tmp, path)
+
+
+def install_code(root: str, code_hash: str, files: dict) -> str:
+    """Writes the package under ``root/code-<hash>/`` and makes it the ``quadsim`` imported."""
+    code_dir = os.path.join(root, f"code-{code_hash[:16]}")
+    for rel, data in files.items():
+        _write_once(os.path.join(code_dir, rel), data)
+    loaded = sys.modules.get("quadsim")
+    here = os.path.join(code_dir, "quadsim")
+    if loaded is not None and os.path.dirname(os.path.abspath(getattr(loaded, "__file__", "") or "")) != here:
+        try:  # free the instances of the code we replace
+            sys.modules["quadsim.sweep_worker"].close_all()
+        except Exception:
+            pass
+        for name in [n for n in sys.modules if n == "quadsim" or n.startswith("quadsim.")]:
+            del sys.modules[name]
+    if code_dir in sys.path:
+        sys.path.remove(code_dir)
+    sys.path.insert(0, code_dir)
+    import importlib
+
+    importlib.invalidate_caches()
+    return code_dir
+
+
+class SweepShipment(WorkerPlugin):
+    """The code and the FMUs of a sweep, for the workers of a Dask cluster."""
+
+    idempotent = False
+
+    def __init__(self, code_hash: str, code_files: dict, fmus: dict):
+        self.code_hash = code_hash
+        self.code_files = code_files  # relative path -> bytes
+        self.fmus = fmus  # sha256 -> bytes
+
+    def setup(self, worker=None):
+        base = getattr(worker, "local_directory", None) or tempfile.mkdtemp(prefix="quadsim-sweep-")
+        root = os.path.join(base, "quadsim-sweep")
+        install_code(root, self.code_hash, self.code_files)
+        paths = {}
+        for h, data in self.fmus.items():
+            path = os.path.join(root, "fmu", f"{h}.fmu")
+            _write_once(path, data)
+            paths[h] = path
+        from quadsim import sweep_worker
+
+        sweep_worker.install(paths)
+
+    def teardown(self, worker=None):
+        mod = sys.modules.get("quadsim.sweep_worker")
+        if mod is not None:
+            mod.close_all()
+
+
+
+def _task_function():
+    def fly(task: dict) -> dict:
+        from quadsim import sweep_worker
+
+        return sweep_worker.fly_task(task)
+
+    return fly
+
+
+fly = _task_function()
+"""The task function of a sweep. A local function, so that Dask cannot pickle it by reference
+(plain pickle refuses local objects) and pickles it by value with cloudpickle: the scheduler,
+which unpickles every task, can then do so without ``quadsim``; on the worker it runs the code
+the plugin installed."""

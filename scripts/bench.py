@@ -1,0 +1,836 @@
+#!/usr/bin/env python3
+"""The Python half of ``scripts/bench`` (issue 8): the co-simulation master against its floor,
+whole Case 2 flights per algorithm, scaling, and the plain Python reference implementation;
+merged with the native figures of ``cargo bench --bench fmu_step`` into ONE table, printed and
+written as JSON (with the machine) to ``build/bench.json``.
+
+This machine is shared and noisy, so every comparison is made within one run, interleaved
+(A, B, A, B, ...), and the figures are medians over the repetitions; ratios are medians of the
+per-repetition ratios.
+
+Figures
+  master vs floor  µs per macro step of ``quadsim.master.CoSimulation`` flying Case 2 (controller
+                   trajectory = case2, eso_rbf; plant payload_model = paper_case2, wind_model =
+                   paper_white_noise, disturbance_onset = 25 s; 60 s at 1 ms), beside the floor: a
+                   minimal Python loop making exactly the same six FMI calls per step
+                   (fmi2GetReal plant outputs, fmi2SetReal controller inputs, fmi2DoStep
+                   controller, fmi2GetReal controller outputs, fmi2SetReal plant inputs,
+                   fmi2DoStep plant) on the same FMU instances, with every argument a
+                   preallocated ctypes object and nothing else in the loop (no status check, no
+                   recording). To say where the master's time goes, the floor is also run with
+                   each of the master's extra duties added alone (status checks, a zero-copy
+                   recording, a copying recording, fmpy's per-call Python wrappers).
+  real-time factor the whole Case 2 (60 s at 1 kHz) per algorithm through the master: 60 s
+                   divided by the master's loop time (``Result.wall_seconds``).
+  scaling          Monte Carlo runs (Case 2 with a different seed each) per second with 1 and 2
+                   workers: the Dask sweep of ``scripts/quadsim/sweep.py`` (issue 7) on local
+                   clusters of 1 and 2 workers when it exists and works, and beside it (or
+                   instead, said so in the table) a ``concurrent.futures`` process pool of 1 and 2
+                   processes, each running independent co-simulations; with the CPU the machine's
+                   other processes took meanwhile (the machine is shared). And a run's cost against
+                   its duration (5, 10, 20, 40 s) and its communication step (1, 2, 5, 10 ms,
+                   20 s flights; the controller keeps its 1 ms sample period), with least-squares
+                   lines and R²; the disturbances are on from t = 0 there so that the cost per
+                   simulated second does not change in the middle of a run.
+  Python baseline  tests/python/reference_impl.py (the same closed loop in plain Python/numpy)
+                   flying Case 2 with its disturbances on: µs per 1 ms step beside the FMUs'.
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures
+import ctypes
+import datetime
+import json
+import multiprocessing
+import os
+import pathlib
+import platform
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+sys.path.insert(0, str(ROOT / "tests" / "python"))
+
+from quadsim.master import CoSimulation  # noqa: E402
+
+import reference_impl  # noqa: E402
+
+CONTROLLER_FMU = str(ROOT / "build" / "fmu" / "QuadrotorController.fmu")
+PLANT_FMU = str(ROOT / "build" / "fmu" / "QuadrotorPlant.fmu")
+
+ALGORITHMS = ["eso_rbf", "ladrc", "smc", "mftsmc", "adfoc"]
+CASE2_CONTROLLER = {"algorithm": "eso_rbf", "trajectory": "case2"}
+CASE2_PLANT = {"payload_model": "paper_case2", "wind_model": "paper_white_noise", "disturbance_onset": 25.0}
+# For the cost-against-size fits: the same, disturbed from the start (a stationary cost).
+STATIONARY_PLANT = {**CASE2_PLANT, "disturbance_onset": 0.0}
+
+
+def log(msg: str):
+    print(f"bench: {msg}", file=sys.stderr, flush=True)
+
+
+# ---- the floor and its variants ------------------------------------------------------------
+
+
+def _plain(slave, name):
+    """A ctypes function object of our own for one FMI function of the slave's library (the
+    library fmpy loaded: dlopen returns the same handle), without argtypes: every argument is
+    passed as a ready ctypes object, so ctypes converts nothing per call."""
+    lib = ctypes.CDLL(slave.fmu.dll._name)
+    f = getattr(lib, name)
+    f.restype = ctypes.c_int
+    return f
+
+
+def _prepare(sim, duration, step, controller_params, plant_params):
+    """Resets and initializes the master's own instances for a flight, as the master does."""
+    c, p = sim.controller, sim.plant
+    n = int(round(duration / step))
+    stop = n * step
+    c.reset()
+    p.reset()
+    c.set_values(controller_params)
+    p.set_values(plant_params)
+    c.initialize(0.0, stop)
+    p.initialize(0.0, stop)
+    return n
+
+
+def floor_run(sim, duration, step, controller_params, plant_params, variant="floor"):
+    """One flight through a minimal loop on the master's own instances. ``variant`` "floor" is
+    the floor; the others add one of the duties a master has, alone, to say what each costs:
+      "argtypes"          the calls through ctypes prototypes with argtypes, the arguments plain
+                          Python ints (addresses) and floats converted by ctypes per call;
+      "status"            the six statuses checked;
+      "record_zero_copy"  the outputs read straight into row k of preallocated recording arrays
+                          (the connections addressed inside them), via pointer objects made
+                          before the loop;
+      "record_copy"       the two buffers copied into the recording with numpy each step;
+      "fmpy_calls"        the calls through fmpy's own Python wrappers (``fmu.fmi2GetReal`` ...);
+      "proposed"          floor + status checks + zero-copy recording: a complete master loop.
+    Returns (seconds of the loop alone, number of steps, final plant outputs); the proposed
+    loop's setup time (making its per-step time and per-row pointer objects) is left in
+    ``floor_run.setup``."""
+    n = _prepare(sim, duration, step, controller_params, plant_params)
+    setup = 0.0
+    c, p = sim.controller, sim.plant
+    to_c, to_p = sim.to_controller, sim.to_plant
+    n_p, n_c = len(to_c), len(to_p)
+    vr_p_out = (ctypes.c_uint * n_p)(*[p.vr(v) for v in to_c])
+    vr_c_in = (ctypes.c_uint * n_p)(*[c.vr(v) for v in to_c])
+    vr_c_out = (ctypes.c_uint * n_c)(*[c.vr(v) for v in to_p])
+    vr_p_in = (ctypes.c_uint * n_c)(*[p.vr(v) for v in to_p])
+    buf_p = (ctypes.c_double * n_p)()
+    buf_c = (ctypes.c_double * n_c)()
+    size_p, size_c = ctypes.c_size_t(n_p), ctypes.c_size_t(n_c)
+    cc, pc = ctypes.c_void_p(c.fmu.component), ctypes.c_void_p(p.fmu.component)
+    h, one = ctypes.c_double(step), ctypes.c_int(1)
+    t_times = time.perf_counter()
+    times = [ctypes.c_double(k * step) for k in range(n)]
+    t_times = time.perf_counter() - t_times
+    p_get, p_set, p_step = (_plain(p, f) for f in ("fmi2GetReal", "fmi2SetReal", "fmi2DoStep"))
+    c_get, c_set, c_step = (_plain(c, f) for f in ("fmi2GetReal", "fmi2SetReal", "fmi2DoStep"))
+    dptr = ctypes.POINTER(ctypes.c_double)
+
+    def rows(count, width):
+        """A recording array and one pointer argument per row (ctypes.byref with an offset,
+        the cheapest pointer object to make: ~0.2 µs each on this machine)."""
+        arr = np.zeros((n + 1, width))
+        flat = (ctypes.c_double * arr.size).from_buffer(arr)
+        return arr, [ctypes.byref(flat, 8 * width * k) for k in range(count)]
+
+    if variant == "floor":
+        t0 = time.perf_counter()
+        for t in times:
+            p_get(pc, vr_p_out, size_p, buf_p)
+            c_set(cc, vr_c_in, size_p, buf_p)
+            c_step(cc, t, h, one)
+            c_get(cc, vr_c_out, size_c, buf_c)
+            p_set(pc, vr_p_in, size_c, buf_c)
+            p_step(pc, t, h, one)
+        wall = time.perf_counter() - t0
+    elif variant == "argtypes":
+        gs = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p)
+        ds = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
+        pg, ps, pst = gs(("fmi2GetReal", p.fmu.dll)), gs(("fmi2SetReal", p.fmu.dll)), ds(("fmi2DoStep", p.fmu.dll))
+        cg, cs, cst = gs(("fmi2GetReal", c.fmu.dll)), gs(("fmi2SetReal", c.fmu.dll)), ds(("fmi2DoStep", c.fmu.dll))
+        ccc, ppc = c.fmu.component, p.fmu.component
+        a_po, a_ci, a_co, a_pi = (ctypes.addressof(a) for a in (vr_p_out, vr_c_in, vr_c_out, vr_p_in))
+        a_bp, a_bc = ctypes.addressof(buf_p), ctypes.addressof(buf_c)
+        ts = [k * step for k in range(n)]
+        t0 = time.perf_counter()
+        for t in ts:
+            pg(ppc, a_po, n_p, a_bp)
+            cs(ccc, a_ci, n_p, a_bp)
+            cst(ccc, t, step, 1)
+            cg(ccc, a_co, n_c, a_bc)
+            ps(ppc, a_pi, n_c, a_bc)
+            pst(ppc, t, step, 1)
+        wall = time.perf_counter() - t0
+    elif variant == "status":
+        t0 = time.perf_counter()
+        for t in times:
+            s1 = p_get(pc, vr_p_out, size_p, buf_p)
+            s2 = c_set(cc, vr_c_in, size_p, buf_p)
+            s3 = c_step(cc, t, h, one)
+            s4 = c_get(cc, vr_c_out, size_c, buf_c)
+            s5 = p_set(pc, vr_p_in, size_c, buf_c)
+            s6 = p_step(pc, t, h, one)
+            if (s1 | s2 | s3 | s4 | s5 | s6) > 1:
+                raise RuntimeError("an FMI call failed")
+        wall = time.perf_counter() - t0
+    elif variant == "record_zero_copy":
+        rows_p, rp = rows(n, n_p)
+        rows_c, rc = rows(n, n_c)
+        t0 = time.perf_counter()
+        for t, bp, bc in zip(times, rp, rc):
+            p_get(pc, vr_p_out, size_p, bp)
+            c_set(cc, vr_c_in, size_p, bp)
+            c_step(cc, t, h, one)
+            c_get(cc, vr_c_out, size_c, bc)
+            p_set(pc, vr_p_in, size_c, bc)
+            p_step(pc, t, h, one)
+        wall = time.perf_counter() - t0
+    elif variant == "proposed":
+        t_setup = time.perf_counter()
+        rows_p, rp = rows(n, n_p)
+        rows_c, rc = rows(n, n_c)
+        setup = time.perf_counter() - t_setup + t_times
+        t0 = time.perf_counter()
+        for t, bp, bc in zip(times, rp, rc):
+            s1 = p_get(pc, vr_p_out, size_p, bp)
+            s2 = c_set(cc, vr_c_in, size_p, bp)
+            s3 = c_step(cc, t, h, one)
+            s4 = c_get(cc, vr_c_out, size_c, bc)
+            s5 = p_set(pc, vr_p_in, size_c, bc)
+            s6 = p_step(pc, t, h, one)
+            if (s1 | s2 | s3 | s4 | s5 | s6) > 1:
+                raise RuntimeError("an FMI call failed")
+        wall = time.perf_counter() - t0
+    elif variant == "record_copy":
+        rows_p = np.zeros((n + 1, n_p))
+        rows_c = np.zeros((n + 1, n_c))
+        view_p = np.frombuffer(buf_p)
+        view_c = np.frombuffer(buf_c)
+        t0 = time.perf_counter()
+        for k, t in enumerate(times):
+            p_get(pc, vr_p_out, size_p, buf_p)
+            rows_p[k] = view_p
+            c_set(cc, vr_c_in, size_p, buf_p)
+            c_step(cc, t, h, one)
+            c_get(cc, vr_c_out, size_c, buf_c)
+            rows_c[k] = view_c
+            p_set(pc, vr_p_in, size_c, buf_c)
+            p_step(pc, t, h, one)
+        wall = time.perf_counter() - t0
+    elif variant == "fmpy_calls":
+        cf, pf = c.fmu, p.fmu
+        cg, cs, cst = cf.fmi2GetReal, cf.fmi2SetReal, cf.fmi2DoStep
+        pg, ps, pst = pf.fmi2GetReal, pf.fmi2SetReal, pf.fmi2DoStep
+        ccc, ppc = cf.component, pf.component
+        ptr_p, ptr_c = ctypes.cast(buf_p, dptr), ctypes.cast(buf_c, dptr)
+        ts = [k * step for k in range(n)]
+        t0 = time.perf_counter()
+        for t in ts:
+            pg(ppc, vr_p_out, n_p, ptr_p)
+            cs(ccc, vr_c_in, n_p, ptr_p)
+            cst(ccc, t, step, 1)
+            cg(ccc, vr_c_out, n_c, ptr_c)
+            ps(ppc, vr_p_in, n_c, ptr_c)
+            pst(ppc, t, step, 1)
+        wall = time.perf_counter() - t0
+    else:
+        raise ValueError(variant)
+    floor_run.setup = setup
+    p_get(pc, vr_p_out, size_p, buf_p)
+    final = list(buf_p)
+    for s in (c, p):
+        s.fmu.terminate()
+    return wall, n, final
+
+
+def master_run(sim, duration, step, controller_params, plant_params):
+    res = sim.run(duration, step, controller_params=controller_params, plant_params=plant_params)
+    if res.error is not None:
+        raise RuntimeError(f"the master's flight failed: {res.error}")
+    final = [res[v][-1] for v in sim.to_controller]
+    return res.wall_seconds, int(round(duration / step)), final
+
+
+# ---- scaling workers -------------------------------------------------------------------------
+
+_WORKER_SIM = None
+
+
+def _worker_init(controller_fmu, plant_fmu):
+    global _WORKER_SIM
+    _WORKER_SIM = CoSimulation(controller_fmu, plant_fmu)
+
+
+def _worker_run(args):
+    duration, seed = args
+    res = _WORKER_SIM.run(duration, 1e-3, controller_params=CASE2_CONTROLLER,
+                          plant_params={**CASE2_PLANT, "seed": seed})
+    return res.error is None, float(res["x"][-1]), res.wall_seconds
+
+
+def _cpu_busy():
+    """Seconds of CPU time all cores have spent busy (user, nice, system, irq, softirq, steal)."""
+    with open("/proc/stat") as f:
+        v = [int(x) for x in f.readline().split()[1:]]
+    return (v[0] + v[1] + v[2] + v[5] + v[6] + v[7]) / os.sysconf("SC_CLK_TCK")
+
+
+def _cpu_of(pids):
+    """CPU seconds (user + system) used so far by the given processes."""
+    total = 0
+    for pid in pids:
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+            total += int(fields[11]) + int(fields[12])
+        except OSError:
+            pass
+    return total / os.sysconf("SC_CLK_TCK")
+
+
+# ---- statistics ----------------------------------------------------------------------------
+
+
+def fit_line(x, y):
+    """Least squares y = a + b x; returns (a, b, R²)."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    b, a = np.polyfit(x, y, 1)
+    res = y - (a + b * x)
+    r2 = 1.0 - float(res @ res) / float(((y - y.mean()) ** 2).sum())
+    return float(a), float(b), r2
+
+
+def machine_info():
+    cpu = "unknown"
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    try:
+        rustc = subprocess.run(["rustc", "--version"], capture_output=True, text=True, timeout=30).stdout.strip()
+    except Exception:
+        rustc = "unknown"
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "kernel": platform.release(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "rustc": rustc,
+        "load_average_start": list(os.getloadavg()),
+    }
+
+
+# ---- the table -------------------------------------------------------------------------------
+
+
+class Table:
+    def __init__(self):
+        self.rows = []
+
+    def add(self, figure, value, unit, target=None, *, op=None, goal=None, detail=None, fmt=None):
+        """``op`` "<=" or ">=" with ``goal`` makes a target (ratio = value/goal, verdict);
+        ``target`` alone is free text (e.g. "linear")."""
+        ratio = verdict = None
+        if op is not None:
+            target = f"{op} {goal:g} {unit}".strip()
+            ratio = value / goal
+            ok = value <= goal if op == "<=" else value >= goal
+            verdict = "met" if ok else "MISSED"
+        self.rows.append({"figure": figure, "value": value, "unit": unit, "target": target,
+                          "ratio": ratio, "verdict": verdict, "detail": detail, "fmt": fmt})
+
+    def verdict(self, verdict):
+        self.rows[-1]["verdict"] = verdict
+
+    def render(self):
+        def fmt(v):
+            if v is None:
+                return ""
+            if isinstance(v, str):
+                return v
+            a = abs(v)
+            if a != 0 and (a >= 1e5 or a < 1e-2):
+                return f"{v:.3g}"
+            return f"{v:.4g}" if a < 100 else f"{v:.1f}"
+
+        cols = ["figure", "value", "target", "ratio", "verdict"]
+        cells = []
+        for r in self.rows:
+            value = (format(r["value"], r["fmt"]) if r.get("fmt") else fmt(r["value"])) + (f" {r['unit']}" if r["unit"] else "")
+            ratio = "" if r["ratio"] is None else f"{r['ratio']:.3g}"
+            cells.append([r["figure"], value, r["target"] or "", ratio, r["verdict"] or ""])
+        widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(cols)]
+        line = "  ".join(c.ljust(w) for c, w in zip(cols, widths))
+        out = [line, "  ".join("-" * w for w in widths)]
+        for row in cells:
+            out.append("  ".join((c.ljust(w) if i in (0, 2, 4) else c.rjust(w)) for i, (c, w) in enumerate(zip(row, widths))))
+        return "\n".join(out)
+
+
+# ---- the sections ----------------------------------------------------------------------------
+
+
+def native_rows(table, native):
+    """The cargo bench figures (ns) into the table."""
+    for c in native.get("controller", []):
+        alg, s, g = c["algorithm"], c["do_step"], c["do_step_set_get"]
+        detail = f"p10 {s['p10_ns']:.0f}, p90 {s['p90_ns']:.0f} ns; n = {s['n']}"
+        if alg == "eso_rbf":
+            table.add(f"controller {alg}: fmi2DoStep, 1 ms sample", s["median_ns"], "ns", op="<=", goal=300.0, detail=detail)
+        else:
+            table.add(f"controller {alg}: fmi2DoStep, 1 ms sample", s["median_ns"], "ns", detail=detail)
+        table.add(f"controller {alg}: doStep + set 9 / get 4", g["median_ns"], "ns",
+                  detail=f"p10 {g['p10_ns']:.0f}, p90 {g['p90_ns']:.0f} ns; batch mean {c['batch_mean_ns']:.0f} ns")
+    paper = {"none", "paper_case1+white_noise", "paper_case2+white_noise"}
+    for p in native.get("plant", []):
+        name, s, g = p["disturbance"], p["do_step"], p["do_step_set_get"]
+        detail = f"p10 {s['p10_ns']:.0f}, p90 {s['p90_ns']:.0f} ns; +set 4/get 9 {g['median_ns']:.0f} ns"
+        if name in paper:
+            table.add(f"plant {name}: fmi2DoStep, 1 ms", s["median_ns"], "ns", op="<=", goal=1500.0, detail=detail)
+        elif "@" in name:
+            base, h = name.split("@")
+            table.add(f"  plant {base}, solver_step {h} s", s["median_ns"], "ns", detail=detail)
+        else:
+            table.add(f"plant {name}: fmi2DoStep, 1 ms", s["median_ns"], "ns", detail=detail)
+    for a in native.get("adfoc_memory", []):
+        s = a["do_step"]
+        table.add(f"adfoc, memory {a['memory_length']}: fmi2DoStep", s["median_ns"], "ns",
+                  detail=f"p10 {s['p10_ns']:.0f}, p90 {s['p90_ns']:.0f} ns (memory full)")
+    f = native.get("adfoc_memory_fit")
+    if f:
+        table.add("adfoc cost per memory sample (fit, 3 axes)", f["slope_ns_per_sample"], "ns", "linear",
+                  detail=f"{f['intercept_ns']:.0f} ns + {f['slope_ns_per_sample']:.3f} ns x length")
+        table.add("adfoc cost vs memory length: R²", f["r2"], "", fmt=".5f")
+
+
+VARIANTS = [
+    ("argtypes", "calls via argtypes prototypes (ints, floats)"),
+    ("status", "+ status checks"),
+    ("record_zero_copy", "+ zero-copy recording"),
+    ("record_copy", "+ numpy copy recording"),
+    ("fmpy_calls", "calls via fmpy's Python wrappers"),
+    ("proposed", "+ status + zero-copy rec. (proposed loop)"),
+]
+
+
+def native_step_us(native):
+    """One macro step's native work (µs) from the cargo bench figures: the eso_rbf controller's
+    and the Case 2 plant's doStep with their set/get, or None."""
+    ctrl = next((c for c in native.get("controller", []) if c["algorithm"] == "eso_rbf"), None)
+    plant = next((p for p in native.get("plant", []) if p["disturbance"] == "paper_case2+white_noise"), None)
+    if ctrl and plant:
+        return (ctrl["do_step_set_get"]["median_ns"] + plant["do_step_set_get"]["median_ns"]) / 1e3
+    return None
+
+
+def master_vs_floor(table, raw, sim, duration, reps, native):
+    """Each round: floor, master, every variant, floor again; every figure is taken relative to
+    the faster of its round's two floors (a noisy moment only ever slows a run down), so the
+    machine's slow drifts cancel; the figures are the medians over the rounds."""
+    order = ["floor", "master"] + [v for v, _ in VARIANTS] + ["floor"]
+    per = {v: [] for v in ["floor", "master"] + [v for v, _ in VARIANTS]}
+    rel = {v: [] for v in per}
+    finals = {}
+    setups = []
+    sim.run(0.05, 1e-3, controller_params=CASE2_CONTROLLER, plant_params=CASE2_PLANT)  # warm up
+    for r in range(reps):
+        this = {}
+        for v in order:
+            if v == "master":
+                wall, n, final = master_run(sim, duration, 1e-3, CASE2_CONTROLLER, CASE2_PLANT)
+            else:
+                wall, n, final = floor_run(sim, duration, 1e-3, CASE2_CONTROLLER, CASE2_PLANT, v)
+            this.setdefault(v, []).append(wall / n * 1e6)
+            finals.setdefault(v, final)
+            if v == "proposed":
+                setups.append(floor_run.setup / n * 1e6)
+        floor = min(this["floor"])
+        for v in per:
+            x = floor if v == "floor" else this[v][0]
+            per[v].append(x)
+            rel[v].append(x / floor)
+        log(f"master vs floor, round {r + 1}/{reps}: master {per['master'][-1]:.2f} µs/step, "
+            f"floor {this['floor'][0]:.2f} and {this['floor'][1]:.2f}")
+    same = all(np.array_equal(finals[v], finals["floor"]) for v in per)
+    med = {v: statistics.median(x) for v, x in per.items()}
+    ratio = {v: statistics.median(x) for v, x in rel.items()}
+    raw["master_vs_floor"] = {"us_per_step": per, "relative_to_floor": rel, "median_us_per_step": med,
+                              "median_ratio": ratio, "same_final_state": same, "duration_s": duration,
+                              "proposed_setup_us_per_step": setups}
+    table.add("co-sim master, Case 2: per macro step", med["master"], "µs",
+              detail=f"{reps} rounds of {duration:g} s; every loop ends in the same state: {same}")
+    table.add("floor (6 bare FMI calls), same rounds", med["floor"], "µs")
+    nat = native_step_us(native)
+    if nat is not None:
+        table.add("  of which native work (cargo bench figures)", nat, "µs",
+                  detail=f"the rest, {med['floor'] - nat:.2f} µs, is Python and ctypes for the six calls")
+    table.add("master / floor", ratio["master"], "x", op="<=", goal=1.2)
+    for v, what in VARIANTS:
+        extra = f"; its setup (per-step ctypes objects) {statistics.median(setups):.2f} µs/step outside the loop" if v == "proposed" else ""
+        table.add(f"  floor {what}", ratio[v], "x floor",
+                  detail=f"{med[v]:.2f} µs/step, {statistics.median(a - b for a, b in zip(per[v], per['floor'])):+.2f} µs vs floor{extra}")
+    return med
+
+
+# Beside the five algorithms at their defaults, for the discussion of the misses (no target):
+# ADFOC with shorter fractional memories, and eso_rbf with the plant's substep at 5e-4 s.
+RTF_EXTRAS = [
+    ("adfoc, adfoc_memory_length 2000", {"algorithm": "adfoc", "adfoc_memory_length": 2000}, {}),
+    ("adfoc, adfoc_memory_length 1000", {"algorithm": "adfoc", "adfoc_memory_length": 1000}, {}),
+    ("eso_rbf, plant solver_step 5e-4 s", {"algorithm": "eso_rbf"}, {"solver_step": 5e-4}),
+]
+
+
+def real_time_factors(table, raw, sim, duration, reps):
+    configs = [(a, {"algorithm": a}, {}, True) for a in ALGORITHMS]
+    configs += [(name, c, p, False) for name, c, p in RTF_EXTRAS]
+    walls = {name: [] for name, _, _, _ in configs}
+    for r in range(reps):
+        for name, c, p, _ in configs:
+            res = sim.run(duration, 1e-3, controller_params={**CASE2_CONTROLLER, **c}, plant_params={**CASE2_PLANT, **p})
+            if res.error is not None:
+                raise RuntimeError(f"{name}: {res.error}")
+            walls[name].append(res.wall_seconds)
+        log(f"real-time factors, round {r + 1}/{reps}")
+    raw["real_time_factor"] = {"duration_s": duration, "wall_seconds": walls}
+    for name, _, _, targeted in configs:
+        w = statistics.median(walls[name])
+        detail = f"{duration:g} s in {w:.3f} s ({w / duration * 1e3:.2f} µs/step)"
+        if targeted:
+            table.add(f"Case 2 real-time factor, {name}", duration / w, "x", op=">=", goal=100.0, detail=detail)
+        else:
+            table.add(f"  Case 2 real-time factor, {name}", duration / w, "x", detail=detail)
+
+
+def _tree_pids(root: int) -> list[int]:
+    """``root`` and all its descendants."""
+    children = {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/stat") as f:
+                    ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+                children.setdefault(ppid, []).append(int(d))
+            except OSError:
+                pass
+    out, todo = [], [root]
+    while todo:
+        pid = todo.pop()
+        out.append(pid)
+        todo.extend(children.get(pid, []))
+    return out
+
+
+class _CpuWatch:
+    """Cores kept busy by processes outside this one's tree over an interval."""
+
+    def __enter__(self):
+        self.pids = _tree_pids(os.getpid())
+        self.busy, self.ours, self.t = _cpu_busy(), _cpu_of(self.pids), time.perf_counter()
+        self.main = _cpu_of([os.getpid()])
+        return self
+
+    def __exit__(self, *exc):
+        dt = time.perf_counter() - self.t
+        pids = sorted(set(self.pids) | set(_tree_pids(os.getpid())))
+        self.others = max(0.0, (_cpu_busy() - self.busy) - (_cpu_of(pids) - self.ours)) / dt
+        # This process's own share (for Dask: the scheduler and the client live here).
+        self.main = (_cpu_of([os.getpid()]) - self.main) / dt
+
+
+class _PoolRunner:
+    """Batches of runs on a concurrent.futures process pool of 1 and 2 processes, each process
+    keeping one CoSimulation."""
+
+    name = "process pool"
+
+    def __init__(self):
+        ctx = multiprocessing.get_context("spawn")
+        self.pools = {w: concurrent.futures.ProcessPoolExecutor(max_workers=w, mp_context=ctx, initializer=_worker_init,
+                                                                initargs=(CONTROLLER_FMU, PLANT_FMU)) for w in (1, 2)}
+        for w, pool in self.pools.items():  # start the workers (FMUs extracted, instances made)
+            list(pool.map(_worker_run, [(0.05, 0)] * w))
+
+    def batch(self, w, n_runs, duration, seed):
+        """Returns (runs/s of the flights, runs/s of the whole call, mean loop time of one flight
+        inside its worker, s)."""
+        tasks = [(duration, seed + i) for i in range(n_runs)]
+        t0 = time.perf_counter()
+        out = list(self.pools[w].map(_worker_run, tasks, chunksize=1))
+        dt = time.perf_counter() - t0
+        if not all(ok for ok, _, _ in out):
+            raise RuntimeError("a Monte Carlo run failed")
+        return n_runs / dt, n_runs / dt, statistics.fmean(w for _, _, w in out)
+
+    def close(self):
+        for pool in self.pools.values():
+            pool.shutdown()
+
+
+class _DaskRunner:
+    """Sweeps of scripts/quadsim/sweep.py (issue 7) on LocalClusters of 1 and 2 Dask workers:
+    Case 2 flown by eso_rbf, one seed per run. The figure is the sweep's flight phase: the time
+    between its log lines "sweep ...: ... to fly on K Dask worker(s)" (right before the flights)
+    and "flew N flights in T s" (right after), leaving out shipping the FMUs and writing the
+    report; each cluster is warmed up by a small sweep first."""
+
+    name = "Dask sweep"
+
+    def __init__(self):
+        import tempfile
+
+        from distributed import Client
+
+        from quadsim import scenarios as S
+        from quadsim import sweep as SW
+
+        self.SW, self.sc = SW, S.load("case2")
+        self.tmp = tempfile.mkdtemp(prefix="bench-sweep-")
+        self.clusters, self.clients = {}, {}
+        try:
+            for w in (1, 2):
+                self.clusters[w] = SW.local_cluster(w)
+                self.clients[w] = Client(self.clusters[w], set_as_default=False)
+            for w in (1, 2):
+                sw = SW.Sweep(self.sc, ["eso_rbf"], w, 0.5, 1e-3, 999, [], CONTROLLER_FMU, PLANT_FMU)
+                SW.run_sweep(sw, os.path.join(self.tmp, f"warm{w}"), client=self.clients[w], progress=False,
+                             log=lambda m: None)
+        except BaseException:
+            self.close()
+            raise
+        self.count = 0
+
+    def batch(self, w, n_runs, duration, seed):
+        import re
+
+        SW = self.SW
+        self.count += 1
+        lines = []
+        sw = SW.Sweep(self.sc, ["eso_rbf"], n_runs, duration, 1e-3, seed, [], CONTROLLER_FMU, PLANT_FMU)
+        t0 = time.perf_counter()
+        out = os.path.join(self.tmp, f"s{self.count}")
+        me = [os.getpid()]
+        SW.run_sweep(sw, out, client=self.clients[w], progress=False,
+                     log=lambda msg: lines.append((time.perf_counter(), msg, _cpu_of(me))))
+        dt = time.perf_counter() - t0
+        import csv
+
+        with open(os.path.join(out, "runs.csv")) as f:
+            flight = statistics.fmean(float(row["wall_seconds"]) for row in csv.DictReader(f))
+        start = next(((t, c) for t, x, c in lines if x.startswith("sweep ")), None)
+        end = next(((t, x, c) for t, x, c in lines if x.startswith("flew ")), None)
+        m = re.search(r"flew (\d+) flights", end[1]) if end else None
+        if start is None or m is None or int(m.group(1)) != n_runs:
+            raise RuntimeError(f"unexpected sweep log: {[x for _, x, _ in lines]}")
+        if "failed" in end[1]:
+            raise RuntimeError(f"a flight failed: {end[1]}")
+        # This process (scheduler, client, the sweep's bookkeeping) during the flight phase.
+        self.main_cores = (end[2] - start[1]) / (end[0] - start[0])
+        return n_runs / (end[0] - start[0]), n_runs / dt, flight
+
+    def close(self):
+        import logging
+        import shutil
+
+        logging.getLogger("distributed").setLevel(logging.ERROR)
+        for c in self.clients.values():
+            c.close()
+        for c in self.clusters.values():
+            c.close()
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+
+def scaling(table, raw, n_runs, duration, reps):
+    """Monte Carlo runs per second with 1 and 2 workers: the Dask sweep of issue 7 when
+    scripts/quadsim/sweep.py is there (and works), and a plain process pool beside it, their
+    batches interleaved (Dask 1, Dask 2, pool 1, pool 2, ...) so that both see the same machine.
+    The machine is shared: every batch also records the CPU other processes took meanwhile, and
+    the speed-ups are given over all rounds (the figure) and over the quiet rounds alone."""
+    raw["scaling"] = {"runs_per_batch": n_runs, "run_duration_s": duration}
+    runners, dask_error = [], None
+    if (ROOT / "scripts" / "quadsim" / "sweep.py").exists():
+        try:
+            runners.append(_DaskRunner())
+        except Exception as e:  # another engineer's module, still being written: never fatal here
+            dask_error = f"{type(e).__name__}: {e}"
+            log(f"the Dask sweep could not be started ({dask_error}); measuring the process pool only")
+    else:
+        dask_error = "scripts/quadsim/sweep.py absent"
+    runners.append(_PoolRunner())
+    res = {r.name: {w: {"rps": [], "whole": [], "flight_s": [], "others": [], "main": []} for w in (1, 2)}
+           for r in runners}
+    seed = 1
+    try:
+        for k in range(reps):
+            for r in list(runners):
+                for w in (1, 2):
+                    try:
+                        with _CpuWatch() as cw:
+                            rps, whole, flight = r.batch(w, n_runs, duration, seed)
+                    except Exception as e:
+                        if r.name != "Dask sweep":
+                            raise
+                        dask_error = f"{type(e).__name__}: {e}"
+                        log(f"the Dask sweep failed ({dask_error}); measuring the process pool only")
+                        runners.remove(r)
+                        r.close()
+                        del res[r.name]
+                        break
+                    seed += n_runs
+                    d = res[r.name][w]
+                    d["rps"].append(rps)
+                    d["whole"].append(whole)
+                    d["flight_s"].append(flight)
+                    d["others"].append(cw.others)
+                    d["main"].append(getattr(r, "main_cores", cw.main))
+            log(f"scaling, round {k + 1}/{reps}: " + "; ".join(
+                f"{n}: {v[1]['rps'][-1]:.2f} and {v[2]['rps'][-1]:.2f} runs/s" for n, v in res.items()))
+    finally:
+        for r in runners:
+            r.close()
+    raw["scaling"].update({"dask_error": dask_error, "results": res})
+    for name, v in res.items():
+        dask = name == "Dask sweep"
+        unit, units = ("Dask worker", "Dask workers") if dask else ("pool process", "pool processes")
+        # Each 2-worker batch against the mean of the 1-worker batches just before and just after
+        # it (the next round's), so that a slow drift of the machine cancels.
+        one, two = v[1]["rps"], v[2]["rps"]
+        ratios = [b / statistics.fmean(one[k:k + 2]) for k, b in enumerate(two)]
+        quiet = [q for k, q in enumerate(ratios)
+                 if max(v[2]["others"][k], *v[1]["others"][k:k + 2]) < 0.1]
+        targeted = dask or dask_error is not None
+        how = ("scripts/quadsim/sweep.py on LocalClusters" if dask else
+               "concurrent.futures process pool" + (f" (no Dask figure: {dask_error})" if dask_error else ", for comparison"))
+        table.add(f"Monte Carlo runs/s, 1 {unit}", statistics.median(v[1]["rps"]), "1/s",
+                  detail=f"{how}; {n_runs} Case 2 runs of {duration:g} s per batch, {len(ratios)} rounds")
+        table.add(f"Monte Carlo runs/s, 2 {units}", statistics.median(v[2]["rps"]), "1/s")
+        fig = f"speed-up with 2 {units}"
+        detail = ", ".join(f"{x:.2f}" for x in ratios) + " per round (2-worker batch / mean of the 1-worker batches around it)"
+        if targeted:
+            table.add(fig, statistics.median(ratios), "x", op=">=", goal=1.8, detail=detail)
+        else:
+            table.add("  " + fig, statistics.median(ratios), "x", detail=detail)
+        if quiet:
+            table.add(f"  {fig}, quiet rounds only ({len(quiet)})", statistics.median(quiet), "x",
+                      detail="rounds where other processes took < 0.1 core")
+        slow = statistics.median(b / a for a, b in zip(v[1]["flight_s"], v[2]["flight_s"]))
+        table.add(f"  one flight's own time, 2 vs 1 {units}", slow, "x",
+                  detail=f"{statistics.median(v[1]['flight_s']):.3f} s vs {statistics.median(v[2]['flight_s']):.3f} s "
+                  "inside the worker: both cores busy slow each flight down")
+        table.add(f"  other processes' CPU during the 2-{unit.split()[-1]} batches (median)",
+                  round(statistics.median(v[2]["others"]), 2), "cores")
+        if dask:
+            table.add("  Dask scheduler + client (this process) CPU, 2 workers", round(statistics.median(v[2]["main"]), 2),
+                      "cores", detail=f"during the flights; {statistics.median(v[1]['main']):.2f} with 1 worker; "
+                      "it shares the 2 cores with the workers")
+
+
+def cost_fits(table, raw, sim, durations, steps, step_duration, reps):
+    by_d = {d: [] for d in durations}
+    by_h = {h: [] for h in steps}
+    for r in range(reps):
+        for d in durations:
+            res = sim.run(d, 1e-3, controller_params=CASE2_CONTROLLER, plant_params=STATIONARY_PLANT)
+            assert res.error is None, res.error
+            by_d[d].append(res.wall_seconds)
+        for h in steps:
+            res = sim.run(step_duration, h, controller_params=CASE2_CONTROLLER, plant_params=STATIONARY_PLANT)
+            if res.error is not None:
+                raise RuntimeError(f"h = {h}: {res.error}")
+            by_h[h].append(res.wall_seconds)
+        log(f"cost fits, round {r + 1}/{reps}")
+    wd = [statistics.median(by_d[d]) for d in durations]
+    a, b, r2 = fit_line(durations, wd)
+    table.add("run cost vs duration: slope", b * 1e3, "ms/s", "linear",
+              detail="durations " + ", ".join(f"{d:g}" for d in durations) + " s: "
+              + ", ".join(f"{w * 1e3:.0f}" for w in wd) + f" ms; intercept {a * 1e3:.2f} ms")
+    table.add("run cost vs duration: R²", r2, "", ">= 0.99 (linear)", fmt=".5f")
+    table.verdict("met" if r2 >= 0.99 else "MISSED")
+    nsteps = [round(step_duration / h) for h in steps]
+    wh = [statistics.median(by_h[h]) for h in steps]
+    a2, b2, r22 = fit_line(nsteps, wh)
+    table.add(f"run cost vs comm. step ({step_duration:g} s): per macro step", b2 * 1e6, "µs", "linear",
+              detail="h = " + ", ".join(f"{h * 1e3:g}" for h in steps) + " ms: "
+              + ", ".join(f"{w * 1e3:.0f}" for w in wh) + f" ms; intercept (step-independent work) {a2 * 1e3:.1f} ms")
+    table.add("run cost vs number of macro steps: R²", r22, "", ">= 0.99 (linear)", fmt=".5f")
+    table.verdict("met" if r22 >= 0.99 else "MISSED")
+    raw["cost_vs_duration"] = {"durations_s": durations, "wall_seconds": by_d, "fit": {"intercept_s": a, "slope": b, "r2": r2}}
+    raw["cost_vs_step"] = {"steps_s": steps, "duration_s": step_duration, "wall_seconds": {str(h): v for h, v in by_h.items()},
+                           "fit": {"intercept_s": a2, "slope_s_per_step": b2, "r2": r22}}
+
+
+def python_baseline(table, raw, duration, reps, master_us, native):
+    per = []
+    for r in range(reps):
+        t0 = time.perf_counter()
+        reference_impl.fly(duration, payload=True, wind=True, onset=0.0)
+        per.append((time.perf_counter() - t0) / (duration / reference_impl.DT) * 1e6)
+    us = statistics.median(per)
+    raw["python_reference"] = {"duration_s": duration, "us_per_step": per}
+    table.add("Python reference (plain numpy): per 1 ms step", us, "µs",
+              detail=f"tests/python/reference_impl.py, Case 2 disturbed, {reps} x {duration:g} s")
+    table.add("  Python reference / FMU co-sim (master)", us / master_us, "x")
+    nat = native_step_us(native)
+    if nat is not None:
+        table.add("  Python reference / native FMUs (in-process)", us / nat, "x",
+                  detail=f"native eso_rbf + plant paper_case2 steps with set/get: {nat:.2f} µs")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--native", default=str(ROOT / "build" / "bench-native.json"),
+                    help="JSON written by `cargo bench --bench fmu_step -- --json PATH`")
+    ap.add_argument("--out", default=str(ROOT / "build" / "bench.json"))
+    ap.add_argument("--quick", action="store_true", help="short flights, few repetitions (a smoke test)")
+    args = ap.parse_args()
+
+    machine = machine_info()
+    try:
+        native = json.loads(pathlib.Path(args.native).read_text())
+    except (OSError, ValueError) as e:
+        log(f"no native figures ({e}); the table has the Python part only")
+        native = {}
+    q = args.quick
+    table = Table()
+    raw = {}
+    native_rows(table, native)
+    with CoSimulation(CONTROLLER_FMU, PLANT_FMU) as sim:
+        med = master_vs_floor(table, raw, sim, duration=10.0 if q else 60.0, reps=2 if q else 7, native=native)
+        real_time_factors(table, raw, sim, duration=10.0 if q else 60.0, reps=1 if q else 3)
+        cost_fits(table, raw, sim, durations=[5.0, 10.0, 20.0, 40.0] if not q else [1.0, 2.0, 4.0, 8.0],
+                  steps=[1e-3, 2e-3, 5e-3, 10e-3], step_duration=4.0 if q else 20.0, reps=1 if q else 5)
+    scaling(table, raw, n_runs=4 if q else 8, duration=5.0 if q else 60.0, reps=1 if q else 5)
+    python_baseline(table, raw, duration=0.5 if q else 2.0, reps=1 if q else 3, master_us=med["master"], native=native)
+
+    machine["load_average_end"] = list(os.getloadavg())
+    text = table.render()
+    head = (f"Benchmarks (issue 8) on {machine['cpu']}, {machine['cores']} cores, {machine['date']}; "
+            f"load average {machine['load_average_start'][0]:.2f} at start, {machine['load_average_end'][0]:.2f} at end")
+    print(head)
+    print(text)
+    out = {"machine": machine, "quick": q, "rows": table.rows, "native": native, "python": raw, "table": text}
+    pathlib.Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    pathlib.Path(args.out).write_text(json.dumps(out, indent=2, default=float) + "\n")
+    print(f"written to {os.path.relpath(args.out, ROOT)}")
+
+
+if __name__ == "__main__":
+    main()

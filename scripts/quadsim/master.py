@@ -215,16 +215,15 @@ class Slave:
             shutil.rmtree(self.unzipdir, ignore_errors=True)
 
 
-_GET_SET = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p)
-_DO_STEP = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
-
-
 def _raw(fmu, name):
-    """A fresh ctypes function object for one FMI function of ``fmu``'s library, taking pointers
-    as plain addresses (fmpy's own function objects, shared with fmpy, are left untouched).
-    The loop calls these directly: no Python wrapper per call, the status is checked by the loop."""
-    proto = _DO_STEP if name == "fmi2DoStep" else _GET_SET
-    return proto((name, fmu.dll))
+    """A fresh ctypes function object for one FMI function of ``fmu``'s library, with no
+    ``argtypes``: the loop passes ready-made ctypes objects (pointers, sizes, doubles), so no
+    argument is converted per call (``argtypes`` conversion was 27 % of the loop's Python cost,
+    measured by scripts/bench). fmpy's own function objects are left untouched; the loop checks
+    the status itself."""
+    f = fmu.dll[name]
+    f.restype = ctypes.c_int
+    return f
 
 
 @dataclass
@@ -310,41 +309,43 @@ class CoSimulation:
         vr_c_in = (ctypes.c_uint * n_conn_c)(*[c.vr(n) for n in self.to_controller])
         vr_c_out = (ctypes.c_uint * n_c)(*[c.vr(n) for n in rec_c])
         vr_p_in = (ctypes.c_uint * n_conn_p)(*[p.vr(n) for n in self.to_plant])
-        a_vr_p_out, a_vr_c_in, a_vr_c_out, a_vr_p_in = (
-            ctypes.addressof(a) for a in (vr_p_out, vr_c_in, vr_c_out, vr_p_in)
-        )
         # The recording *is* the buffer: each step the plant's outputs are read straight into
         # row k of rows_p, whose first n_conn_c entries are then the controller's inputs, and
         # the controller's outputs into row k of rows_c, whose first n_conn_p entries are the
-        # plant's inputs. No copy, no per-step allocation: the row addresses are two ranges.
+        # plant's inputs. No copy, no per-step allocation: every argument of every call in the
+        # loop (row pointers, times) is a ctypes object made before the loop starts.
         rows_p = np.zeros((n_steps + 1, n_p), dtype=np.float64)
         rows_c = np.zeros((n_steps + 1, n_c), dtype=np.float64)
         stride_p, stride_c = 8 * n_p, 8 * n_c
         base_p, base_c = rows_p.ctypes.data, rows_c.ctypes.data
-        times_list = [start + k * step for k in range(n_steps)]
+        ptr = ctypes.c_void_p
+        rows_p_ptr = [ptr(a) for a in range(base_p, base_p + stride_p * n_steps, stride_p)]
+        rows_c_ptr = [ptr(a) for a in range(base_c, base_c + stride_c * n_steps, stride_c)]
+        times_c = [ctypes.c_double(start + k * step) for k in range(n_steps)]
+        h = ctypes.c_double(step)
+        no_set_prior = ctypes.c_int(1)
+        sz_p, sz_c = ctypes.c_size_t(n_p), ctypes.c_size_t(n_c)
+        sz_conn_c, sz_conn_p = ctypes.c_size_t(n_conn_c), ctypes.c_size_t(n_conn_p)
 
         c_get, c_set, c_step = _raw(c.fmu, "fmi2GetReal"), _raw(c.fmu, "fmi2SetReal"), _raw(c.fmu, "fmi2DoStep")
         p_get, p_set, p_step = _raw(p.fmu, "fmi2GetReal"), _raw(p.fmu, "fmi2SetReal"), _raw(p.fmu, "fmi2DoStep")
-        cc, pc = c.fmu.component, p.fmu.component
+        cc, pc = ptr(c.fmu.component), ptr(p.fmu.component)
         error = None
         k = n_steps
         t = stop
         statuses = None
         wall0 = time.perf_counter()
         if coupling == "gauss-seidel":
-            for t, rp, rc in zip(
-                times_list,
-                range(base_p, base_p + stride_p * n_steps, stride_p),
-                range(base_c, base_c + stride_c * n_steps, stride_c),
-            ):
-                s1 = p_get(pc, a_vr_p_out, n_p, rp)
-                s2 = c_set(cc, a_vr_c_in, n_conn_c, rp)
-                s3 = c_step(cc, t, step, 1)
-                s4 = c_get(cc, a_vr_c_out, n_c, rc)
-                s5 = p_set(pc, a_vr_p_in, n_conn_p, rc)
-                s6 = p_step(pc, t, step, 1)
+            for tc, rp, rc in zip(times_c, rows_p_ptr, rows_c_ptr):
+                s1 = p_get(pc, vr_p_out, sz_p, rp)
+                s2 = c_set(cc, vr_c_in, sz_conn_c, rp)
+                s3 = c_step(cc, tc, h, no_set_prior)
+                s4 = c_get(cc, vr_c_out, sz_c, rc)
+                s5 = p_set(pc, vr_p_in, sz_conn_p, rc)
+                s6 = p_step(pc, tc, h, no_set_prior)
                 if (s1 | s2 | s3 | s4 | s5 | s6) > 1:  # fmi2Discard, fmi2Error, fmi2Fatal
                     statuses = (s1, s2, s3, s4, s5, s6)
+                    t = tc.value
                     break
         else:
             # Jacobi: the plant steps on the controller outputs of the previous row. Before the
@@ -353,23 +354,20 @@ class CoSimulation:
             zeros_p = np.zeros(max(n_conn_c, 1))
             before_c = np.zeros(n_c)
             if coupling == "jacobi":
-                c_get(cc, a_vr_c_out, n_c, before_c.ctypes.data)
-            first_c_in = zeros_p.ctypes.data if coupling == "fmpy-jacobi" else base_p
-            for t, rp, rc, c_in, p_in in zip(
-                times_list,
-                range(base_p, base_p + stride_p * n_steps, stride_p),
-                range(base_c, base_c + stride_c * n_steps, stride_c),
-                itertools.chain((first_c_in,), range(base_p + stride_p, base_p + stride_p * n_steps, stride_p)),
-                itertools.chain((before_c.ctypes.data,), range(base_c, base_c + stride_c * (n_steps - 1), stride_c)),
-            ):
-                s1 = p_get(pc, a_vr_p_out, n_p, rp)
-                s2 = c_set(cc, a_vr_c_in, n_conn_c, c_in)
-                s3 = c_step(cc, t, step, 1)
-                s4 = c_get(cc, a_vr_c_out, n_c, rc)
-                s5 = p_set(pc, a_vr_p_in, n_conn_p, p_in)
-                s6 = p_step(pc, t, step, 1)
+                c_get(cc, vr_c_out, sz_c, ptr(before_c.ctypes.data))
+            first_c_in = ptr(zeros_p.ctypes.data) if coupling == "fmpy-jacobi" else rows_p_ptr[0]
+            c_in_ptr = [first_c_in] + rows_p_ptr[1:]
+            p_in_ptr = [ptr(before_c.ctypes.data)] + rows_c_ptr[:-1]
+            for tc, rp, rc, c_in, p_in in zip(times_c, rows_p_ptr, rows_c_ptr, c_in_ptr, p_in_ptr):
+                s1 = p_get(pc, vr_p_out, sz_p, rp)
+                s2 = c_set(cc, vr_c_in, sz_conn_c, c_in)
+                s3 = c_step(cc, tc, h, no_set_prior)
+                s4 = c_get(cc, vr_c_out, sz_c, rc)
+                s5 = p_set(pc, vr_p_in, sz_conn_p, p_in)
+                s6 = p_step(pc, tc, h, no_set_prior)
                 if (s1 | s2 | s3 | s4 | s5 | s6) > 1:
                     statuses = (s1, s2, s3, s4, s5, s6)
+                    t = tc.value
                     break
         if statuses is not None:
             k = int(round((t - start) / step))
@@ -385,8 +383,8 @@ class CoSimulation:
                     break
         if error is None:
             t = stop
-            s1 = p_get(pc, a_vr_p_out, n_p, base_p + stride_p * n_steps)
-            s2 = c_get(cc, a_vr_c_out, n_c, base_c + stride_c * n_steps)
+            s1 = p_get(pc, vr_p_out, sz_p, ptr(base_p + stride_p * n_steps))
+            s2 = c_get(cc, vr_c_out, sz_c, ptr(base_c + stride_c * n_steps))
             if s1 > 1 or s2 > 1:
                 slave = p if s1 > 1 else c
                 error = FmuError(slave.name, "fmi2GetReal", t, slave.error_messages() or ["fmi2GetReal failed"])

@@ -103,7 +103,7 @@
 
 use super::differentiator::{check_omega, Differentiator, DEFAULT_OMEGA};
 use super::fractional::{check_config, GlMemory, GlWeights, DEFAULT_MEMORY_LENGTH};
-use super::law::{AxisContext, AxisEstimates, AxisLaw, AxisReference};
+use super::law::{require, require_positive, AxisContext, AxisEstimates, AxisLaw, AxisReference};
 use super::smc::check_context;
 
 /// Largest accepted `λ h^{1−a}` (the sampled law's implicit loop gain through λ D^a e2).
@@ -158,66 +158,50 @@ impl Default for AdfocParams {
 impl AdfocParams {
     /// Checks every parameter; the message names the first bad one and its value.
     pub fn validate(&self) -> Result<(), String> {
-        let bad = |name: &str, v: f64, why: &str| {
-            Err(format!("Parameter {name} = {v} is invalid: {why}"))
-        };
-        let pos = |v: f64| v.is_finite() && v > 0.0;
-        if !pos(self.adfoc_c1) {
-            return bad(
-                "adfoc_c1",
-                self.adfoc_c1,
-                "the backstepping gain on the position error must be positive.",
-            );
-        }
-        if !pos(self.adfoc_c2) {
-            return bad(
-                "adfoc_c2",
-                self.adfoc_c2,
-                "the backstepping gain on the velocity error must be positive.",
-            );
-        }
-        if !(self.adfoc_lambda.is_finite() && self.adfoc_lambda >= 0.0) {
-            return bad(
-                "adfoc_lambda",
-                self.adfoc_lambda,
-                "the weight of the fractional term must be zero or positive.",
-            );
-        }
-        if !(self.adfoc_order > 0.0 && self.adfoc_order < 1.0) {
-            return bad(
-                "adfoc_order",
-                self.adfoc_order,
-                "the fractional order must lie strictly between 0 and 1.",
-            );
-        }
-        if !(self.adfoc_gamma.is_finite() && self.adfoc_gamma >= 0.0) {
-            return bad(
-                "adfoc_gamma",
-                self.adfoc_gamma,
-                "the adaptation rate must be zero or positive.",
-            );
-        }
-        if !pos(self.adfoc_sigma) {
-            return bad(
-                "adfoc_sigma",
-                self.adfoc_sigma,
-                "the sigma-modification must be positive to keep the adaptive gain bounded.",
-            );
-        }
-        if !pos(self.adfoc_epsilon) {
-            return bad(
-                "adfoc_epsilon",
-                self.adfoc_epsilon,
-                "the width of the smooth switching function must be positive.",
-            );
-        }
-        if !(self.adfoc_rho0.is_finite() && self.adfoc_rho0 >= 0.0) {
-            return bad(
-                "adfoc_rho0",
-                self.adfoc_rho0,
-                "the initial switching gain must be zero or positive.",
-            );
-        }
+        require_positive(
+            "adfoc_c1",
+            self.adfoc_c1,
+            "the backstepping gain on the position error must be positive.",
+        )?;
+        require_positive(
+            "adfoc_c2",
+            self.adfoc_c2,
+            "the backstepping gain on the velocity error must be positive.",
+        )?;
+        require(
+            self.adfoc_lambda.is_finite() && self.adfoc_lambda >= 0.0,
+            "adfoc_lambda",
+            self.adfoc_lambda,
+            "the weight of the fractional term must be zero or positive.",
+        )?;
+        require(
+            self.adfoc_order > 0.0 && self.adfoc_order < 1.0,
+            "adfoc_order",
+            self.adfoc_order,
+            "the fractional order must lie strictly between 0 and 1.",
+        )?;
+        require(
+            self.adfoc_gamma.is_finite() && self.adfoc_gamma >= 0.0,
+            "adfoc_gamma",
+            self.adfoc_gamma,
+            "the adaptation rate must be zero or positive.",
+        )?;
+        require_positive(
+            "adfoc_sigma",
+            self.adfoc_sigma,
+            "the sigma-modification must be positive to keep the adaptive gain bounded.",
+        )?;
+        require_positive(
+            "adfoc_epsilon",
+            self.adfoc_epsilon,
+            "the width of the smooth switching function must be positive.",
+        )?;
+        require(
+            self.adfoc_rho0.is_finite() && self.adfoc_rho0 >= 0.0,
+            "adfoc_rho0",
+            self.adfoc_rho0,
+            "the initial switching gain must be zero or positive.",
+        )?;
         check_config(
             "adfoc_order",
             self.adfoc_order,

@@ -102,3 +102,18 @@ impl Clone for Box<dyn AxisLaw> {
         self.clone_box()
     }
 }
+
+/// `Err("Parameter NAME = VALUE is invalid: WHY")` unless `ok`: the full-sentence form every
+/// law's parameter check reports.
+pub fn require(ok: bool, name: &str, value: f64, why: &str) -> Result<(), String> {
+    if ok {
+        Ok(())
+    } else {
+        Err(format!("Parameter {name} = {value} is invalid: {why}"))
+    }
+}
+
+/// [`require`] for a parameter that must be a finite positive number.
+pub fn require_positive(name: &str, value: f64, why: &str) -> Result<(), String> {
+    require(value.is_finite() && value > 0.0, name, value, why)
+}

@@ -88,7 +88,7 @@
 //! The lead's closed-loop grid search refines β, k, Φ and ω_f around these values.
 
 use super::differentiator::{check_omega, Differentiator, DEFAULT_OMEGA};
-use super::law::{AxisContext, AxisEstimates, AxisLaw, AxisReference};
+use super::law::{require, require_positive, AxisContext, AxisEstimates, AxisLaw, AxisReference};
 use super::smc::{check_context, sat};
 
 /// |ε̇| is clamped to this before the fractional powers (m/s).
@@ -137,51 +137,37 @@ impl Default for MftsmcParams {
 impl MftsmcParams {
     /// Checks every parameter; the message names the first bad one and its value.
     pub fn validate(&self) -> Result<(), String> {
-        let bad = |name: &str, v: f64, why: &str| {
-            Err(format!("Parameter {name} = {v} is invalid: {why}"))
-        };
-        let pos = |v: f64| v.is_finite() && v > 0.0;
-        if !pos(self.mftsmc_alpha_ratio) {
-            return bad(
-                "mftsmc_alpha_ratio",
-                self.mftsmc_alpha_ratio,
-                "the ratio of the ultra-local model's input gain to the nominal gain must be positive.",
-            );
-        }
-        if !pos(self.mftsmc_filter_omega) {
-            return bad(
-                "mftsmc_filter_omega",
-                self.mftsmc_filter_omega,
-                "the cut-off of the filter on the estimate of F must be a positive number of rad/s.",
-            );
-        }
+        require_positive(
+            "mftsmc_alpha_ratio",
+            self.mftsmc_alpha_ratio,
+            "the ratio of the ultra-local model's input gain to the nominal gain must be positive.",
+        )?;
+        require_positive(
+            "mftsmc_filter_omega",
+            self.mftsmc_filter_omega,
+            "the cut-off of the filter on the estimate of F must be a positive number of rad/s.",
+        )?;
         if !(1..=2).contains(&self.mftsmc_filter_order) {
             return Err(format!(
                 "Parameter mftsmc_filter_order = {} is invalid: the filter on the estimate of F must be of order 1 or 2.",
                 self.mftsmc_filter_order
             ));
         }
-        if !pos(self.mftsmc_beta) {
-            return bad(
-                "mftsmc_beta",
-                self.mftsmc_beta,
-                "the terminal-surface gain must be positive.",
-            );
-        }
-        if !pos(self.mftsmc_p) {
-            return bad(
-                "mftsmc_p",
-                self.mftsmc_p,
-                "the exponent numerator must be positive.",
-            );
-        }
-        if !pos(self.mftsmc_q) {
-            return bad(
-                "mftsmc_q",
-                self.mftsmc_q,
-                "the exponent denominator must be positive.",
-            );
-        }
+        require_positive(
+            "mftsmc_beta",
+            self.mftsmc_beta,
+            "the terminal-surface gain must be positive.",
+        )?;
+        require_positive(
+            "mftsmc_p",
+            self.mftsmc_p,
+            "the exponent numerator must be positive.",
+        )?;
+        require_positive(
+            "mftsmc_q",
+            self.mftsmc_q,
+            "the exponent denominator must be positive.",
+        )?;
         let r = self.mftsmc_p / self.mftsmc_q;
         if !(r > 1.0 && r < 2.0) {
             return Err(format!(
@@ -189,20 +175,17 @@ impl MftsmcParams {
                 self.mftsmc_p, self.mftsmc_q
             ));
         }
-        if !(self.mftsmc_k.is_finite() && self.mftsmc_k >= 0.0) {
-            return bad(
-                "mftsmc_k",
-                self.mftsmc_k,
-                "the reaching gain must be zero or positive.",
-            );
-        }
-        if !pos(self.mftsmc_phi) {
-            return bad(
-                "mftsmc_phi",
-                self.mftsmc_phi,
-                "the boundary-layer thickness must be positive.",
-            );
-        }
+        require(
+            self.mftsmc_k.is_finite() && self.mftsmc_k >= 0.0,
+            "mftsmc_k",
+            self.mftsmc_k,
+            "the reaching gain must be zero or positive.",
+        )?;
+        require_positive(
+            "mftsmc_phi",
+            self.mftsmc_phi,
+            "the boundary-layer thickness must be positive.",
+        )?;
         check_omega("mftsmc_observer_omega", self.mftsmc_observer_omega, 1.0)
     }
 }

@@ -49,7 +49,7 @@
 //! The lead's closed-loop grid search refines λ, k, Φ around these values.
 
 use super::differentiator::{check_omega, Differentiator, DEFAULT_OMEGA};
-use super::law::{AxisContext, AxisEstimates, AxisLaw, AxisReference};
+use super::law::{require, AxisContext, AxisEstimates, AxisLaw, AxisReference};
 
 /// Parameters of the classical SMC (see the module docs for units and the tuning procedure).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,37 +81,30 @@ impl Default for SmcParams {
 impl SmcParams {
     /// Checks every parameter; the message names the first bad one and its value.
     pub fn validate(&self) -> Result<(), String> {
-        let bad = |name: &str, v: f64, why: &str| {
-            Err(format!("Parameter {name} = {v} is invalid: {why}"))
-        };
-        if !(self.smc_lambda.is_finite() && self.smc_lambda > 0.0) {
-            return bad(
-                "smc_lambda",
-                self.smc_lambda,
-                "the sliding-surface slope must be positive.",
-            );
-        }
-        if !(self.smc_k.is_finite() && self.smc_k >= 0.0) {
-            return bad(
-                "smc_k",
-                self.smc_k,
-                "the linear reaching gain must be zero or positive.",
-            );
-        }
-        if !(self.smc_eta.is_finite() && self.smc_eta >= 0.0) {
-            return bad(
-                "smc_eta",
-                self.smc_eta,
-                "the switching gain must be zero or positive.",
-            );
-        }
-        if !(self.smc_phi.is_finite() && self.smc_phi > 0.0) {
-            return bad(
-                "smc_phi",
-                self.smc_phi,
-                "the boundary-layer thickness must be positive.",
-            );
-        }
+        require(
+            self.smc_lambda.is_finite() && self.smc_lambda > 0.0,
+            "smc_lambda",
+            self.smc_lambda,
+            "the sliding-surface slope must be positive.",
+        )?;
+        require(
+            self.smc_k.is_finite() && self.smc_k >= 0.0,
+            "smc_k",
+            self.smc_k,
+            "the linear reaching gain must be zero or positive.",
+        )?;
+        require(
+            self.smc_eta.is_finite() && self.smc_eta >= 0.0,
+            "smc_eta",
+            self.smc_eta,
+            "the switching gain must be zero or positive.",
+        )?;
+        require(
+            self.smc_phi.is_finite() && self.smc_phi > 0.0,
+            "smc_phi",
+            self.smc_phi,
+            "the boundary-layer thickness must be positive.",
+        )?;
         check_omega("smc_observer_omega", self.smc_observer_omega, 1.0)
     }
 }

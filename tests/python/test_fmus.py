@@ -90,3 +90,73 @@ def test_plant_runs_with_each_model_on(plant_fmu, models):
     for name in res.dtype.names:
         assert np.all(np.isfinite(res[name])), name
     assert res["time"][-1] == pytest.approx(1.0)
+
+
+_CONTINUE_IN_ANOTHER_PROCESS = r"""
+import json, sys
+import fmpy
+from fmpy.fmi2 import FMU2Slave
+path, blob, t0, steps, names = sys.argv[1], sys.argv[2], float(sys.argv[3]), int(sys.argv[4]), sys.argv[5].split(",")
+md = fmpy.read_model_description(path)
+fmu = FMU2Slave(guid=md.guid, unzipDirectory=fmpy.extract(path),
+                modelIdentifier=md.coSimulation.modelIdentifier, instanceName="other-process")
+fmu.instantiate()
+state = fmu.deserializeFMUState(open(blob, "rb").read())
+fmu.setFMUState(state)
+vrs = [v.valueReference for v in md.modelVariables if v.name in names]
+rows, t = [], t0
+for k in range(steps):
+    fmu.doStep(currentCommunicationPoint=t, communicationStepSize=1e-3)
+    t = t0 + (k + 1) * 1e-3
+    rows.append([x.hex() for x in fmu.getReal(vrs)])
+print(json.dumps(rows))
+"""
+
+
+@pytest.mark.parametrize("which", ["controller_fmu", "plant_fmu"])
+def test_serialized_state_continues_bit_for_bit_in_another_process(which, request, tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    from fmpy.fmi2 import FMU2Slave
+
+    path = request.getfixturevalue(which)
+    md = fmpy.read_model_description(path)
+    names = ["u1", "u2", "d_hat_x", "g_hat_z"] if which == "controller_fmu" else ["x", "z", "d_x", "cable_tension"]
+    vrs = [v.valueReference for v in md.modelVariables if v.name in names]
+    by_name = {v.name: v for v in md.modelVariables}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=fmpy.extract(path),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="this-process")
+    fmu.instantiate()
+    if which == "plant_fmu":
+        # Everything on: pendulum, Dryden wind, rotor lag, sensor noise.
+        for name, value in [("payload_model", 4), ("wind_model", 3), ("rotor_model", 2)]:
+            fmu.setInteger([by_name[name].valueReference], [value])
+        fmu.setBoolean([by_name["measurement_noise"].valueReference], [True])
+        fmu.setReal([by_name["u1"].valueReference], [1.4 * 9.8])
+    else:
+        fmu.setReal([by_name["z"].valueReference], [0.3])
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    t = 0.0
+    for k in range(250):
+        fmu.doStep(currentCommunicationPoint=t, communicationStepSize=1e-3)
+        t = (k + 1) * 1e-3
+    state = fmu.getFMUState()
+    blob = tmp_path / "state.bin"
+    blob.write_bytes(bytes(fmu.serializeFMUState(state)))
+    here = []
+    for k in range(250):
+        fmu.doStep(currentCommunicationPoint=t, communicationStepSize=1e-3)
+        t = 0.25 + (k + 1) * 1e-3
+        here.append([x.hex() for x in fmu.getReal(vrs)])
+    fmu.freeFMUState(state)
+    fmu.terminate()
+    fmu.freeInstance()
+    out = subprocess.run(
+        [sys.executable, "-c", _CONTINUE_IN_ANOTHER_PROCESS, path, str(blob), "0.25", "250", ",".join(names)],
+        capture_output=True, text=True, check=True,
+    )
+    assert json.loads(out.stdout.strip().splitlines()[-1]) == here

@@ -396,30 +396,9 @@ mod tests {
     fn tracks_a_sinusoid_with_bounded_error() {
         for axis in [Axis::Z, Axis::X] {
             let c = ctx(axis);
-            let reference = sine(2.0, 0.5, 1.0);
             let mut l = law(axis);
-            let clean = simulate(
-                &mut l,
-                &c,
-                1.0,
-                1.0,
-                &reference,
-                &no_disturbance,
-                30.0,
-                |_, _| {},
-            );
-            let mut l = law(axis);
-            let dist = simulate(
-                &mut l,
-                &c,
-                1.0,
-                1.0,
-                &reference,
-                &disturbance,
-                30.0,
-                |_, _| {},
-            );
-            let (r0, r1) = (rmse(&clean, 5.0), rmse(&dist, 5.0));
+            let (r0, dist) = sine_tracking(&mut law(axis), &mut l, &c, |_, _| {});
+            let r1 = rmse(&dist, 5.0);
             let m1 = max_abs_error(&dist, 5.0);
             eprintln!(
                 "ADFOC {axis:?}: RMSE after 5 s clean {r0:.2e} m, disturbed {r1:.4} m, max {m1:.4} m, ρ̂ at the end {:.3}",

@@ -369,6 +369,40 @@ pub(crate) mod testkit {
         out
     }
 
+    /// The sine-tracking experiment every law's test runs: reference 1 + 2 sin(0.5 t) for 30 s
+    /// from (1 m, 1 m/s), once undisturbed with `clean` and once under [`disturbance`] with
+    /// `disturbed` (`each` sees its samples). Returns the undisturbed RMSE after 5 s and the
+    /// disturbed samples.
+    pub fn sine_tracking(
+        clean: &mut dyn AxisLaw,
+        disturbed: &mut dyn AxisLaw,
+        ctx: &AxisContext,
+        each: impl FnMut(&Sample, &dyn AxisLaw),
+    ) -> (f64, Vec<Sample>) {
+        let reference = sine(2.0, 0.5, 1.0);
+        let undisturbed = simulate(
+            clean,
+            ctx,
+            1.0,
+            1.0,
+            &reference,
+            &no_disturbance,
+            30.0,
+            |_, _| {},
+        );
+        let dist = simulate(
+            disturbed,
+            ctx,
+            1.0,
+            1.0,
+            &reference,
+            &disturbance,
+            30.0,
+            each,
+        );
+        (rmse(&undisturbed, 5.0), dist)
+    }
+
     pub fn rmse(samples: &[Sample], t_from: f64) -> f64 {
         let e: Vec<f64> = samples
             .iter()

@@ -48,6 +48,8 @@
 //! that makes saturation and attitude lag far worse. With the applied force, `Z3` only carries
 //! what really is unmodelled.
 
+use super::law::require;
+
 /// Force components beyond this magnitude (N) are capped before the allocation.
 pub const FORCE_CAP: f64 = 1e9;
 
@@ -77,37 +79,32 @@ impl Default for AllocationParams {
 
 impl AllocationParams {
     pub fn validate(&self) -> Result<(), String> {
-        let all = [
+        for (n, v) in [
             ("max_tilt", self.max_tilt),
             ("u1_min", self.u1_min),
             ("u1_max", self.u1_max),
             ("fz_min", self.fz_min),
-        ];
-        for (n, v) in all {
-            if !v.is_finite() {
-                return Err(format!(
-                    "Parameter {n} = {v} is invalid: it must be a finite number."
-                ));
-            }
+        ] {
+            require(v.is_finite(), n, v, "it must be a finite number.")?;
         }
-        if !(self.max_tilt > 0.0 && self.max_tilt < 1.5) {
-            return Err(format!(
-                "Parameter max_tilt = {} is invalid: the tilt limit must lie in (0, 1.5) rad (below 86°).",
-                self.max_tilt
-            ));
-        }
-        if self.u1_min < 0.0 {
-            return Err(format!(
-                "Parameter u1_min = {} is invalid: the rotors cannot produce negative total thrust.",
-                self.u1_min
-            ));
-        }
-        if self.fz_min <= 0.0 {
-            return Err(format!(
-                "Parameter fz_min = {} is invalid: the minimum vertical force must be positive so the thrust direction is defined.",
-                self.fz_min
-            ));
-        }
+        require(
+            self.max_tilt > 0.0 && self.max_tilt < 1.5,
+            "max_tilt",
+            self.max_tilt,
+            "the tilt limit must lie in (0, 1.5) rad (below 86°).",
+        )?;
+        require(
+            self.u1_min >= 0.0,
+            "u1_min",
+            self.u1_min,
+            "the rotors cannot produce negative total thrust.",
+        )?;
+        require(
+            self.fz_min > 0.0,
+            "fz_min",
+            self.fz_min,
+            "the minimum vertical force must be positive so the thrust direction is defined.",
+        )?;
         if self.u1_max <= self.u1_min || self.u1_max <= self.fz_min {
             return Err(format!(
                 "Parameter u1_max = {} is invalid: it must exceed u1_min = {} and fz_min = {}.",

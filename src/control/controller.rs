@@ -27,7 +27,7 @@ use super::attitude::{wrap_pi, AttitudeCommand, AttitudeController, AttitudePara
 use super::command_filter::CommandFilter;
 use super::eso_rbf::{EsoRbf, EsoRbfParams};
 use super::ladrc::{Ladrc, LadrcParams};
-use super::law::{Axis, AxisContext, AxisLaw, AxisReference};
+use super::law::{require, Axis, AxisContext, AxisLaw, AxisReference};
 use super::trajectory::{ReferencePoint, Trajectory};
 use crate::persist::{Persist, StateError, StateReader, StateWriter};
 use crate::persist_fields;
@@ -71,50 +71,45 @@ impl Default for ControllerParams {
 impl ControllerParams {
     /// Checks every parameter; the message is a full sentence naming parameter and value.
     pub fn validate(&self) -> Result<(), String> {
-        let reals = [
+        for (n, v) in [
             ("sample_period", self.dt),
             ("m", self.mass),
             ("g", self.gravity),
             ("cmd_filter_omega", self.cmd_filter_omega),
             ("cmd_filter_zeta", self.cmd_filter_zeta),
-        ];
-        for (n, v) in reals {
-            if !v.is_finite() {
-                return Err(format!(
-                    "Parameter {n} = {v} is invalid: it must be a finite number."
-                ));
-            }
+        ] {
+            require(v.is_finite(), n, v, "it must be a finite number.")?;
         }
-        if self.dt <= 0.0 || self.dt > 0.1 {
-            return Err(format!(
-                "Parameter sample_period = {} is invalid: the sample period must lie in (0, 0.1] s.",
-                self.dt
-            ));
-        }
-        if self.mass <= 0.0 {
-            return Err(format!(
-                "Parameter m = {} is invalid: the nominal mass must be positive.",
-                self.mass
-            ));
-        }
-        if self.gravity < 0.0 {
-            return Err(format!(
-                "Parameter g = {} is invalid: gravity must not be negative.",
-                self.gravity
-            ));
-        }
-        if self.cmd_filter_omega <= 0.0 {
-            return Err(format!(
-                "Parameter cmd_filter_omega = {} is invalid: the command-filter frequency must be positive.",
-                self.cmd_filter_omega
-            ));
-        }
-        if self.cmd_filter_zeta <= 0.0 {
-            return Err(format!(
-                "Parameter cmd_filter_zeta = {} is invalid: the command-filter damping must be positive.",
-                self.cmd_filter_zeta
-            ));
-        }
+        require(
+            self.dt > 0.0 && self.dt <= 0.1,
+            "sample_period",
+            self.dt,
+            "the sample period must lie in (0, 0.1] s.",
+        )?;
+        require(
+            self.mass > 0.0,
+            "m",
+            self.mass,
+            "the nominal mass must be positive.",
+        )?;
+        require(
+            self.gravity >= 0.0,
+            "g",
+            self.gravity,
+            "gravity must not be negative.",
+        )?;
+        require(
+            self.cmd_filter_omega > 0.0,
+            "cmd_filter_omega",
+            self.cmd_filter_omega,
+            "the command-filter frequency must be positive.",
+        )?;
+        require(
+            self.cmd_filter_zeta > 0.0,
+            "cmd_filter_zeta",
+            self.cmd_filter_zeta,
+            "the command-filter damping must be positive.",
+        )?;
         self.allocation.validate()?;
         self.attitude.validate()?;
         let weight = self.mass * self.gravity;

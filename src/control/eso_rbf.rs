@@ -232,7 +232,7 @@ impl EsoRbfParams {
         }
         if self.rbf_centre_span < 0.0 {
             return bad(
-                "rbf_centre_span",
+                "rbf_center_span",
                 self.rbf_centre_span,
                 "the centre span must not be negative",
             );

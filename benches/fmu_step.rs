@@ -488,6 +488,41 @@ fn pool(rounds: &[Figures], f: fn(&Figures) -> &Stats) -> Stats {
     }
 }
 
+/// Prints the step/set-get table of one kind of unit and appends its JSON list `"key": [...]`.
+fn report_units(
+    json: &mut String,
+    key: &str,
+    label: &str,
+    width: usize,
+    names: &[&str],
+    per: &[Vec<Figures>],
+) {
+    println!(
+        "  {:<width$} {:>10} {:>9} {:>9} | {:>14} {:>9} {:>9} | {:>10}",
+        "", "doStep p50", "p10", "p90", "+set/get p50", "p10", "p90", "batch mean"
+    );
+    let _ = write!(json, ",\n  \"{key}\": [");
+    for (i, name) in names.iter().enumerate() {
+        let s = pool(&per[i], |f| &f.step);
+        let g = pool(&per[i], |f| &f.step_set_get);
+        let b = median(per[i].iter().map(|f| f.batch_mean).collect());
+        println!(
+            "  {:<width$} {:>10.1} {:>9.1} {:>9.1} | {:>14.1} {:>9.1} {:>9.1} | {:>10.1}",
+            name, s.p50, s.p10, s.p90, g.p50, g.p10, g.p90, b
+        );
+        let _ = write!(
+            json,
+            "{}\n    {{\"{label}\": \"{}\", \"do_step\": {}, \"do_step_set_get\": {}, \"batch_mean_ns\": {:.2}}}",
+            if i == 0 { "" } else { "," },
+            name,
+            stats_json(&s),
+            stats_json(&g),
+            b
+        );
+    }
+    let _ = write!(json, "\n  ]");
+}
+
 struct Args {
     json: Option<String>,
     only: Option<String>,
@@ -575,30 +610,8 @@ fn main() {
             }
         }
         println!("\ncontroller fmi2DoStep, one 1 ms sample (Case 2, 30 s replayed {reps}x), ns:");
-        println!(
-            "  {:<8} {:>9} {:>9} {:>9} | {:>14} {:>9} {:>9} | {:>10}",
-            "", "doStep p50", "p10", "p90", "+set/get p50", "p10", "p90", "batch mean"
-        );
-        let _ = write!(json, ",\n  \"controller\": [");
-        for (i, a) in algs.iter().enumerate() {
-            let s = pool(&per[i], |f| &f.step);
-            let g = pool(&per[i], |f| &f.step_set_get);
-            let b = median(per[i].iter().map(|f| f.batch_mean).collect());
-            println!(
-                "  {:<8} {:>10.1} {:>9.1} {:>9.1} | {:>14.1} {:>9.1} {:>9.1} | {:>10.1}",
-                a.name, s.p50, s.p10, s.p90, g.p50, g.p10, g.p90, b
-            );
-            let _ = write!(
-                json,
-                "{}\n    {{\"algorithm\": \"{}\", \"do_step\": {}, \"do_step_set_get\": {}, \"batch_mean_ns\": {:.2}}}",
-                if i == 0 { "" } else { "," },
-                a.name,
-                stats_json(&s),
-                stats_json(&g),
-                b
-            );
-        }
-        let _ = write!(json, "\n  ]");
+        let names: Vec<&str> = algs.iter().map(|a| a.name.as_str()).collect();
+        report_units(&mut json, "controller", "algorithm", 8, &names, &per);
     }
 
     // ---- plant, per disturbance model: 30 s of Case 2 flown by eso_rbf, disturbed from 0 ---
@@ -709,30 +722,8 @@ fn main() {
             }
         }
         println!("\nplant fmi2DoStep, one 1 ms step = 10 RK4 substeps (30 s replayed {reps}x, disturbed from t = 0), ns:");
-        println!(
-            "  {:<28} {:>10} {:>9} {:>9} | {:>14} {:>9} {:>9} | {:>10}",
-            "", "doStep p50", "p10", "p90", "+set/get p50", "p10", "p90", "batch mean"
-        );
-        let _ = write!(json, ",\n  \"plant\": [");
-        for (i, c) in cfgs.iter().enumerate() {
-            let s = pool(&per[i], |f| &f.step);
-            let g = pool(&per[i], |f| &f.step_set_get);
-            let b = median(per[i].iter().map(|f| f.batch_mean).collect());
-            println!(
-                "  {:<28} {:>10.1} {:>9.1} {:>9.1} | {:>14.1} {:>9.1} {:>9.1} | {:>10.1}",
-                c.name, s.p50, s.p10, s.p90, g.p50, g.p10, g.p90, b
-            );
-            let _ = write!(
-                json,
-                "{}\n    {{\"disturbance\": \"{}\", \"do_step\": {}, \"do_step_set_get\": {}, \"batch_mean_ns\": {:.2}}}",
-                if i == 0 { "" } else { "," },
-                c.name,
-                stats_json(&s),
-                stats_json(&g),
-                b
-            );
-        }
-        let _ = write!(json, "\n  ]");
+        let names: Vec<&str> = cfgs.iter().map(|c| c.name).collect();
+        report_units(&mut json, "plant", "disturbance", 28, &names, &per);
     }
 
     // ---- ADFOC against its Grünwald-Letnikov memory length -------------------------------

@@ -19,9 +19,9 @@ use crate::control::eso_rbf::{Adaptation, EsoRbfParams};
 use crate::control::ladrc::LadrcParams;
 use crate::control::trajectory::Trajectory;
 use crate::control::{adfoc::AdfocParams, mftsmc::MftsmcParams, smc::SmcParams};
-use crate::fmi2::variables::{EnumType, Kind, Values, Variable};
-use crate::fmi2::{Context, DefaultExperiment, Model, ModelInfo};
-use crate::persist::{Persist, StateError, StateReader, StateWriter};
+use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
+use fmi2::variables::{EnumType, Kind, Values, Variable};
+use fmi2::{Context, DefaultExperiment, Model, ModelInfo};
 
 const P: Kind = Kind::FixedParameter;
 const IN: Kind = Kind::Input;
@@ -85,7 +85,7 @@ pub static ADAPTATION: EnumType = EnumType {
     ],
 };
 
-crate::fmi2_variables! {
+fmi2::fmi2_variables! {
     reals {
         sample_period: Variable::real(P, 1e-3, "s", "Controller sample period.").min(1e-6).max(1.0),
         m: Variable::real(P, 1.2, "kg", "Nominal mass (Table 1): the nominal gain 1/m of every law and the hover trim.").min(1e-06),
@@ -533,8 +533,6 @@ impl Model for ControllerModel {
     }
 }
 
-crate::fmi2_export!(ControllerModel);
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -559,7 +557,7 @@ mod tests {
     /// it, the message must say "NAME = 0".
     #[test]
     fn validation_messages_use_the_fmu_names() {
-        use crate::fmi2::variables::Type;
+        use fmi2::variables::Type;
         let mut refused = 0;
         for alg in Algorithm::ALL {
             for var in VARIABLES.iter().filter(|v| v.kind == Kind::FixedParameter) {

@@ -1,8 +1,8 @@
-//! QuadrotorController: the FMI 2.0 co-simulation layer shared by both FMUs ([`fmi2`]), and the
-//! paper's ESO-based adaptive RBF-network controller with its comparison controllers
-//! ([`control`]), exposed as an FMU by [`fmu`].
+//! QuadrotorController: the paper's ESO-based adaptive RBF-network controller with its
+//! comparison controllers ([`control`]: plain structs, no FMI types), and the FMI 2.0 model that
+//! exposes it ([`fmu`]: the variable table and the glue to the generic layer in the `fmi2`
+//! crate). The shared library with the C entry points is the `quadrotor_controller_fmu` crate
+//! (`fmus/controller`).
 
 pub mod control;
-pub mod fmi2;
 pub mod fmu;
-pub mod persist;

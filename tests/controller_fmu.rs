@@ -2,13 +2,13 @@
 //! conformance suites for every algorithm, and behaviour specific to the controller.
 
 #[macro_use]
+#[path = "../fmi2/tests/harness/mod.rs"]
 mod harness;
 
 use harness::*;
-use quadrotor_controller::fmi2::xml;
 use quadrotor_controller::fmu::{ControllerModel, I, INFO, R};
 
-quadrotor_controller::fmi2_export!(@module controller_fmi, ControllerModel, fmi_sys::fmi2, []);
+fmi2::fmi2_export!(@module controller_fmi, ControllerModel, fmi_sys::fmi2, []);
 
 fn api() -> Api {
     fmi2_api!(controller_fmi)
@@ -16,7 +16,7 @@ fn api() -> Api {
 
 fn profile(configure: fn(&Fmu)) -> Profile {
     Profile {
-        guid: xml::guid(&INFO),
+        guid: fmi2::guid(&INFO),
         input: (R::z as u32, 0.1),
         output: R::u1 as u32,
         fixed_parameter: (R::kp as u32, 4.0),
@@ -194,19 +194,6 @@ fn a_long_step_runs_every_sample_and_equals_short_steps() {
     };
     // With held inputs, 10 steps of 10 ms run the same 100 samples as 100 steps of 1 ms.
     assert_eq!(bits(&[run_with(1e-3, 100)]), bits(&[run_with(1e-2, 10)]));
-}
-
-#[test]
-fn committed_model_description_is_the_generated_one() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/modelDescription/QuadrotorController.xml"
-    );
-    let committed = std::fs::read_to_string(path).unwrap_or_default();
-    assert!(
-        committed == xml::model_description(&INFO),
-        "{path} differs from what the code generates: run `cargo run -p fmutool -- xml`"
-    );
 }
 
 #[test]

@@ -9,9 +9,9 @@
 use crate::physics::{
     PayloadModel, Plant, PlantInputs, PlantOutputs, PlantParams, RotorModel, WindModel,
 };
-use quadrotor_controller::fmi2::variables::{EnumType, Kind, Values, Variable};
-use quadrotor_controller::fmi2::{Context, DefaultExperiment, Model, ModelInfo};
-use quadrotor_controller::persist::{Persist, StateError, StateReader, StateWriter};
+use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
+use fmi2::variables::{EnumType, Kind, Values, Variable};
+use fmi2::{Context, DefaultExperiment, Model, ModelInfo};
 
 const P: Kind = Kind::FixedParameter;
 const IN: Kind = Kind::Input;
@@ -45,7 +45,7 @@ macro_rules! plant_interface {
         enum_params { $($ep:ident : $ety:ident = $epv:expr),* $(,)? }
         bool_params { $($bp:ident : $bpv:expr),* $(,)? }
     ) => {
-        quadrotor_controller::fmi2_variables! {
+        fmi2::fmi2_variables! {
             reals { $($p: $pv,)* $($i: $iv,)* $($o: $ov,)* }
             integers { $($ip: $ipv,)* $($ep: $epv,)* }
             booleans { $($bp: $bpv,)* }
@@ -284,8 +284,6 @@ impl Model for PlantModel {
         Ok(())
     }
 }
-
-quadrotor_controller::fmi2_export!(PlantModel);
 
 #[cfg(test)]
 mod tests {

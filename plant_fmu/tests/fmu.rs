@@ -2,14 +2,13 @@
 //! suites, and behaviour specific to the plant.
 
 #[macro_use]
-#[path = "../../tests/harness/mod.rs"]
+#[path = "../../fmi2/tests/harness/mod.rs"]
 mod harness;
 
 use harness::*;
-use quadrotor_controller::fmi2::xml;
 use quadrotor_plant::fmu::{PlantModel, B, I, INFO, R};
 
-quadrotor_controller::fmi2_export!(@module plant_fmi, PlantModel, fmi_sys::fmi2, []);
+fmi2::fmi2_export!(@module plant_fmi, PlantModel, fmi_sys::fmi2, []);
 
 fn api() -> Api {
     fmi2_api!(plant_fmi)
@@ -28,7 +27,7 @@ fn everything_on(f: &Fmu) {
 
 fn profile() -> Profile {
     Profile {
-        guid: xml::guid(&INFO),
+        guid: fmi2::guid(&INFO),
         input: (R::u1 as u32, 11.76),
         output: R::z as u32,
         fixed_parameter: (R::m as u32, 1.3),
@@ -140,17 +139,4 @@ fn communication_step_sizes_do_not_change_the_trajectory() {
     let mixed = run_with(&[2e-3, 5e-3, 1e-3, 1.2e-2, 4e-2, 3e-2, 1e-2]);
     assert_eq!(bits(std::slice::from_ref(&fine)), bits(&[coarse]));
     assert_eq!(bits(&[fine]), bits(&[mixed]));
-}
-
-#[test]
-fn committed_model_description_is_the_generated_one() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../modelDescription/QuadrotorPlant.xml"
-    );
-    let committed = std::fs::read_to_string(path).unwrap_or_default();
-    assert!(
-        committed == xml::model_description(&INFO),
-        "{path} differs from what the code generates: run `cargo run -p fmutool -- xml`"
-    );
 }

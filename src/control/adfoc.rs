@@ -230,7 +230,7 @@ pub struct Adfoc {
     u: f64,
 }
 
-crate::persist_fields!(Adfoc {
+fmi2::persist_fields!(Adfoc {
     observer,
     memory,
     rho_hat,

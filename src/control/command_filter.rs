@@ -21,7 +21,7 @@
 //! state at the sample time, built from `r[0 … k−1]`) and `ẍ_f[k] = ω_n²(r[k] − x_f[k]) −
 //! 2ζω_n ẋ_f[k]` (which already reacts to `r[k]`), then advances the state to `k+1`.
 
-use crate::persist_fields;
+use fmi2::persist_fields;
 use nalgebra::Matrix3;
 
 /// Filtered value, rate and acceleration of one command.

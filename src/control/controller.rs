@@ -29,8 +29,8 @@ use super::eso_rbf::{EsoRbf, EsoRbfParams};
 use super::ladrc::{Ladrc, LadrcParams};
 use super::law::{require, Axis, AxisContext, AxisLaw, AxisReference};
 use super::trajectory::{ReferencePoint, Trajectory};
-use crate::persist::{Persist, StateError, StateReader, StateWriter};
-use crate::persist_fields;
+use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
+use fmi2::persist_fields;
 
 /// Parameters of the algorithm-independent part of the controller.
 #[derive(Debug, Clone, Copy, PartialEq)]

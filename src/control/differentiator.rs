@@ -87,7 +87,7 @@ pub struct Differentiator {
     primed: bool,
 }
 
-crate::persist_fields!(Differentiator {
+fmi2::persist_fields!(Differentiator {
     p,
     v,
     y,
@@ -224,7 +224,7 @@ impl Differentiator {
 #[cfg(test)]
 pub(crate) mod testkit {
     use crate::control::law::{Axis, AxisContext, AxisLaw, AxisReference};
-    use crate::persist::{StateReader, StateWriter};
+    use fmi2::persist::{StateReader, StateWriter};
 
     pub const MASS: f64 = 1.2;
     pub const G: f64 = 9.8;
@@ -475,7 +475,7 @@ mod tests {
     use super::testkit::*;
     use super::*;
     use crate::control::law::Axis;
-    use crate::persist::{Persist, StateReader, StateWriter};
+    use fmi2::persist::{Persist, StateReader, StateWriter};
 
     /// e^{Ah} and ∫e^{Aτ}dτ·B by a long Taylor series of the augmented matrix.
     fn zoh_series(omega: f64, h: f64) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {

@@ -66,7 +66,7 @@
 //! one sample after it was taken in its estimates — the standard "prediction" form, which lets
 //! the control be computed without waiting for the observer update.
 
-use crate::persist::{Persist, StateError, StateReader, StateWriter};
+use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
 use nalgebra::{Matrix3, Matrix3x2, SMatrix, Vector3};
 
 /// One-axis linear ESO of eq. (4) with the exact ZOH map computed at construction.

@@ -81,7 +81,7 @@ use super::eso::Eso;
 use super::law::{AxisContext, AxisEstimates, AxisLaw, AxisReference};
 use super::lyapunov::xi_for_gains;
 use super::rbf::{RbfNetwork, H_NORM2_MIN};
-use crate::persist_fields;
+use fmi2::persist_fields;
 
 /// How the weight update (22) is discretised (an FMI enumeration, 1-based).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -563,7 +563,7 @@ impl AxisLaw for EsoRbf {
 mod tests {
     use super::*;
     use crate::control::law::Axis;
-    use crate::persist::{Persist, StateReader, StateWriter};
+    use fmi2::persist::{Persist, StateReader, StateWriter};
 
     fn ctx(axis: Axis) -> AxisContext {
         AxisContext {

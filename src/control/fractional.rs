@@ -37,7 +37,7 @@
 //!
 //! The default memory is [`DEFAULT_MEMORY_LENGTH`] = 5000 samples (5 s at 1 kHz).
 
-use crate::persist::{Persist, StateError, StateReader, StateWriter};
+use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
 
 /// Default ring-buffer length: 5000 samples = 5 s at 1 kHz.
 pub const DEFAULT_MEMORY_LENGTH: usize = 5000;
@@ -314,7 +314,7 @@ impl GrunwaldLetnikov {
     }
 }
 
-crate::persist_fields!(GrunwaldLetnikov { memory, value });
+fmi2::persist_fields!(GrunwaldLetnikov { memory, value });
 
 /// Γ(x) for x > 0 by the Lanczos approximation (g = 7, 9 terms; relative error ≈ 1e-15),
 /// with the reflection formula below 0.5. Used by the tests' closed forms.

@@ -24,7 +24,7 @@
 use super::eso::Eso;
 use super::eso_rbf::validate_context;
 use super::law::{AxisContext, AxisEstimates, AxisLaw, AxisReference};
-use crate::persist_fields;
+use fmi2::persist_fields;
 
 /// Parameters of the LADRC law (the same on all three axes).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -194,7 +194,7 @@ impl AxisLaw for Ladrc {
 mod tests {
     use super::*;
     use crate::control::law::Axis;
-    use crate::persist::{Persist, StateReader, StateWriter};
+    use fmi2::persist::{Persist, StateReader, StateWriter};
 
     fn ctx() -> AxisContext {
         AxisContext {

@@ -7,7 +7,7 @@
 //! virtual control `u` of eq. (3) along its axis — a force in newtons, world frame — which the
 //! allocation (`allocation.rs`) turns into the total thrust and the desired roll and pitch.
 
-use crate::persist::Persist;
+use fmi2::persist::Persist;
 
 /// Which translational axis a law controls (world frame, z up).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -212,7 +212,7 @@ pub struct Mftsmc {
     u: f64,
 }
 
-crate::persist_fields!(Mftsmc {
+fmi2::persist_fields!(Mftsmc {
     observer,
     y1,
     y2,

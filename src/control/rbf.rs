@@ -20,7 +20,7 @@
 //! `h ≈ [0.89, 0.97, 1, 0.97, 0.89]` and `Ĝ` is almost a plain sum of the weights: the network
 //! acts mostly as one adaptive gain with a mild dependence on the error.
 
-use crate::persist::{Persist, StateError, StateReader, StateWriter};
+use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
 
 /// Below this `‖h‖²` the input is far outside the network's domain (with `b = 3` every Gaussian
 /// is below 0.01 only for errors beyond about 6 m or 6 m/s; for huge errors they underflow to

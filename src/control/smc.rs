@@ -151,7 +151,7 @@ pub struct Smc {
     u: f64,
 }
 
-crate::persist_fields!(Smc { observer, s, u });
+fmi2::persist_fields!(Smc { observer, s, u });
 
 impl Smc {
     pub fn new(params: SmcParams, ctx: AxisContext) -> Result<Self, String> {

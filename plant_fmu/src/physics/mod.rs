@@ -13,7 +13,7 @@
 //! random process is a counter-based hash of (seed, stream, grid index). Results therefore
 //! depend only on the parameters and on the inputs at the communication points, not on
 //! how time is split into grid-landing communication steps, and a restored state
-//! ([`Persist`](quadrotor_controller::persist::Persist)) continues bit for bit.
+//! ([`Persist`](fmi2::persist::Persist)) continues bit for bit.
 //!
 //! One concern per file:
 //! * [`params`]: parameters, defaults, validation, the model-selection enumerations;

@@ -6,7 +6,7 @@
 //!
 //! Frames and units: world frame, z up, SI units throughout (m, s, kg, N, rad).
 
-use quadrotor_controller::persist::{Persist, StateError, StateReader, StateWriter};
+use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
 
 /// Generates the FMI-enumeration plumbing of a model-selection enum: 1-based item indices
 /// (the FMI convention: `none` = 1), names as exposed in the modelDescription, and
@@ -574,7 +574,7 @@ impl PlantParams {
     }
 }
 
-quadrotor_controller::persist_fields!(PlantParams {
+fmi2::persist_fields!(PlantParams {
     m,
     g,
     l,

@@ -1,6 +1,6 @@
 //! The quadrotor plant: state, fixed-step RK4 on an absolute grid, outputs, persistence.
 
-use quadrotor_controller::persist::{Persist, StateError, StateReader, StateWriter};
+use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
 
 use super::dynamics::{Model, State, NX, PHI, PSI, PX, STATE_NAMES, THETA, VX, X};
 use super::grid;

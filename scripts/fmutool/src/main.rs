@@ -6,7 +6,8 @@
 //! ```
 //! Bad arguments: a one-line message and exit code 2.
 
-use quadrotor_controller::fmi2::{package, xml, ModelInfo};
+use fmi2::ModelInfo;
+use fmutool::{package, xml};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -15,9 +16,9 @@ fn models() -> [(&'static ModelInfo, &'static str); 2] {
     [
         (
             quadrotor_controller::fmu::info(),
-            "libquadrotor_controller.so",
+            "libquadrotor_controller_fmu.so",
         ),
-        (quadrotor_plant::fmu::info(), "libquadrotor_plant.so"),
+        (quadrotor_plant::fmu::info(), "libquadrotor_plant_fmu.so"),
     ]
 }
 

@@ -2,9 +2,13 @@
 //! log categories, default experiment, variables and `<ModelStructure>`, and a GUID derived from
 //! all of it (it changes whenever the interface changes).
 
-use super::logging::{Category, LOG_ALL};
-use super::model::ModelInfo;
-use super::variables::{BaseType, Type, Variable};
+use fmi2::logging::{Category, LOG_ALL};
+use fmi2::model::ModelInfo;
+use fmi2::variables::{BaseType, Type, Variable};
+
+/// The GUID written into the description: the runtime's own, computed from the same
+/// declarations (see [`fmi2::guid`]), so the binary and its XML agree by construction.
+pub use fmi2::guid;
 use std::fmt::Write;
 
 /// `generationTool` attribute.
@@ -243,32 +247,6 @@ fn render(info: &ModelInfo, guid: &str) -> String {
     }
     o.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
     o
-}
-
-/// FNV-1a 64 with a chosen offset basis (two bases give 128 bits).
-fn fnv(data: &[u8], basis: u64) -> u64 {
-    let mut h = basis;
-    for &b in data {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
-/// The GUID: a 128-bit hash of the model description without its GUID, in the usual
-/// `{8-4-4-4-12}` form.
-pub fn guid(info: &ModelInfo) -> String {
-    let body = render(info, "");
-    let a = fnv(body.as_bytes(), 0xcbf2_9ce4_8422_2325);
-    let b = fnv(body.as_bytes(), 0x6c62_272e_07bb_0142);
-    format!(
-        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
-        a >> 32,
-        (a >> 16) & 0xffff,
-        a & 0xffff,
-        b >> 48,
-        b & 0xffff_ffff_ffff
-    )
 }
 
 /// The complete `modelDescription.xml`.

@@ -310,7 +310,7 @@ macro_rules! fmi2_variables {
 
         /// Every variable of the model, Reals first, then Integers, then Booleans (the order of
         /// the `<ModelVariables>` list).
-        pub static VARIABLES: &[$crate::fmi2::variables::Variable] = &[
+        pub static VARIABLES: &[$crate::variables::Variable] = &[
             $( ($rv).named(stringify!($r), R::$r as u32), )*
             $( ($iv).named(stringify!($i), I::$i as u32), )*
             $( ($bv).named(stringify!($b), B::$b as u32), )*

@@ -1,9 +1,9 @@
 //! `documentation/index.html`: every variable with causality, variability, unit, start, range
 //! and description, generated from the same table as the model description.
 
-use super::model::ModelInfo;
-use super::variables::{BaseType, Type};
-use super::xml::{escape, guid, real};
+use crate::xml::{escape, guid, real};
+use fmi2::model::ModelInfo;
+use fmi2::variables::{BaseType, Type};
 use std::fmt::Write;
 
 pub fn index_html(info: &ModelInfo) -> String {

@@ -1,9 +1,9 @@
 //! What an FMU model provides to the layer: its variable table and its physics. Nothing in a
 //! model knows about C pointers, states of the FMI state machine or the XML.
 
-use super::logging::{Category, Logger, Status};
-use super::variables::{EnumType, Values, Variable};
+use crate::logging::{Category, Logger, Status};
 use crate::persist::{Persist, StateError, StateReader};
+use crate::variables::{EnumType, Values, Variable};
 use std::path::Path;
 
 /// `<DefaultExperiment>`.
@@ -96,4 +96,28 @@ pub trait Model: Persist + Clone + Send + 'static {
         h: f64,
         ctx: &Context<'_>,
     ) -> Result<(), String>;
+}
+
+/// The model's GUID: a 128-bit hash of everything the model declares (names, value references,
+/// types, causalities, start values, ranges, units, descriptions, enumerations, default
+/// experiment, documentation), in the usual `{8-4-4-4-12}` form. It changes whenever the
+/// interface does, so a `modelDescription.xml` of another build is refused by
+/// `fmi2Instantiate`. Computed from the declarations, not from the XML, so the XML writer can
+/// live in the packager and not in the runtime library.
+pub fn guid(info: &ModelInfo) -> String {
+    let body = format!("fmi2 model interface v1\n{info:?}");
+    let fnv = |basis: u64| {
+        body.bytes().fold(basis, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+    };
+    let (a, b) = (fnv(0xcbf2_9ce4_8422_2325), fnv(0x6c62_272e_07bb_0142));
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        a >> 32,
+        (a >> 16) & 0xffff,
+        a & 0xffff,
+        b >> 48,
+        b & 0xffff_ffff_ffff
+    )
 }

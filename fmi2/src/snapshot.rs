@@ -16,11 +16,10 @@
 //! bijection of the running state), so any one corrupted byte is detected for certain, and
 //! random multi-byte damage with probability 1 − 2⁻⁶⁴.
 
-use super::model::Model;
-use super::states::State;
-use super::variables::Values;
-use super::xml;
+use crate::model::Model;
 use crate::persist::{StateReader, StateWriter};
+use crate::states::State;
+use crate::variables::Values;
 
 pub const MAGIC: &[u8; 8] = b"QFMUSTAT";
 pub const FORMAT_VERSION: u32 = 1;
@@ -51,7 +50,7 @@ pub fn fnv1a(data: &[u8]) -> u64 {
 }
 
 fn model_tag<M: Model>() -> u64 {
-    fnv1a(xml::guid(M::info()).as_bytes())
+    fnv1a(crate::model::guid(M::info()).as_bytes())
 }
 
 pub fn serialize<M: Model>(s: &Snapshot<M>) -> Vec<u8> {
@@ -131,7 +130,7 @@ pub fn deserialize<M: Model>(b: &[u8]) -> Result<Snapshot<M>, String> {
         return Err(format!(
             "the serialized state belongs to another model or interface version (tag {tag:#018x}), not to {} with GUID {}.",
             info.model_identifier,
-            xml::guid(info)
+            crate::model::guid(info)
         ));
     }
     let payload = &b[HEADER_LEN..b.len() - TRAILER_LEN];

@@ -2,9 +2,9 @@
 //! `documentation/index.html`. Archives are deterministic — entries in sorted order, every
 //! timestamp 1980-01-01 00:00:00, fixed permissions — so two builds give byte-identical files.
 
-use super::docs::index_html;
-use super::model::ModelInfo;
-use super::xml::model_description;
+use crate::docs::index_html;
+use crate::xml::model_description;
+use fmi2::model::ModelInfo;
 use std::io::Write;
 use std::path::Path;
 use zip::write::SimpleFileOptions;
@@ -69,7 +69,7 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let so = dir.join("lib.so");
         std::fs::write(&so, b"\x7fELF not really a library").unwrap();
-        let info = crate::fmu::info();
+        let info = quadrotor_controller::fmu::info();
         let (a, b) = (dir.join("a/X.fmu"), dir.join("b/X.fmu"));
         write_fmu(info, &so, &a).unwrap();
         std::thread::sleep(std::time::Duration::from_millis(1100)); // a different wall-clock second
@@ -102,7 +102,7 @@ mod tests {
     #[test]
     fn a_missing_library_is_a_clear_error() {
         let err = write_fmu(
-            crate::fmu::info(),
+            quadrotor_controller::fmu::info(),
             Path::new("/nonexistent/lib.so"),
             Path::new("/tmp/never.fmu"),
         )

@@ -4,11 +4,11 @@
 #[macro_use]
 mod harness;
 
+use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
+use fmi2::variables::{EnumType, Kind, Values, Variable};
+use fmi2::{Context, DefaultExperiment, Model, ModelInfo};
 use fmi_sys::fmi2 as sys;
 use harness::*;
-use quadrotor_controller::fmi2::variables::{EnumType, Kind, Values, Variable};
-use quadrotor_controller::fmi2::{xml, Context, DefaultExperiment, Model, ModelInfo};
-use quadrotor_controller::persist::{Persist, StateError, StateReader, StateWriter};
 use std::ffi::CString;
 use std::ptr;
 
@@ -21,7 +21,7 @@ mod counter {
         items: &[("slow", 1, "Half speed."), ("fast", 2, "Full speed.")],
     };
 
-    quadrotor_controller::fmi2_variables! {
+    fmi2::fmi2_variables! {
         reals {
             k: Variable::real(Kind::FixedParameter, 2.0, "1/s", "Integrator gain.").min(0.0).max(10.0),
             gain: Variable::real(Kind::TunableParameter, 1.0, "", "Tunable extra gain."),
@@ -115,7 +115,7 @@ mod counter {
 
 use counter::{Counter, R};
 
-quadrotor_controller::fmi2_export!(@module counter_fmi, Counter, fmi_sys::fmi2, []);
+fmi2::fmi2_export!(@module counter_fmi, Counter, fmi_sys::fmi2, []);
 
 fn api() -> Api {
     fmi2_api!(counter_fmi)
@@ -123,7 +123,7 @@ fn api() -> Api {
 
 fn profile() -> Profile {
     Profile {
-        guid: xml::guid(&counter::INFO),
+        guid: fmi2::guid(&counter::INFO),
         input: (R::u as u32, 1.0),
         output: R::y as u32,
         fixed_parameter: (R::k as u32, 3.0),
@@ -464,7 +464,7 @@ fn eight_threads_give_the_results_of_one() {
 
 #[test]
 fn our_c_types_are_the_standard_headers_types() {
-    use quadrotor_controller::fmi2::ffi as ours;
+    use fmi2::ffi as ours;
     use std::mem::{align_of, offset_of, size_of};
     // Identity functions compile only if the aliases name the same types.
     let _: fn(ours::fmi2Real) -> sys::fmi2Real = |x| x;

@@ -7,13 +7,12 @@
 
 #![allow(clippy::missing_safety_doc, clippy::too_many_arguments)]
 
-use super::ffi::*;
-use super::instance::{CallResult, Fail, Instance};
-use super::logging::{Category, LogSink, Logger, Status};
-use super::model::Model;
-use super::snapshot::Snapshot;
-use super::states::{Function, State};
-use super::xml;
+use crate::ffi::*;
+use crate::instance::{CallResult, Fail, Instance};
+use crate::logging::{Category, LogSink, Logger, Status};
+use crate::model::Model;
+use crate::snapshot::Snapshot;
+use crate::states::{Function, State};
 use std::ffi::{CStr, CString};
 use std::os::raw::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -21,14 +20,17 @@ use std::path::PathBuf;
 use std::ptr;
 
 /// Generates the 34 FMI 2.0 co-simulation functions for a model type in a module
-/// `fmi2_exports`. With the crate feature `fmu` they are unmangled C symbols.
+/// `fmi2_exports`, as unmangled C symbols. Invoke it in the FMU's own `cdylib` crate only
+/// (`fmus/*/src/lib.rs`): two crates with the same unmangled symbols linked into one binary make
+/// the linker pick one of them silently (or fail), so no library that tests or tools link may
+/// carry the exports.
 ///
 /// `fmi2_export!(@module NAME, MODEL, TYPES, [ATTRS])` generates them from another set of C type
 /// aliases (the ABI test uses the `fmi-sys` crate's bindgen output of the standard headers).
 #[macro_export]
 macro_rules! fmi2_export {
     ($model:ty) => {
-        $crate::fmi2_export!(@module fmi2_exports, $model, $crate::fmi2::ffi, [cfg_attr(feature = "fmu", no_mangle)]);
+        $crate::fmi2_export!(@module fmi2_exports, $model, $crate::ffi, [no_mangle]);
     };
     (@module $name:ident, $model:ty, $types:path, [$($attr:meta),*]) => {
         /// The FMI 2.0 co-simulation entry points of this FMU.
@@ -36,7 +38,7 @@ macro_rules! fmi2_export {
         pub mod $name {
             use super::*;
             use $types as t;
-            use $crate::fmi2::export as x;
+            use $crate::export as x;
             type M = $model;
 
             $(#[$attr])* pub unsafe extern "C" fn fmi2GetTypesPlatform() -> t::fmi2String { x::types_platform() }
@@ -71,21 +73,21 @@ macro_rules! fmi2_export {
             $(#[$attr])* pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: t::fmi2Component, serializedState: *const t::fmi2Byte, size: usize, FMUstate: *mut t::fmi2FMUstate) -> t::fmi2Status { x::deserialize_fmu_state::<M>(c, serializedState, size, FMUstate) }
             $(#[$attr])* pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: t::fmi2Component, vUnknown_ref: *const t::fmi2ValueReference, nUnknown: usize, vKnown_ref: *const t::fmi2ValueReference, nKnown: usize, dvKnown: *const t::fmi2Real, dvUnknown: *mut t::fmi2Real) -> t::fmi2Status {
                 let _ = (vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown, dvUnknown);
-                x::not_provided::<M>(c, $crate::fmi2::states::Function::GetDirectionalDerivative, "directional derivatives are not provided (providesDirectionalDerivative=\"false\")")
+                x::not_provided::<M>(c, $crate::states::Function::GetDirectionalDerivative, "directional derivatives are not provided (providesDirectionalDerivative=\"false\")")
             }
             $(#[$attr])* pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: t::fmi2Component, vr: *const t::fmi2ValueReference, nvr: usize, order: *const t::fmi2Integer, value: *const t::fmi2Real) -> t::fmi2Status {
                 let _ = (vr, nvr, order, value);
-                x::not_provided::<M>(c, $crate::fmi2::states::Function::SetRealInputDerivatives, "input derivatives cannot be used (canInterpolateInputs=\"false\")")
+                x::not_provided::<M>(c, $crate::states::Function::SetRealInputDerivatives, "input derivatives cannot be used (canInterpolateInputs=\"false\")")
             }
             $(#[$attr])* pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: t::fmi2Component, vr: *const t::fmi2ValueReference, nvr: usize, order: *const t::fmi2Integer, value: *mut t::fmi2Real) -> t::fmi2Status {
                 let _ = (vr, nvr, order, value);
-                x::not_provided::<M>(c, $crate::fmi2::states::Function::GetRealOutputDerivatives, "output derivatives are not provided (maxOutputDerivativeOrder=\"0\")")
+                x::not_provided::<M>(c, $crate::states::Function::GetRealOutputDerivatives, "output derivatives are not provided (maxOutputDerivativeOrder=\"0\")")
             }
             $(#[$attr])* pub unsafe extern "C" fn fmi2DoStep(c: t::fmi2Component, currentCommunicationPoint: t::fmi2Real, communicationStepSize: t::fmi2Real, noSetFMUStatePriorToCurrentPoint: t::fmi2Boolean) -> t::fmi2Status {
                 x::do_step::<M>(c, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint)
             }
             $(#[$attr])* pub unsafe extern "C" fn fmi2CancelStep(c: t::fmi2Component) -> t::fmi2Status {
-                x::not_provided::<M>(c, $crate::fmi2::states::Function::CancelStep, "steps are never asynchronous, so there is no step to cancel")
+                x::not_provided::<M>(c, $crate::states::Function::CancelStep, "steps are never asynchronous, so there is no step to cancel")
             }
             $(#[$attr])* pub unsafe extern "C" fn fmi2GetStatus(c: t::fmi2Component, s: t::fmi2StatusKind, value: *mut t::fmi2Status) -> t::fmi2Status { x::get_status::<M>(c, s, value) }
             $(#[$attr])* pub unsafe extern "C" fn fmi2GetRealStatus(c: t::fmi2Component, s: t::fmi2StatusKind, value: *mut t::fmi2Real) -> t::fmi2Status { x::get_real_status::<M>(c, s, value) }
@@ -112,7 +114,7 @@ struct StateBox<M: Model> {
 }
 
 fn tag_of<M: Model>() -> u64 {
-    super::snapshot::fnv1a(M::info().model_identifier.as_bytes()) | 1
+    crate::snapshot::fnv1a(M::info().model_identifier.as_bytes()) | 1
 }
 
 const STATE_TAG_SALT: u64 = 0x5a5a_0000_5a5a_0000;
@@ -341,7 +343,7 @@ pub unsafe fn instantiate<M: Model>(
                 info.model_identifier
             ));
         }
-        let expected = xml::guid(info);
+        let expected = crate::model::guid(info);
         let given = c_str(guid).map(|s| s.into_owned());
         if given.as_deref() != Some(expected.as_str()) {
             return fail(format!(

@@ -1,10 +1,10 @@
 //! The C types of `fmi2TypesPlatform.h` and `fmi2FunctionTypes.h` (FMI 2.0.x, "default"
-//! platform), spelled as the headers spell them. `tests/abi.rs` proves at compile time that the
+//! platform), spelled as the headers spell them. `fmi2/tests/layer.rs` proves at compile time that the
 //! exported functions, built from these, have exactly the signatures of the standard's headers.
 
 #![allow(non_camel_case_types, non_snake_case, non_upper_case_globals)]
 
-use std::os::raw::{c_char, c_int, c_uint, c_void};
+use libc::{c_char, c_int, c_uint, c_void, size_t};
 
 pub type fmi2Component = *mut c_void;
 pub type fmi2ComponentEnvironment = *mut c_void;
@@ -49,7 +49,7 @@ pub type fmi2CallbackLogger = Option<
     ),
 >;
 pub type fmi2CallbackAllocateMemory =
-    Option<unsafe extern "C" fn(nobj: usize, size: usize) -> *mut c_void>;
+    Option<unsafe extern "C" fn(nobj: size_t, size: size_t) -> *mut c_void>;
 pub type fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(obj: *mut c_void)>;
 pub type fmi2StepFinished = Option<
     unsafe extern "C" fn(componentEnvironment: fmi2ComponentEnvironment, status: fmi2Status),

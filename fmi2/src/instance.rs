@@ -1,11 +1,11 @@
 //! One FMU instance: the state machine, get/set with every check, stepping, FMU states.
 //! Safe code only; the C boundary is in `export.rs`.
 
-use super::logging::{Logger, Status};
-use super::model::{Context, Model};
-use super::snapshot::{self, Snapshot};
-use super::states::{Function, State};
-use super::variables::{BaseType, SetPhase, Type, Values, Variable, VariableIndex};
+use crate::logging::{Logger, Status};
+use crate::model::{Context, Model};
+use crate::snapshot::{self, Snapshot};
+use crate::states::{Function, State};
+use crate::variables::{BaseType, SetPhase, Type, Values, Variable, VariableIndex};
 use std::path::PathBuf;
 
 /// A failed call: the status to return and the message that explains it.

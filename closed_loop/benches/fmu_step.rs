@@ -21,7 +21,6 @@
 //! five-fold, for profiling runs, e.g. under `valgrind --tool=callgrind`).
 
 use fmi_sys::fmi2 as sys;
-use quadrotor_controller::fmi2::xml;
 use quadrotor_controller::fmu::{ControllerModel, I as CI, INFO as CINFO, R as CR};
 use quadrotor_plant::fmu::{PlantModel, B as PB, I as PI, INFO as PINFO, R as PR};
 use std::ffi::CString;
@@ -29,8 +28,8 @@ use std::fmt::Write as _;
 use std::hint::black_box;
 use std::time::Instant;
 
-quadrotor_controller::fmi2_export!(@module controller_fmi, ControllerModel, fmi_sys::fmi2, []);
-quadrotor_controller::fmi2_export!(@module plant_fmi, PlantModel, fmi_sys::fmi2, []);
+fmi2::fmi2_export!(@module controller_fmi, ControllerModel, fmi_sys::fmi2, []);
+fmi2::fmi2_export!(@module plant_fmi, PlantModel, fmi_sys::fmi2, []);
 
 const OK: sys::fmi2Status = sys::fmi2Status_fmi2OK;
 /// The communication step and the controller's sample period, s.
@@ -219,7 +218,7 @@ const CASE2_PLANT: PlantCfg = PlantCfg {
 };
 
 fn controller(api: Api, cfg: &CtrlCfg) -> Inst {
-    let c = Inst::new(api, &xml::guid(&CINFO), "controller");
+    let c = Inst::new(api, &fmi2::guid(&CINFO), "controller");
     c.set_integer(CI::algorithm as u32, cfg.algorithm);
     c.set_integer(CI::trajectory as u32, 3); // case2
     if let Some(n) = cfg.adfoc_memory {
@@ -230,7 +229,7 @@ fn controller(api: Api, cfg: &CtrlCfg) -> Inst {
 }
 
 fn plant(api: Api, cfg: &PlantCfg) -> Inst {
-    let p = Inst::new(api, &xml::guid(&PINFO), "plant");
+    let p = Inst::new(api, &fmi2::guid(&PINFO), "plant");
     p.set_integer(PI::payload_model as u32, cfg.payload);
     p.set_integer(PI::wind_model as u32, cfg.wind);
     p.set_integer(PI::rotor_model as u32, cfg.rotor);

@@ -9,19 +9,17 @@
 //! - [`variables`]: the variable declarations, the one source of truth.
 //! - [`logging`]: categories and the instance logger.
 //! - [`snapshot`]: FMU states and their versioned, checksummed serialization.
-//! - [`xml`], [`docs`], [`package`]: modelDescription.xml, documentation, the .fmu archive.
 
-pub mod docs;
 pub mod export;
 pub mod ffi;
 pub mod instance;
 pub mod logging;
 pub mod model;
-pub mod package;
 pub mod snapshot;
 pub mod states;
 pub mod variables;
-pub mod xml;
 
-pub use model::{Context, DefaultExperiment, Model, ModelInfo};
+pub mod persist;
+
+pub use model::{guid, Context, DefaultExperiment, Model, ModelInfo};
 pub use variables::{EnumType, Kind, Values, Variable};

@@ -1,0 +1,5 @@
+//! The QuadrotorPlant FMU's shared library. Its only content is the FMI 2.0 entry points of
+//! [`quadrotor_plant::fmu::PlantModel`]; the model lives in the `quadrotor_plant` crate, which
+//! tests and tools link without these unmangled symbols.
+
+fmi2::fmi2_export!(quadrotor_plant::fmu::PlantModel);

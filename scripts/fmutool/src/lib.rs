@@ -1,0 +1,10 @@
+//! The packager's library: everything that is needed to *ship* an FMU but not to *run* it, so
+//! none of it is in the FMUs' shared libraries.
+//!
+//! - [`xml`]: `modelDescription.xml` from a model's declarations.
+//! - [`docs`]: `documentation/index.html`, the variable table as HTML.
+//! - [`package`]: the deterministic `.fmu` archive.
+
+pub mod docs;
+pub mod package;
+pub mod xml;

@@ -6,7 +6,12 @@
 mod harness;
 
 use harness::*;
-use quadrotor_controller::fmu::{ControllerModel, I, INFO, R};
+use quadrotor_controller::fmu::{info, ControllerModel};
+
+/// The value reference of the controller's variable `name`.
+fn vr(name: &str) -> u32 {
+    info().vr(name)
+}
 
 fmi2::fmi2_export!(@module controller_fmi, ControllerModel, fmi_sys::fmi2, []);
 
@@ -16,19 +21,19 @@ fn api() -> Api {
 
 fn profile(configure: fn(&Fmu)) -> Profile {
     Profile {
-        guid: fmi2::guid(&INFO),
-        input: (R::z as u32, 0.1),
-        output: R::u1 as u32,
-        fixed_parameter: (R::kp as u32, 4.0),
-        out_of_range: (R::sample_period as u32, 2.0),
+        guid: fmi2::guid(info()),
+        input: (vr("z"), 0.1),
+        output: vr("u1"),
+        fixed_parameter: (vr("kp"), 4.0),
+        out_of_range: (vr("sample_period"), 2.0),
         outputs: vec![
-            R::u1 as u32,
-            R::u2 as u32,
-            R::u3 as u32,
-            R::u4 as u32,
-            R::d_hat_x as u32,
-            R::g_hat_z as u32,
-            R::weight_norm as u32,
+            vr("u1"),
+            vr("u2"),
+            vr("u3"),
+            vr("u4"),
+            vr("d_hat_x"),
+            vr("g_hat_z"),
+            vr("weight_norm"),
         ],
         configure,
         // A wobbling measured position, so every filter and the network are busy.
@@ -40,20 +45,14 @@ fn profile(configure: fn(&Fmu)) -> Profile {
                 0.01,
                 -0.02,
             ];
-            let vrs = [
-                R::x as u32,
-                R::y as u32,
-                R::z as u32,
-                R::phi as u32,
-                R::theta as u32,
-            ];
+            let vrs = [vr("x"), vr("y"), vr("z"), vr("phi"), vr("theta")];
             assert_eq!(f.set_reals(&vrs, &vals), OK);
         },
     }
 }
 
 fn algorithm(f: &Fmu, index: i32) {
-    assert_eq!(f.set_integer(I::algorithm as u32, index), OK);
+    assert_eq!(f.set_integer(vr("algorithm"), index), OK);
 }
 
 const CONFIGURE: [fn(&Fmu); 5] = [
@@ -83,17 +82,15 @@ fn zero_error_at_hover_gives_hover_thrust_for_every_algorithm() {
         let p = profile(*configure);
         let f = Fmu::new(&a, &p.guid);
         configure(&f);
-        assert_eq!(f.set_integer(I::trajectory as u32, 4), OK); // hover at [0, 0, 1]
+        assert_eq!(f.set_integer(vr("trajectory"), 4), OK); // hover at [0, 0, 1]
         f.initialize();
-        assert_eq!(f.set_real(R::z as u32, 1.0), OK);
+        assert_eq!(f.set_real(vr("z"), 1.0), OK);
         let mut t = 0.0;
         for _ in 0..500 {
             assert_eq!(f.do_step(t, 1e-3), OK);
             t += 1e-3;
         }
-        let u = f
-            .get_reals(&[R::u1 as u32, R::u2 as u32, R::u3 as u32, R::u4 as u32])
-            .1;
+        let u = f.get_reals(&[vr("u1"), vr("u2"), vr("u3"), vr("u4")]).1;
         assert!(
             (u[0] - 1.2 * 9.8).abs() < 1e-6,
             "algorithm {}: u1 = {}",
@@ -118,12 +115,10 @@ fn outputs_stay_finite_and_within_limits_under_saturation() {
         for k in 0..2000 {
             // The vehicle "measured" 50 m away and jumping: every limit is hit.
             let z = if k % 400 < 200 { -50.0 } else { 50.0 };
-            assert_eq!(f.set_reals(&[R::x as u32, R::z as u32], &[z, z]), OK);
+            assert_eq!(f.set_reals(&[vr("x"), vr("z")], &[z, z]), OK);
             assert_eq!(f.do_step(t, 1e-3), OK, "{}", f.last_message());
             t += 1e-3;
-            let v = f
-                .get_reals(&[R::u1 as u32, R::phi_d as u32, R::theta_d as u32])
-                .1;
+            let v = f.get_reals(&[vr("u1"), vr("phi_d"), vr("theta_d")]).1;
             assert!(v.iter().all(|x| x.is_finite()));
             assert!((0.0..=30.0 + 1e-9).contains(&v[0]), "u1 = {}", v[0]);
             let tilt = (v[1].cos() * v[2].cos()).acos();
@@ -141,15 +136,12 @@ fn nan_inputs_are_rejected_without_changing_the_state() {
     assert_eq!(f.do_step(0.0, 1e-3), OK);
     let before = f.get_reals(&p.outputs).1;
     let (_, good) = f.get_state();
-    assert_eq!(
-        f.set_reals(&[R::x as u32, R::y as u32], &[1.0, f64::NAN]),
-        ERROR
-    );
+    assert_eq!(f.set_reals(&[vr("x"), vr("y")], &[1.0, f64::NAN]), ERROR);
     assert!(f.last_message().contains("y = NaN"), "{}", f.last_message());
     assert_eq!(bits(&[f.get_reals(&p.outputs).1]), bits(&[before]));
     // x was not set either: restoring the state, x is still 0.
     assert_eq!(f.set_state(good), OK);
-    assert_eq!(f.get_real(R::x as u32), 0.0);
+    assert_eq!(f.get_real(vr("x")), 0.0);
     f.free_state(good);
 }
 
@@ -159,10 +151,10 @@ fn impossible_settings_fail_initialization_naming_the_parameter() {
     let p = profile(CONFIGURE[0]);
     // Inside the declared ranges (so fmi2SetReal accepts them) but impossible together.
     for (vr, value, needle) in [
-        (R::omega_o as u32, 0.0, "omega_o = 0"),
-        (R::kp as u32, 0.0, "kp = 0"),
-        (R::rbf_width as u32, 0.0, "width"),
-        (R::u1_max as u32, 5.0, "u1_m"),
+        (vr("omega_o"), 0.0, "omega_o = 0"),
+        (vr("kp"), 0.0, "kp = 0"),
+        (vr("rbf_width"), 0.0, "width"),
+        (vr("u1_max"), 5.0, "u1_m"),
     ] {
         let f = Fmu::new(&a, &p.guid);
         assert_eq!(f.set_real(vr, value), OK);
@@ -184,7 +176,7 @@ fn a_long_step_runs_every_sample_and_equals_short_steps() {
     let run_with = |h: f64, n: usize| {
         let f = Fmu::new(&a, &p.guid);
         f.initialize();
-        assert_eq!(f.set_real(R::z as u32, 0.2), OK);
+        assert_eq!(f.set_real(vr("z"), 0.2), OK);
         let mut t = 0.0;
         for _ in 0..n {
             assert_eq!(f.do_step(t, h), OK);
@@ -212,8 +204,8 @@ fn reset_restores_the_start_state_for_every_algorithm() {
         // After fmi2Reset every variable has its start value again (the algorithm too)...
         assert_eq!(f.setup(0.0, None), OK);
         assert_eq!(f.enter_init(), OK);
-        assert_eq!(f.get_integer(I::algorithm as u32), (OK, 1));
-        assert_eq!(f.get_real(R::u1 as u32), 1.2 * 9.8);
+        assert_eq!(f.get_integer(vr("algorithm")), (OK, 1));
+        assert_eq!(f.get_real(vr("u1")), 1.2 * 9.8);
         // ...and the same configuration flies bit for bit the same again.
         assert_eq!(f.reset(), OK);
         assert_eq!(fly(&f), first);

@@ -21,8 +21,18 @@
 //! five-fold, for profiling runs, e.g. under `valgrind --tool=callgrind`).
 
 use fmi_sys::fmi2 as sys;
-use quadrotor_controller::fmu::{ControllerModel, I as CI, INFO as CINFO, R as CR};
-use quadrotor_plant::fmu::{PlantModel, B as PB, I as PI, INFO as PINFO, R as PR};
+use quadrotor_controller::fmu::ControllerModel;
+use quadrotor_plant::fmu::PlantModel;
+
+/// The value reference of the controller's variable `name`.
+fn cvr(name: &str) -> u32 {
+    quadrotor_controller::fmu::info().vr(name)
+}
+
+/// The value reference of the plant's variable `name`.
+fn pvr(name: &str) -> u32 {
+    quadrotor_plant::fmu::info().vr(name)
+}
 use std::ffi::CString;
 use std::fmt::Write as _;
 use std::hint::black_box;
@@ -155,30 +165,18 @@ impl Drop for Inst {
 }
 
 /// The plant outputs that feed the controller inputs of the same names, and back.
-const MEAS_PLANT: [PR; 9] = [
-    PR::x,
-    PR::y,
-    PR::z,
-    PR::phi,
-    PR::theta,
-    PR::psi,
-    PR::phi_dot,
-    PR::theta_dot,
-    PR::psi_dot,
+const MEAS: [&str; 9] = [
+    "x",
+    "y",
+    "z",
+    "phi",
+    "theta",
+    "psi",
+    "phi_dot",
+    "theta_dot",
+    "psi_dot",
 ];
-const MEAS_CTRL: [CR; 9] = [
-    CR::x,
-    CR::y,
-    CR::z,
-    CR::phi,
-    CR::theta,
-    CR::psi,
-    CR::phi_dot,
-    CR::theta_dot,
-    CR::psi_dot,
-];
-const U_CTRL: [CR; 4] = [CR::u1, CR::u2, CR::u3, CR::u4];
-const U_PLANT: [PR; 4] = [PR::u1, PR::u2, PR::u3, PR::u4];
+const U: [&str; 4] = ["u1", "u2", "u3", "u4"];
 
 type Meas = [f64; 9];
 type Ctl = [f64; 4];
@@ -218,26 +216,30 @@ const CASE2_PLANT: PlantCfg = PlantCfg {
 };
 
 fn controller(api: Api, cfg: &CtrlCfg) -> Inst {
-    let c = Inst::new(api, &fmi2::guid(&CINFO), "controller");
-    c.set_integer(CI::algorithm as u32, cfg.algorithm);
-    c.set_integer(CI::trajectory as u32, 3); // case2
+    let c = Inst::new(
+        api,
+        &fmi2::guid(quadrotor_controller::fmu::info()),
+        "controller",
+    );
+    c.set_integer(cvr("algorithm"), cfg.algorithm);
+    c.set_integer(cvr("trajectory"), 3); // case2
     if let Some(n) = cfg.adfoc_memory {
-        c.set_integer(CI::adfoc_memory_length as u32, n);
+        c.set_integer(cvr("adfoc_memory_length"), n);
     }
     c.initialize();
     c
 }
 
 fn plant(api: Api, cfg: &PlantCfg) -> Inst {
-    let p = Inst::new(api, &fmi2::guid(&PINFO), "plant");
-    p.set_integer(PI::payload_model as u32, cfg.payload);
-    p.set_integer(PI::wind_model as u32, cfg.wind);
-    p.set_integer(PI::rotor_model as u32, cfg.rotor);
-    p.set_integer(PI::push_count as u32, cfg.pushes);
-    p.set_boolean(PB::measurement_noise as u32, cfg.noise);
-    p.set_real1(PR::disturbance_onset as u32, cfg.onset);
+    let p = Inst::new(api, &fmi2::guid(quadrotor_plant::fmu::info()), "plant");
+    p.set_integer(pvr("payload_model"), cfg.payload);
+    p.set_integer(pvr("wind_model"), cfg.wind);
+    p.set_integer(pvr("rotor_model"), cfg.rotor);
+    p.set_integer(pvr("push_count"), cfg.pushes);
+    p.set_boolean(pvr("measurement_noise"), cfg.noise);
+    p.set_real1(pvr("disturbance_onset"), cfg.onset);
     if let Some(h) = cfg.solver_step {
-        p.set_real1(PR::solver_step as u32, h);
+        p.set_real1(pvr("solver_step"), h);
     }
     p.initialize();
     p
@@ -254,10 +256,10 @@ struct Apis {
 fn fly(apis: &Apis, ccfg: &CtrlCfg, pcfg: &PlantCfg, n: usize) -> (Vec<Meas>, Vec<Ctl>) {
     let c = controller(apis.ctrl, ccfg);
     let p = plant(apis.plant, pcfg);
-    let vm_p = MEAS_PLANT.map(|v| v as u32);
-    let vm_c = MEAS_CTRL.map(|v| v as u32);
-    let vu_c = U_CTRL.map(|v| v as u32);
-    let vu_p = U_PLANT.map(|v| v as u32);
+    let vm_p = MEAS.map(pvr);
+    let vm_c = MEAS.map(cvr);
+    let vu_c = U.map(cvr);
+    let vu_p = U.map(pvr);
     let (mut meas, mut ctl) = (Vec::with_capacity(n), Vec::with_capacity(n));
     let (mut y, mut u) = ([0.0; 9], [0.0; 4]);
     for k in 0..n {
@@ -570,10 +572,10 @@ fn main() {
         algorithm: 1,
         adfoc_memory: None,
     };
-    let vm_c = MEAS_CTRL.map(|v| v as u32);
-    let vu_c = U_CTRL.map(|v| v as u32);
-    let vm_p = MEAS_PLANT.map(|v| v as u32);
-    let vu_p = U_PLANT.map(|v| v as u32);
+    let vm_c = MEAS.map(cvr);
+    let vu_c = U.map(cvr);
+    let vm_p = MEAS.map(pvr);
+    let vu_p = U.map(pvr);
 
     // ---- controller, per algorithm: 30 s of Case 2 (disturbances from 25 s) --------------
     let algs: Vec<CtrlCfg> = ["eso_rbf", "ladrc", "smc", "mftsmc", "adfoc"]

@@ -188,8 +188,8 @@ impl<M: Model> Instance<M> {
 
     fn variable(&self, f: Function, base: BaseType, vr: u32) -> CallResult<&'static Variable> {
         let list = self.index.of(base);
-        match list.get(vr as usize) {
-            Some(&pos) => Ok(&M::info().variables[pos]),
+        match list.get(vr as usize).copied().flatten() {
+            Some(pos) => Ok(&M::info().variables[pos]),
             None => Err(Fail::error(if list.is_empty() {
                 format!(
                     "{}: value reference {vr} is unknown: {} has no {} variables.",
@@ -199,10 +199,11 @@ impl<M: Model> Instance<M> {
                 )
             } else {
                 format!(
-                    "{}: value reference {vr} is unknown: the {} variables of {} have value references 0 to {}.",
+                    "{}: value reference {vr} is unknown: no {} variable of {} has it (they use {} value references between 0 and {}; see modelDescription.xml).",
                     f.name(),
                     base.name(),
                     self.name(),
+                    list.iter().flatten().count(),
                     list.len() - 1
                 )
             })),

@@ -7,9 +7,12 @@
 //! - [`instance`]: the state machine, get/set with their checks, stepping, FMU states.
 //! - [`states`]: the table of allowed calls per state.
 //! - [`variables`]: the variable declarations, the one source of truth.
+//! - [`block`]: structs whose fields are variables, declared once ([`block!`]), and FMI
+//!   enumerations of Rust enums ([`enumeration!`]).
 //! - [`logging`]: categories and the instance logger.
 //! - [`snapshot`]: FMU states and their versioned, checksummed serialization.
 
+pub mod block;
 pub mod export;
 pub mod ffi;
 pub mod instance;
@@ -21,5 +24,6 @@ pub mod variables;
 
 pub mod persist;
 
+pub use block::{Block, Enumeration, Param};
 pub use model::{guid, Context, DefaultExperiment, Model, ModelInfo};
 pub use variables::{EnumType, Kind, Values, Variable};

@@ -3,7 +3,7 @@
 
 use crate::logging::{Category, Logger, Status};
 use crate::persist::{Persist, StateError, StateReader};
-use crate::variables::{EnumType, Values, Variable};
+use crate::variables::{check_table, enum_types_of, EnumType, Values, Variable};
 use std::path::Path;
 
 /// `<DefaultExperiment>`.
@@ -28,6 +28,36 @@ pub struct ModelInfo {
     /// Free text for the generated documentation (HTML, already escaped), e.g. the timing of a
     /// sampled controller.
     pub documentation: &'static str,
+}
+
+impl ModelInfo {
+    /// The value reference of the variable `name` (for tests and tools; panics if there is none).
+    pub fn vr(&self, name: &str) -> u32 {
+        self.variable(name)
+            .unwrap_or_else(|| panic!("{} has no variable {name}", self.model_name))
+            .vr
+    }
+    /// The variable called `name`.
+    pub fn variable(&self, name: &str) -> Option<&'static Variable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+}
+
+/// A model's variable table, assembled from its blocks: checked ([`check_table`]: unique names
+/// and value references, starts in range), sorted by base type and value reference (the order
+/// of `<ModelVariables>`), and kept for the life of the process. Panics on an invalid table —
+/// a declaration bug that every model's tests exercise.
+pub fn variable_table(mut vars: Vec<Variable>) -> &'static [Variable] {
+    if let Err(e) = check_table(&vars) {
+        panic!("invalid variable table: {e}");
+    }
+    vars.sort_by_key(|v| (v.base_type(), v.vr));
+    Box::leak(vars.into_boxed_slice())
+}
+
+/// The enumeration types a table uses, kept for the life of the process.
+pub fn enum_table(vars: &[Variable]) -> &'static [&'static EnumType] {
+    Box::leak(enum_types_of(vars).into_boxed_slice())
 }
 
 /// What a model may use while it runs: the logger (for notices) and the resource folder.

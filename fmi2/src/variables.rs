@@ -1,10 +1,11 @@
 //! Variable declarations: the one source of truth from which get/set dispatch, start values,
 //! range checks, the `modelDescription.xml` and the HTML documentation are all derived.
 //!
-//! A model declares its variables once with [`fmi2_variables!`](crate::fmi2_variables), which
-//! gives each variable its value reference (its position among the variables of its base type)
-//! and its name (the identifier). Only the causality/variability/initial combinations that the
-//! FMI 2.0 standard allows can be written, because [`Kind`] enumerates exactly those.
+//! A model declares each variable once, inside the Rust struct that carries its value
+//! ([`block!`](crate::block)): name, value reference (written out, stable across versions),
+//! causality, variability, start, unit, range and description. Only the
+//! causality/variability/initial combinations that the FMI 2.0 standard allows can be written,
+//! because [`Kind`] enumerates exactly those.
 
 /// The legal causality × variability × initial combinations this layer offers (FMI 2.0 §2.2.7,
 /// table of legal combinations). Variability of inputs and outputs follows the base type: a
@@ -154,7 +155,7 @@ pub enum Type {
 }
 
 /// The FMI base type used for get/set and value references.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum BaseType {
     Real,
     Integer,
@@ -175,7 +176,9 @@ impl BaseType {
 #[derive(Debug, Clone, Copy)]
 pub struct Variable {
     pub name: &'static str,
-    /// Value reference: index among the variables of the same base type.
+    /// Value reference, unique among the variables of the same base type. Written explicitly
+    /// with the declaration and never reused, so users' scripts, SSP files and stored states keep
+    /// working when variables are added (the committed `modelDescription/*.vrs` lists guard it).
     pub vr: u32,
     pub ty: Type,
     pub kind: Kind,
@@ -229,6 +232,14 @@ impl Variable {
             description,
         }
     }
+    /// An enumeration variable of a Rust enum declared with [`enumeration!`](crate::enumeration).
+    pub const fn enumeration_of<E: crate::block::Enumeration>(
+        kind: Kind,
+        start: i32,
+        description: &'static str,
+    ) -> Self {
+        Self::enumeration(kind, E::TYPE, start, description)
+    }
     pub const fn boolean(kind: Kind, start: bool, description: &'static str) -> Self {
         Variable {
             name: "",
@@ -256,7 +267,7 @@ impl Variable {
         }
         self
     }
-    /// Used by `fmi2_variables!` to fill in the name and value reference.
+    /// Used by [`block!`](crate::block) to fill in the name and value reference.
     pub const fn named(mut self, name: &'static str, vr: u32) -> Self {
         self.name = name;
         self.vr = vr;
@@ -277,47 +288,6 @@ impl Variable {
     }
 }
 
-/// Declares a model's variables once. Generates the value-reference enums `R` (Real), `I`
-/// (Integer and enumerations) and `B` (Boolean) — their discriminants are the value
-/// references — and `VARIABLES`, the table.
-///
-/// ```ignore
-/// fmi2_variables! {
-///     reals { m: Variable::real(Kind::FixedParameter, 1.2, "kg", "Mass.").min(1e-3) }
-///     integers { seed: Variable::integer(Kind::FixedParameter, 1, "Seed.") }
-///     booleans { }
-/// }
-/// ```
-#[macro_export]
-macro_rules! fmi2_variables {
-    (
-        reals { $($r:ident : $rv:expr),* $(,)? }
-        integers { $($i:ident : $iv:expr),* $(,)? }
-        booleans { $($b:ident : $bv:expr),* $(,)? }
-    ) => {
-        /// Value references of the Real variables (the discriminant is the value reference).
-        #[allow(non_camel_case_types, dead_code)]
-        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-        pub enum R { $($r),* }
-        /// Value references of the Integer (and enumeration) variables.
-        #[allow(non_camel_case_types, dead_code)]
-        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-        pub enum I { $($i),* }
-        /// Value references of the Boolean variables.
-        #[allow(non_camel_case_types, dead_code)]
-        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-        pub enum B { $($b),* }
-
-        /// Every variable of the model, Reals first, then Integers, then Booleans (the order of
-        /// the `<ModelVariables>` list).
-        pub static VARIABLES: &[$crate::variables::Variable] = &[
-            $( ($rv).named(stringify!($r), R::$r as u32), )*
-            $( ($iv).named(stringify!($i), I::$i as u32), )*
-            $( ($bv).named(stringify!($b), B::$b as u32), )*
-        ];
-    };
-}
-
 /// The current values of every variable, indexed by value reference per base type.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Values {
@@ -327,35 +297,47 @@ pub struct Values {
 }
 
 impl Values {
-    /// The start values of a variable table.
+    /// The start values of a variable table, each at its value reference (a value reference
+    /// that no variable uses holds 0 / false and is never read).
     pub fn from_start(vars: &[Variable]) -> Self {
+        let len = |base: BaseType| {
+            vars.iter()
+                .filter(|v| v.base_type() == base)
+                .map(|v| v.vr as usize + 1)
+                .max()
+                .unwrap_or(0)
+        };
         let mut v = Values {
-            real: Vec::new(),
-            integer: Vec::new(),
-            boolean: Vec::new(),
+            real: vec![0.0; len(BaseType::Real)],
+            integer: vec![0; len(BaseType::Integer)],
+            boolean: vec![false; len(BaseType::Boolean)],
         };
         for var in vars {
+            let vr = var.vr as usize;
             match var.ty {
-                Type::Real { start, .. } => v.real.push(start),
+                Type::Real { start, .. } => v.real[vr] = start,
                 Type::Integer { start, .. } | Type::Enumeration { start, .. } => {
-                    v.integer.push(start)
+                    v.integer[vr] = start
                 }
-                Type::Boolean { start } => v.boolean.push(start),
+                Type::Boolean { start } => v.boolean[vr] = start,
             }
         }
         v
     }
 }
 
-/// Index of the table: value reference → position in the table, per base type.
+/// Index of the table: value reference → position in the table, per base type (`None` for a
+/// value reference no variable uses).
 #[derive(Debug, Clone)]
 pub struct VariableIndex {
-    pub real: Vec<usize>,
-    pub integer: Vec<usize>,
-    pub boolean: Vec<usize>,
+    pub real: Vec<Option<usize>>,
+    pub integer: Vec<Option<usize>>,
+    pub boolean: Vec<Option<usize>>,
 }
 
 impl VariableIndex {
+    /// Panics on a value reference used twice within a base type ([`check_table`] reports it
+    /// as an error first; the models' tests run it).
     pub fn new(vars: &[Variable]) -> Self {
         let mut ix = VariableIndex {
             real: Vec::new(),
@@ -368,18 +350,22 @@ impl VariableIndex {
                 BaseType::Integer => &mut ix.integer,
                 BaseType::Boolean => &mut ix.boolean,
             };
-            assert_eq!(
-                var.vr as usize,
-                list.len(),
-                "variable {} has value reference {} out of declaration order",
+            let vr = var.vr as usize;
+            if list.len() <= vr {
+                list.resize(vr + 1, None);
+            }
+            assert!(
+                list[vr].is_none(),
+                "variable {} has the value reference {} of another {} variable",
                 var.name,
-                var.vr
+                var.vr,
+                var.base_type().name()
             );
-            list.push(pos);
+            list[vr] = Some(pos);
         }
         ix
     }
-    pub fn of(&self, base: BaseType) -> &[usize] {
+    pub fn of(&self, base: BaseType) -> &[Option<usize>] {
         match base {
             BaseType::Real => &self.real,
             BaseType::Integer => &self.integer,
@@ -388,13 +374,22 @@ impl VariableIndex {
     }
 }
 
-/// Checks the table for what the standard requires of a variable list: unique names, value
-/// references dense per type, start values within range and among the enumeration items.
+/// Checks the table for what the standard requires of a variable list: unique names, unique
+/// value references per base type, start values within range and among the enumeration items.
 pub fn check_table(vars: &[Variable]) -> Result<(), String> {
     let mut names = std::collections::HashSet::new();
+    let mut refs = std::collections::HashMap::new();
     for v in vars {
         if !names.insert(v.name) {
             return Err(format!("The variable name {} is declared twice.", v.name));
+        }
+        if let Some(other) = refs.insert((v.base_type(), v.vr), v.name) {
+            return Err(format!(
+                "The variables {other} and {} share the {} value reference {}.",
+                v.name,
+                v.base_type().name(),
+                v.vr
+            ));
         }
         match v.ty {
             Type::Real {
@@ -438,6 +433,18 @@ pub fn check_table(vars: &[Variable]) -> Result<(), String> {
             Type::Boolean { .. } => {}
         }
     }
-    VariableIndex::new(vars);
     Ok(())
+}
+
+/// The enumeration types the variables use, each once, in order of first use.
+pub fn enum_types_of(vars: &[Variable]) -> Vec<&'static EnumType> {
+    let mut out: Vec<&'static EnumType> = Vec::new();
+    for v in vars {
+        if let Type::Enumeration { ty, .. } = v.ty {
+            if !out.iter().any(|t| t.name == ty.name) {
+                out.push(ty);
+            }
+        }
+    }
+    out
 }

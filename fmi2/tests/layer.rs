@@ -5,7 +5,8 @@
 mod harness;
 
 use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
-use fmi2::variables::{EnumType, Kind, Values, Variable};
+use fmi2::variables::{Kind, Values, Variable};
+use fmi2::Block;
 use fmi2::{Context, DefaultExperiment, Model, ModelInfo};
 use fmi_sys::fmi2 as sys;
 use harness::*;
@@ -15,42 +16,67 @@ use std::ptr;
 mod counter {
     use super::*;
 
-    pub static MODE: EnumType = EnumType {
-        name: "Mode",
-        description: "Test enumeration.",
-        items: &[("slow", 1, "Half speed."), ("fast", 2, "Full speed.")],
-    };
-
-    fmi2::fmi2_variables! {
-        reals {
-            k: Variable::real(Kind::FixedParameter, 2.0, "1/s", "Integrator gain.").min(0.0).max(10.0),
-            gain: Variable::real(Kind::TunableParameter, 1.0, "", "Tunable extra gain."),
-            u: Variable::real(Kind::Input, 0.0, "", "Input; 13 makes the model panic, 66 makes it fail."),
-            y: Variable::real(Kind::Output, 0.0, "", "Integral of k*gain*u."),
-        }
-        integers {
-            mode: Variable::enumeration(Kind::FixedParameter, &MODE, 2, "Speed."),
-            steps: Variable::integer(Kind::Output, 0, "Steps taken."),
-        }
-        booleans {
-            frozen: Variable::boolean(Kind::FixedParameter, false, "Hold y."),
+    fmi2::enumeration! {
+        /// Test enumeration.
+        Mode, "mode", "Mode", "Test enumeration." {
+            Slow = 1, "slow", "Half speed.";
+            Fast = 2, "fast", "Full speed.";
         }
     }
 
-    pub static INFO: ModelInfo = ModelInfo {
-        model_name: "Counter",
-        model_identifier: "Counter",
-        description: "A test integrator.",
-        version: "1",
-        variables: VARIABLES,
-        enum_types: &[&MODE],
-        default_experiment: DefaultExperiment {
-            start_time: 0.0,
-            stop_time: 1.0,
-            step_size: 0.01,
-        },
-        documentation: "",
-    };
+    fmi2::block! {
+        /// Parameters.
+        pub struct Setup {
+            pub k: f64 = 0 => Variable::real(Kind::FixedParameter, 2.0, "1/s", "Integrator gain.").min(0.0).max(10.0),
+            pub gain: f64 = 1 => Variable::real(Kind::TunableParameter, 1.0, "", "Tunable extra gain."),
+            pub mode: Mode = 0 => Variable::enumeration_of::<Mode>(Kind::FixedParameter, 2, "Speed."),
+            pub frozen: bool = 0 => Variable::boolean(Kind::FixedParameter, false, "Hold y."),
+        }
+    }
+
+    fmi2::block! {
+        /// Inputs.
+        pub struct Inputs {
+            pub u: f64 = 2 => Variable::real(Kind::Input, 0.0, "", "Input; 13 makes the model panic, 66 makes it fail."),
+        }
+    }
+
+    fmi2::block! {
+        /// Outputs.
+        pub struct Outputs {
+            pub y: f64 = 3 => Variable::real(Kind::Output, 0.0, "", "Integral of k*gain*u."),
+            pub steps: i32 = 1 => Variable::integer(Kind::Output, 0, "Steps taken."),
+        }
+    }
+
+    pub fn info() -> &'static ModelInfo {
+        static INFO: std::sync::OnceLock<ModelInfo> = std::sync::OnceLock::new();
+        INFO.get_or_init(|| {
+            let mut vars = Setup::variables();
+            Inputs::declare(&mut vars);
+            Outputs::declare(&mut vars);
+            let variables = fmi2::model::variable_table(vars);
+            ModelInfo {
+                model_name: "Counter",
+                model_identifier: "Counter",
+                description: "A test integrator.",
+                version: "1",
+                variables,
+                enum_types: fmi2::model::enum_table(variables),
+                default_experiment: DefaultExperiment {
+                    start_time: 0.0,
+                    stop_time: 1.0,
+                    step_size: 0.01,
+                },
+                documentation: "",
+            }
+        })
+    }
+
+    /// The value reference of the counter's variable `name`.
+    pub fn vr(name: &str) -> u32 {
+        info().vr(name)
+    }
 
     #[derive(Clone, Debug, Default)]
     pub struct Counter {
@@ -72,7 +98,7 @@ mod counter {
 
     impl Model for Counter {
         fn info() -> &'static ModelInfo {
-            &INFO
+            info()
         }
         fn new() -> Self {
             Counter::default()
@@ -80,7 +106,7 @@ mod counter {
         fn initialize(&mut self, v: &mut Values, _t: f64, ctx: &Context<'_>) -> Result<(), String> {
             ctx.notice("Counter initialized.");
             self.y = 0.0;
-            v.real[R::y as usize] = 0.0;
+            Outputs { y: 0.0, steps: 0 }.write(v);
             Ok(())
         }
         fn do_step(
@@ -90,30 +116,30 @@ mod counter {
             h: f64,
             _: &Context<'_>,
         ) -> Result<(), String> {
-            let u = v.real[R::u as usize];
+            let u = Inputs::read(v)?.u;
+            let p = Setup::read(v)?;
             if u == 13.0 {
                 panic!("the test model was asked to panic");
             }
             if u == 66.0 {
                 return Err(format!("At t = {t} s the test model diverged (u = {u})."));
             }
-            let speed = if v.integer[I::mode as usize] == 2 {
-                1.0
-            } else {
-                0.5
-            };
-            if !v.boolean[B::frozen as usize] {
-                self.y += speed * v.real[R::k as usize] * v.real[R::gain as usize] * u * h;
+            let speed = if p.mode == Mode::Fast { 1.0 } else { 0.5 };
+            if !p.frozen {
+                self.y += speed * p.k * p.gain * u * h;
             }
             self.steps += 1;
-            v.real[R::y as usize] = self.y;
-            v.integer[I::steps as usize] = self.steps as i32;
+            Outputs {
+                y: self.y,
+                steps: self.steps as i32,
+            }
+            .write(v);
             Ok(())
         }
     }
 }
 
-use counter::{Counter, R};
+use counter::{vr, Counter};
 
 fmi2::fmi2_export!(@module counter_fmi, Counter, fmi_sys::fmi2, []);
 
@@ -123,14 +149,14 @@ fn api() -> Api {
 
 fn profile() -> Profile {
     Profile {
-        guid: fmi2::guid(&counter::INFO),
-        input: (R::u as u32, 1.0),
-        output: R::y as u32,
-        fixed_parameter: (R::k as u32, 3.0),
-        out_of_range: (R::k as u32, 11.0),
-        outputs: vec![R::y as u32],
-        configure: |f| assert_eq!(f.set_real(R::k as u32, 3.0), OK),
-        drive: |f, k, _t| assert_eq!(f.set_real(R::u as u32, (k as f64 * 0.37).sin()), OK),
+        guid: fmi2::guid(counter::info()),
+        input: (vr("u"), 1.0),
+        output: vr("y"),
+        fixed_parameter: (vr("k"), 3.0),
+        out_of_range: (vr("k"), 11.0),
+        outputs: vec![vr("y")],
+        configure: |f| assert_eq!(f.set_real(vr("k"), 3.0), OK),
+        drive: |f, k, _t| assert_eq!(f.set_real(vr("u"), (k as f64 * 0.37).sin()), OK),
     }
 }
 
@@ -237,8 +263,8 @@ fn get_set_refuse_bad_values_and_change_nothing() {
     let a = api();
     let p = profile();
     let f = Fmu::new(&a, &p.guid);
-    let k = R::k as u32;
-    let u = R::u as u32;
+    let k = vr("k");
+    let u = vr("u");
     // NaN, Inf, out of range: refused with the name and value; nothing changed.
     for (v, needle) in [
         (f64::NAN, "k = NaN"),
@@ -262,7 +288,7 @@ fn get_set_refuse_bad_values_and_change_nothing() {
     assert_eq!(f.set_integer(7, 1), ERROR);
     assert!(f.last_message().contains("value reference 7"));
     let f = Fmu::new(&a, &p.guid);
-    assert_eq!(f.set_integer(counter::I::mode as u32, 3), ERROR);
+    assert_eq!(f.set_integer(vr("mode"), 3), ERROR);
     assert!(
         f.last_message()
             .contains("not an item of the enumeration Mode"),
@@ -283,7 +309,7 @@ fn get_set_refuse_bad_values_and_change_nothing() {
     // An output can never be set; a fixed parameter not after initialization; inputs and tunable
     // parameters can.
     let f = Fmu::new(&a, &p.guid);
-    assert_eq!(f.set_real(R::y as u32, 1.0), ERROR);
+    assert_eq!(f.set_real(counter::vr("y"), 1.0), ERROR);
     assert!(
         f.last_message().contains("outputs are computed"),
         "{}",
@@ -292,7 +318,7 @@ fn get_set_refuse_bad_values_and_change_nothing() {
     let f = Fmu::new(&a, &p.guid);
     f.initialize();
     assert_eq!(f.set_real(u, 1.0), OK);
-    assert_eq!(f.set_real(R::gain as u32, 2.0), OK);
+    assert_eq!(f.set_real(counter::vr("gain"), 2.0), OK);
     assert_eq!(f.set_real(k, 1.0), ERROR);
     assert!(
         f.last_message().contains("the variable k"),
@@ -309,7 +335,7 @@ fn do_step_checks_time_and_accepts_rounding() {
     assert_eq!(f.setup(0.0, Some(0.3)), OK);
     assert_eq!(f.enter_init(), OK);
     assert_eq!(f.exit_init(), OK);
-    assert_eq!(f.set_real(R::u as u32, 1.0), OK);
+    assert_eq!(f.set_real(vr("u"), 1.0), OK);
     assert_eq!(f.do_step(0.0, 0.1), OK);
     assert_eq!(f.do_step(0.1, 0.2), OK);
     // 0.1 + 0.2 = 0.30000000000000004: accepted as t = 0.3 (the stop time).
@@ -344,13 +370,13 @@ fn do_step_checks_time_and_accepts_rounding() {
     // Variable step sizes.
     let f = Fmu::new(&a, &p.guid);
     f.initialize();
-    assert_eq!(f.set_real(R::u as u32, 1.0), OK);
+    assert_eq!(f.set_real(vr("u"), 1.0), OK);
     let mut t = 0.0;
     for h in [0.01, 0.05, 0.001, 0.2] {
         assert_eq!(f.do_step(t, h), OK);
         t += h;
     }
-    assert!((f.get_real(R::y as u32) - 2.0 * t).abs() < 1e-12);
+    assert!((f.get_real(vr("y")) - 2.0 * t).abs() < 1e-12);
 }
 
 #[test]
@@ -359,7 +385,7 @@ fn model_errors_and_panics_become_error_and_fatal() {
     let p = profile();
     let f = Fmu::new(&a, &p.guid);
     f.initialize();
-    assert_eq!(f.set_real(R::u as u32, 66.0), OK);
+    assert_eq!(f.set_real(vr("u"), 66.0), OK);
     assert_eq!(f.do_step(0.0, 0.1), ERROR);
     assert!(
         f.last_message()
@@ -368,12 +394,12 @@ fn model_errors_and_panics_become_error_and_fatal() {
         f.last_message()
     );
     // In state error, values can still be read and the instance reset.
-    assert_eq!(f.get_reals(&[R::y as u32]).0, OK);
+    assert_eq!(f.get_reals(&[vr("y")]).0, OK);
     assert_eq!(f.reset(), OK);
 
     let g = Fmu::new(&a, &p.guid);
     g.initialize();
-    assert_eq!(g.set_real(R::u as u32, 13.0), OK);
+    assert_eq!(g.set_real(vr("u"), 13.0), OK);
     assert_eq!(g.do_step(0.0, 0.1), FATAL);
     assert!(
         g.last_message().contains("internal error"),
@@ -382,7 +408,7 @@ fn model_errors_and_panics_become_error_and_fatal() {
     );
     // After fatal: nothing but fmi2FreeInstance.
     assert_eq!(g.reset(), ERROR);
-    assert_eq!(g.get_reals(&[R::y as u32]).0, ERROR);
+    assert_eq!(g.get_reals(&[vr("y")]).0, ERROR);
 }
 
 #[test]
@@ -390,16 +416,16 @@ fn reset_restores_start_values() {
     let a = api();
     let p = profile();
     let f = Fmu::new(&a, &p.guid);
-    assert_eq!(f.set_real(R::k as u32, 5.0), OK);
+    assert_eq!(f.set_real(vr("k"), 5.0), OK);
     f.initialize();
-    assert_eq!(f.set_real(R::u as u32, 1.0), OK);
+    assert_eq!(f.set_real(vr("u"), 1.0), OK);
     assert_eq!(f.do_step(0.0, 1.0), OK);
-    assert_eq!(f.get_real(R::y as u32), 5.0);
+    assert_eq!(f.get_real(vr("y")), 5.0);
     assert_eq!(f.reset(), OK);
     f.initialize();
-    assert_eq!(f.get_real(R::k as u32), 2.0);
-    assert_eq!(f.get_real(R::u as u32), 0.0);
-    assert_eq!(f.get_real(R::y as u32), 0.0);
+    assert_eq!(f.get_real(vr("k")), 2.0);
+    assert_eq!(f.get_real(vr("u")), 0.0);
+    assert_eq!(f.get_real(vr("y")), 0.0);
 }
 
 #[test]

@@ -6,7 +6,12 @@
 mod harness;
 
 use harness::*;
-use quadrotor_plant::fmu::{PlantModel, B, I, INFO, R};
+use quadrotor_plant::fmu::{info, PlantModel};
+
+/// The value reference of the plant's variable `name`.
+fn vr(name: &str) -> u32 {
+    info().vr(name)
+}
 
 fmi2::fmi2_export!(@module plant_fmi, PlantModel, fmi_sys::fmi2, []);
 
@@ -16,39 +21,39 @@ fn api() -> Api {
 
 /// Every model switched on: pendulum, Dryden wind, first-order rotors, sensor noise.
 fn everything_on(f: &Fmu) {
-    assert_eq!(f.set_integer(I::payload_model as u32, 4), OK);
-    assert_eq!(f.set_integer(I::wind_model as u32, 3), OK);
-    assert_eq!(f.set_integer(I::rotor_model as u32, 2), OK);
-    assert_eq!(f.set_integer(I::push_count as u32, 5), OK);
-    assert_eq!(f.set_real(R::push_window as u32, 0.5), OK);
-    assert_eq!(f.set_boolean(B::measurement_noise as u32, true), OK);
-    assert_eq!(f.set_real(R::z0 as u32, 1.0), OK);
+    assert_eq!(f.set_integer(vr("payload_model"), 4), OK);
+    assert_eq!(f.set_integer(vr("wind_model"), 3), OK);
+    assert_eq!(f.set_integer(vr("rotor_model"), 2), OK);
+    assert_eq!(f.set_integer(vr("push_count"), 5), OK);
+    assert_eq!(f.set_real(vr("push_window"), 0.5), OK);
+    assert_eq!(f.set_boolean(vr("measurement_noise"), true), OK);
+    assert_eq!(f.set_real(vr("z0"), 1.0), OK);
 }
 
 fn profile() -> Profile {
     Profile {
-        guid: fmi2::guid(&INFO),
-        input: (R::u1 as u32, 11.76),
-        output: R::z as u32,
-        fixed_parameter: (R::m as u32, 1.3),
-        out_of_range: (R::m as u32, -1.0),
+        guid: fmi2::guid(info()),
+        input: (vr("u1"), 11.76),
+        output: vr("z"),
+        fixed_parameter: (vr("m"), 1.3),
+        out_of_range: (vr("m"), -1.0),
         outputs: vec![
-            R::x as u32,
-            R::y as u32,
-            R::z as u32,
-            R::phi as u32,
-            R::theta as u32,
-            R::d_x as u32,
-            R::d_z as u32,
-            R::payload_z as u32,
-            R::cable_tension as u32,
-            R::u1_actual as u32,
+            vr("x"),
+            vr("y"),
+            vr("z"),
+            vr("phi"),
+            vr("theta"),
+            vr("d_x"),
+            vr("d_z"),
+            vr("payload_z"),
+            vr("cable_tension"),
+            vr("u1_actual"),
         ],
         configure: everything_on,
         drive: |f, k, t| {
             let u1 = 1.4 * 9.8 + 0.5 * (3.0 * t).sin();
             let u2 = 0.01 * ((k % 7) as f64 - 3.0);
-            assert_eq!(f.set_reals(&[R::u1 as u32, R::u2 as u32], &[u1, u2]), OK);
+            assert_eq!(f.set_reals(&[vr("u1"), vr("u2")], &[u1, u2]), OK);
         },
     }
 }
@@ -68,7 +73,7 @@ fn invalid_parameters_fail_initialization_with_the_name_and_value() {
     let a = api();
     let p = profile();
     let f = Fmu::new(&a, &p.guid);
-    assert_eq!(f.set_real(R::rotor_thrust_min as u32, 9.0), OK);
+    assert_eq!(f.set_real(vr("rotor_thrust_min"), 9.0), OK);
     assert_eq!(f.setup(0.0, None), OK);
     assert_eq!(f.enter_init(), OK);
     assert_eq!(f.exit_init(), ERROR);
@@ -79,7 +84,7 @@ fn invalid_parameters_fail_initialization_with_the_name_and_value() {
     );
     // A range violation is caught when it is set.
     let g = Fmu::new(&a, &p.guid);
-    assert_eq!(g.set_real(R::m as u32, -1.0), ERROR);
+    assert_eq!(g.set_real(vr("m"), -1.0), ERROR);
     assert!(g.last_message().contains("m = -1"), "{}", g.last_message());
 }
 
@@ -90,7 +95,7 @@ fn divergence_is_an_error_with_time_and_values() {
     let f = Fmu::new(&a, &p.guid);
     f.initialize();
     // A large roll input flips the vehicle past 90 degrees.
-    assert_eq!(f.set_real(R::u2 as u32, 50.0), OK);
+    assert_eq!(f.set_real(vr("u2"), 50.0), OK);
     let mut t = 0.0;
     let mut status = OK;
     for _ in 0..1000 {
@@ -110,12 +115,12 @@ fn initial_outputs_are_known_in_initialization_mode() {
     let a = api();
     let p = profile();
     let f = Fmu::new(&a, &p.guid);
-    assert_eq!(f.set_real(R::z0 as u32, 2.5), OK);
+    assert_eq!(f.set_real(vr("z0"), 2.5), OK);
     assert_eq!(f.setup(0.0, None), OK);
     assert_eq!(f.enter_init(), OK);
-    assert_eq!(f.get_real(R::z as u32), 2.5);
-    assert_eq!(f.set_real(R::x0 as u32, -1.0), OK);
-    assert_eq!(f.get_real(R::x as u32), -1.0);
+    assert_eq!(f.get_real(vr("z")), 2.5);
+    assert_eq!(f.set_real(vr("x0"), -1.0), OK);
+    assert_eq!(f.get_real(vr("x")), -1.0);
 }
 
 #[test]
@@ -126,7 +131,7 @@ fn communication_step_sizes_do_not_change_the_trajectory() {
         let f = Fmu::new(&a, &p.guid);
         everything_on(&f);
         f.initialize();
-        assert_eq!(f.set_real(R::u1 as u32, 1.4 * 9.8), OK);
+        assert_eq!(f.set_real(vr("u1"), 1.4 * 9.8), OK);
         let mut t = 0.0;
         for h in steps {
             assert_eq!(f.do_step(t, *h), OK, "{}", f.last_message());

@@ -1,7 +1,7 @@
 //! The plant parameters: the paper's Table 1 defaults, validation messages that name the
 //! parameter and its value, the model-selection enumerations, and persistence.
 
-use quadrotor_controller::persist::{Persist, StateReader, StateWriter};
+use fmi2::persist::{Persist, StateReader, StateWriter};
 use quadrotor_plant::physics::{PayloadModel, PlantParams, RotorModel, WindModel};
 
 #[test]
@@ -31,14 +31,14 @@ fn defaults_are_the_papers_table_1_and_valid() {
 
 #[test]
 fn enum_indices_round_trip() {
-    for &e in PayloadModel::ALL {
+    for e in PayloadModel::ALL {
         assert_eq!(PayloadModel::from_index(e.index()), Some(e));
         assert!(!e.name().is_empty() && !e.description().is_empty());
     }
-    for &e in WindModel::ALL {
+    for e in WindModel::ALL {
         assert_eq!(WindModel::from_index(e.index()), Some(e));
     }
-    for &e in RotorModel::ALL {
+    for e in RotorModel::ALL {
         assert_eq!(RotorModel::from_index(e.index()), Some(e));
     }
     assert_eq!(PayloadModel::None.index(), 1);

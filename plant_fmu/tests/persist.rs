@@ -4,7 +4,7 @@
 mod common;
 
 use common::{all_models, block_inputs, out_bits, plant};
-use quadrotor_controller::persist::{Persist, StateReader, StateWriter};
+use fmi2::persist::{Persist, StateReader, StateWriter};
 use quadrotor_plant::physics::{PayloadModel, PlantParams, WindModel};
 
 /// Runs 1.2 s, saves, continues 1 s; a fresh plant loaded from the saved state must repeat

@@ -101,60 +101,46 @@
 //!
 //! The lead's closed-loop grid search refines c1, c2, γ, σ, ε around these values.
 
-use super::differentiator::{check_omega, Differentiator, DEFAULT_OMEGA};
-use super::fractional::{check_config, GlMemory, GlWeights, DEFAULT_MEMORY_LENGTH};
+use super::differentiator::{check_omega, Differentiator};
+use super::fractional::{check_config, GlMemory, GlWeights};
 use super::law::{require, require_positive, AxisContext, AxisEstimates, AxisLaw, AxisReference};
 use super::smc::check_context;
+use fmi2::variables::{Kind, Variable};
+
+const P: Kind = Kind::FixedParameter;
 
 /// Largest accepted `λ h^{1−a}` (the sampled law's implicit loop gain through λ D^a e2).
 pub const MAX_FRACTIONAL_LOOP_GAIN: f64 = 0.5;
 
-/// Parameters of the ADFOC (see the module docs for units and the tuning procedure).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AdfocParams {
-    /// Backstepping gain on e1, 1/s.
-    pub adfoc_c1: f64,
-    /// Backstepping gain on e2, 1/s.
-    pub adfoc_c2: f64,
-    /// Weight of the fractional integral in s, s^{a−1}.
-    pub adfoc_lambda: f64,
-    /// Fractional order a ∈ (0, 1).
-    pub adfoc_order: f64,
-    /// Adaptation rate γ, 1/s².
-    pub adfoc_gamma: f64,
-    /// σ-modification, s.
-    pub adfoc_sigma: f64,
-    /// Width of tanh(s/ε), m/s.
-    pub adfoc_epsilon: f64,
-    /// Initial switching gain ρ̂(0), m/s².
-    pub adfoc_rho0: f64,
-    /// GL memory in samples.
-    pub adfoc_memory_length: usize,
-    /// Reset fills the GL memory with the initial e2 (a steady history) instead of leaving it
-    /// empty (lower terminal at the reset).
-    pub adfoc_steady_history: bool,
-    /// Velocity-observer bandwidth, rad/s.
-    pub adfoc_observer_omega: f64,
-}
-
-impl Default for AdfocParams {
-    fn default() -> Self {
-        Self {
-            adfoc_c1: 2.0,
-            adfoc_c2: 3.0,
-            adfoc_lambda: 1.0,
-            adfoc_order: 0.8,
-            adfoc_gamma: 5.0,
-            adfoc_sigma: 0.05,
-            adfoc_epsilon: 0.2,
-            adfoc_rho0: 0.0,
-            adfoc_memory_length: DEFAULT_MEMORY_LENGTH,
-            adfoc_steady_history: false,
-            adfoc_observer_omega: DEFAULT_OMEGA,
-        }
+fmi2::block! {
+    /// Parameters of the ADFOC (see the module docs for units and the tuning procedure).
+    #[derive(Copy)]
+    pub struct AdfocParams {
+        /// Backstepping gain on e1, 1/s.
+        pub adfoc_c1: f64 = 44 => Variable::real(P, 2.0, "1/s", "adfoc: backstepping gain on e1.").min(0.0).max(10000.0),
+        /// Backstepping gain on e2, 1/s.
+        pub adfoc_c2: f64 = 45 => Variable::real(P, 3.0, "1/s", "adfoc: backstepping gain on e2.").min(0.0).max(10000.0),
+        /// Weight of the fractional integral in s, s^{a−1}.
+        pub adfoc_lambda: f64 = 46 => Variable::real(P, 1.0, "", "adfoc: weight of the fractional integral in the surface.").min(0.0).max(1000.0),
+        /// Fractional order a ∈ (0, 1).
+        pub adfoc_order: f64 = 47 => Variable::real(P, 0.8, "", "adfoc: fractional order a in (0, 1); the surface uses D^(a-1).").min(0.0).max(1.0),
+        /// Adaptation rate γ, 1/s².
+        pub adfoc_gamma: f64 = 48 => Variable::real(P, 5.0, "", "adfoc: adaptation rate of the switching gain.").min(0.0).max(1000000.0),
+        /// σ-modification, s.
+        pub adfoc_sigma: f64 = 49 => Variable::real(P, 0.05, "s", "adfoc: sigma-modification of the adaptive gain.").min(0.0).max(1000.0),
+        /// Width of tanh(s/ε), m/s.
+        pub adfoc_epsilon: f64 = 50 => Variable::real(P, 0.2, "m/s", "adfoc: width of the smooth switching function tanh(s/epsilon).").min(0.0).max(1000.0),
+        /// Initial switching gain ρ̂(0), m/s².
+        pub adfoc_rho0: f64 = 51 => Variable::real(P, 0.0, "m/s2", "adfoc: initial switching gain.").min(0.0).max(10000.0),
+        /// GL memory in samples.
+        pub adfoc_memory_length: usize = 5 => Variable::integer(P, 5000, "adfoc: Gruenwald-Letnikov memory in samples (5000 = 5 s at 1 kHz).").min(1.0).max(1000000.0),
+        /// Reset fills the GL memory with the initial e2 (a steady history) instead of leaving it
+        /// empty (lower terminal at the reset).
+        pub adfoc_steady_history: bool = 3 => Variable::boolean(P, false, "adfoc: fill the fractional memory with the initial error at reset."),
+        /// Velocity-observer bandwidth, rad/s.
+        pub adfoc_observer_omega: f64 = 52 => Variable::real(P, 40.0, "rad/s", "adfoc: bandwidth of the velocity observer.").min(0.0).max(10000.0),
     }
 }
-
 impl AdfocParams {
     /// Checks every parameter; the message names the first bad one and its value.
     pub fn validate(&self) -> Result<(), String> {
@@ -239,7 +225,8 @@ fmi2::persist_fields!(Adfoc {
 });
 
 impl Adfoc {
-    pub fn new(params: AdfocParams, ctx: AxisContext) -> Result<Self, String> {
+    pub fn new(params: &AdfocParams, ctx: &AxisContext) -> Result<Self, String> {
+        let (params, ctx) = (*params, *ctx);
         params.validate()?;
         check_context(&ctx)?;
         let a = params.adfoc_order;
@@ -369,7 +356,7 @@ mod tests {
     use crate::control::law::Axis;
 
     fn law(axis: Axis) -> Adfoc {
-        Adfoc::new(AdfocParams::default(), ctx(axis)).unwrap()
+        Adfoc::new(&AdfocParams::default(), &ctx(axis)).unwrap()
     }
 
     #[test]
@@ -503,7 +490,7 @@ mod tests {
                 adfoc_steady_history: steady,
                 ..Default::default()
             };
-            let mut l = Adfoc::new(p, c).unwrap();
+            let mut l = Adfoc::new(&p, &c).unwrap();
             let out = simulate(
                 &mut l,
                 &c,
@@ -558,7 +545,7 @@ mod tests {
             modify(&mut p);
             let e = p.validate().unwrap_err();
             assert!(e.contains(needle), "{e}");
-            assert!(Adfoc::new(p, ctx(Axis::X)).is_err());
+            assert!(Adfoc::new(&p, &ctx(Axis::X)).is_err());
         }
         let mut p = AdfocParams {
             adfoc_rho0: -1.0,
@@ -568,7 +555,7 @@ mod tests {
         p.adfoc_rho0 = 0.0;
         p.adfoc_lambda = 5.0;
         assert!(p.validate().is_ok());
-        let e = Adfoc::new(p, ctx(Axis::X)).unwrap_err();
+        let e = Adfoc::new(&p, &ctx(Axis::X)).unwrap_err();
         assert!(e.contains("adfoc_lambda = 5"), "{e}");
     }
 

@@ -1,94 +1,75 @@
-//! The position-control algorithms the controller offers, and where each one's laws come from.
-//! A new algorithm is a file with its law and one arm here; nothing else changes.
+//! The registry of position-control algorithms: one row per algorithm generates the
+//! `algorithm` enumeration (Rust enum and FMU enumeration items), [`AlgorithmParams`] (every
+//! algorithm's parameter block, whose fields are the FMU's gain variables) and the law builder.
+//!
+//! **Adding an algorithm** is one new file and two lines: write `src/control/NAME.rs` with a
+//! parameter block (`fmi2::block!`, value references not used by any other variable — the
+//! committed `modelDescription/QuadrotorController.vrs` lists the taken ones) and a law
+//! implementing [`AxisLaw`] with the constructor `new(&Params, &AxisContext) -> Result<Self,
+//! String>`; add `pub mod NAME;` to `control/mod.rs` and one row below. Then
+//! `cargo run -p fmutool -- xml` regenerates the model description (and appends the new
+//! variables to the `.vrs` list); the conformance suite (`tests/conformance.rs`) runs the new
+//! law through every test, and the Python tools find it in the model description.
 
-use super::adfoc::{Adfoc, AdfocParams};
-use super::controller::{axis_contexts, eso_rbf_laws, ladrc_laws, ControllerParams};
-use super::eso_rbf::EsoRbfParams;
-use super::ladrc::LadrcParams;
+use super::controller::{axis_contexts, ControllerParams};
 use super::law::{AxisContext, AxisLaw};
-use super::mftsmc::{Mftsmc, MftsmcParams};
-use super::smc::{Smc, SmcParams};
+use super::{adfoc, eso_rbf, ladrc, mftsmc, smc};
 
-/// The `algorithm` enumeration (1-based, as the FMU exposes it).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Algorithm {
-    /// The paper's ESO + adaptive RBF-network law, eqs. (4)-(22).
-    #[default]
-    EsoRbf = 1,
-    /// Linear ADRC (Gao's bandwidth parameterisation).
-    Ladrc = 2,
-    /// Classical sliding mode with a boundary layer.
-    Smc = 3,
-    /// Model-free terminal sliding mode.
-    Mftsmc = 4,
-    /// Adaptive fractional-order sliding mode with backstepping.
-    Adfoc = 5,
-}
-
-impl Algorithm {
-    pub const ALL: [Algorithm; 5] = [
-        Algorithm::EsoRbf,
-        Algorithm::Ladrc,
-        Algorithm::Smc,
-        Algorithm::Mftsmc,
-        Algorithm::Adfoc,
-    ];
-    pub fn index(self) -> i32 {
-        self as i32
-    }
-    pub fn from_index(i: i32) -> Option<Algorithm> {
-        Algorithm::ALL.into_iter().find(|a| a.index() == i)
-    }
-    pub fn name(self) -> &'static str {
-        match self {
-            Algorithm::EsoRbf => "eso_rbf",
-            Algorithm::Ladrc => "ladrc",
-            Algorithm::Smc => "smc",
-            Algorithm::Mftsmc => "mftsmc",
-            Algorithm::Adfoc => "adfoc",
+/// Generates the enumeration, the parameter blocks and the builder from the rows.
+macro_rules! algorithms {
+    ($(
+        $idx:literal $variant:ident $name:literal, $field:ident: $params:ty => $new:path, $desc:literal;
+    )+) => {
+        fmi2::enumeration! {
+            /// The `algorithm` enumeration: the position-control law (1-based, as the FMU
+            /// exposes it).
+            Algorithm, "algorithm", "Algorithm", "The position-control law." {
+                $( $variant = $idx, $name, $desc; )+
+            }
         }
-    }
-    pub fn from_name(s: &str) -> Option<Algorithm> {
-        Algorithm::ALL.into_iter().find(|a| a.name() == s)
-    }
+
+        fmi2::block! {
+            /// Every algorithm's gains; only the selected algorithm's are used (and validated).
+            #[derive(Copy)]
+            pub struct AlgorithmParams {}
+            nested {
+                $( pub $field: $params, )+
+            }
+        }
+
+        /// The three axis laws of `algorithm`, built for the controller's sample period and
+        /// nominal model. Fails with the law's own message for an invalid gain.
+        pub fn build_laws(
+            algorithm: Algorithm,
+            p: &AlgorithmParams,
+            controller: &ControllerParams,
+        ) -> Result<[Box<dyn AxisLaw>; 3], String> {
+            let ctx = axis_contexts(controller);
+            match algorithm {
+                $( Algorithm::$variant => per_axis(&p.$field, &ctx, $new), )+
+            }
+        }
+    };
 }
 
-/// Every algorithm's gains; only the selected algorithm's are used (and validated).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct AlgorithmParams {
-    pub eso_rbf: EsoRbfParams,
-    pub ladrc: LadrcParams,
-    pub smc: SmcParams,
-    pub mftsmc: MftsmcParams,
-    pub adfoc: AdfocParams,
+algorithms! {
+    1 EsoRbf "eso_rbf", eso_rbf: eso_rbf::EsoRbfParams => eso_rbf::EsoRbf::new, "The paper's ESO + adaptive RBF-network controller, eqs. (4)-(22).";
+    2 Ladrc "ladrc", ladrc: ladrc::LadrcParams => ladrc::Ladrc::new, "Linear ADRC, Gao's bandwidth form: the same ESO with a fixed input gain.";
+    3 Smc "smc", smc: smc::SmcParams => smc::Smc::new, "Classical sliding mode with a boundary layer, no disturbance estimate.";
+    4 Mftsmc "mftsmc", mftsmc: mftsmc::MftsmcParams => mftsmc::Mftsmc::new, "Model-free nonsingular terminal sliding mode with a time-delay estimate.";
+    5 Adfoc "adfoc", adfoc: adfoc::AdfocParams => adfoc::Adfoc::new, "Adaptive fractional-order sliding mode with backstepping (Gruenwald-Letnikov).";
 }
 
-fn per_axis<P: Copy, L: AxisLaw + 'static>(
-    p: P,
+/// One law per axis, each built by the law's constructor.
+fn per_axis<P, L: AxisLaw + 'static>(
+    p: &P,
     ctx: &[AxisContext; 3],
-    new: impl Fn(P, AxisContext) -> Result<L, String>,
+    new: fn(&P, &AxisContext) -> Result<L, String>,
 ) -> Result<[Box<dyn AxisLaw>; 3], String> {
-    let [x, y, z] = *ctx;
+    let [x, y, z] = ctx;
     Ok([
         Box::new(new(p, x)?),
         Box::new(new(p, y)?),
         Box::new(new(p, z)?),
     ])
-}
-
-/// The three axis laws of `algorithm`, built for the controller's sample period and nominal
-/// model. Fails with the law's own message for an invalid gain.
-pub fn build_laws(
-    algorithm: Algorithm,
-    p: &AlgorithmParams,
-    controller: &ControllerParams,
-) -> Result<[Box<dyn AxisLaw>; 3], String> {
-    let ctx = axis_contexts(controller);
-    match algorithm {
-        Algorithm::EsoRbf => eso_rbf_laws(&p.eso_rbf, &ctx),
-        Algorithm::Ladrc => ladrc_laws(&p.ladrc, &ctx),
-        Algorithm::Smc => per_axis(p.smc, &ctx, Smc::new),
-        Algorithm::Mftsmc => per_axis(p.mftsmc, &ctx, Mftsmc::new),
-        Algorithm::Adfoc => per_axis(p.adfoc, &ctx, Adfoc::new),
-    }
 }

@@ -49,34 +49,27 @@
 //! what really is unmodelled.
 
 use super::law::require;
+use fmi2::variables::{Kind, Variable};
+
+const P: Kind = Kind::FixedParameter;
 
 /// Force components beyond this magnitude (N) are capped before the allocation.
 pub const FORCE_CAP: f64 = 1e9;
 
-/// Limits of the allocation.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AllocationParams {
-    /// Maximum angle between the thrust vector and the vertical, rad. Default 0.61 (≈ 35°).
-    pub max_tilt: f64,
-    /// Minimum total thrust, N. Default 0.
-    pub u1_min: f64,
-    /// Maximum total thrust, N. Default 30 (≈ 2.5 × the weight of the 1.2 kg vehicle).
-    pub u1_max: f64,
-    /// Minimum vertical force demand, N (> 0). Default 1.
-    pub fz_min: f64,
-}
-
-impl Default for AllocationParams {
-    fn default() -> Self {
-        AllocationParams {
-            max_tilt: 0.61,
-            u1_min: 0.0,
-            u1_max: 30.0,
-            fz_min: 1.0,
-        }
+fmi2::block! {
+    /// Limits of the allocation.
+    #[derive(Copy)]
+    pub struct AllocationParams {
+        /// Maximum angle between the thrust vector and the vertical, rad. Default 0.61 (≈ 35°).
+        pub max_tilt: f64 = 7 => Variable::real(P, 0.61, "rad", "Tilt limit of the commanded thrust vector (35 degrees).").min(0.0).max(1.5),
+        /// Minimum total thrust, N. Default 0.
+        pub u1_min: f64 = 8 => Variable::real(P, 0.0, "N", "Minimum total thrust.").min(0.0),
+        /// Maximum total thrust, N. Default 30 (≈ 2.5 × the weight of the 1.2 kg vehicle).
+        pub u1_max: f64 = 9 => Variable::real(P, 30.0, "N", "Maximum total thrust (about 2.5 m g).").min(0.0),
+        /// Minimum vertical force demand, N (> 0). Default 1.
+        pub fz_min: f64 = 10 => Variable::real(P, 1.0, "N", "Minimum vertical thrust component kept by the tilt limit.").min(0.0),
     }
 }
-
 impl AllocationParams {
     pub fn validate(&self) -> Result<(), String> {
         for (n, v) in [

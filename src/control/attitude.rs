@@ -22,46 +22,34 @@
 //!
 //! Angles are the Euler angles of eq. (1) (rad), rates their time derivatives (rad/s). The yaw
 //! error is wrapped to `[−π, π)` so a desired yaw near ±π does not make the vehicle spin round.
+use fmi2::variables::{Kind, Variable};
 
-/// Parameters of the attitude loop (nominal model of Table 1 and the PD bandwidth).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AttitudeParams {
-    /// Nominal roll inertia I_x, kg·m². Default 1.7e-2 (Table 1).
-    pub ix: f64,
-    /// Nominal pitch inertia I_y, kg·m². Default 1.7e-2.
-    pub iy: f64,
-    /// Nominal yaw inertia I_z, kg·m². Default 2.8e-2.
-    pub iz: f64,
-    /// Arm length l (centre to rotor axis), m. Default 0.16.
-    pub arm_length: f64,
-    /// Attitude bandwidth ω, rad/s: `kp = ω²`, `kd = 2ζω`. Default 20.
-    pub att_omega: f64,
-    /// Attitude damping ratio ζ. Default 1 (critical).
-    pub att_zeta: f64,
-    /// Limit on |u2|, N. Default +∞ (no limit).
-    pub u2_max: f64,
-    /// Limit on |u3|, N. Default +∞ (no limit).
-    pub u3_max: f64,
-    /// Limit on |u4|, N·m. Default +∞ (no limit).
-    pub u4_max: f64,
-}
+const P: Kind = Kind::FixedParameter;
 
-impl Default for AttitudeParams {
-    fn default() -> Self {
-        AttitudeParams {
-            ix: 1.7e-2,
-            iy: 1.7e-2,
-            iz: 2.8e-2,
-            arm_length: 0.16,
-            att_omega: 20.0,
-            att_zeta: 1.0,
-            u2_max: f64::INFINITY,
-            u3_max: f64::INFINITY,
-            u4_max: f64::INFINITY,
-        }
+fmi2::block! {
+    /// Parameters of the attitude loop (nominal model of Table 1 and the PD bandwidth).
+    #[derive(Copy)]
+    pub struct AttitudeParams {
+        /// Nominal roll inertia I_x, kg·m². Default 1.7e-2 (Table 1).
+        pub ix: f64 = 4 as "Ix" => Variable::real(P, 1.7e-2, "kg.m2", "Nominal roll inertia (Table 1).").min(1e-09),
+        /// Nominal pitch inertia I_y, kg·m². Default 1.7e-2.
+        pub iy: f64 = 5 as "Iy" => Variable::real(P, 1.7e-2, "kg.m2", "Nominal pitch inertia (Table 1).").min(1e-09),
+        /// Nominal yaw inertia I_z, kg·m². Default 2.8e-2.
+        pub iz: f64 = 6 as "Iz" => Variable::real(P, 2.8e-2, "kg.m2", "Nominal yaw inertia (Table 1).").min(1e-09),
+        /// Arm length l (centre to rotor axis), m. Default 0.16.
+        pub arm_length: f64 = 3 as "l" => Variable::real(P, 0.16, "m", "Nominal arm length (Table 1), for the attitude loop.").min(1e-09),
+        /// Attitude bandwidth ω, rad/s: `kp = ω²`, `kd = 2ζω`. Default 20.
+        pub att_omega: f64 = 11 => Variable::real(P, 20.0, "rad/s", "Attitude-loop bandwidth: kp = omega^2, kd = 2 zeta omega.").min(0.0).max(10000.0),
+        /// Attitude damping ratio ζ. Default 1 (critical).
+        pub att_zeta: f64 = 12 => Variable::real(P, 1.0, "", "Attitude-loop damping ratio (1: critical).").min(0.0).max(10.0),
+        /// Limit on |u2|, N. Default +∞ (no limit).
+        pub u2_max: f64 = 13 => Variable::real(P, 1e3, "N", "Limit on |u2| (1000 N: effectively none).").min(0.0),
+        /// Limit on |u3|, N. Default +∞ (no limit).
+        pub u3_max: f64 = 14 => Variable::real(P, 1e3, "N", "Limit on |u3| (1000 N: effectively none).").min(0.0),
+        /// Limit on |u4|, N·m. Default +∞ (no limit).
+        pub u4_max: f64 = 15 => Variable::real(P, 1e3, "N.m", "Limit on |u4| (1000 N m: effectively none).").min(0.0),
     }
 }
-
 impl AttitudeParams {
     pub fn validate(&self) -> Result<(), String> {
         let positive = [

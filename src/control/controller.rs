@@ -18,56 +18,49 @@
 //!    units (errata item 12).
 //!
 //! The laws are `Box<dyn AxisLaw>` so every algorithm of the comparison plugs in unchanged;
-//! [`eso_rbf_laws`] and [`ladrc_laws`] build the two in this crate's files.
+//! [`build_laws`](super::algorithms::build_laws) builds the laws of any algorithm.
 //!
 //! No allocation happens per sample.
 
 use super::allocation::{allocate, applied_forces, Allocation, AllocationParams};
 use super::attitude::{wrap_pi, AttitudeCommand, AttitudeController, AttitudeParams};
 use super::command_filter::CommandFilter;
-use super::eso_rbf::{EsoRbf, EsoRbfParams};
-use super::ladrc::{Ladrc, LadrcParams};
 use super::law::{require, Axis, AxisContext, AxisLaw, AxisReference};
 use super::trajectory::{ReferencePoint, Trajectory};
 use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
 use fmi2::persist_fields;
+use fmi2::variables::{Kind, Variable};
 
-/// Parameters of the algorithm-independent part of the controller.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ControllerParams {
-    /// Controller sample period, s. Default 1e-3 (1 kHz).
-    pub dt: f64,
-    /// Nominal vehicle mass, kg (Table 1). Default 1.2. Sets the nominal gain `1/m` of every law.
-    pub mass: f64,
-    /// Gravitational acceleration, m/s² (Table 1). Default 9.8.
-    pub gravity: f64,
-    /// Tilt and thrust limits.
-    pub allocation: AllocationParams,
-    /// Attitude loop (nominal inertias, arm length, bandwidth, torque limits).
-    pub attitude: AttitudeParams,
-    /// Natural frequency of the attitude command filters, rad/s. Default 40.
-    pub cmd_filter_omega: f64,
-    /// Damping ratio of the attitude command filters. Default 1.
-    pub cmd_filter_zeta: f64,
-    /// Reference source. Default case1.
-    pub trajectory: Trajectory,
-}
+const OUT: Kind = Kind::DiscreteOutput;
 
-impl Default for ControllerParams {
-    fn default() -> Self {
-        ControllerParams {
-            dt: 1e-3,
-            mass: 1.2,
-            gravity: 9.8,
-            allocation: AllocationParams::default(),
-            attitude: AttitudeParams::default(),
-            cmd_filter_omega: 40.0,
-            cmd_filter_zeta: 1.0,
-            trajectory: Trajectory::Case1,
-        }
+const IN: Kind = Kind::Input;
+
+const P: Kind = Kind::FixedParameter;
+
+fmi2::block! {
+    /// Parameters of the algorithm-independent part of the controller.
+    #[derive(Copy)]
+    pub struct ControllerParams {
+        /// Controller sample period, s. Default 1e-3 (1 kHz).
+        pub dt: f64 = 0 as "sample_period" => Variable::real(P, 1e-3, "s", "Controller sample period.").min(1e-6).max(1.0),
+        /// Nominal vehicle mass, kg (Table 1). Default 1.2. Sets the nominal gain `1/m` of every law.
+        pub mass: f64 = 1 as "m" => Variable::real(P, 1.2, "kg", "Nominal mass (Table 1): the nominal gain 1/m of every law and the hover trim.").min(1e-06),
+        /// Gravitational acceleration, m/s² (Table 1). Default 9.8.
+        pub gravity: f64 = 2 as "g" => Variable::real(P, 9.8, "m/s2", "Nominal gravitational acceleration (Table 1).").min(0.0),
+        /// Natural frequency of the attitude command filters, rad/s. Default 40.
+        pub cmd_filter_omega: f64 = 16 => Variable::real(P, 40.0, "rad/s", "Natural frequency of the attitude command filters (desired rates come from them).").min(0.0).max(10000.0),
+        /// Damping ratio of the attitude command filters. Default 1.
+        pub cmd_filter_zeta: f64 = 17 => Variable::real(P, 1.0, "", "Damping ratio of the attitude command filters.").min(0.0).max(10.0),
+        /// Reference source. Default case1.
+        pub trajectory: Trajectory = 1 => Variable::enumeration_of::<Trajectory>(P, 2, "The reference."),
+    }
+    nested {
+        /// Tilt and thrust limits.
+        pub allocation: AllocationParams,
+        /// Attitude loop (nominal inertias, arm length, bandwidth, torque limits).
+        pub attitude: AttitudeParams,
     }
 }
-
 impl ControllerParams {
     /// Checks every parameter; the message is a full sentence naming parameter and value.
     pub fn validate(&self) -> Result<(), String> {
@@ -139,66 +132,44 @@ pub fn axis_contexts(p: &ControllerParams) -> [AxisContext; 3] {
     })
 }
 
-/// Three ESO-RBF laws (the paper's method), one per axis.
-pub fn eso_rbf_laws(
-    params: &EsoRbfParams,
-    ctx: &[AxisContext; 3],
-) -> Result<[Box<dyn AxisLaw>; 3], String> {
-    let [x, y, z] = ctx;
-    Ok([
-        Box::new(EsoRbf::new(params, x)?),
-        Box::new(EsoRbf::new(params, y)?),
-        Box::new(EsoRbf::new(params, z)?),
-    ])
+fmi2::block! {
+    /// Measured state (from the plant's sensors), world frame, z up.
+    #[derive(Copy)]
+    pub struct Measurement {
+        /// Position, m.
+        pub x: f64 = 53 => Variable::real(IN, 0.0, "m", "Measured position x, world frame (z up)."),
+        pub y: f64 = 54 => Variable::real(IN, 0.0, "m", "Measured position y."),
+        pub z: f64 = 55 => Variable::real(IN, 0.0, "m", "Measured position z."),
+        /// Euler angles of eq. (1), rad.
+        pub phi: f64 = 56 => Variable::real(IN, 0.0, "rad", "Measured roll angle."),
+        pub theta: f64 = 57 => Variable::real(IN, 0.0, "rad", "Measured pitch angle."),
+        pub psi: f64 = 58 => Variable::real(IN, 0.0, "rad", "Measured yaw angle."),
+        /// Their time derivatives, rad/s.
+        pub phi_dot: f64 = 59 => Variable::real(IN, 0.0, "rad/s", "Measured roll-angle rate."),
+        pub theta_dot: f64 = 60 => Variable::real(IN, 0.0, "rad/s", "Measured pitch-angle rate."),
+        pub psi_dot: f64 = 61 => Variable::real(IN, 0.0, "rad/s", "Measured yaw-angle rate."),
+    }
 }
 
-/// Three LADRC laws, one per axis.
-pub fn ladrc_laws(
-    params: &LadrcParams,
-    ctx: &[AxisContext; 3],
-) -> Result<[Box<dyn AxisLaw>; 3], String> {
-    let [x, y, z] = ctx;
-    Ok([
-        Box::new(Ladrc::new(params, x)?),
-        Box::new(Ladrc::new(params, y)?),
-        Box::new(Ladrc::new(params, z)?),
-    ])
-}
-
-/// Measured state (from the plant's sensors), world frame, z up.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Measurement {
-    /// Position, m.
-    pub x: f64,
-    pub y: f64,
-    pub z: f64,
-    /// Euler angles of eq. (1), rad.
-    pub phi: f64,
-    pub theta: f64,
-    pub psi: f64,
-    /// Their time derivatives, rad/s.
-    pub phi_dot: f64,
-    pub theta_dot: f64,
-    pub psi_dot: f64,
-}
-
-/// The reference inputs used with [`Trajectory::External`], world frame.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct ExternalReference {
-    /// Desired position, m.
-    pub x_ref: f64,
-    pub y_ref: f64,
-    pub z_ref: f64,
-    /// Desired velocity, m/s.
-    pub vx_ref: f64,
-    pub vy_ref: f64,
-    pub vz_ref: f64,
-    /// Desired acceleration (feed-forward), m/s².
-    pub ax_ref: f64,
-    pub ay_ref: f64,
-    pub az_ref: f64,
-    /// Desired yaw, rad.
-    pub psi_ref: f64,
+fmi2::block! {
+    /// The reference inputs used with [`Trajectory::External`], world frame.
+    #[derive(Copy)]
+    pub struct ExternalReference {
+        /// Desired position, m.
+        pub x_ref: f64 = 62 => Variable::real(IN, 0.0, "m", "Reference position x (trajectory = external)."),
+        pub y_ref: f64 = 63 => Variable::real(IN, 0.0, "m", "Reference position y."),
+        pub z_ref: f64 = 64 => Variable::real(IN, 0.0, "m", "Reference position z."),
+        /// Desired velocity, m/s.
+        pub vx_ref: f64 = 65 => Variable::real(IN, 0.0, "m/s", "Reference velocity x."),
+        pub vy_ref: f64 = 66 => Variable::real(IN, 0.0, "m/s", "Reference velocity y."),
+        pub vz_ref: f64 = 67 => Variable::real(IN, 0.0, "m/s", "Reference velocity z."),
+        /// Desired acceleration (feed-forward), m/s².
+        pub ax_ref: f64 = 68 => Variable::real(IN, 0.0, "m/s2", "Reference acceleration x (feed-forward)."),
+        pub ay_ref: f64 = 69 => Variable::real(IN, 0.0, "m/s2", "Reference acceleration y."),
+        pub az_ref: f64 = 70 => Variable::real(IN, 0.0, "m/s2", "Reference acceleration z."),
+        /// Desired yaw, rad.
+        pub psi_ref: f64 = 71 => Variable::real(IN, 0.0, "rad", "Reference yaw angle."),
+    }
 }
 
 impl ExternalReference {
@@ -215,78 +186,50 @@ impl ExternalReference {
     }
 }
 
-/// Everything the controller outputs after a sample.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct ControllerOutput {
-    /// Total thrust, N.
-    pub u1: f64,
-    /// Roll input of eq. (1), N (a force, errata item 12).
-    pub u2: f64,
-    /// Pitch input of eq. (1), N.
-    pub u3: f64,
-    /// Yaw torque of eq. (1), N·m.
-    pub u4: f64,
-    /// Desired roll, pitch, yaw as tracked by the attitude loop (command-filter outputs), rad.
-    pub phi_d: f64,
-    pub theta_d: f64,
-    pub psi_d: f64,
-    /// Estimated position (the laws' observers at this sample), m.
-    pub x_hat: f64,
-    pub y_hat: f64,
-    pub z_hat: f64,
-    /// Estimated velocity, m/s.
-    pub vx_hat: f64,
-    pub vy_hat: f64,
-    pub vz_hat: f64,
-    /// Estimated lumped disturbance acceleration, gravity excluded, m/s².
-    pub d_hat_x: f64,
-    pub d_hat_y: f64,
-    pub d_hat_z: f64,
-    /// Input-gain estimates Ĝ, 1/kg.
-    pub g_hat_x: f64,
-    pub g_hat_y: f64,
-    pub g_hat_z: f64,
-    /// Norm of all adaptive weights of the three axes together.
-    pub weight_norm: f64,
-    /// Tracking error reference − measured, m.
-    pub e_x: f64,
-    pub e_y: f64,
-    pub e_z: f64,
-    /// The reference position used in this sample, m.
-    pub x_ref_used: f64,
-    pub y_ref_used: f64,
-    pub z_ref_used: f64,
+fmi2::block! {
+    /// Everything the controller outputs after a sample.
+    #[derive(Copy)]
+    pub struct ControllerOutput {
+        /// Total thrust, N.
+        pub u1: f64 = 72 => Variable::real(OUT, 0.0, "N", "Total thrust."),
+        /// Roll input of eq. (1), N (a force, errata item 12).
+        pub u2: f64 = 73 => Variable::real(OUT, 0.0, "N", "Roll input (a force entering as l/Ix u2, erratum 12)."),
+        /// Pitch input of eq. (1), N.
+        pub u3: f64 = 74 => Variable::real(OUT, 0.0, "N", "Pitch input (a force entering as l/Iy u3)."),
+        /// Yaw torque of eq. (1), N·m.
+        pub u4: f64 = 75 => Variable::real(OUT, 0.0, "N.m", "Yaw torque."),
+        /// Desired roll, pitch, yaw as tracked by the attitude loop (command-filter outputs), rad.
+        pub phi_d: f64 = 76 => Variable::real(OUT, 0.0, "rad", "Desired roll angle (command-filtered)."),
+        pub theta_d: f64 = 77 => Variable::real(OUT, 0.0, "rad", "Desired pitch angle (command-filtered)."),
+        pub psi_d: f64 = 78 => Variable::real(OUT, 0.0, "rad", "Desired yaw angle (command-filtered)."),
+        /// Estimated position (the laws' observers at this sample), m.
+        pub x_hat: f64 = 79 => Variable::real(OUT, 0.0, "m", "Estimated position x (ESO Z1, or the law's observer)."),
+        pub y_hat: f64 = 80 => Variable::real(OUT, 0.0, "m", "Estimated position y."),
+        pub z_hat: f64 = 81 => Variable::real(OUT, 0.0, "m", "Estimated position z."),
+        /// Estimated velocity, m/s.
+        pub vx_hat: f64 = 82 => Variable::real(OUT, 0.0, "m/s", "Estimated velocity x (ESO Z2)."),
+        pub vy_hat: f64 = 83 => Variable::real(OUT, 0.0, "m/s", "Estimated velocity y."),
+        pub vz_hat: f64 = 84 => Variable::real(OUT, 0.0, "m/s", "Estimated velocity z."),
+        /// Estimated lumped disturbance acceleration, gravity excluded, m/s².
+        pub d_hat_x: f64 = 85 => Variable::real(OUT, 0.0, "m/s2", "Estimated lumped disturbance x (ESO Z3), comparable with the plant's d_x."),
+        pub d_hat_y: f64 = 86 => Variable::real(OUT, 0.0, "m/s2", "Estimated lumped disturbance y."),
+        pub d_hat_z: f64 = 87 => Variable::real(OUT, 0.0, "m/s2", "Estimated lumped disturbance z, gravity excluded (Z3 + g)."),
+        /// Input-gain estimates Ĝ, 1/kg.
+        pub g_hat_x: f64 = 88 => Variable::real(OUT, 0.0, "1/kg", "Network estimate G-hat of the input gain, x (eq. 19)."),
+        pub g_hat_y: f64 = 89 => Variable::real(OUT, 0.0, "1/kg", "G-hat, y."),
+        pub g_hat_z: f64 = 90 => Variable::real(OUT, 0.0, "1/kg", "G-hat, z."),
+        /// Norm of all adaptive weights of the three axes together.
+        pub weight_norm: f64 = 91 => Variable::real(OUT, 0.0, "1/kg", "Norm of all adaptive weights (network weights; adfoc: switching gains)."),
+        /// Tracking error reference − measured, m.
+        pub e_x: f64 = 92 => Variable::real(OUT, 0.0, "m", "Tracking error x_d - x."),
+        pub e_y: f64 = 93 => Variable::real(OUT, 0.0, "m", "Tracking error y_d - y."),
+        pub e_z: f64 = 94 => Variable::real(OUT, 0.0, "m", "Tracking error z_d - z."),
+        /// The reference position used in this sample, m.
+        pub x_ref_used: f64 = 95 as "x_d" => Variable::real(OUT, 0.0, "m", "Reference position x in use."),
+        pub y_ref_used: f64 = 96 as "y_d" => Variable::real(OUT, 0.0, "m", "Reference position y in use."),
+        pub z_ref_used: f64 = 97 as "z_d" => Variable::real(OUT, 0.0, "m", "Reference position z in use."),
+    }
 }
-
-persist_fields!(ControllerOutput {
-    u1,
-    u2,
-    u3,
-    u4,
-    phi_d,
-    theta_d,
-    psi_d,
-    x_hat,
-    y_hat,
-    z_hat,
-    vx_hat,
-    vy_hat,
-    vz_hat,
-    d_hat_x,
-    d_hat_y,
-    d_hat_z,
-    g_hat_x,
-    g_hat_y,
-    g_hat_z,
-    weight_norm,
-    e_x,
-    e_y,
-    e_z,
-    x_ref_used,
-    y_ref_used,
-    z_ref_used
-});
-
 persist_fields!(Allocation {
     u1,
     phi_d,
@@ -546,8 +489,44 @@ impl Persist for Controller {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::algorithms::{build_laws, Algorithm, AlgorithmParams};
     use crate::control::allocation::body_z;
-    use crate::control::eso_rbf::Adaptation;
+    use crate::control::eso_rbf::{Adaptation, EsoRbfParams};
+    use crate::control::ladrc::LadrcParams;
+
+    fn eso_rbf_laws(
+        lp: &EsoRbfParams,
+        ctx: &[AxisContext; 3],
+    ) -> Result<[Box<dyn AxisLaw>; 3], String> {
+        let p = ControllerParams {
+            dt: ctx[0].dt,
+            mass: 1.0 / ctx[0].nominal_gain,
+            gravity: ctx[2].gravity,
+            ..ControllerParams::default()
+        };
+        let laws = AlgorithmParams {
+            eso_rbf: *lp,
+            ..AlgorithmParams::default()
+        };
+        build_laws(Algorithm::EsoRbf, &laws, &p)
+    }
+
+    fn ladrc_laws(
+        lp: &LadrcParams,
+        ctx: &[AxisContext; 3],
+    ) -> Result<[Box<dyn AxisLaw>; 3], String> {
+        let p = ControllerParams {
+            dt: ctx[0].dt,
+            mass: 1.0 / ctx[0].nominal_gain,
+            gravity: ctx[2].gravity,
+            ..ControllerParams::default()
+        };
+        let laws = AlgorithmParams {
+            ladrc: *lp,
+            ..AlgorithmParams::default()
+        };
+        build_laws(Algorithm::Ladrc, &laws, &p)
+    }
 
     // ---------------------------------------------------------------------------------------
     // A minimal eq. (1) simulation (the real plant crate is written elsewhere): Table 1

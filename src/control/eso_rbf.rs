@@ -82,94 +82,54 @@ use super::law::{AxisContext, AxisEstimates, AxisLaw, AxisReference};
 use super::lyapunov::xi_for_gains;
 use super::rbf::{RbfNetwork, H_NORM2_MIN};
 use fmi2::persist_fields;
+use fmi2::variables::{Kind, Variable};
 
-/// How the weight update (22) is discretised (an FMI enumeration, 1-based).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Adaptation {
-    /// Control with the current weights, then forward-Euler weight update (the paper's).
-    Explicit,
-    /// Weight update first, then control with the new weights.
-    #[default]
-    SemiImplicit,
-}
+const P: Kind = Kind::FixedParameter;
 
-impl Adaptation {
-    pub const ALL: [Adaptation; 2] = [Adaptation::Explicit, Adaptation::SemiImplicit];
-
-    /// 1-based index: explicit = 1, semi_implicit = 2.
-    pub fn index(self) -> i32 {
-        match self {
-            Adaptation::Explicit => 1,
-            Adaptation::SemiImplicit => 2,
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Adaptation::Explicit => "explicit",
-            Adaptation::SemiImplicit => "semi_implicit",
-        }
-    }
-
-    pub fn from_index(i: i32) -> Option<Adaptation> {
-        Adaptation::ALL.into_iter().find(|a| a.index() == i)
-    }
-
-    pub fn from_name(s: &str) -> Option<Adaptation> {
-        Adaptation::ALL.into_iter().find(|a| a.name() == s)
+fmi2::enumeration! {
+    /// How the weight update (22) is discretised (an FMI enumeration, 1-based).
+    #[derive(Default)]
+    Adaptation, "adaptation", "Adaptation", "Discretisation of the weight update (22)." {
+        /// Control with the current weights, then forward-Euler weight update (the paper's).
+        Explicit = 1, "explicit", "The paper's: control with the current weights, then a forward-Euler update (a ~30 Hz limit cycle in z at gamma = 1000).";
+        /// Weight update first, then control with the new weights.
+        #[default]
+        SemiImplicit = 2, "semi_implicit", "Update the weights first, then control with the new weights.";
     }
 }
 
-/// Parameters of the ESO-RBF law (the same on all three axes). `Default` = the paper's values.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EsoRbfParams {
-    /// Observer bandwidth ω_o, rad/s (β = 3ω, 3ω², ω³). Default 20 (β = 60, 1200, 8000).
-    pub omega_o: f64,
-    /// Position gain kp, 1/s². Default 5.
-    pub kp: f64,
-    /// Velocity gain kd, 1/s. Default 8.
-    pub kd: f64,
-    /// Adaptation gain γ of eq. (22) (≥ 0; 0 freezes the weights). Default 1000.
-    pub gamma: f64,
-    /// Number of Gaussian nodes (1 … 64). Default 5.
-    pub rbf_nodes: usize,
-    /// Centres evenly on `[−span, span]` (same value on both inputs). Default 1 (the paper's
-    /// `c = [−1, −0.5, 0, 0.5, 1]`).
-    pub rbf_centre_span: f64,
-    /// Gaussian width b (> 0). Default 3.
-    pub rbf_width: f64,
-    /// Lower bound of Ĝ, 1/kg. Default 0.5/1.2 = 0.41667.
-    pub g_hat_min: f64,
-    /// Upper bound of Ĝ, 1/kg. Default 2/1.2 = 1.66667.
-    pub g_hat_max: f64,
-    /// Cap on ‖Ŵ‖, 1/kg. Default 100.
-    pub weight_norm_max: f64,
-    /// Discretisation of the weight update. Default semi-implicit.
-    pub adaptation: Adaptation,
-    /// Start the ESO's velocity at the reference velocity (true) or at zero (false, default:
-    /// the paper's simulations and its flight start from rest).
-    pub start_at_reference_velocity: bool,
-}
-
-impl Default for EsoRbfParams {
-    fn default() -> Self {
-        EsoRbfParams {
-            omega_o: 20.0,
-            kp: 5.0,
-            kd: 8.0,
-            gamma: 1000.0,
-            rbf_nodes: 5,
-            rbf_centre_span: 1.0,
-            rbf_width: 3.0,
-            g_hat_min: 0.5 / 1.2,
-            g_hat_max: 2.0 / 1.2,
-            weight_norm_max: 100.0,
-            adaptation: Adaptation::SemiImplicit,
-            start_at_reference_velocity: false,
-        }
+fmi2::block! {
+    /// Parameters of the ESO-RBF law (the same on all three axes). `Default` = the paper's values.
+    #[derive(Copy)]
+    pub struct EsoRbfParams {
+        /// Observer bandwidth ω_o, rad/s (β = 3ω, 3ω², ω³). Default 20 (β = 60, 1200, 8000).
+        pub omega_o: f64 = 18 => Variable::real(P, 20.0, "rad/s", "eso_rbf: ESO bandwidth; beta = 3w, 3w^2, w^3 (20: the paper's 60, 1200, 8000).").min(0.0).max(10000.0),
+        /// Position gain kp, 1/s². Default 5.
+        pub kp: f64 = 19 => Variable::real(P, 5.0, "1/s2", "eso_rbf: position gain kp of eq. (21).").min(0.0).max(10000.0),
+        /// Velocity gain kd, 1/s. Default 8.
+        pub kd: f64 = 20 => Variable::real(P, 8.0, "1/s", "eso_rbf: velocity gain kd of eq. (21).").min(0.0).max(10000.0),
+        /// Adaptation gain γ of eq. (22) (≥ 0; 0 freezes the weights). Default 1000.
+        pub gamma: f64 = 21 => Variable::real(P, 1000.0, "", "eso_rbf: adaptation gain of eq. (22) (0 freezes the weights).").min(0.0).max(1000000000.0),
+        /// Number of Gaussian nodes (1 … 64). Default 5.
+        pub rbf_nodes: usize = 3 => Variable::integer(P, 5, "eso_rbf: number of Gaussian nodes (eq. 20).").min(1.0).max(64.0),
+        /// Centres evenly on `[−span, span]` (same value on both inputs). Default 1 (the paper's
+        /// `c = [−1, −0.5, 0, 0.5, 1]`).
+        pub rbf_centre_span: f64 = 22 as "rbf_center_span" => Variable::real(P, 1.0, "", "eso_rbf: RBF centres evenly on [-span, span], the same on both inputs (1: the paper's c = -1, -0.5, 0, 0.5, 1).").min(0.0).max(1000.0),
+        /// Gaussian width b (> 0). Default 3.
+        pub rbf_width: f64 = 23 => Variable::real(P, 3.0, "", "eso_rbf: Gaussian width b of eq. (20).").min(0.0).max(1000.0),
+        /// Lower bound of Ĝ, 1/kg. Default 0.5/1.2 = 0.41667.
+        pub g_hat_min: f64 = 24 => Variable::real(P, 0.5 / 1.2, "1/kg", "eso_rbf: lower bound of the projection of G-hat (0.5/m).").min(0.0),
+        /// Upper bound of Ĝ, 1/kg. Default 2/1.2 = 1.66667.
+        pub g_hat_max: f64 = 25 => Variable::real(P, 2.0 / 1.2, "1/kg", "eso_rbf: upper bound of the projection of G-hat (2/m).").min(0.0),
+        /// Cap on ‖Ŵ‖, 1/kg. Default 100.
+        pub weight_norm_max: f64 = 26 => Variable::real(P, 100.0, "1/kg", "eso_rbf: cap on the norm of the network weights.").min(0.0),
+        /// Discretisation of the weight update. Default semi-implicit.
+        pub adaptation: Adaptation = 2 => Variable::enumeration_of::<Adaptation>(P, 2, "eso_rbf: discretisation of the weight update (22); semi_implicit by default (see the documentation for the measured figures)."),
+        /// Start the ESO's velocity at the reference velocity (true) or at zero (false, default:
+        /// the paper's simulations and its flight start from rest).
+        pub start_at_reference_velocity: bool = 0 => Variable::boolean(P, false, "eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)."),
     }
 }
-
 /// Maximum number of RBF nodes accepted.
 pub const MAX_RBF_NODES: usize = 64;
 

@@ -25,37 +25,28 @@ use super::eso::Eso;
 use super::eso_rbf::validate_context;
 use super::law::{AxisContext, AxisEstimates, AxisLaw, AxisReference};
 use fmi2::persist_fields;
+use fmi2::variables::{Kind, Variable};
 
-/// Parameters of the LADRC law (the same on all three axes).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LadrcParams {
-    /// Observer bandwidth ω_o, rad/s. Default 20 (as the paper's ESO).
-    pub omega_o: f64,
-    /// Controller bandwidth ω_c, rad/s. Default √5 ≈ 2.236.
-    pub omega_c: f64,
-    /// Use `kp`, `kd` instead of `ω_c²`, `2ω_c`. Default false.
-    pub use_paper_gains: bool,
-    /// Position gain used with `use_paper_gains`, 1/s². Default 5.
-    pub kp: f64,
-    /// Velocity gain used with `use_paper_gains`, 1/s. Default 8.
-    pub kd: f64,
-    /// Start the ESO's velocity at the reference velocity (true) or at zero (false, default).
-    pub start_at_reference_velocity: bool,
-}
+const P: Kind = Kind::FixedParameter;
 
-impl Default for LadrcParams {
-    fn default() -> Self {
-        LadrcParams {
-            omega_o: 20.0,
-            omega_c: 5.0f64.sqrt(),
-            use_paper_gains: false,
-            kp: 5.0,
-            kd: 8.0,
-            start_at_reference_velocity: false,
-        }
+fmi2::block! {
+    /// Parameters of the LADRC law (the same on all three axes).
+    #[derive(Copy)]
+    pub struct LadrcParams {
+        /// Observer bandwidth ω_o, rad/s. Default 20 (as the paper's ESO).
+        pub omega_o: f64 = 27 as "ladrc_omega_o" => Variable::real(P, 20.0, "rad/s", "ladrc: ESO bandwidth.").min(0.0).max(10000.0),
+        /// Controller bandwidth ω_c, rad/s. Default √5 ≈ 2.236.
+        pub omega_c: f64 = 28 as "ladrc_omega_c" => Variable::real(P, 2.236_067_977_499_79, "rad/s", "ladrc: controller bandwidth (sqrt(5): the same kp = 5 as the paper's law).").min(0.0).max(10000.0),
+        /// Use `kp`, `kd` instead of `ω_c²`, `2ω_c`. Default false.
+        pub use_paper_gains: bool = 1 as "ladrc_use_paper_gains" => Variable::boolean(P, false, "ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c."),
+        /// Position gain used with `use_paper_gains`, 1/s². Default 5.
+        pub kp: f64 = 29 as "ladrc_kp" => Variable::real(P, 5.0, "1/s2", "ladrc: position gain with ladrc_use_paper_gains.").min(0.0).max(10000.0),
+        /// Velocity gain used with `use_paper_gains`, 1/s. Default 8.
+        pub kd: f64 = 30 as "ladrc_kd" => Variable::real(P, 8.0, "1/s", "ladrc: velocity gain with ladrc_use_paper_gains.").min(0.0).max(10000.0),
+        /// Start the ESO's velocity at the reference velocity (true) or at zero (false, default).
+        pub start_at_reference_velocity: bool = 2 as "ladrc_start_at_reference_velocity" => Variable::boolean(P, false, "ladrc: start the ESO velocity at the reference velocity."),
     }
 }
-
 impl LadrcParams {
     pub fn validate(&self) -> Result<(), String> {
         let checks = [

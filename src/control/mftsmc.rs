@@ -87,53 +87,41 @@
 //!
 //! The lead's closed-loop grid search refines β, k, Φ and ω_f around these values.
 
-use super::differentiator::{check_omega, Differentiator, DEFAULT_OMEGA};
+use super::differentiator::{check_omega, Differentiator};
 use super::law::{require, require_positive, AxisContext, AxisEstimates, AxisLaw, AxisReference};
 use super::smc::{check_context, sat};
+use fmi2::variables::{Kind, Variable};
+
+const P: Kind = Kind::FixedParameter;
 
 /// |ε̇| is clamped to this before the fractional powers (m/s).
 const MAX_RATE: f64 = 1e6;
 
-/// Parameters of the MFTSMC (see the module docs for units and the tuning procedure).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MftsmcParams {
-    /// α / b0, dimensionless.
-    pub mftsmc_alpha_ratio: f64,
-    /// Low-pass cut-off on F̂, rad/s.
-    pub mftsmc_filter_omega: f64,
-    /// Order of the low-pass filter on F̂: 1 (the published first-order filter) or 2 (two
-    /// identical first-order stages, for noisy position measurements).
-    pub mftsmc_filter_order: u32,
-    /// Terminal-surface gain β, (m/s)^{p/q}/m.
-    pub mftsmc_beta: f64,
-    /// Exponent numerator p.
-    pub mftsmc_p: f64,
-    /// Exponent denominator q.
-    pub mftsmc_q: f64,
-    /// Reaching gain k, m/s².
-    pub mftsmc_k: f64,
-    /// Boundary layer Φ on s, m.
-    pub mftsmc_phi: f64,
-    /// Velocity-observer bandwidth, rad/s.
-    pub mftsmc_observer_omega: f64,
-}
-
-impl Default for MftsmcParams {
-    fn default() -> Self {
-        Self {
-            mftsmc_alpha_ratio: 1.0,
-            mftsmc_filter_omega: 30.0,
-            mftsmc_filter_order: 1,
-            mftsmc_beta: 1.5,
-            mftsmc_p: 5.0,
-            mftsmc_q: 3.0,
-            mftsmc_k: 5.0,
-            mftsmc_phi: 0.1,
-            mftsmc_observer_omega: DEFAULT_OMEGA,
-        }
+fmi2::block! {
+    /// Parameters of the MFTSMC (see the module docs for units and the tuning procedure).
+    #[derive(Copy)]
+    pub struct MftsmcParams {
+        /// α / b0, dimensionless.
+        pub mftsmc_alpha_ratio: f64 = 36 => Variable::real(P, 1.0, "", "mftsmc: alpha of the ultra-local model as a multiple of 1/m.").min(0.0).max(1000.0),
+        /// Low-pass cut-off on F̂, rad/s.
+        pub mftsmc_filter_omega: f64 = 37 => Variable::real(P, 30.0, "rad/s", "mftsmc: low-pass cut-off of the time-delay estimate of F.").min(0.0).max(10000.0),
+        /// Order of the low-pass filter on F̂: 1 (the published first-order filter) or 2 (two
+        /// identical first-order stages, for noisy position measurements).
+        pub mftsmc_filter_order: u32 = 4 => Variable::integer(P, 1, "mftsmc: order of the low-pass filter on the estimate of F (1 or 2).").min(1.0).max(2.0),
+        /// Terminal-surface gain β, (m/s)^{p/q}/m.
+        pub mftsmc_beta: f64 = 38 => Variable::real(P, 1.5, "", "mftsmc: terminal-surface gain beta.").min(0.0).max(10000.0),
+        /// Exponent numerator p.
+        pub mftsmc_p: f64 = 39 => Variable::real(P, 5.0, "", "mftsmc: exponent numerator p (1 < p/q < 2).").min(0.0).max(1000.0),
+        /// Exponent denominator q.
+        pub mftsmc_q: f64 = 40 => Variable::real(P, 3.0, "", "mftsmc: exponent denominator q.").min(0.0).max(1000.0),
+        /// Reaching gain k, m/s².
+        pub mftsmc_k: f64 = 41 => Variable::real(P, 5.0, "m/s2", "mftsmc: reaching gain.").min(0.0).max(10000.0),
+        /// Boundary layer Φ on s, m.
+        pub mftsmc_phi: f64 = 42 => Variable::real(P, 0.1, "m", "mftsmc: boundary layer on s.").min(0.0).max(10000.0),
+        /// Velocity-observer bandwidth, rad/s.
+        pub mftsmc_observer_omega: f64 = 43 => Variable::real(P, 40.0, "rad/s", "mftsmc: bandwidth of the velocity observer.").min(0.0).max(10000.0),
     }
 }
-
 impl MftsmcParams {
     /// Checks every parameter; the message names the first bad one and its value.
     pub fn validate(&self) -> Result<(), String> {
@@ -224,7 +212,8 @@ fmi2::persist_fields!(Mftsmc {
 });
 
 impl Mftsmc {
-    pub fn new(params: MftsmcParams, ctx: AxisContext) -> Result<Self, String> {
+    pub fn new(params: &MftsmcParams, ctx: &AxisContext) -> Result<Self, String> {
+        let (params, ctx) = (*params, *ctx);
         params.validate()?;
         check_context(&ctx)?;
         let mut law = Self {
@@ -383,7 +372,7 @@ mod tests {
     use crate::control::law::Axis;
 
     fn law(axis: Axis) -> Mftsmc {
-        Mftsmc::new(MftsmcParams::default(), ctx(axis)).unwrap()
+        Mftsmc::new(&MftsmcParams::default(), &ctx(axis)).unwrap()
     }
 
     #[test]
@@ -540,7 +529,7 @@ mod tests {
                 mftsmc_filter_order: order,
                 ..Default::default()
             };
-            let mut l = Mftsmc::new(p, c).unwrap();
+            let mut l = Mftsmc::new(&p, &c).unwrap();
             let r = constant(0.0)(0.0);
             l.reset(0.0, &r);
             let (mut sum, mut sum2, mut n) = (0.0, 0.0, 0.0);
@@ -612,7 +601,7 @@ mod tests {
             modify(&mut p);
             let e = p.validate().unwrap_err();
             assert!(e.contains(needle), "{e}");
-            assert!(Mftsmc::new(p, ctx(Axis::X)).is_err());
+            assert!(Mftsmc::new(&p, &ctx(Axis::X)).is_err());
         }
         assert!(MftsmcParams::default().validate().is_ok());
     }

@@ -48,36 +48,28 @@
 //!
 //! The lead's closed-loop grid search refines λ, k, Φ around these values.
 
-use super::differentiator::{check_omega, Differentiator, DEFAULT_OMEGA};
+use super::differentiator::{check_omega, Differentiator};
 use super::law::{require, AxisContext, AxisEstimates, AxisLaw, AxisReference};
+use fmi2::variables::{Kind, Variable};
 
-/// Parameters of the classical SMC (see the module docs for units and the tuning procedure).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SmcParams {
-    /// Sliding-surface slope λ, 1/s.
-    pub smc_lambda: f64,
-    /// Linear reaching gain k, 1/s.
-    pub smc_k: f64,
-    /// Switching gain η, m/s².
-    pub smc_eta: f64,
-    /// Boundary-layer thickness Φ, m/s.
-    pub smc_phi: f64,
-    /// Velocity-observer bandwidth, rad/s.
-    pub smc_observer_omega: f64,
-}
+const P: Kind = Kind::FixedParameter;
 
-impl Default for SmcParams {
-    fn default() -> Self {
-        Self {
-            smc_lambda: 2.5,
-            smc_k: 3.0,
-            smc_eta: 8.0,
-            smc_phi: 1.0,
-            smc_observer_omega: DEFAULT_OMEGA,
-        }
+fmi2::block! {
+    /// Parameters of the classical SMC (see the module docs for units and the tuning procedure).
+    #[derive(Copy)]
+    pub struct SmcParams {
+        /// Sliding-surface slope λ, 1/s.
+        pub smc_lambda: f64 = 31 => Variable::real(P, 2.5, "1/s", "smc: sliding-surface slope.").min(0.0).max(10000.0),
+        /// Linear reaching gain k, 1/s.
+        pub smc_k: f64 = 32 => Variable::real(P, 3.0, "1/s", "smc: linear reaching gain.").min(0.0).max(10000.0),
+        /// Switching gain η, m/s².
+        pub smc_eta: f64 = 33 => Variable::real(P, 8.0, "m/s2", "smc: switching gain (above the largest expected disturbance).").min(0.0).max(10000.0),
+        /// Boundary-layer thickness Φ, m/s.
+        pub smc_phi: f64 = 34 => Variable::real(P, 1.0, "m/s", "smc: boundary-layer thickness.").min(0.0).max(10000.0),
+        /// Velocity-observer bandwidth, rad/s.
+        pub smc_observer_omega: f64 = 35 => Variable::real(P, 40.0, "rad/s", "smc: bandwidth of the velocity observer.").min(0.0).max(10000.0),
     }
 }
-
 impl SmcParams {
     /// Checks every parameter; the message names the first bad one and its value.
     pub fn validate(&self) -> Result<(), String> {
@@ -154,7 +146,8 @@ pub struct Smc {
 fmi2::persist_fields!(Smc { observer, s, u });
 
 impl Smc {
-    pub fn new(params: SmcParams, ctx: AxisContext) -> Result<Self, String> {
+    pub fn new(params: &SmcParams, ctx: &AxisContext) -> Result<Self, String> {
+        let (params, ctx) = (*params, *ctx);
         params.validate()?;
         check_context(&ctx)?;
         let mut law = Self {
@@ -238,7 +231,7 @@ mod tests {
     use crate::control::law::Axis;
 
     fn law(axis: Axis) -> Smc {
-        Smc::new(SmcParams::default(), ctx(axis)).unwrap()
+        Smc::new(&SmcParams::default(), &ctx(axis)).unwrap()
     }
 
     #[test]
@@ -345,12 +338,12 @@ mod tests {
             modify(&mut p);
             let e = p.validate().unwrap_err();
             assert!(e.contains(needle), "{e}");
-            assert!(Smc::new(p, ctx(Axis::X)).is_err());
+            assert!(Smc::new(&p, &ctx(Axis::X)).is_err());
         }
         assert!(SmcParams::default().validate().is_ok());
         let mut c = ctx(Axis::X);
         c.nominal_gain = 0.0;
-        assert!(Smc::new(SmcParams::default(), c).is_err());
+        assert!(Smc::new(&SmcParams::default(), &c).is_err());
     }
 
     #[test]

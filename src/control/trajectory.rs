@@ -30,55 +30,23 @@ pub struct ReferencePoint {
     pub psi: f64,
 }
 
-/// Which reference the controller follows (an FMI enumeration, 1-based).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Trajectory {
-    /// The reference inputs of the controller (position, velocity, acceleration, yaw).
-    External,
-    /// Eq. (35), the paper's Case 1 "spiral" (a figure-eight climbing at 0.7 m/s).
-    #[default]
-    Case1,
-    /// The paper's Case 2 cylindrical helix, radius 5 m, climbing at 0.8 m/s.
-    Case2,
-    /// Constant `[0, 0, 1]` m (the flight experiment).
-    Hover,
+fmi2::enumeration! {
+    /// Which reference the controller follows (an FMI enumeration, 1-based).
+    #[derive(Default)]
+    Trajectory, "trajectory", "Trajectory", "The reference the controller follows." {
+        /// The reference inputs of the controller (position, velocity, acceleration, yaw).
+        External = 1, "external", "The reference inputs x_ref ... psi_ref.";
+        /// Eq. (35), the paper's Case 1 "spiral" (a figure-eight climbing at 0.7 m/s).
+        #[default]
+        Case1 = 2, "case1", "Paper Case 1, eq. (35): x = 5 sin(t/3), y = -5 sin(t/3) cos(t/3), z = 0.7 t.";
+        /// The paper's Case 2 cylindrical helix, radius 5 m, climbing at 0.8 m/s.
+        Case2 = 3, "case2", "Paper Case 2 helix: x = 5 sin(t/3), y = 5 cos(t/3), z = 0.8 t.";
+        /// Constant `[0, 0, 1]` m (the flight experiment).
+        Hover = 4, "hover", "The flight experiment: hover at [0, 0, 1] m.";
+    }
 }
 
 impl Trajectory {
-    pub const ALL: [Trajectory; 4] = [
-        Trajectory::External,
-        Trajectory::Case1,
-        Trajectory::Case2,
-        Trajectory::Hover,
-    ];
-
-    /// 1-based index (external = 1, case1 = 2, case2 = 3, hover = 4).
-    pub fn index(self) -> i32 {
-        match self {
-            Trajectory::External => 1,
-            Trajectory::Case1 => 2,
-            Trajectory::Case2 => 3,
-            Trajectory::Hover => 4,
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Trajectory::External => "external",
-            Trajectory::Case1 => "case1",
-            Trajectory::Case2 => "case2",
-            Trajectory::Hover => "hover",
-        }
-    }
-
-    pub fn from_index(i: i32) -> Option<Trajectory> {
-        Trajectory::ALL.into_iter().find(|t| t.index() == i)
-    }
-
-    pub fn from_name(s: &str) -> Option<Trajectory> {
-        Trajectory::ALL.into_iter().find(|t| t.name() == s)
-    }
-
     /// The analytic reference at time `t` (s), or `None` for [`Trajectory::External`].
     pub fn evaluate(self, t: f64) -> Option<ReferencePoint> {
         let ax = |pos, vel, acc| AxisReference { pos, vel, acc };

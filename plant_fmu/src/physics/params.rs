@@ -6,81 +6,13 @@
 //!
 //! Frames and units: world frame, z up, SI units throughout (m, s, kg, N, rad).
 
-use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
+use fmi2::variables::{Kind, Variable};
 
-/// Generates the FMI-enumeration plumbing of a model-selection enum: 1-based item indices
-/// (the FMI convention: `none` = 1), names as exposed in the modelDescription, and
-/// persistence by index.
-macro_rules! fmi_enum {
-    (
-        $(#[$meta:meta])*
-        $name:ident, $param:literal {
-            $( $(#[$vmeta:meta])* $variant:ident = $idx:literal, $text:literal, $desc:literal; )+
-        }
-    ) => {
-        $(#[$meta])*
-        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-        pub enum $name {
-            $( $(#[$vmeta])* $variant = $idx, )+
-        }
+const P: Kind = Kind::FixedParameter;
 
-        impl $name {
-            /// Every item, in index order.
-            pub const ALL: &'static [Self] = &[$( Self::$variant, )+];
-
-            /// (name, index, description) of every item: the FMI enumeration's items.
-            pub const ITEMS: &'static [(&'static str, i32, &'static str)] =
-                &[$( ($text, $idx, $desc), )+];
-
-            /// The item with FMI enumeration index `i`, if any.
-            pub fn from_index(i: i32) -> Option<Self> {
-                match i {
-                    $( $idx => Some(Self::$variant), )+
-                    _ => None,
-                }
-            }
-
-            /// The FMI enumeration index (1-based).
-            pub fn index(self) -> i32 {
-                self as i32
-            }
-
-            /// The item name as exposed in the modelDescription.
-            pub fn name(self) -> &'static str {
-                match self {
-                    $( Self::$variant => $text, )+
-                }
-            }
-
-            /// A one-line description for the modelDescription's `<Item description=…>`.
-            pub fn description(self) -> &'static str {
-                match self {
-                    $( Self::$variant => $desc, )+
-                }
-            }
-        }
-
-        impl Persist for $name {
-            fn save(&self, w: &mut StateWriter) {
-                w.i32(self.index());
-            }
-            fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
-                let i = r.i32()?;
-                *self = Self::from_index(i).ok_or_else(|| {
-                    StateError(format!(
-                        "The serialized state holds {i} for the parameter {}, which is not one of its enumeration indices.",
-                        $param
-                    ))
-                })?;
-                Ok(())
-            }
-        }
-    };
-}
-
-fmi_enum! {
+fmi2::enumeration! {
     /// The payload disturbance `d_q` of eq. (1).
-    PayloadModel, "payload_model" {
+    PayloadModel, "payload_model", "PayloadModel", "The payload disturbance d_q of eq. (1)." {
         /// No payload: the paper's undisturbed model (default).
         None = 1, "none", "No payload disturbance";
         /// The paper's Case 1 signals (section "Numerical results"), from `disturbance_onset`.
@@ -92,9 +24,9 @@ fmi_enum! {
     }
 }
 
-fmi_enum! {
+fmi2::enumeration! {
     /// The wind disturbance `d_w` of eq. (1).
-    WindModel, "wind_model" {
+    WindModel, "wind_model", "WindModel", "The wind disturbance d_w of eq. (1)." {
         /// No wind, no aerodynamic drag (default; the paper's model).
         None = 1, "none", "No wind";
         /// The paper's wind: per-axis uniform white noise of peak `wind_amplitude`, held over
@@ -107,9 +39,9 @@ fmi_enum! {
     }
 }
 
-fmi_enum! {
+fmi2::enumeration! {
     /// The actuator model between requested and achieved u1..u4.
-    RotorModel, "rotor_model" {
+    RotorModel, "rotor_model", "RotorModel", "The actuator model between requested and achieved u1..u4." {
         /// Achieved = requested (default; the paper's model).
         Ideal = 1, "ideal", "Achieved thrusts equal the requested ones";
         /// Four rotors (plus configuration) with a first-order lag and thrust limits.
@@ -117,51 +49,52 @@ fmi_enum! {
     }
 }
 
+fmi2::block! {
 /// Every parameter of the plant. `Default` is the paper's undisturbed model.
 ///
-/// Field names are the FMU's parameter names.
+/// Field names are the FMU's parameter names; each field is declared once, with its FMU
+/// variable (value reference, start value = the default, unit, range, description).
 #[allow(non_snake_case)] // Ix, Iy, Iz are the paper's (Table 1) and the FMU's names.
-#[derive(Clone, Debug, PartialEq)]
 pub struct PlantParams {
     // ---- Table 1 -------------------------------------------------------------------------
     /// Quadrotor mass m, kg (Table 1: 1.2).
-    pub m: f64,
+    pub m: f64 = 0 => Variable::real(P, 1.2, "kg", "Quadrotor mass (Table 1).").min(1e-6),
     /// Gravitational acceleration g, m/s², acting along −z (Table 1: 9.8).
-    pub g: f64,
+    pub g: f64 = 1 => Variable::real(P, 9.8, "m/s2", "Gravitational acceleration, along -z (Table 1).").min(0.0),
     /// Arm length l, m: centre of mass to rotor axis (Table 1: 0.16).
-    pub l: f64,
+    pub l: f64 = 2 => Variable::real(P, 0.16, "m", "Arm length: centre of mass to rotor axis (Table 1).").min(1e-6),
     /// Roll moment of inertia Ix, kg·m² (Table 1: 1.7e-2).
-    pub Ix: f64,
+    pub Ix: f64 = 3 => Variable::real(P, 1.7e-2, "kg.m2", "Roll moment of inertia (Table 1).").min(1e-9),
     /// Pitch moment of inertia Iy, kg·m² (Table 1: 1.7e-2).
-    pub Iy: f64,
+    pub Iy: f64 = 4 => Variable::real(P, 1.7e-2, "kg.m2", "Pitch moment of inertia (Table 1).").min(1e-9),
     /// Yaw moment of inertia Iz, kg·m² (Table 1: 2.8e-2).
-    pub Iz: f64,
+    pub Iz: f64 = 5 => Variable::real(P, 2.8e-2, "kg.m2", "Yaw moment of inertia (Table 1).").min(1e-9),
 
     // ---- Initial state (world frame, z up) -------------------------------------------------
     /// Initial position x, m (0: the paper's "initial states [0, 0, 0]").
-    pub x0: f64,
+    pub x0: f64 = 6 => Variable::real(P, 0.0, "m", "Initial position x, world frame (z up)."),
     /// Initial position y, m (0).
-    pub y0: f64,
+    pub y0: f64 = 7 => Variable::real(P, 0.0, "m", "Initial position y."),
     /// Initial position z, m (0).
-    pub z0: f64,
+    pub z0: f64 = 8 => Variable::real(P, 0.0, "m", "Initial position z."),
     /// Initial velocity ẋ, m/s (0).
-    pub vx0: f64,
+    pub vx0: f64 = 9 => Variable::real(P, 0.0, "m/s", "Initial velocity x."),
     /// Initial velocity ẏ, m/s (0).
-    pub vy0: f64,
+    pub vy0: f64 = 10 => Variable::real(P, 0.0, "m/s", "Initial velocity y."),
     /// Initial velocity ż, m/s (0).
-    pub vz0: f64,
+    pub vz0: f64 = 11 => Variable::real(P, 0.0, "m/s", "Initial velocity z."),
     /// Initial roll angle φ, rad (0); |φ0| < π/2.
-    pub phi0: f64,
+    pub phi0: f64 = 12 => Variable::real(P, 0.0, "rad", "Initial roll angle, |phi0| < pi/2."),
     /// Initial pitch angle θ, rad (0); |θ0| < π/2.
-    pub theta0: f64,
+    pub theta0: f64 = 13 => Variable::real(P, 0.0, "rad", "Initial pitch angle, |theta0| < pi/2."),
     /// Initial yaw angle ψ, rad (0).
-    pub psi0: f64,
+    pub psi0: f64 = 14 => Variable::real(P, 0.0, "rad", "Initial yaw angle."),
     /// Initial roll-angle rate φ̇, rad/s (0). Eq. (1) integrates Euler-angle rates directly.
-    pub phi_dot0: f64,
+    pub phi_dot0: f64 = 15 => Variable::real(P, 0.0, "rad/s", "Initial roll-angle rate (eq. 1 integrates Euler-angle rates)."),
     /// Initial pitch-angle rate θ̇, rad/s (0).
-    pub theta_dot0: f64,
+    pub theta_dot0: f64 = 16 => Variable::real(P, 0.0, "rad/s", "Initial pitch-angle rate."),
     /// Initial yaw-angle rate ψ̇, rad/s (0).
-    pub psi_dot0: f64,
+    pub psi_dot0: f64 = 17 => Variable::real(P, 0.0, "rad/s", "Initial yaw-angle rate."),
 
     // ---- Integrator ----------------------------------------------------------------------
     /// Internal fixed RK4 step, s (default 1e-4).
@@ -171,170 +104,111 @@ pub struct PlantParams {
     /// stiffness). ωh ≤ 0.015 keeps RK4's local error ((ωh)⁵/120 ≈ 6e-12 per step, ~1e-10
     /// globally) far below anything a controller can see, and a 1 ms communication step is
     /// exactly 10 substeps. Substeps sit on the absolute grid `start_time + k·solver_step`.
-    pub solver_step: f64,
+    pub solver_step: f64 = 18 => Variable::real(P, 1e-4, "s", "Internal fixed RK4 step on the absolute grid start + k*solver_step (1e-4 s: omega*h <= 0.015 for the attitude loop and the cable mode; a 1 ms step is 10 substeps).").min(1e-7).max(0.1),
 
     // ---- Disturbances: common ------------------------------------------------------------------
     /// Erratum 2: `false` (default) treats the paper's built-in disturbance signals
     /// (paper_case1/2 payload, paper_white_noise wind) as accelerations in m/s², added to
     /// ẍ, ÿ, z̈ as the paper's text states their unit. `true` reads them as forces in N
     /// divided by m, as eq. (1) writes. The `d_ext` inputs are always accelerations.
-    pub disturbance_as_force: bool,
+    pub disturbance_as_force: bool = 0 => Variable::boolean(P, false, "Erratum 2: false (default) reads the paper's disturbance signals as accelerations (m/s2, the unit the paper gives); true reads them as forces divided by m, as eq. 1 writes."),
     /// Start time of the paper's disturbances (paper wind, paper payload) and of the payload
     /// pushes, s (default 0; the paper uses 20 s in Case 1 and 25 s in Case 2). The physical
     /// models (pendulum, dryden, constant) act from the start: the bottle hangs and the fans
     /// blow before take-off in the paper's experiment.
-    pub disturbance_onset: f64,
+    pub disturbance_onset: f64 = 19 => Variable::real(P, 0.0, "s", "Start of the paper's disturbance signals and of the payload pushes (paper: 20 s in Case 1, 25 s in Case 2)."),
     /// Seed of every random process (default 1). Each process and axis uses its own stream.
-    pub seed: i32,
+    pub seed: i32 = 0 => Variable::integer(P, 1, "Seed of every random process (each process and axis has its own stream)."),
 
     // ---- Payload ------------------------------------------------------------------------------
     /// Payload disturbance model (default none).
-    pub payload_model: PayloadModel,
+    pub payload_model: PayloadModel = 2 => Variable::enumeration_of::<PayloadModel>(P, 1, "Payload disturbance model."),
     /// Pendulum payload mass m_p, kg (default 0.2: the experiment's 200 g water bottle).
-    pub payload_mass: f64,
+    pub payload_mass: f64 = 20 => Variable::real(P, 0.2, "kg", "Pendulum payload mass (the experiment's 200 g bottle).").min(1e-6),
     /// Unstretched cable length L, m (default 0.5), from the quadrotor's centre of mass.
-    pub cable_length: f64,
+    pub cable_length: f64 = 21 => Variable::real(P, 0.5, "m", "Unstretched cable length from the quadrotor's centre of mass.").min(1e-3),
     /// Axial cable stiffness k, N/m (default 4000).
     ///
     /// Stiff enough that the static stretch m_p·g/k = 0.49 mm is negligible next to L, soft
     /// enough that the axial mode ω = √(k(1/m_p + 1/m)) = 153 rad/s keeps ω·solver_step =
     /// 0.015 at the default step.
-    pub cable_stiffness: f64,
+    pub cable_stiffness: f64 = 22 => Variable::real(P, 4000.0, "N/m", "Axial cable stiffness (tension only).").min(1e-3),
     /// Axial cable damping c, N·s/m (default 1.0: damping ratio ≈ 2 % of the axial mode,
     /// a lightly damped string; it does not damp the swing).
-    pub cable_damping: f64,
+    pub cable_damping: f64 = 23 => Variable::real(P, 1.0, "N.s/m", "Axial cable damping (about 2 % of the axial mode).").min(0.0),
     /// Quadratic drag coefficient of the payload ½ρC_dA, N·s²/m² (default 0.008: a bottle
     /// of ≈0.014 m² frontal area, C_d ≈ 1). Acts only with the dryden and constant winds.
-    pub payload_drag_coefficient: f64,
+    pub payload_drag_coefficient: f64 = 24 => Variable::real(P, 0.008, "N.s2/m2", "Quadratic drag coefficient of the payload, with the dryden and constant winds.").min(0.0),
     /// Number of random horizontal pushes (default 0), the experiment's "manually adjusts the
     /// payload": applied to the payload with the pendulum, else to the quadrotor body.
-    pub push_count: i32,
+    pub push_count: i32 = 1 => Variable::integer(P, 0, "Number of random pushes on the payload (the experiment's manual adjustments).").min(0.0).max(10000.0),
     /// Force of each push, N (default 1.0).
-    pub push_force: f64,
+    pub push_force: f64 = 25 => Variable::real(P, 1.0, "N", "Force of each random horizontal push.").min(0.0),
     /// Duration of each push, s (default 0.2).
-    pub push_duration: f64,
+    pub push_duration: f64 = 26 => Variable::real(P, 0.2, "s", "Duration of each push.").min(0.0),
     /// Push start times are uniform in [disturbance_onset, disturbance_onset + push_window], s
     /// (default 30).
-    pub push_window: f64,
+    pub push_window: f64 = 27 => Variable::real(P, 30.0, "s", "Pushes start uniformly in [disturbance_onset, disturbance_onset + push_window].").min(0.0),
 
     // ---- Wind -----------------------------------------------------------------------------------
     /// Wind disturbance model (default none).
-    pub wind_model: WindModel,
+    pub wind_model: WindModel = 3 => Variable::enumeration_of::<WindModel>(P, 1, "Wind disturbance model."),
     /// Peak value of the paper's white-noise wind, m/s² (default 5: "white noise with a peak
     /// value of 5").
-    pub wind_amplitude: f64,
+    pub wind_amplitude: f64 = 28 => Variable::real(P, 5.0, "m/s2", "Peak of the paper's white-noise wind (uniform in +-amplitude).").min(0.0),
     /// Sample-and-hold period of the paper's white-noise wind, s (default 0.1: the default
     /// sample time of Simulink's Band-Limited White Noise block, which the paper's
     /// MATLAB/Simulink study most likely used; the paper does not state it, erratum 11).
-    pub wind_hold_period: f64,
+    pub wind_hold_period: f64 = 29 => Variable::real(P, 0.1, "s", "Hold period of the paper's white-noise wind (0.1 s: Simulink's Band-Limited White Noise default sample time; the paper does not say).").min(1e-6),
     /// Mean wind velocity, world x, m/s (default 4: the experiment's anemometer reading; the
     /// direction is arbitrary). Used by the dryden and constant models.
-    pub wind_mean_x: f64,
+    pub wind_mean_x: f64 = 30 => Variable::real(P, 4.0, "m/s", "Mean wind velocity x (the experiment's 4 m/s fan), for dryden and constant."),
     /// Mean wind velocity, world y, m/s (default 0).
-    pub wind_mean_y: f64,
+    pub wind_mean_y: f64 = 31 => Variable::real(P, 0.0, "m/s", "Mean wind velocity y."),
     /// Mean wind velocity, world z, m/s (default 0).
-    pub wind_mean_z: f64,
+    pub wind_mean_z: f64 = 32 => Variable::real(P, 0.0, "m/s", "Mean wind velocity z."),
     /// Dryden turbulence intensity σ, m/s, per axis (default 0.4 ≈ 10 % of a 4 m/s fan).
-    pub turbulence_sigma: f64,
+    pub turbulence_sigma: f64 = 33 => Variable::real(P, 0.4, "m/s", "Dryden turbulence intensity per axis.").min(0.0),
     /// Dryden turbulence scale length L, m (default 1.0: MIL-F-8785C's vertical scale L_w = h
     /// at the experiment's 1 m altitude, and the order of an industrial fan's diameter;
     /// correlation time L/V = 0.25 s at 4 m/s).
-    pub turbulence_length: f64,
+    pub turbulence_length: f64 = 34 => Variable::real(P, 1.0, "m", "Dryden scale length (correlation time L/V).").min(1e-6),
     /// Sample period of the Dryden process, s (default 1e-3), on the absolute grid from
     /// start_time; the sample is held between grid points.
-    pub turbulence_period: f64,
+    pub turbulence_period: f64 = 35 => Variable::real(P, 1e-3, "s", "Sample period of the Dryden process on the absolute grid.").min(1e-7),
     /// Linear aerodynamic drag coefficient k_lin, N·s/m (default 0.25: rotor blade-flapping
     /// and induced drag, proportional to airspeed; identified values for 1–1.5 kg quadrotors
     /// are 0.2–0.4 N·s/m). Acts with the dryden and constant winds.
-    pub drag_linear: f64,
+    pub drag_linear: f64 = 36 => Variable::real(P, 0.25, "N.s/m", "Linear aerodynamic drag coefficient.").min(0.0),
     /// Quadratic aerodynamic drag coefficient c_q = ½ρC_dA, N·s²/m² (default 0.03: ρ = 1.2
     /// kg/m³, C_d ≈ 1, frame area A ≈ 0.05 m²). At 4 m/s the total drag is 1.5 N = 1.2 m/s².
-    pub drag_quadratic: f64,
+    pub drag_quadratic: f64 = 37 => Variable::real(P, 0.03, "N.s2/m2", "Quadratic aerodynamic drag coefficient 0.5*rho*Cd*A.").min(0.0),
 
     // ---- Rotors -----------------------------------------------------------------------------------
     /// Actuator model (default ideal).
-    pub rotor_model: RotorModel,
+    pub rotor_model: RotorModel = 4 => Variable::enumeration_of::<RotorModel>(P, 1, "Actuator model."),
     /// Yaw reaction-torque coefficient k_yaw, m: u4 = k_yaw(f1 − f2 + f3 − f4) (default 0.016,
     /// a typical drag-to-thrust ratio of a 10" propeller).
-    pub rotor_yaw_coefficient: f64,
+    pub rotor_yaw_coefficient: f64 = 38 => Variable::real(P, 0.016, "m", "Yaw reaction-torque coefficient: u4 = k(f1 - f2 + f3 - f4).").min(0.0),
     /// Motor/rotor first-order time constant τ, s (default 0.02).
-    pub motor_time_constant: f64,
+    pub motor_time_constant: f64 = 39 => Variable::real(P, 0.02, "s", "First-order rotor time constant.").min(1e-6),
     /// Minimum thrust of one rotor, N (default 0: rotors do not reverse).
-    pub rotor_thrust_min: f64,
+    pub rotor_thrust_min: f64 = 40 => Variable::real(P, 0.0, "N", "Minimum thrust of one rotor."),
     /// Maximum thrust of one rotor, N (default 8: 4 × 8 N = 2.7 × the hover thrust of 11.76 N).
-    pub rotor_thrust_max: f64,
+    pub rotor_thrust_max: f64 = 41 => Variable::real(P, 8.0, "N", "Maximum thrust of one rotor."),
 
     // ---- Sensors ------------------------------------------------------------------------------------
     /// Adds Gaussian noise to the measured position, attitude and rate outputs (default false).
-    pub measurement_noise: bool,
+    pub measurement_noise: bool = 1 => Variable::boolean(P, false, "Adds seeded Gaussian noise to the measured position, attitude and rate outputs."),
     /// Position noise standard deviation, m (default 0.002: motion capture).
-    pub position_noise_std: f64,
+    pub position_noise_std: f64 = 42 => Variable::real(P, 0.002, "m", "Position measurement noise standard deviation.").min(0.0),
     /// Attitude noise standard deviation, rad (default 0.002).
-    pub attitude_noise_std: f64,
+    pub attitude_noise_std: f64 = 43 => Variable::real(P, 0.002, "rad", "Attitude measurement noise standard deviation.").min(0.0),
     /// Rate noise standard deviation, rad/s (default 0.01: a MEMS gyro at 1 kHz).
-    pub rate_noise_std: f64,
+    pub rate_noise_std: f64 = 44 => Variable::real(P, 0.01, "rad/s", "Rate measurement noise standard deviation.").min(0.0),
     /// Noise sample period, s (default 1e-3), on the absolute grid from start_time.
-    pub noise_period: f64,
+    pub noise_period: f64 = 45 => Variable::real(P, 1e-3, "s", "Measurement noise sample period on the absolute grid.").min(1e-7),
 }
-
-impl Default for PlantParams {
-    fn default() -> Self {
-        Self {
-            m: 1.2,
-            g: 9.8,
-            l: 0.16,
-            Ix: 1.7e-2,
-            Iy: 1.7e-2,
-            Iz: 2.8e-2,
-            x0: 0.0,
-            y0: 0.0,
-            z0: 0.0,
-            vx0: 0.0,
-            vy0: 0.0,
-            vz0: 0.0,
-            phi0: 0.0,
-            theta0: 0.0,
-            psi0: 0.0,
-            phi_dot0: 0.0,
-            theta_dot0: 0.0,
-            psi_dot0: 0.0,
-            solver_step: 1e-4,
-            disturbance_as_force: false,
-            disturbance_onset: 0.0,
-            seed: 1,
-            payload_model: PayloadModel::None,
-            payload_mass: 0.2,
-            cable_length: 0.5,
-            cable_stiffness: 4000.0,
-            cable_damping: 1.0,
-            payload_drag_coefficient: 0.008,
-            push_count: 0,
-            push_force: 1.0,
-            push_duration: 0.2,
-            push_window: 30.0,
-            wind_model: WindModel::None,
-            wind_amplitude: 5.0,
-            wind_hold_period: 0.1,
-            wind_mean_x: 4.0,
-            wind_mean_y: 0.0,
-            wind_mean_z: 0.0,
-            turbulence_sigma: 0.4,
-            turbulence_length: 1.0,
-            turbulence_period: 1e-3,
-            drag_linear: 0.25,
-            drag_quadratic: 0.03,
-            rotor_model: RotorModel::Ideal,
-            rotor_yaw_coefficient: 0.016,
-            motor_time_constant: 0.02,
-            rotor_thrust_min: 0.0,
-            rotor_thrust_max: 8.0,
-            measurement_noise: false,
-            position_noise_std: 0.002,
-            attitude_noise_std: 0.002,
-            rate_noise_std: 0.01,
-            noise_period: 1e-3,
-        }
-    }
 }
 
 /// Largest accepted `push_count`: the push table is built once at construction.
@@ -573,59 +447,3 @@ impl PlantParams {
         (self.cable_stiffness * (1.0 / self.payload_mass + 1.0 / self.m)).sqrt()
     }
 }
-
-fmi2::persist_fields!(PlantParams {
-    m,
-    g,
-    l,
-    Ix,
-    Iy,
-    Iz,
-    x0,
-    y0,
-    z0,
-    vx0,
-    vy0,
-    vz0,
-    phi0,
-    theta0,
-    psi0,
-    phi_dot0,
-    theta_dot0,
-    psi_dot0,
-    solver_step,
-    disturbance_as_force,
-    disturbance_onset,
-    seed,
-    payload_model,
-    payload_mass,
-    cable_length,
-    cable_stiffness,
-    cable_damping,
-    payload_drag_coefficient,
-    push_count,
-    push_force,
-    push_duration,
-    push_window,
-    wind_model,
-    wind_amplitude,
-    wind_hold_period,
-    wind_mean_x,
-    wind_mean_y,
-    wind_mean_z,
-    turbulence_sigma,
-    turbulence_length,
-    turbulence_period,
-    drag_linear,
-    drag_quadratic,
-    rotor_model,
-    rotor_yaw_coefficient,
-    motor_time_constant,
-    rotor_thrust_min,
-    rotor_thrust_max,
-    measurement_noise,
-    position_noise_std,
-    attitude_noise_std,
-    rate_noise_std,
-    noise_period,
-});

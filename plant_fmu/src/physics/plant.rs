@@ -6,6 +6,9 @@ use super::dynamics::{Model, State, NX, PHI, PSI, PX, STATE_NAMES, THETA, VX, X}
 use super::grid;
 use super::params::PlantParams;
 use super::wind::DrydenState;
+use fmi2::variables::{Kind, Variable};
+
+const OUT: Kind = Kind::Output;
 
 /// The plant's inputs, zero-order held over a communication step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -19,16 +22,18 @@ pub struct PlantInputs {
     pub d_ext: [f64; 3],
 }
 
-/// Generates [`PlantOutputs`] with its name table, so the field list, the names and the
-/// value order cannot drift apart.
+/// Generates [`PlantOutputs`] as a block of FMU output variables, with its name table, so the
+/// field list, the declarations, the names and the value order cannot drift apart.
 macro_rules! outputs_struct {
-    ($( $(#[$doc:meta])* $name:ident ),+ $(,)?) => {
-        /// The plant's outputs at the current time. Field names are the FMU's variable names.
-        ///
-        /// World frame, z up, SI units.
-        #[derive(Clone, Copy, Debug, Default, PartialEq)]
-        pub struct PlantOutputs {
-            $( $(#[$doc])* pub $name: f64, )+
+    ($( $(#[$doc:meta])* $name:ident = $vr:literal => $decl:expr ),+ $(,)?) => {
+        fmi2::block! {
+            /// The plant's outputs at the current time. Field names are the FMU's variable names.
+            ///
+            /// World frame, z up, SI units.
+            #[derive(Copy)]
+            pub struct PlantOutputs {
+                $( $(#[$doc])* pub $name: f64 = $vr => $decl, )+
+            }
         }
 
         /// The number of outputs.
@@ -48,66 +53,66 @@ macro_rules! outputs_struct {
 
 outputs_struct! {
     /// Measured position x, m (with measurement noise when on).
-    x,
+    x = 53 => Variable::real(OUT, 0.0, "m", "Measured position x (with measurement noise when on)."),
     /// Measured position y, m.
-    y,
+    y = 54 => Variable::real(OUT, 0.0, "m", "Measured position y."),
     /// Measured position z, m.
-    z,
+    z = 55 => Variable::real(OUT, 0.0, "m", "Measured position z."),
     /// True velocity ẋ, m/s (never noisy).
-    vx,
+    vx = 56 => Variable::real(OUT, 0.0, "m/s", "Velocity x (true)."),
     /// True velocity ẏ, m/s.
-    vy,
+    vy = 57 => Variable::real(OUT, 0.0, "m/s", "Velocity y (true)."),
     /// True velocity ż, m/s.
-    vz,
+    vz = 58 => Variable::real(OUT, 0.0, "m/s", "Velocity z (true)."),
     /// Measured roll angle φ, rad.
-    phi,
+    phi = 59 => Variable::real(OUT, 0.0, "rad", "Measured roll angle."),
     /// Measured pitch angle θ, rad.
-    theta,
+    theta = 60 => Variable::real(OUT, 0.0, "rad", "Measured pitch angle."),
     /// Measured yaw angle ψ, rad.
-    psi,
+    psi = 61 => Variable::real(OUT, 0.0, "rad", "Measured yaw angle."),
     /// Measured roll-angle rate φ̇, rad/s.
-    phi_dot,
+    phi_dot = 62 => Variable::real(OUT, 0.0, "rad/s", "Measured roll-angle rate."),
     /// Measured pitch-angle rate θ̇, rad/s.
-    theta_dot,
+    theta_dot = 63 => Variable::real(OUT, 0.0, "rad/s", "Measured pitch-angle rate."),
     /// Measured yaw-angle rate ψ̇, rad/s.
-    psi_dot,
+    psi_dot = 64 => Variable::real(OUT, 0.0, "rad/s", "Measured yaw-angle rate."),
     /// Noise-free position x, m.
-    x_true,
+    x_true = 65 => Variable::real(OUT, 0.0, "m", "True position x (no noise)."),
     /// Noise-free position y, m.
-    y_true,
+    y_true = 66 => Variable::real(OUT, 0.0, "m", "True position y."),
     /// Noise-free position z, m.
-    z_true,
+    z_true = 67 => Variable::real(OUT, 0.0, "m", "True position z."),
     /// True total disturbance acceleration on ẍ, m/s²: everything beyond eq. (1)'s thrust
     /// and gravity terms (paper signals as applied, d_ext, drag/m, cable force/m, pushes/m) —
     /// what an observer should estimate.
-    d_x,
+    d_x = 68 => Variable::real(OUT, 0.0, "m/s2", "True total disturbance acceleration x: everything beyond eq. 1's thrust and gravity (what an observer should estimate)."),
     /// True total disturbance acceleration on ÿ, m/s².
-    d_y,
+    d_y = 69 => Variable::real(OUT, 0.0, "m/s2", "True total disturbance acceleration y."),
     /// True total disturbance acceleration on z̈, m/s².
-    d_z,
+    d_z = 70 => Variable::real(OUT, 0.0, "m/s2", "True total disturbance acceleration z."),
     /// Payload position x, m (the quadrotor's position when there is no pendulum).
-    payload_x,
+    payload_x = 71 => Variable::real(OUT, 0.0, "m", "Payload position x (the quadrotor's position without a pendulum)."),
     /// Payload position y, m.
-    payload_y,
+    payload_y = 72 => Variable::real(OUT, 0.0, "m", "Payload position y."),
     /// Payload position z, m.
-    payload_z,
+    payload_z = 73 => Variable::real(OUT, 0.0, "m", "Payload position z."),
     /// Cable tension, N (0 when slack or without pendulum).
-    cable_tension,
+    cable_tension = 74 => Variable::real(OUT, 0.0, "N", "Cable tension (0 when slack or without a pendulum)."),
     /// Achieved total thrust u1, N.
-    u1_actual,
+    u1_actual = 75 => Variable::real(OUT, 0.0, "N", "Achieved total thrust (after rotor lag and limits)."),
     /// Achieved roll force u2, N.
-    u2_actual,
+    u2_actual = 76 => Variable::real(OUT, 0.0, "N", "Achieved roll input."),
     /// Achieved pitch force u3, N.
-    u3_actual,
+    u3_actual = 77 => Variable::real(OUT, 0.0, "N", "Achieved pitch input."),
     /// Achieved yaw torque u4, N·m.
-    u4_actual,
+    u4_actual = 78 => Variable::real(OUT, 0.0, "N.m", "Achieved yaw torque."),
     /// Wind velocity x, m/s (dryden, constant); for paper_white_noise the applied wind
     /// disturbance acceleration, m/s²; 0 without wind.
-    wind_x,
+    wind_x = 79 => Variable::real(OUT, 0.0, "m/s", "Wind velocity x (dryden, constant); for paper_white_noise the applied wind acceleration in m/s2."),
     /// Wind y (as wind_x).
-    wind_y,
+    wind_y = 80 => Variable::real(OUT, 0.0, "m/s", "Wind velocity y (see wind_x)."),
     /// Wind z (as wind_x).
-    wind_z,
+    wind_z = 81 => Variable::real(OUT, 0.0, "m/s", "Wind velocity z (see wind_x)."),
 }
 
 /// Tag and version of the serialized plant state.

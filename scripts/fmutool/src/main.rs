@@ -1,13 +1,14 @@
 //! `fmutool`: the packager of the two FMUs.
 //!
 //! ```text
-//! fmutool xml [--check]                       write (or check) modelDescription/*.xml
+//! fmutool xml [--check]                       write (or check) modelDescription/*.xml and
+//!                                             append new variables to modelDescription/*.vrs
 //! fmutool package --lib-dir DIR --out DIR     build/fmu/<id>.fmu from DIR/lib<crate>.so
 //! ```
 //! Bad arguments: a one-line message and exit code 2.
 
 use fmi2::ModelInfo;
-use fmutool::{package, xml};
+use fmutool::{package, vrs, xml};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -64,6 +65,29 @@ fn main() -> ExitCode {
                     return ExitCode::FAILURE;
                 } else {
                     println!("wrote {}", path.display());
+                }
+                // The released value references: appended to, never rewritten.
+                let list_path = path.with_extension("vrs");
+                let text = std::fs::read_to_string(&list_path)
+                    .unwrap_or_else(|_| vrs::header(info.model_identifier));
+                let grown = match vrs::append_new(&text, info.variables) {
+                    Ok(g) => g,
+                    Err(e) => {
+                        eprintln!("fmutool: {}: {e}", list_path.display());
+                        return ExitCode::FAILURE;
+                    }
+                };
+                if !check && grown != text {
+                    if let Err(e) = std::fs::write(&list_path, &grown) {
+                        eprintln!("fmutool: cannot write {}: {e}", list_path.display());
+                        return ExitCode::FAILURE;
+                    }
+                    println!("appended new variables to {}", list_path.display());
+                }
+                let list = vrs::parse(if check { &text } else { &grown }).unwrap_or_default();
+                for v in vrs::violations(&list, info.variables) {
+                    eprintln!("{}: {v}", list_path.display());
+                    stale = true;
                 }
             }
             if stale {

@@ -1,5 +1,5 @@
 """Command line: ``scripts/fly list``, ``scripts/fly run SCENARIO ...``, ``scripts/fly summary``,
-``scripts/fly ssp`` (and ``sweep`` when ``quadsim/sweep.py`` is present).
+``scripts/fly ssp`` (and ``sweep`` when ``quadsim/sweep/`` is present).
 
 Exit status: 0 when every algorithm flew; 1 when at least one algorithm hit an FMU error (the
 others are still flown and written, and the error is reported with the FMU's message, the
@@ -147,7 +147,7 @@ def build_parser() -> argparse.ArgumentParser:
     w = sub.add_parser("ssp", help="(re)write build/fmu/QuadrotorSystem.ssp")
     w.add_argument("--out", metavar="PATH", help="where to write it (default build/fmu/QuadrotorSystem.ssp)")
     if importlib.util.find_spec(f"{__package__}.sweep") is not None:
-        # the sweep subcommand, when quadsim/sweep.py is present (register(subparsers) and
+        # the sweep subcommand, when quadsim/sweep/ is present (register(subparsers) and
         # main(args)); a sweep module that fails to load must not take list/run down with it
         try:
             from . import sweep

@@ -28,9 +28,9 @@ Where the flights run: by default a ``LocalCluster`` with one worker process per
 (``--workers K`` to choose), one thread each; ``--scheduler tcp://host:8786`` uses an existing
 Dask cluster (its workers need the same Python packages: numpy, fmpy, dask/distributed; not
 this repository). The package's code and the FMUs travel to the workers as bytes in one worker
-plugin (``quadsim.sweep_ship``), written once per worker into its own local directory keyed by
+plugin (``quadsim.sweep.ship``), written once per worker into its own local directory keyed by
 content hash; each worker process keeps its FMU instances between flights
-(``quadsim.sweep_worker``), so a flight costs its flight.
+(``quadsim.sweep.worker``), so a flight costs its flight.
 
 What a sweep writes in DIR (default ``results/sweep-SCENARIO``):
 
@@ -46,7 +46,7 @@ What a sweep writes in DIR (default ``results/sweep-SCENARIO``):
   Numbers are written with ``repr`` (shortest exact round trip), so the file does not depend
   on where a flight ran -- except wall_seconds, which is a measurement;
 * ``summary.json``, ``report.md`` and the figures ``rmse_boxplot.png`` and
-  ``eso_rbf_vs_BASELINE.png`` (``quadsim.sweep_report``), written at the end from runs.csv.
+  ``eso_rbf_vs_BASELINE.png`` (``quadsim.sweep.report``), written at the end from runs.csv.
 
 ``--resume`` flies only the (run, algorithm) pairs missing from DIR/runs.csv (a row with status
 worker_error -- a worker that died or a task that raised, not a property of the flight -- counts
@@ -73,8 +73,8 @@ import time
 import uuid
 from dataclasses import dataclass, field
 
-from . import scenarios as S
-from .scenarios import AXES
+from .. import scenarios as S
+from ..scenarios import AXES
 
 STATUSES = ("ok", "fmu_error", "diverged", "worker_error")
 RESERVED = {("controller", "algorithm"), ("plant", "seed")}
@@ -86,7 +86,7 @@ class SweepError(Exception):
 
 
 def _usage(msg):
-    from .cli import UsageError
+    from ..cli import UsageError
 
     return UsageError(msg)
 
@@ -164,7 +164,7 @@ def run_values(sw: Sweep, run: int) -> dict:
 
 
 def task(sw: Sweep, run: int, algorithm: str) -> dict:
-    """What a worker needs to fly one pair (quadsim.sweep_worker.fly_task)."""
+    """What a worker needs to fly one pair (quadsim.sweep.worker.fly_task)."""
     values = run_values(sw, run)
     sets = {"controller": {}, "plant": {}}
     for v in sw.vary:
@@ -292,7 +292,7 @@ def _count(kind):
 
 def register(sub) -> None:
     """The ``sweep`` subcommand of ``quadsim.cli``."""
-    from .cli import _positive, _seed
+    from ..cli import _positive, _seed
 
     p = sub.add_parser("sweep", help="Monte Carlo campaign: many seeded flights per algorithm on Dask, resumable")
     p.add_argument("scenario", metavar="SCENARIO", help="case1, case2, case3, experiment (or a scenario .json file)")
@@ -313,7 +313,7 @@ def register(sub) -> None:
 def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
     """A checked Sweep from parsed arguments (UsageError for anything wrong); builds the FMUs
     when they are missing or stale, unless their paths are given."""
-    from . import cli
+    from .. import cli
 
     try:
         sc = S.load(args.scenario)
@@ -329,7 +329,7 @@ def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
     if args.scheduler is not None and not args.scheduler.strip():
         raise _usage("--scheduler needs an address, e.g. tcp://host:8786")
     if controller_fmu is None:
-        from .build import BuildError, ensure_fmus
+        from ..build import BuildError, ensure_fmus
 
         try:
             controller_fmu, plant_fmu = ensure_fmus()
@@ -343,7 +343,7 @@ def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
     if missing:
         raise _usage(f"the controller FMU does not know algorithm {missing[0]!r}")
     check_vary(vary, cmd, pmd)
-    from . import runner
+    from .. import runner
 
     try:
         runner.check_parameters(cmd, pmd, sc, algorithms, None)
@@ -369,7 +369,7 @@ def _fmt(v) -> str:
 
 
 def format_row(sw: Sweep, row: dict) -> list:
-    """runs.csv fields of a flight's result (quadsim.sweep_worker.fly_task's dict)."""
+    """runs.csv fields of a flight's result (quadsim.sweep.worker.fly_task's dict)."""
     run = int(row["run"])
     values = run_values(sw, run)
     return (
@@ -443,13 +443,18 @@ def write_sorted(path: str, columns: list, rows: list) -> None:
 
 
 def package_files() -> tuple[str, dict]:
-    """(SHA-256, {relative path: bytes}) of the quadsim package's Python files."""
-    here = os.path.dirname(os.path.abspath(__file__))
+    """(SHA-256, {relative path: bytes}) of the quadsim package's Python files, subpackages
+    (``quadsim/sweep/``) included."""
+    package = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # quadsim/, with its subpackages
     files = {}
-    for name in sorted(os.listdir(here)):
-        if name.endswith(".py"):
-            with open(os.path.join(here, name), "rb") as f:
-                files[f"quadsim/{name}"] = f.read()
+    for dirpath, dirnames, names in os.walk(package):
+        dirnames[:] = sorted(d for d in dirnames if d != "__pycache__")
+        for name in sorted(names):
+            if name.endswith(".py"):
+                path = os.path.join(dirpath, name)
+                rel = os.path.relpath(path, os.path.dirname(package)).replace(os.sep, "/")
+                with open(path, "rb") as f:
+                    files[rel] = f.read()
     h = hashlib.sha256()
     for rel, data in files.items():
         h.update(rel.encode() + b"\0" + hashlib.sha256(data).digest())
@@ -458,10 +463,10 @@ def package_files() -> tuple[str, dict]:
 
 def ship(client, sw: Sweep) -> None:
     """Sends the code and the FMUs to every worker of ``client``'s cluster (and to workers that
-    join later) as one worker plugin; see quadsim.sweep_ship."""
+    join later) as one worker plugin; see quadsim.sweep.ship."""
     import cloudpickle
 
-    from . import sweep_ship
+    from . import ship as sweep_ship
 
     cloudpickle.register_pickle_by_value(sweep_ship)
     code_hash, files = package_files()
@@ -486,7 +491,7 @@ def _progress(total: int, desc: str, enabled: bool):
 
 
 def _results_serial(sw: Sweep, todo: list):
-    from . import sweep_worker
+    from . import worker as sweep_worker
 
     sweep_worker.install({sw.fmu_hashes[0]: sw.controller_fmu, sw.fmu_hashes[1]: sw.plant_fmu})
     try:
@@ -509,7 +514,7 @@ def _results_dask(sw: Sweep, todo: list, client, ship_first: bool = True):
     """The flights' result dicts in completion order, at most a few per worker thread in flight."""
     from distributed import as_completed
 
-    from . import sweep_ship
+    from . import ship as sweep_ship
 
     if ship_first:
         ship(client, sw)
@@ -586,9 +591,9 @@ def run_sweep(sw: Sweep, out: str, client=None, resume: bool = False, progress: 
               done: dict | None = None) -> dict:
     """Flies the missing pairs of ``sw`` (all of them unless ``resume``), on ``client``'s Dask
     cluster or, when ``client`` is None, one by one in this process; writes DIR's files and
-    returns the summary (quadsim.sweep_report.summarize). ``done``: :func:`prepare`'s answer,
+    returns the summary (quadsim.sweep.report.summarize). ``done``: :func:`prepare`'s answer,
     when the caller already has it."""
-    from . import sweep_report
+    from . import report as sweep_report
 
     log = log or (lambda m: print(m, file=sys.stderr, flush=True))
     os.makedirs(out, exist_ok=True)
@@ -678,7 +683,7 @@ class _Interrupted(BaseException):
 
 
 def main(args) -> int:
-    from .build import ROOT
+    from ..build import ROOT
 
     try:
         sw = build_sweep(args)
@@ -686,7 +691,7 @@ def main(args) -> int:
         print(f"quadsim: {e}", file=sys.stderr)
         return 1
     out = args.out or os.path.join(ROOT, "results", f"sweep-{sw.scenario.name}")
-    from .cli import check_writable
+    from ..cli import check_writable
 
     check_writable(out)
     try:
@@ -728,7 +733,7 @@ def main(args) -> int:
                     thing.close()
                 except BaseException:
                     pass
-    from . import sweep_report
+    from . import report as sweep_report
 
     print(sweep_report.table_text(summary))
     print(f"wrote {out}/runs.csv, summary.json, report.md", file=sys.stderr)

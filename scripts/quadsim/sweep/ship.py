@@ -8,7 +8,7 @@ writes, once per content hash, the package into ``<worker local dir>/quadsim-swe
 and each FMU into ``<worker local dir>/quadsim-sweep/fmu/<hash>.fmu`` (the worker's own
 temporary directory, which Dask removes when the worker closes), puts the code first on
 ``sys.path`` (dropping a ``quadsim`` imported from elsewhere, so that every worker runs the
-client's code) and tells ``quadsim.sweep_worker`` where the FMUs are. ``teardown`` frees the
+client's code) and tells ``quadsim.sweep.worker`` where the FMUs are. ``teardown`` frees the
 cached FMU instances.
 """
 
@@ -42,7 +42,7 @@ def install_code(root: str, code_hash: str, files: dict) -> str:
     here = os.path.join(code_dir, "quadsim")
     if loaded is not None and os.path.dirname(os.path.abspath(getattr(loaded, "__file__", "") or "")) != here:
         try:  # free the instances of the code we replace
-            sys.modules["quadsim.sweep_worker"].close_all()
+            sys.modules["quadsim.sweep.worker"].close_all()
         except Exception:
             pass
         for name in [n for n in sys.modules if n == "quadsim" or n.startswith("quadsim.")]:
@@ -75,12 +75,12 @@ class SweepShipment(WorkerPlugin):
             path = os.path.join(root, "fmu", f"{h}.fmu")
             _write_once(path, data)
             paths[h] = path
-        from quadsim import sweep_worker
+        from quadsim.sweep import worker as sweep_worker
 
         sweep_worker.install(paths)
 
     def teardown(self, worker=None):
-        mod = sys.modules.get("quadsim.sweep_worker")
+        mod = sys.modules.get("quadsim.sweep.worker")
         if mod is not None:
             mod.close_all()
 
@@ -88,7 +88,7 @@ class SweepShipment(WorkerPlugin):
 
 def _task_function():
     def fly(task: dict) -> dict:
-        from quadsim import sweep_worker
+        from quadsim.sweep import worker as sweep_worker
 
         return sweep_worker.fly_task(task)
 

@@ -2,7 +2,7 @@
 
 Runs in a Dask worker process (or in-process for ``sweep.run_sweep(..., client=None)``). The
 FMUs are known by the SHA-256 of their bytes: :func:`install` records where this process has
-them (the Dask worker plugin of ``quadsim.sweep_ship`` writes the bytes it was sent into the
+them (the Dask worker plugin of ``quadsim.sweep.ship`` writes the bytes it was sent into the
 worker's own local directory and calls it), and :func:`fly_task` keeps ONE
 :class:`quadsim.master.CoSimulation` per (controller, plant) pair for the life of the process,
 so the FMUs are extracted and instantiated once and every later run reuses the instances
@@ -17,9 +17,9 @@ import os
 import threading
 import time
 
-from . import metrics as M
-from .master import CoSimulation, FmuError
-from .scenarios import AXES
+from .. import metrics as M
+from ..master import CoSimulation, FmuError
+from ..scenarios import AXES
 
 RECORD_PLANT = ["x_true", "y_true", "z_true", "d_x", "d_y", "d_z"]
 RECORD_CONTROLLER = ["x_d", "y_d", "z_d", "d_hat_x", "d_hat_y", "d_hat_z"]

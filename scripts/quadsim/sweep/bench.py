@@ -1,5 +1,5 @@
-"""Sweep throughput with 1 and 2 Dask workers: ``python -m quadsim.sweep_bench`` (with
-``scripts/`` on ``PYTHONPATH``, e.g. ``PYTHONPATH=scripts .venv/bin/python -m quadsim.sweep_bench``).
+"""Sweep throughput with 1 and 2 Dask workers: ``python -m quadsim.sweep.bench`` (with
+``scripts/`` on ``PYTHONPATH``, e.g. ``PYTHONPATH=scripts .venv/bin/python -m quadsim.sweep.bench``).
 
 Starts two LocalClusters (1 and 2 worker processes, one thread each), ships the code and FMUs to
 both and warms every worker up (its FMUs loaded, its instances made), then flies the same sweep
@@ -28,9 +28,9 @@ import statistics
 import sys
 import time
 
-from . import scenarios as S
-from . import sweep as W
-from .build import CONTROLLER_FMU, PLANT_FMU
+from .. import scenarios as S
+from . import run as W
+from ..build import CONTROLLER_FMU, PLANT_FMU
 
 
 def _log(msg):
@@ -91,7 +91,7 @@ def measure(runs=40, duration=5.0, reps=3, scenario="case2", algorithm="eso_rbf"
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m quadsim.sweep_bench", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python -m quadsim.sweep.bench", description=__doc__.split("\n\n")[0])
     p.add_argument("--runs", type=int, default=40)
     p.add_argument("--duration", type=float, default=5.0)
     p.add_argument("--reps", type=int, default=3)

@@ -21,7 +21,7 @@ import os
 
 import numpy as np
 
-from .scenarios import ALGORITHMS, AXES
+from ..scenarios import ALGORITHMS, AXES
 
 PAPER_METHOD = "eso_rbf"
 CRITERION = ("A beats B on a run when A's flight is ok and B's is not, or both are ok and A's "
@@ -180,7 +180,7 @@ def table_text(summary: dict) -> str:
 
 
 def _colors():
-    from .report import COLORS
+    from ..report import COLORS
 
     return COLORS
 

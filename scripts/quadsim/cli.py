@@ -16,8 +16,14 @@ import os
 import shlex
 import sys
 
+from typing import TYPE_CHECKING
+
+from . import modeldesc
 from . import scenarios as S
 from .build import ROOT
+
+if TYPE_CHECKING:
+    from fmpy.model_description import ModelDescription
 
 ENGINES = ("master", "ssp")
 
@@ -91,16 +97,24 @@ def parse_sets(items) -> dict:
     return {k: v for k, v in sets.items() if v}
 
 
-def parse_algorithms(text: str | None) -> list[str]:
+def parse_algorithms(text: str | None, known: list[str]) -> list[str]:
+    """The algorithms of ``--algorithms`` (``all`` or none: every one of ``known``, the
+    controller FMU's, in its order)."""
     if text is None or text.strip() == "all":
-        return list(S.ALGORITHMS)
+        return list(known)
     algs = [a.strip() for a in text.split(",") if a.strip()]
     if not algs:
         raise UsageError("--algorithms needs at least one algorithm (or 'all')")
     for a in algs:
-        if a not in S.ALGORITHMS:
-            raise UsageError(f"unknown algorithm {a!r} (known: {', '.join(S.ALGORITHMS)}, or all)")
+        if a not in known:
+            raise UsageError(f"unknown algorithm {a!r} (known: {', '.join(known)}, or all)")
     return list(dict.fromkeys(algs))
+
+
+def check_algorithms_syntax(text: str | None) -> None:
+    """What of ``--algorithms`` can be checked before the FMUs are there."""
+    if text is not None and text.strip() != "all" and not [a for a in text.split(",") if a.strip()]:
+        raise UsageError("--algorithms needs at least one algorithm (or 'all')")
 
 
 def check_writable(path: str) -> None:
@@ -159,19 +173,24 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def cmd_list() -> int:
+    from . import build
+
+    try:
+        controller_fmu, _ = build.ensure_fmus()
+    except build.BuildError as e:
+        print(f"quadsim: {e}", file=sys.stderr)
+        return 1
     for name in S.ordered_names():
         sc = S.load(name)
         paper = f"paper values for {', '.join(sc.paper)}" if sc.paper else "no paper values"
         print(f"scenario  {name:<11} {sc.duration:g} s, onset {sc.onset:g} s, {paper} -- {sc.title}")
-    for alg, desc in S.ALGORITHMS.items():
-        print(f"algorithm {alg:<11} {desc}")
+    for item in modeldesc.algorithms(controller_fmu):
+        print(f"algorithm {item.name:<11} {item.description}")
     return 0
 
 
-def _fmu_models(controller_fmu, plant_fmu):
-    from fmpy import read_model_description
-
-    return read_model_description(controller_fmu), read_model_description(plant_fmu)
+def _fmu_models(controller_fmu: str, plant_fmu: str) -> tuple[ModelDescription, ModelDescription]:
+    return modeldesc.model_description(controller_fmu), modeldesc.model_description(plant_fmu)
 
 
 def cmd_run(args, parser, argv) -> int:
@@ -179,7 +198,7 @@ def cmd_run(args, parser, argv) -> int:
         sc = S.load(args.scenario)
     except S.ScenarioError as e:
         raise UsageError(str(e)) from None
-    algorithms = parse_algorithms(args.algorithms)
+    check_algorithms_syntax(args.algorithms)
     if args.onset is not None:
         sc.onset = args.onset
     duration = sc.duration if args.duration is None else args.duration
@@ -195,19 +214,16 @@ def cmd_run(args, parser, argv) -> int:
     if args.engine == "ssp" and (sc.path != os.path.join(S.SCENARIO_DIR, sc.name + ".json")):
         raise UsageError("--engine ssp flies the scenarios packaged in the SSP only (case1, case2, case3, experiment)")
 
-    from . import report, runner
-    from .build import BuildError, ensure_fmus
+    from . import build, report, runner
 
     try:
-        controller_fmu, plant_fmu = ensure_fmus()
-    except BuildError as e:
+        controller_fmu, plant_fmu = build.ensure_fmus()
+    except build.BuildError as e:
         print(f"quadsim: {e}", file=sys.stderr)
         return 1
+    # The algorithms are the controller FMU's (built just now if it was stale).
+    algorithms = parse_algorithms(args.algorithms, modeldesc.algorithm_names(controller_fmu))
     cmd, pmd = _fmu_models(controller_fmu, plant_fmu)
-    fmu_algs = [i.name for v in cmd.modelVariables if v.name == "algorithm" for i in v.declaredType.items]
-    missing = [a for a in algorithms if a not in fmu_algs]
-    if missing:
-        raise UsageError(f"the controller FMU does not know algorithm {missing[0]!r}")
     try:
         runner.check_parameters(cmd, pmd, sc, algorithms, sets)
     except ValueError as e:
@@ -227,7 +243,7 @@ def cmd_run(args, parser, argv) -> int:
     figures = [] if args.no_figures else report.make_figures(sr)
     command = "scripts/fly " + " ".join(shlex.quote(a) for a in argv)
     report.write_report(sr, figures, command)
-    print(report.table_text(sr.metrics))
+    print(report.table_text(sr.metrics, controller_fmu))
     log(f"wrote {out}/metrics.json, report.md, {len(sr.runs)} CSV file(s), {len(figures)} figure(s)")
     if sr.errors:
         for alg, e in sr.metrics["errors"].items():

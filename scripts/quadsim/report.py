@@ -7,18 +7,14 @@ import os
 
 import numpy as np
 
+from . import modeldesc
 from .runner import CSV_COLUMNS, unit_of
-from .scenarios import ALGORITHMS, AXES, ESTIMATORS
+from .scenarios import AXES, ESTIMATORS
 
-COLORS = {
-    "eso_rbf": "#d62728",  # red: the paper's method
-    "ladrc": "#1f77b4",  # blue
-    "smc": "#2ca02c",  # green
-    "mftsmc": "#ff7f0e",  # orange
-    "adfoc": "#9467bd",  # purple
-}
-"""One colour per algorithm, the same in every figure of every scenario."""
-REF_STYLE = dict(color="black", linestyle="--", linewidth=1.2)
+# One colour per algorithm, the same in every figure of every scenario: the palette's colour at
+# the algorithm's position in the controller FMU's list (quadsim.modeldesc.color); the
+# reference in black.
+REF_STYLE = dict(color=modeldesc.REFERENCE_COLOR, linestyle="--", linewidth=1.2)
 
 METRIC_LABEL = {
     "rmse": "RMSE",
@@ -47,7 +43,11 @@ def _moved(doc: dict) -> dict:
     return {a: set(doc["ordering"][a].get("moved") or []) for a in AXES}
 
 
-def table_text(doc: dict) -> str:
+def _and(names: list[str]) -> str:
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+
+
+def table_text(doc: dict, controller_fmu: str | None = None) -> str:
     metric = doc["paper_metric"]
     algs = doc["algorithms"]
     paper = doc["paper"]
@@ -71,7 +71,7 @@ def table_text(doc: dict) -> str:
     top += "| loop"
     sub += "|    s"
     lines += [top, sub, "  " + "-" * (len(sub) - 2)]
-    order = [a for a in ALGORITHMS if a in algs or a in doc["errors"]]
+    order = modeldesc.ordered(set(algs) | set(doc["errors"]), controller_fmu)
     for alg in order:
         if alg in doc["errors"]:
             e = doc["errors"][alg]
@@ -123,7 +123,7 @@ def _md_label(metric: str) -> str:
     return METRIC_LABEL.get(metric, metric).replace("|e|", "abs. error")  # no '|' in a table
 
 
-def _md_table(doc: dict) -> list[str]:
+def _md_table(doc: dict, controller_fmu: str | None = None) -> list[str]:
     metric = doc["paper_metric"]
     algs = doc["algorithms"]
     paper = doc["paper"]
@@ -137,7 +137,7 @@ def _md_table(doc: dict) -> list[str]:
         head += [f"{a}: {_md_label(s)}" for a in AXES]
     head += ["loop s", "real-time factor"]
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for alg in ALGORITHMS:
+    for alg in modeldesc.ordered(set(algs) | set(doc["errors"]), controller_fmu):
         if alg in doc["errors"]:
             e = doc["errors"][alg]
             t = "?" if e["time"] is None else f"{e['time']:.6g}"
@@ -181,7 +181,7 @@ def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
         f"at every controller sample; \"after onset\" is t >= {doc['onset']:g} s.",
         "",
     ]
-    L += _md_table(doc)
+    L += _md_table(doc, sr.controller_fmu)
     L.append("")
     if any(doc["ordering"][a].get("paper") for a in AXES):
         L += ["\\* this controller's rank on that axis differs from its rank in the paper.", ""]
@@ -215,8 +215,10 @@ def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
     for alg, m in algs.items():
         cells = [alg] + [_f(m[k][a]).strip() for k in ("mean_abs_error", "max_abs_error", "max_abs_error_after_onset") for a in AXES]
         L.append("| " + " | ".join(cells) + " |")
-    L += ["", "Disturbance estimate RMSE after the onset (d_hat against the plant's true d, m/s^2; "
-          "smc and adfoc have no estimate):", ""]
+    no_estimate = [a for a in algs if a not in ESTIMATORS]
+    L += ["", "Disturbance estimate RMSE after the onset (d_hat against the plant's true d, m/s^2"
+          + (f"; {_and(no_estimate)} {'has' if len(no_estimate) == 1 else 'have'} no estimate" if no_estimate else "")
+          + "):", ""]
     L += ["| algorithm | x | y | z |", "|---|---|---|---|"]
     for alg, m in algs.items():
         d = m["disturbance_estimate_rmse"]
@@ -304,16 +306,19 @@ def _label(alg, runs, metrics):
     return f"{alg} (lost)" if m.get("lost") else alg
 
 
-def _draw_order(runs: dict, doc: dict) -> list[str]:
-    """Lost algorithms first (underneath), then the others with eso_rbf last (on top)."""
+def _draw_order(runs: dict, doc: dict, controller_fmu: str | None = None) -> list[str]:
+    """Lost algorithms first (underneath), then the others in the FMU's order reversed, so that
+    the first (eso_rbf, the paper's) is drawn last (on top)."""
     lost = [a for a in runs if (doc["algorithms"].get(a) or {}).get("lost", True)]
-    rest = [a for a in ALGORITHMS if a in runs and a not in lost]
+    rest = modeldesc.ordered([a for a in runs if a not in lost], controller_fmu)
     return lost + rest[::-1]
 
 
-def _legend(fig, ax_with_lines, ncol=6):
+def _legend(fig, ax_with_lines, rank: dict[str, int], ncol=6):
+    """The figure's legend: the reference first, then the algorithms by ``rank`` (their
+    position in the controller FMU's list)."""
     handles, labels = ax_with_lines.get_legend_handles_labels()
-    order = sorted(range(len(labels)), key=lambda i: (labels[i] != "reference", list(COLORS).index(labels[i].split()[0]) if labels[i].split()[0] in COLORS else -1))
+    order = sorted(range(len(labels)), key=lambda i: (labels[i] != "reference", rank.get(labels[i].split()[0], -1)))
     fig.legend([handles[i] for i in order], [labels[i] for i in order], loc="upper center", ncol=ncol,
                bbox_to_anchor=(0.5, 0.962), frameon=False)
 
@@ -338,14 +343,17 @@ def make_figures(sr) -> list[tuple[str, str]]:
         return []
     sc = sr.scenario
     out = []
-    order = _draw_order(runs, doc)
+    fmu = sr.controller_fmu
+    rank = {a: k for k, a in enumerate(modeldesc.algorithm_names(fmu))}
+    colors = {a: modeldesc.color(a, fmu) for a in runs}
+    order = _draw_order(runs, doc, fmu)
     lost = {a for a in runs if (doc["algorithms"].get(a) or {}).get("lost", True)}
     scale_algs = [a for a in runs if a not in lost] or list(runs)
     first = runs[scale_algs[0]].data
     name = sc.name
 
     def style(alg, lw=1.0):
-        return dict(color=COLORS[alg], linewidth=lw * (0.7 if alg in lost else 1.0),
+        return dict(color=colors[alg], linewidth=lw * (0.7 if alg in lost else 1.0),
                     alpha=0.55 if alg in lost else 0.95, label=_label(alg, runs, doc))
 
     # 1. 3D path with the reference (the paper's Figs. 4, 8, 11)
@@ -362,7 +370,7 @@ def make_figures(sr) -> list[tuple[str, str]]:
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
-    _legend(fig, ax)
+    _legend(fig, ax, rank)
     fig.suptitle(f"{name}: 3D path (true position) and the reference")
     _save(fig, sr, "path3d.png", f"{name}: 3D path of every controller with the reference (cf. the paper's Figs. 4, 8, 11)", out)
     plt.close(fig)
@@ -391,7 +399,7 @@ def make_figures(sr) -> list[tuple[str, str]]:
     axes[0][1].set_title("tracking error (true position - reference)")
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
-    _legend(fig, axes[0][0])
+    _legend(fig, axes[0][0], rank)
     fig.suptitle(f"{name}: per-axis tracking (dotted: disturbance onset at {sc.onset:g} s)")
     _save(fig, sr, "tracking.png", f"{name}: position against the reference and the tracking error per axis (cf. Figs. 5, 9, 12)", out)
     plt.close(fig)
@@ -424,13 +432,13 @@ def make_figures(sr) -> list[tuple[str, str]]:
         axes[0][1].set_title(f"{z0:g} to {z0 + 2:g} s, every step")
     axes[-1][0].set_xlabel("time [s]")
     axes[-1][1].set_xlabel("time [s]")
-    _legend(fig, axes[0][0])
+    _legend(fig, axes[0][0], rank)
     fig.suptitle(f"{name}: control inputs requested by the controllers (cf. Figs. 6, 10, 17)")
     _save(fig, sr, "controls.png", f"{name}: control inputs u1..u4, whole run and a 2 s window at full rate", out)
     plt.close(fig)
 
     # 4. disturbances with the estimates over them (Figs. 3, 7): one column per estimator
-    est = [a for a in ALGORITHMS if a in runs and a in ESTIMATORS]
+    est = [a for a in modeldesc.ordered(runs, fmu) if a in ESTIMATORS]
     cols = est or [order[-1]]
     fig, axes = plt.subplots(3, len(cols), figsize=(4.8 * len(cols) + 1.5, 8.5), sharex=True, squeeze=False)
     for j, alg in enumerate(cols):
@@ -439,7 +447,7 @@ def make_figures(sr) -> list[tuple[str, str]]:
             ax = axes[i][j]
             ax.plot(d["time"], d[f"d_{a}"], color="black", linewidth=0.9, label="true d (plant)")
             if alg in ESTIMATORS:
-                ax.plot(d["time"], d[f"d_hat_{a}"], color=COLORS[alg], linewidth=0.8, alpha=0.85, label=f"{alg} estimate")
+                ax.plot(d["time"], d[f"d_hat_{a}"], color=colors[alg], linewidth=0.8, alpha=0.85, label=f"{alg} estimate")
             lim = _limits([d[f"d_{a}"]], pad=0.25)
             if lim:
                 ax.set_ylim(*lim)
@@ -466,7 +474,7 @@ def make_figures(sr) -> list[tuple[str, str]]:
                 ax = axes[i][j]
                 ax.plot(z["time"], z[f"d_{a}"], color="black", linewidth=1.1, label="true d (plant)")
                 if alg in ESTIMATORS:
-                    ax.plot(z["time"], z[f"d_hat_{a}"], color=COLORS[alg], linewidth=1.0, label=f"{alg} estimate")
+                    ax.plot(z["time"], z[f"d_hat_{a}"], color=colors[alg], linewidth=1.0, label=f"{alg} estimate")
                 if j == 0:
                     ax.set_ylabel(f"d_{a} [m/s^2]")
                 if i == 0:
@@ -487,7 +495,7 @@ def make_figures(sr) -> list[tuple[str, str]]:
         for alg in order:
             d = runs[alg].data
             ax.plot(d["time"], np.degrees(d[ang]), **style(alg, 0.9))
-            ax.plot(d["time"], np.degrees(d[f"{ang}_d"]), color=COLORS[alg], linewidth=0.7, linestyle="--", alpha=0.5)
+            ax.plot(d["time"], np.degrees(d[f"{ang}_d"]), color=colors[alg], linewidth=0.7, linestyle="--", alpha=0.5)
             if alg in scale_algs:
                 vals += [np.degrees(d[ang]), np.degrees(d[f"{ang}_d"])]
         lim = _limits(vals, pad=0.05)
@@ -496,7 +504,7 @@ def make_figures(sr) -> list[tuple[str, str]]:
         ax.set_ylabel(f"{sym} {ang} [deg]")
         _onset(ax, sc.onset, sr.duration)
     axes[-1].set_xlabel("time [s]")
-    _legend(fig, axes[0])
+    _legend(fig, axes[0], rank)
     fig.suptitle(f"{name}: attitude, measured (solid) and commanded (dashed) (cf. Fig. 13)")
     _save(fig, sr, "attitude.png", f"{name}: attitude angles and their commands (cf. Fig. 13)", out)
     plt.close(fig)

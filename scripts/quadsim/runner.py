@@ -99,6 +99,8 @@ class ScenarioRun:
     runs: dict = field(default_factory=dict)  # algorithm -> AlgorithmRun
     metrics: dict = field(default_factory=dict)
     csv_stride: int = 1
+    controller_fmu: str | None = None  # the algorithms' order and colours are this FMU's
+    coupling: str = "gauss-seidel"
 
     @property
     def errors(self) -> dict:
@@ -142,8 +144,16 @@ def _zoom(result, duration, step, onset) -> dict:
 
 
 def check_parameters(controller_md, plant_md, scenario: Scenario, algorithms, sets) -> None:
-    """Raises ValueError (one line) for a parameter either FMU does not have, an enumeration
-    item it does not know or a value of the wrong type -- before anything flies."""
+    """Raises ValueError (one line) for an algorithm the scenario names (paper values,
+    algorithm_params) that the controller FMU does not have, a parameter either FMU does not
+    have, an enumeration item it does not know or a value of the wrong type -- before anything
+    flies."""
+    known = [i.name for v in controller_md.modelVariables if v.name == "algorithm" for i in v.declaredType.items]
+    where = os.path.basename(scenario.path) if scenario.path else scenario.name
+    for what, named in (("paper values", scenario.paper), ("algorithm_params", scenario.algorithm_params)):
+        for alg in named:
+            if alg not in known:
+                raise ValueError(f"{where}: {what} for unknown algorithm {alg!r} (the controller FMU has {', '.join(known)})")
     for alg in algorithms:
         cp, pp = scenario.parameters(alg, None, sets)
         for md, params, unit in ((controller_md, cp, "controller"), (plant_md, pp, "plant")):
@@ -202,7 +212,7 @@ def run_scenario(
     seed = scenario.seed if seed is None else seed
     stride = max(1, int(round(csv_step / step))) if csv_step and csv_step > 0 else 1
     os.makedirs(out_dir, exist_ok=True)
-    sr = ScenarioRun(scenario, duration, step, seed, engine, out_dir, csv_stride=stride)
+    sr = ScenarioRun(scenario, duration, step, seed, engine, out_dir, csv_stride=stride, controller_fmu=controller_fmu)
     sr.coupling = "fmpy-jacobi (fmpy.ssp.simulate_ssp)" if engine == "ssp" else coupling
     sim = None
     try:
@@ -291,7 +301,7 @@ def metrics_document(sr: ScenarioRun, sets: dict | None) -> dict:
         "paper_source": sc.table.get("source", ""),
         "title": sc.title,
         "engine": sr.engine,
-        "coupling": getattr(sr, "coupling", "gauss-seidel"),
+        "coupling": sr.coupling,
         "onset": float(sc.onset),
         "ordering": M.compare_ordering(ours, sc.paper),
         # the same ranking on the after-onset window (free of the start transient), against the

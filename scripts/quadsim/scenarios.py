@@ -26,18 +26,16 @@ from dataclasses import dataclass, field
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCENARIO_DIR = os.path.join(HERE, "scenarios")
 
-ALGORITHMS = {
-    "eso_rbf": "ESO + adaptive RBF network position law (the paper's method, eqs. 4, 19-22)",
-    "ladrc": "linear ADRC: ESO + PD on the estimated states (the paper's ref. 38)",
-    "smc": "classical sliding-mode control with a boundary layer",
-    "mftsmc": "model-free terminal sliding mode (the paper's ref. 39)",
-    "adfoc": "adaptive fractional-order sliding mode / backstepping (the paper's ref. 40)",
-}
-"""The controller FMU's ``algorithm`` items, in the FMU's order, with a one-line summary."""
+# The algorithms themselves (names, order, descriptions) are the controller FMU's: see
+# quadsim.modeldesc. A scenario may name algorithms in ``paper`` and ``algorithm_params``; that
+# the FMU has them is checked against the FMU (quadsim.runner.check_parameters).
+
+PAPER_METHOD = "eso_rbf"
+"""The paper's own controller: the one the baselines are compared with."""
 
 ESTIMATORS = ("eso_rbf", "ladrc", "mftsmc")
 """Algorithms whose ``d_hat_*`` outputs are a disturbance estimate (smc and adfoc output 0:
-they reject the disturbance by robustness only)."""
+they reject the disturbance by robustness only; so does any algorithm not named here)."""
 
 AXES = ("x", "y", "z")
 
@@ -67,7 +65,7 @@ class Scenario:
 
     @property
     def ssp_default_algorithm(self) -> str:
-        return "eso_rbf"
+        return PAPER_METHOD
 
     @property
     def metric(self) -> str:
@@ -144,15 +142,11 @@ def load(name_or_path: str) -> Scenario:
         raise ScenarioError(f"{where}: 'seed' must be an integer")
     paper = d.get("paper", {}) or {}
     for alg, vals in paper.items():
-        if alg not in ALGORITHMS:
-            raise ScenarioError(f"{where}: paper values for unknown algorithm {alg!r}")
-        if set(vals) != set(AXES):
+        if not isinstance(vals, dict) or set(vals) != set(AXES):
             raise ScenarioError(f"{where}: paper values of {alg} need exactly x, y, z")
     algp = d.get("algorithm_params", {}) or {}
     for alg, extra in algp.items():
-        if alg not in ALGORITHMS:
-            raise ScenarioError(f"{where}: algorithm_params for unknown algorithm {alg!r}")
-        if not set(extra) <= {"controller", "plant"}:
+        if not isinstance(extra, dict) or not set(extra) <= {"controller", "plant"}:
             raise ScenarioError(f"{where}: algorithm_params.{alg} takes 'controller' and 'plant'")
     return Scenario(
         name=str(d["name"]),

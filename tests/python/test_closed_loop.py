@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
+from quadsim import modeldesc
 from quadsim.master import CoSimulation
 
-ALGORITHMS = ["eso_rbf", "ladrc", "smc", "mftsmc", "adfoc"]
+ALGORITHMS = modeldesc.algorithm_names()  # the controller FMU's, in its order
 CASES = {
     # trajectory, payload signals, onset of the paper's disturbances (s)
     "case1": ("case1", "paper_case1", 20.0),

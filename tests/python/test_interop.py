@@ -62,6 +62,7 @@ from fmpy.validation import validate_fmu
 from interop.capture import captured_output
 from interop.retype import enumerations_as_integers
 from quadsim.master import fly
+from quadsim.modeldesc import item_value
 
 ROOT = Path(__file__).resolve().parents[2]
 FMU_DIR = ROOT / "build" / "fmu"
@@ -71,9 +72,10 @@ STEP = 1e-3
 N_STEPS = 5000
 POSITION = ("x_true", "y_true", "z_true")
 
-# Item values of the Enumeration parameters (importers without Enumerations set them as Integers).
-CASE2 = 3  # controller trajectory: case2
-PAPER_CASE2 = 3  # plant payload_model: paper_case2
+# Item values of the Enumeration parameters (importers without Enumerations set them as
+# Integers), from the FMUs' model descriptions.
+CASE2 = item_value(str(FMU_DIR / "QuadrotorController.fmu"), "trajectory", "case2")
+PAPER_CASE2 = item_value(str(FMU_DIR / "QuadrotorPlant.fmu"), "payload_model", "paper_case2")
 
 # name -> (controller parameters, plant parameters); "as_shipped" keeps every default (Case 1).
 VARIANTS = {

@@ -16,11 +16,11 @@ import zipfile
 import numpy as np
 import pytest
 
-from quadsim import cli, metrics, runner, scenarios, ssp
+from quadsim import cli, metrics, modeldesc, runner, scenarios, ssp
 from quadsim.master import CoSimulation
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-ALL = list(scenarios.ALGORITHMS)
+ALL = modeldesc.algorithm_names()  # the controller FMU's, in its order
 AXES = ("x", "y", "z")
 
 # Full-length (60 s, 1 ms, seed 1) whole-run RMSE of eso_rbf, m, as this implementation gets
@@ -197,7 +197,7 @@ def test_same_seed_gives_identical_csvs_and_another_seed_another_wind(tmp_path):
     "args",
     [
         ["run", "case9"],
-        ["run", "case1", "--algorithms", "eso_rbf,pid"],
+        ["run", "case1", "--algorithms", "eso_rbf,no_such_law"],
         ["run", "case1", "--step", "-0.001"],
         ["run", "case1", "--step", "0"],
         ["run", "case1", "--duration", "-5"],

@@ -28,6 +28,7 @@ import statistics
 import sys
 import time
 
+from .. import modeldesc
 from .. import scenarios as S
 from . import run as W
 from ..build import CONTROLLER_FMU, PLANT_FMU
@@ -96,7 +97,7 @@ def main(argv=None) -> int:
     p.add_argument("--duration", type=float, default=5.0)
     p.add_argument("--reps", type=int, default=3)
     p.add_argument("--scenario", default="case2")
-    p.add_argument("--algorithm", default="eso_rbf", choices=list(S.ALGORITHMS))
+    p.add_argument("--algorithm", default="eso_rbf", choices=modeldesc.algorithm_names(CONTROLLER_FMU))
     p.add_argument("--seed", type=int, default=1)
     a = p.parse_args(argv)
     if a.runs < 1 or a.reps < 1 or not a.duration > 0:

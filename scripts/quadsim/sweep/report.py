@@ -21,9 +21,8 @@ import os
 
 import numpy as np
 
-from ..scenarios import ALGORITHMS, AXES
-
-PAPER_METHOD = "eso_rbf"
+from .. import modeldesc
+from ..scenarios import AXES, PAPER_METHOD
 CRITERION = ("A beats B on a run when A's flight is ok and B's is not, or both are ok and A's "
              "rmse_x + rmse_y + rmse_z is strictly smaller than B's (paired by run index: same seed, "
              "same drawn parameters)")
@@ -76,14 +75,9 @@ def stats(values: list) -> dict:
     }
 
 
-def _order(algs):
-    rank = {a: k for k, a in enumerate(ALGORITHMS)}
-    return sorted(algs, key=lambda a: (rank.get(a, len(rank)), a))
-
-
 def summarize(doc: dict, columns: list, rows: list) -> dict:
     flights = parse(columns, rows)
-    algs = _order(doc["algorithms"])
+    algs = list(doc["algorithms"])  # sweep.json lists them in the controller FMU's order
     by = {a: [f for f in flights if f["algorithm"] == a] for a in algs}
     ok = {a: [f for f in by[a] if f["status"] == "ok"] for a in algs}
     rmse = {}
@@ -179,10 +173,9 @@ def table_text(summary: dict) -> str:
 # --- figures and report.md ---------------------------------------------------------------------
 
 
-def _colors():
-    from ..report import COLORS
-
-    return COLORS
+def _colors(algs: list[str]) -> dict[str, str]:
+    """algorithm -> colour: the palette of the scenario figures (quadsim.modeldesc.color)."""
+    return {a: modeldesc.color(a) for a in algs}
 
 
 def boxplot(path: str, summary: dict, flights: list) -> None:
@@ -192,7 +185,7 @@ def boxplot(path: str, summary: dict, flights: list) -> None:
     import matplotlib.pyplot as plt
 
     algs = summary["algorithms"]
-    colors = _colors()
+    colors = _colors(algs)
     with plt.style.context("default"):  # the same figure whatever the caller's rcParams
         _boxplot(plt, path, summary, flights, algs, colors)
 
@@ -230,7 +223,7 @@ def histogram(path: str, summary: dict, flights: list, a: str, b: str) -> None:
 
 
 def _histogram(plt, path, summary, flights, a, b):
-    colors = _colors()
+    colors = _colors([a, b])
     sa = {f["run"]: f["sum"] for f in flights if f["algorithm"] == a and f["status"] == "ok"}
     sb = {f["run"]: f["sum"] for f in flights if f["algorithm"] == b and f["status"] == "ok"}
     fig, (h1, h2) = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)

@@ -73,6 +73,7 @@ import time
 import uuid
 from dataclasses import dataclass, field
 
+from .. import modeldesc
 from .. import scenarios as S
 from ..scenarios import AXES
 
@@ -180,15 +181,14 @@ def task(sw: Sweep, run: int, algorithm: str) -> dict:
     }
 
 
-def ordered(algorithms) -> list:
+def ordered(algorithms, controller_fmu: str | None = None) -> list:
     """Algorithms in the controller FMU's order (that of runs.csv and of the reports)."""
-    order = {a: k for k, a in enumerate(S.ALGORITHMS)}
-    return sorted(algorithms, key=lambda a: (order.get(a, len(order)), a))
+    return modeldesc.ordered(algorithms, controller_fmu)
 
 
 def pairs(sw: Sweep) -> list:
     """Every (run, algorithm) pair of the sweep, in runs.csv's order."""
-    algs = ordered(sw.algorithms)
+    algs = ordered(sw.algorithms, sw.controller_fmu)
     return [(i, a) for i in range(sw.runs) for a in algs]
 
 
@@ -201,7 +201,7 @@ def definition(sw: Sweep) -> dict:
     return {
         "format": FORMAT,
         "scenario": sc.name,
-        "algorithms": ordered(sw.algorithms),
+        "algorithms": ordered(sw.algorithms, sw.controller_fmu),
         "runs": sw.runs,
         "duration": sw.duration,
         "step": sw.step,
@@ -319,7 +319,7 @@ def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
         sc = S.load(args.scenario)
     except S.ScenarioError as e:
         raise _usage(str(e)) from None
-    algorithms = cli.parse_algorithms(args.algorithms)
+    cli.check_algorithms_syntax(args.algorithms)
     duration = sc.duration if args.duration is None else args.duration
     step = sc.step if args.step is None else args.step
     n = round(duration / step)
@@ -335,13 +335,9 @@ def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
             controller_fmu, plant_fmu = ensure_fmus()
         except BuildError as e:
             raise SweepError(str(e)) from None
-    from fmpy import read_model_description
-
-    cmd, pmd = read_model_description(controller_fmu), read_model_description(plant_fmu)
-    fmu_algs = [i.name for v in cmd.modelVariables if v.name == "algorithm" for i in v.declaredType.items]
-    missing = [a for a in algorithms if a not in fmu_algs]
-    if missing:
-        raise _usage(f"the controller FMU does not know algorithm {missing[0]!r}")
+    # The algorithms are the controller FMU's (built just now if it was stale).
+    algorithms = cli.parse_algorithms(args.algorithms, modeldesc.algorithm_names(controller_fmu))
+    cmd, pmd = modeldesc.model_description(controller_fmu), modeldesc.model_description(plant_fmu)
     check_vary(vary, cmd, pmd)
     from .. import runner
 
@@ -423,18 +419,19 @@ def read_runs(path: str, columns: list) -> list:
     return [r for r in rows[1:] if len(r) == len(columns)]
 
 
-def sort_key(fields: list, columns: list):
-    order = {a: k for k, a in enumerate(S.ALGORITHMS)}
+def sort_key(fields: list, columns: list, order: dict[str, int]) -> tuple[int, int, str]:
+    """runs.csv's order: by run, then by algorithm in ``order`` (name -> rank)."""
     alg = fields[columns.index("algorithm")]
     return (int(fields[0]), order.get(alg, len(order)), alg)
 
 
-def write_sorted(path: str, columns: list, rows: list) -> None:
+def write_sorted(path: str, columns: list, rows: list, controller_fmu: str | None = None) -> None:
+    order = {a: k for k, a in enumerate(modeldesc.algorithm_names(controller_fmu))}
     tmp = path + ".tmp"
     with open(tmp, "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(columns)
-        for r in sorted(rows, key=lambda r: sort_key(r, columns)):
+        for r in sorted(rows, key=lambda r: sort_key(r, columns, order)):
             w.writerow(r)
     os.replace(tmp, path)
 
@@ -603,7 +600,7 @@ def run_sweep(sw: Sweep, out: str, client=None, resume: bool = False, progress: 
     doc = definition(sw)
     if done or os.path.exists(runs_path):
         # Rewrite without the rows that will be flown again (worker_error, duplicates, a cut line).
-        write_sorted(runs_path, sw.columns, list(done.values()))
+        write_sorted(runs_path, sw.columns, list(done.values()), sw.controller_fmu)
     with open(os.path.join(out, "sweep.json"), "w") as f:
         json.dump(doc, f, indent=2)
         f.write("\n")
@@ -638,7 +635,7 @@ def run_sweep(sw: Sweep, out: str, client=None, resume: bool = False, progress: 
         log(f"flew {len(todo)} flights in {elapsed:.1f} s ({len(todo) / elapsed:.2f} flights/s)"
             + (f"; {failed} failed" if failed else ""))
     rows = read_runs(runs_path, sw.columns)
-    write_sorted(runs_path, sw.columns, rows)
+    write_sorted(runs_path, sw.columns, rows, sw.controller_fmu)
     rows = read_runs(runs_path, sw.columns)
     summary = sweep_report.summarize(doc, sw.columns, rows)
     sweep_report.write(out, doc, sw.columns, rows, summary)

@@ -29,7 +29,9 @@ import itertools
 import shutil
 import time
 import weakref
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from typing import Any, cast
 
 import numpy as np
 from fmpy import extract, read_model_description
@@ -215,15 +217,134 @@ class Slave:
             shutil.rmtree(self.unzipdir, ignore_errors=True)
 
 
-def _raw(fmu, name):
+def _raw(fmu: FMU2Slave, name: str) -> Callable[..., int]:
     """A fresh ctypes function object for one FMI function of ``fmu``'s library, with no
     ``argtypes``: the loop passes ready-made ctypes objects (pointers, sizes, doubles), so no
     argument is converted per call (``argtypes`` conversion was 27 % of the loop's Python cost,
-    measured by scripts/bench). fmpy's own function objects are left untouched; the loop checks
-    the status itself."""
+    measured by the benchmark, ``quadsim.bench``). fmpy's own function objects are left
+    untouched; the loop checks the status itself."""
     f = fmu.dll[name]
     f.restype = ctypes.c_int
-    return f
+    return cast("Callable[..., int]", f)
+
+
+STEP_CALLS = (
+    ("plant", "fmi2GetReal"),
+    ("controller", "fmi2SetReal"),
+    ("controller", "fmi2DoStep"),
+    ("controller", "fmi2GetReal"),
+    ("plant", "fmi2SetReal"),
+    ("plant", "fmi2DoStep"),
+)
+"""The six FMI calls of one Gauss-Seidel macro step, in order: (unit, function)."""
+
+Statuses = tuple[int, int, int, int, int, int]
+
+
+@dataclass(frozen=True)
+class StepCalls:
+    """What the six calls of a macro step take besides their per-step arguments: the six
+    functions, the two instances, the value references and their counts, the communication step
+    and ``noSetFMUStatePriorToCurrentPoint``. Each field is passed to the function as it is, so
+    the caller decides what ctypes converts per call: :meth:`raw` (the master's) makes every
+    argument a ctypes object once, for functions without ``argtypes``."""
+
+    p_get: Callable[..., int]
+    c_set: Callable[..., int]
+    c_step: Callable[..., int]
+    c_get: Callable[..., int]
+    p_set: Callable[..., int]
+    p_step: Callable[..., int]
+    plant: Any
+    controller: Any
+    vr_p_out: Any
+    n_p_out: Any
+    vr_c_in: Any
+    n_c_in: Any
+    vr_c_out: Any
+    n_c_out: Any
+    vr_p_in: Any
+    n_p_in: Any
+    h: Any
+    no_set_prior: Any
+
+    @classmethod
+    def raw(
+        cls,
+        controller: FMU2Slave,
+        plant: FMU2Slave,
+        vr_p_out: list[int],
+        vr_c_in: list[int],
+        vr_c_out: list[int],
+        vr_p_in: list[int],
+        step: float,
+    ) -> StepCalls:
+        """The master's calls: fresh ctypes function objects without ``argtypes`` (:func:`_raw`)
+        and every argument a ctypes object made here, so nothing is converted per call.
+        ``vr_p_out`` (read from the plant) and ``vr_c_out`` (read from the controller) may be
+        longer than the connections ``vr_c_in`` and ``vr_p_in``: their first entries are the
+        connected variables, the rest are recorded only."""
+
+        def uints(vrs: list[int]) -> ctypes.Array[ctypes.c_uint]:
+            return (ctypes.c_uint * len(vrs))(*vrs)
+
+        return cls(
+            p_get=_raw(plant, "fmi2GetReal"),
+            c_set=_raw(controller, "fmi2SetReal"),
+            c_step=_raw(controller, "fmi2DoStep"),
+            c_get=_raw(controller, "fmi2GetReal"),
+            p_set=_raw(plant, "fmi2SetReal"),
+            p_step=_raw(plant, "fmi2DoStep"),
+            plant=ctypes.c_void_p(plant.component),
+            controller=ctypes.c_void_p(controller.component),
+            vr_p_out=uints(vr_p_out),
+            n_p_out=ctypes.c_size_t(len(vr_p_out)),
+            vr_c_in=uints(vr_c_in),
+            n_c_in=ctypes.c_size_t(len(vr_c_in)),
+            vr_c_out=uints(vr_c_out),
+            n_c_out=ctypes.c_size_t(len(vr_c_out)),
+            vr_p_in=uints(vr_p_in),
+            n_p_in=ctypes.c_size_t(len(vr_p_in)),
+            h=ctypes.c_double(step),
+            no_set_prior=ctypes.c_int(1),
+        )
+
+
+def run_steps(
+    calls: StepCalls,
+    times: Iterable[Any],
+    p_out: Iterable[Any],
+    c_in: Iterable[Any],
+    c_out: Iterable[Any],
+    p_in: Iterable[Any],
+) -> tuple[Any, Statuses] | None:
+    """THE co-simulation stepping loop (the master's, and the benchmark's): for each step k,
+    the six calls of :data:`STEP_CALLS` on the k-th element of each iterable --
+
+        plant fmi2GetReal(vr_p_out) -> p_out[k]; controller fmi2SetReal(vr_c_in) <- c_in[k];
+        controller fmi2DoStep(times[k], h); controller fmi2GetReal(vr_c_out) -> c_out[k];
+        plant fmi2SetReal(vr_p_in) <- p_in[k]; plant fmi2DoStep(times[k], h)
+
+    -- with the six statuses checked once per step. Gauss-Seidel passes the same buffers as
+    ``p_out`` and ``c_in`` (and as ``c_out`` and ``p_in``); Jacobi passes the previous step's.
+    Stops at the shortest iterable. Returns None, or (times[k], the six statuses) of the first
+    step where a call returned fmi2Discard, fmi2Error or fmi2Fatal (nothing after it is called).
+    """
+    p_get, c_set, c_step = calls.p_get, calls.c_set, calls.c_step
+    c_get, p_set, p_step = calls.c_get, calls.p_set, calls.p_step
+    pc, cc, h, flag = calls.plant, calls.controller, calls.h, calls.no_set_prior
+    vr_p_out, n_p_out, vr_c_in, n_c_in = calls.vr_p_out, calls.n_p_out, calls.vr_c_in, calls.n_c_in
+    vr_c_out, n_c_out, vr_p_in, n_p_in = calls.vr_c_out, calls.n_c_out, calls.vr_p_in, calls.n_p_in
+    for t, po, ci, co, pi in zip(times, p_out, c_in, c_out, p_in):
+        s1 = p_get(pc, vr_p_out, n_p_out, po)
+        s2 = c_set(cc, vr_c_in, n_c_in, ci)
+        s3 = c_step(cc, t, h, flag)
+        s4 = c_get(cc, vr_c_out, n_c_out, co)
+        s5 = p_set(pc, vr_p_in, n_p_in, pi)
+        s6 = p_step(pc, t, h, flag)
+        if (s1 | s2 | s3 | s4 | s5 | s6) > 1:  # fmi2Discard, fmi2Error, fmi2Fatal
+            return t, (s1, s2, s3, s4, s5, s6)
+    return None
 
 
 @dataclass
@@ -303,12 +424,16 @@ class CoSimulation:
         rec_p = list(self.to_controller) + [n for n in (record_plant or []) if n not in self.to_controller]
         rec_c = list(self.to_plant) + [n for n in (record_controller or []) if n not in self.to_plant]
         n_p, n_c = len(rec_p), len(rec_c)
-        n_conn_c, n_conn_p = len(self.to_controller), len(self.to_plant)
-        # Value references as C arrays, passed to the FMI functions by address.
-        vr_p_out = (ctypes.c_uint * n_p)(*[p.vr(n) for n in rec_p])
-        vr_c_in = (ctypes.c_uint * n_conn_c)(*[c.vr(n) for n in self.to_controller])
-        vr_c_out = (ctypes.c_uint * n_c)(*[c.vr(n) for n in rec_c])
-        vr_p_in = (ctypes.c_uint * n_conn_p)(*[p.vr(n) for n in self.to_plant])
+        n_conn_c = len(self.to_controller)
+        calls = StepCalls.raw(
+            c.fmu,
+            p.fmu,
+            vr_p_out=[p.vr(n) for n in rec_p],
+            vr_c_in=[c.vr(n) for n in self.to_controller],
+            vr_c_out=[c.vr(n) for n in rec_c],
+            vr_p_in=[p.vr(n) for n in self.to_plant],
+            step=step,
+        )
         # The recording *is* the buffer: each step the plant's outputs are read straight into
         # row k of rows_p, whose first n_conn_c entries are then the controller's inputs, and
         # the controller's outputs into row k of rows_c, whose first n_conn_p entries are the
@@ -322,31 +447,14 @@ class CoSimulation:
         rows_p_ptr = [ptr(a) for a in range(base_p, base_p + stride_p * n_steps, stride_p)]
         rows_c_ptr = [ptr(a) for a in range(base_c, base_c + stride_c * n_steps, stride_c)]
         times_c = [ctypes.c_double(start + k * step) for k in range(n_steps)]
-        h = ctypes.c_double(step)
-        no_set_prior = ctypes.c_int(1)
-        sz_p, sz_c = ctypes.c_size_t(n_p), ctypes.c_size_t(n_c)
-        sz_conn_c, sz_conn_p = ctypes.c_size_t(n_conn_c), ctypes.c_size_t(n_conn_p)
 
-        c_get, c_set, c_step = _raw(c.fmu, "fmi2GetReal"), _raw(c.fmu, "fmi2SetReal"), _raw(c.fmu, "fmi2DoStep")
-        p_get, p_set, p_step = _raw(p.fmu, "fmi2GetReal"), _raw(p.fmu, "fmi2SetReal"), _raw(p.fmu, "fmi2DoStep")
-        cc, pc = ptr(c.fmu.component), ptr(p.fmu.component)
         error = None
         k = n_steps
         t = stop
-        statuses = None
         wall0 = time.perf_counter()
         if coupling == "gauss-seidel":
-            for tc, rp, rc in zip(times_c, rows_p_ptr, rows_c_ptr):
-                s1 = p_get(pc, vr_p_out, sz_p, rp)
-                s2 = c_set(cc, vr_c_in, sz_conn_c, rp)
-                s3 = c_step(cc, tc, h, no_set_prior)
-                s4 = c_get(cc, vr_c_out, sz_c, rc)
-                s5 = p_set(pc, vr_p_in, sz_conn_p, rc)
-                s6 = p_step(pc, tc, h, no_set_prior)
-                if (s1 | s2 | s3 | s4 | s5 | s6) > 1:  # fmi2Discard, fmi2Error, fmi2Fatal
-                    statuses = (s1, s2, s3, s4, s5, s6)
-                    t = tc.value
-                    break
+            # Each plant row feeds the controller and each controller row the plant, in place.
+            failed = run_steps(calls, times_c, rows_p_ptr, rows_p_ptr, rows_c_ptr, rows_c_ptr)
         else:
             # Jacobi: the plant steps on the controller outputs of the previous row. Before the
             # first step those are the controller's outputs after initialisation ("jacobi") or
@@ -354,28 +462,16 @@ class CoSimulation:
             zeros_p = np.zeros(max(n_conn_c, 1))
             before_c = np.zeros(n_c)
             if coupling == "jacobi":
-                c_get(cc, vr_c_out, sz_c, ptr(before_c.ctypes.data))
+                calls.c_get(calls.controller, calls.vr_c_out, calls.n_c_out, ptr(before_c.ctypes.data))
             first_c_in = ptr(zeros_p.ctypes.data) if coupling == "fmpy-jacobi" else rows_p_ptr[0]
             c_in_ptr = [first_c_in] + rows_p_ptr[1:]
             p_in_ptr = [ptr(before_c.ctypes.data)] + rows_c_ptr[:-1]
-            for tc, rp, rc, c_in, p_in in zip(times_c, rows_p_ptr, rows_c_ptr, c_in_ptr, p_in_ptr):
-                s1 = p_get(pc, vr_p_out, sz_p, rp)
-                s2 = c_set(cc, vr_c_in, sz_conn_c, c_in)
-                s3 = c_step(cc, tc, h, no_set_prior)
-                s4 = c_get(cc, vr_c_out, sz_c, rc)
-                s5 = p_set(pc, vr_p_in, sz_conn_p, p_in)
-                s6 = p_step(pc, tc, h, no_set_prior)
-                if (s1 | s2 | s3 | s4 | s5 | s6) > 1:
-                    statuses = (s1, s2, s3, s4, s5, s6)
-                    t = tc.value
-                    break
-        if statuses is not None:
+            failed = run_steps(calls, times_c, rows_p_ptr, c_in_ptr, rows_c_ptr, p_in_ptr)
+        if failed is not None:
+            tc, statuses = failed
+            t = tc.value
             k = int(round((t - start) / step))
-            for status, unit, fn in zip(
-                statuses,
-                ("plant", "controller", "controller", "controller", "plant", "plant"),
-                ("fmi2GetReal", "fmi2SetReal", "fmi2DoStep", "fmi2GetReal", "fmi2SetReal", "fmi2DoStep"),
-            ):
+            for status, (unit, fn) in zip(statuses, STEP_CALLS):
                 if status > 1:
                     slave = c if unit == "controller" else p
                     msgs = slave.error_messages() or [f"{fn} returned {STATUS[status] if status < len(STATUS) else status}"]
@@ -383,8 +479,8 @@ class CoSimulation:
                     break
         if error is None:
             t = stop
-            s1 = p_get(pc, vr_p_out, sz_p, ptr(base_p + stride_p * n_steps))
-            s2 = c_get(cc, vr_c_out, sz_c, ptr(base_c + stride_c * n_steps))
+            s1 = calls.p_get(calls.plant, calls.vr_p_out, calls.n_p_out, ptr(base_p + stride_p * n_steps))
+            s2 = calls.c_get(calls.controller, calls.vr_c_out, calls.n_c_out, ptr(base_c + stride_c * n_steps))
             if s1 > 1 or s2 > 1:
                 slave = p if s1 > 1 else c
                 error = FmuError(slave.name, "fmi2GetReal", t, slave.error_messages() or ["fmi2GetReal failed"])

@@ -1,8 +1,8 @@
-#!/usr/bin/env python3
-"""The Python half of ``scripts/bench`` (issue 8): the co-simulation master against its floor,
-whole Case 2 flights per algorithm, scaling, and the plain Python reference implementation;
-merged with the native figures of ``cargo bench --bench fmu_step`` into ONE table, printed and
-written as JSON (with the machine) to ``build/bench.json``.
+"""The Python half of ``scripts/bench`` (issue 8), ``python -m quadsim.bench`` (with ``scripts/``
+on ``PYTHONPATH``): the co-simulation master against its floor, whole Case 2 flights per
+algorithm, scaling, and the plain Python reference implementation; merged with the native
+figures of ``cargo bench -p closed_loop --bench fmu_step`` into ONE table, printed and written as
+JSON (with the machine) to ``build/bench.json``.
 
 This machine is shared and noisy, so every comparison is made within one run, interleaved
 (A, B, A, B, ...), and the figures are medians over the repetitions; ratios are medians of the
@@ -17,13 +17,14 @@ Figures
                    controller, fmi2GetReal controller outputs, fmi2SetReal plant inputs,
                    fmi2DoStep plant) on the same FMU instances, with every argument a
                    preallocated ctypes object and nothing else in the loop (no status check, no
-                   recording). To say where the master's time goes, the floor is also run with
-                   each of the master's extra duties added alone (status checks, a zero-copy
-                   recording, a copying recording, fmpy's per-call Python wrappers).
+                   recording). The master's loop is ``quadsim.master.run_steps``, the one
+                   stepping loop of the package; to say where the master's time goes, that loop
+                   is also flown on the floor's buffers without recording, and with the calls
+                   made through argtypes prototypes or through fmpy's per-call Python wrappers.
   real-time factor the whole Case 2 (60 s at 1 kHz) per algorithm through the master: 60 s
                    divided by the master's loop time (``Result.wall_seconds``).
   scaling          Monte Carlo runs (Case 2 with a different seed each) per second with 1 and 2
-                   workers: the Dask sweep of ``scripts/quadsim/sweep.py`` (issue 7) on local
+                   workers: the Dask sweep of ``scripts/quadsim/sweep/`` (issue 7) on local
                    clusters of 1 and 2 workers when it exists and works, and beside it (or
                    instead, said so in the table) a ``concurrent.futures`` process pool of 1 and 2
                    processes, each running independent co-simulations; with the CPU the machine's
@@ -42,6 +43,9 @@ import argparse
 import concurrent.futures
 import ctypes
 import datetime
+import importlib
+import importlib.util
+import itertools
 import json
 import multiprocessing
 import os
@@ -51,45 +55,42 @@ import statistics
 import subprocess
 import sys
 import time
+from collections.abc import Callable
+from typing import Any, cast
 
 import numpy as np
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "scripts"))
-sys.path.insert(0, str(ROOT / "tests" / "python"))
+from . import modeldesc
+from .build import CONTROLLER_FMU, PLANT_FMU
+from .master import CoSimulation, Slave, StepCalls, run_steps
 
-from quadsim.master import CoSimulation  # noqa: E402
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+REFERENCE_DIR = ROOT / "tests" / "python"  # reference_impl.py, the plain Python closed loop
 
-import reference_impl  # noqa: E402
-
-CONTROLLER_FMU = str(ROOT / "build" / "fmu" / "QuadrotorController.fmu")
-PLANT_FMU = str(ROOT / "build" / "fmu" / "QuadrotorPlant.fmu")
-
-ALGORITHMS = ["eso_rbf", "ladrc", "smc", "mftsmc", "adfoc"]
 CASE2_CONTROLLER = {"algorithm": "eso_rbf", "trajectory": "case2"}
 CASE2_PLANT = {"payload_model": "paper_case2", "wind_model": "paper_white_noise", "disturbance_onset": 25.0}
 # For the cost-against-size fits: the same, disturbed from the start (a stationary cost).
 STATIONARY_PLANT = {**CASE2_PLANT, "disturbance_onset": 0.0}
 
 
-def log(msg: str):
+def log(msg: str) -> None:
     print(f"bench: {msg}", file=sys.stderr, flush=True)
 
 
 # ---- the floor and its variants ------------------------------------------------------------
 
 
-def _plain(slave, name):
+def _plain(slave: Slave, name: str) -> Callable[..., int]:
     """A ctypes function object of our own for one FMI function of the slave's library (the
     library fmpy loaded: dlopen returns the same handle), without argtypes: every argument is
     passed as a ready ctypes object, so ctypes converts nothing per call."""
     lib = ctypes.CDLL(slave.fmu.dll._name)
     f = getattr(lib, name)
     f.restype = ctypes.c_int
-    return f
+    return cast("Callable[..., int]", f)
 
 
-def _prepare(sim, duration, step, controller_params, plant_params):
+def _prepare(sim: CoSimulation, duration: float, step: float, controller_params: dict, plant_params: dict) -> int:
     """Resets and initializes the master's own instances for a flight, as the master does."""
     c, p = sim.controller, sim.plant
     n = int(round(duration / step))
@@ -103,48 +104,47 @@ def _prepare(sim, duration, step, controller_params, plant_params):
     return n
 
 
-def floor_run(sim, duration, step, controller_params, plant_params, variant="floor"):
-    """One flight through a minimal loop on the master's own instances. ``variant`` "floor" is
-    the floor; the others add one of the duties a master has, alone, to say what each costs:
-      "argtypes"          the calls through ctypes prototypes with argtypes, the arguments plain
-                          Python ints (addresses) and floats converted by ctypes per call;
-      "status"            the six statuses checked;
-      "record_zero_copy"  the outputs read straight into row k of preallocated recording arrays
-                          (the connections addressed inside them), via pointer objects made
-                          before the loop;
-      "record_copy"       the two buffers copied into the recording with numpy each step;
-      "fmpy_calls"        the calls through fmpy's own Python wrappers (``fmu.fmi2GetReal`` ...);
-      "proposed"          floor + status checks + zero-copy recording: a complete master loop.
-    Returns (seconds of the loop alone, number of steps, final plant outputs); the proposed
-    loop's setup time (making its per-step time and per-row pointer objects) is left in
-    ``floor_run.setup``."""
+def floor_run(
+    sim: CoSimulation,
+    duration: float,
+    step: float,
+    controller_params: dict,
+    plant_params: dict,
+    variant: str = "floor",
+) -> tuple[float, int, list[float]]:
+    """One flight on the master's own instances, connections only (nothing else recorded).
+
+    ``variant`` "floor" is the floor: the six bare FMI calls per step, written out here, every
+    argument a preallocated ctypes object, no status check, no recording, one buffer per
+    direction. The others fly the master's own loop (:func:`quadsim.master.run_steps`) on that
+    floor's buffers, to say what the master's loop costs beside its recording:
+      "shared_loop"   the master's loop and call setup (:meth:`StepCalls.raw`: functions without
+                      argtypes, ctypes arguments), no recording: the status checks and the
+                      loop's per-step arguments;
+      "argtypes"      the same loop with the calls through ctypes prototypes with argtypes, the
+                      arguments plain Python ints (addresses) and floats converted per call;
+      "fmpy_calls"    the same loop with the calls through fmpy's own Python wrappers
+                      (``fmu.fmi2GetReal`` ...).
+    The master itself (:func:`master_run`) is the same loop recording into its rows.
+    Returns (seconds of the loop alone, number of steps, final plant outputs)."""
     n = _prepare(sim, duration, step, controller_params, plant_params)
-    setup = 0.0
     c, p = sim.controller, sim.plant
     to_c, to_p = sim.to_controller, sim.to_plant
     n_p, n_c = len(to_c), len(to_p)
-    vr_p_out = (ctypes.c_uint * n_p)(*[p.vr(v) for v in to_c])
-    vr_c_in = (ctypes.c_uint * n_p)(*[c.vr(v) for v in to_c])
-    vr_c_out = (ctypes.c_uint * n_c)(*[c.vr(v) for v in to_p])
-    vr_p_in = (ctypes.c_uint * n_c)(*[p.vr(v) for v in to_p])
+    vrs_p_out, vrs_c_in = [p.vr(v) for v in to_c], [c.vr(v) for v in to_c]
+    vrs_c_out, vrs_p_in = [c.vr(v) for v in to_p], [p.vr(v) for v in to_p]
+    vr_p_out = (ctypes.c_uint * n_p)(*vrs_p_out)
+    vr_c_in = (ctypes.c_uint * n_p)(*vrs_c_in)
+    vr_c_out = (ctypes.c_uint * n_c)(*vrs_c_out)
+    vr_p_in = (ctypes.c_uint * n_c)(*vrs_p_in)
     buf_p = (ctypes.c_double * n_p)()
     buf_c = (ctypes.c_double * n_c)()
     size_p, size_c = ctypes.c_size_t(n_p), ctypes.c_size_t(n_c)
     cc, pc = ctypes.c_void_p(c.fmu.component), ctypes.c_void_p(p.fmu.component)
     h, one = ctypes.c_double(step), ctypes.c_int(1)
-    t_times = time.perf_counter()
     times = [ctypes.c_double(k * step) for k in range(n)]
-    t_times = time.perf_counter() - t_times
     p_get, p_set, p_step = (_plain(p, f) for f in ("fmi2GetReal", "fmi2SetReal", "fmi2DoStep"))
     c_get, c_set, c_step = (_plain(c, f) for f in ("fmi2GetReal", "fmi2SetReal", "fmi2DoStep"))
-    dptr = ctypes.POINTER(ctypes.c_double)
-
-    def rows(count, width):
-        """A recording array and one pointer argument per row (ctypes.byref with an offset,
-        the cheapest pointer object to make: ~0.2 µs each on this machine)."""
-        arr = np.zeros((n + 1, width))
-        flat = (ctypes.c_double * arr.size).from_buffer(arr)
-        return arr, [ctypes.byref(flat, 8 * width * k) for k in range(count)]
 
     if variant == "floor":
         t0 = time.perf_counter()
@@ -156,99 +156,48 @@ def floor_run(sim, duration, step, controller_params, plant_params, variant="flo
             p_set(pc, vr_p_in, size_c, buf_c)
             p_step(pc, t, h, one)
         wall = time.perf_counter() - t0
-    elif variant == "argtypes":
-        gs = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p)
-        ds = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
-        pg, ps, pst = gs(("fmi2GetReal", p.fmu.dll)), gs(("fmi2SetReal", p.fmu.dll)), ds(("fmi2DoStep", p.fmu.dll))
-        cg, cs, cst = gs(("fmi2GetReal", c.fmu.dll)), gs(("fmi2SetReal", c.fmu.dll)), ds(("fmi2DoStep", c.fmu.dll))
-        ccc, ppc = c.fmu.component, p.fmu.component
-        a_po, a_ci, a_co, a_pi = (ctypes.addressof(a) for a in (vr_p_out, vr_c_in, vr_c_out, vr_p_in))
-        a_bp, a_bc = ctypes.addressof(buf_p), ctypes.addressof(buf_c)
-        ts = [k * step for k in range(n)]
-        t0 = time.perf_counter()
-        for t in ts:
-            pg(ppc, a_po, n_p, a_bp)
-            cs(ccc, a_ci, n_p, a_bp)
-            cst(ccc, t, step, 1)
-            cg(ccc, a_co, n_c, a_bc)
-            ps(ppc, a_pi, n_c, a_bc)
-            pst(ppc, t, step, 1)
-        wall = time.perf_counter() - t0
-    elif variant == "status":
-        t0 = time.perf_counter()
-        for t in times:
-            s1 = p_get(pc, vr_p_out, size_p, buf_p)
-            s2 = c_set(cc, vr_c_in, size_p, buf_p)
-            s3 = c_step(cc, t, h, one)
-            s4 = c_get(cc, vr_c_out, size_c, buf_c)
-            s5 = p_set(pc, vr_p_in, size_c, buf_c)
-            s6 = p_step(pc, t, h, one)
-            if (s1 | s2 | s3 | s4 | s5 | s6) > 1:
-                raise RuntimeError("an FMI call failed")
-        wall = time.perf_counter() - t0
-    elif variant == "record_zero_copy":
-        rows_p, rp = rows(n, n_p)
-        rows_c, rc = rows(n, n_c)
-        t0 = time.perf_counter()
-        for t, bp, bc in zip(times, rp, rc):
-            p_get(pc, vr_p_out, size_p, bp)
-            c_set(cc, vr_c_in, size_p, bp)
-            c_step(cc, t, h, one)
-            c_get(cc, vr_c_out, size_c, bc)
-            p_set(pc, vr_p_in, size_c, bc)
-            p_step(pc, t, h, one)
-        wall = time.perf_counter() - t0
-    elif variant == "proposed":
-        t_setup = time.perf_counter()
-        rows_p, rp = rows(n, n_p)
-        rows_c, rc = rows(n, n_c)
-        setup = time.perf_counter() - t_setup + t_times
-        t0 = time.perf_counter()
-        for t, bp, bc in zip(times, rp, rc):
-            s1 = p_get(pc, vr_p_out, size_p, bp)
-            s2 = c_set(cc, vr_c_in, size_p, bp)
-            s3 = c_step(cc, t, h, one)
-            s4 = c_get(cc, vr_c_out, size_c, bc)
-            s5 = p_set(pc, vr_p_in, size_c, bc)
-            s6 = p_step(pc, t, h, one)
-            if (s1 | s2 | s3 | s4 | s5 | s6) > 1:
-                raise RuntimeError("an FMI call failed")
-        wall = time.perf_counter() - t0
-    elif variant == "record_copy":
-        rows_p = np.zeros((n + 1, n_p))
-        rows_c = np.zeros((n + 1, n_c))
-        view_p = np.frombuffer(buf_p)
-        view_c = np.frombuffer(buf_c)
-        t0 = time.perf_counter()
-        for k, t in enumerate(times):
-            p_get(pc, vr_p_out, size_p, buf_p)
-            rows_p[k] = view_p
-            c_set(cc, vr_c_in, size_p, buf_p)
-            c_step(cc, t, h, one)
-            c_get(cc, vr_c_out, size_c, buf_c)
-            rows_c[k] = view_c
-            p_set(pc, vr_p_in, size_c, buf_c)
-            p_step(pc, t, h, one)
-        wall = time.perf_counter() - t0
-    elif variant == "fmpy_calls":
-        cf, pf = c.fmu, p.fmu
-        cg, cs, cst = cf.fmi2GetReal, cf.fmi2SetReal, cf.fmi2DoStep
-        pg, ps, pst = pf.fmi2GetReal, pf.fmi2SetReal, pf.fmi2DoStep
-        ccc, ppc = cf.component, pf.component
-        ptr_p, ptr_c = ctypes.cast(buf_p, dptr), ctypes.cast(buf_c, dptr)
-        ts = [k * step for k in range(n)]
-        t0 = time.perf_counter()
-        for t in ts:
-            pg(ppc, vr_p_out, n_p, ptr_p)
-            cs(ccc, vr_c_in, n_p, ptr_p)
-            cst(ccc, t, step, 1)
-            cg(ccc, vr_c_out, n_c, ptr_c)
-            ps(ppc, vr_p_in, n_c, ptr_c)
-            pst(ppc, t, step, 1)
-        wall = time.perf_counter() - t0
+        failed = None
     else:
-        raise ValueError(variant)
-    floor_run.setup = setup
+        step_times: list[Any] = times
+        bp: Any = buf_p
+        bc: Any = buf_c
+        if variant == "shared_loop":
+            calls = StepCalls.raw(c.fmu, p.fmu, vrs_p_out, vrs_c_in, vrs_c_out, vrs_p_in, step)
+        elif variant == "argtypes":
+            gs = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p)
+            ds = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
+            pd, cd = p.fmu.dll, c.fmu.dll
+            calls = StepCalls(
+                p_get=gs(("fmi2GetReal", pd)), c_set=gs(("fmi2SetReal", cd)), c_step=ds(("fmi2DoStep", cd)),
+                c_get=gs(("fmi2GetReal", cd)), p_set=gs(("fmi2SetReal", pd)), p_step=ds(("fmi2DoStep", pd)),
+                plant=p.fmu.component, controller=c.fmu.component,
+                vr_p_out=ctypes.addressof(vr_p_out), n_p_out=n_p, vr_c_in=ctypes.addressof(vr_c_in), n_c_in=n_p,
+                vr_c_out=ctypes.addressof(vr_c_out), n_c_out=n_c, vr_p_in=ctypes.addressof(vr_p_in), n_p_in=n_c,
+                h=step, no_set_prior=1,
+            )  # fmt: skip
+            step_times = [k * step for k in range(n)]
+            bp, bc = ctypes.addressof(buf_p), ctypes.addressof(buf_c)
+        elif variant == "fmpy_calls":
+            cf, pf = c.fmu, p.fmu
+            calls = StepCalls(
+                p_get=pf.fmi2GetReal, c_set=cf.fmi2SetReal, c_step=cf.fmi2DoStep,
+                c_get=cf.fmi2GetReal, p_set=pf.fmi2SetReal, p_step=pf.fmi2DoStep,
+                plant=pf.component, controller=cf.component,
+                vr_p_out=vr_p_out, n_p_out=n_p, vr_c_in=vr_c_in, n_c_in=n_p,
+                vr_c_out=vr_c_out, n_c_out=n_c, vr_p_in=vr_p_in, n_p_in=n_c,
+                h=step, no_set_prior=1,
+            )  # fmt: skip
+            step_times = [k * step for k in range(n)]
+            dptr = ctypes.POINTER(ctypes.c_double)
+            bp, bc = ctypes.cast(buf_p, dptr), ctypes.cast(buf_c, dptr)
+        else:
+            raise ValueError(variant)
+        rep = itertools.repeat  # one iterator per argument: zip draws from each once per step
+        t0 = time.perf_counter()
+        failed = run_steps(calls, step_times, rep(bp, n), rep(bp, n), rep(bc, n), rep(bc, n))
+        wall = time.perf_counter() - t0
+    if failed is not None:
+        raise RuntimeError(f"{variant}: an FMI call failed (statuses {failed[1]})")
     p_get(pc, vr_p_out, size_p, buf_p)
     final = list(buf_p)
     for s in (c, p):
@@ -422,13 +371,11 @@ def native_rows(table, native):
 
 
 VARIANTS = [
-    ("argtypes", "calls via argtypes prototypes (ints, floats)"),
-    ("status", "+ status checks"),
-    ("record_zero_copy", "+ zero-copy recording"),
-    ("record_copy", "+ numpy copy recording"),
-    ("fmpy_calls", "calls via fmpy's Python wrappers"),
-    ("proposed", "+ status + zero-copy rec. (proposed loop)"),
+    ("shared_loop", "the master's loop (run_steps), no recording"),
+    ("argtypes", "run_steps, calls via argtypes prototypes (ints, floats)"),
+    ("fmpy_calls", "run_steps, calls via fmpy's Python wrappers"),
 ]
+"""floor_run's variants: the master's one loop on the floor's buffers, three ways."""
 
 
 def native_step_us(native):
@@ -449,7 +396,6 @@ def master_vs_floor(table, raw, sim, duration, reps, native):
     per = {v: [] for v in ["floor", "master"] + [v for v, _ in VARIANTS]}
     rel = {v: [] for v in per}
     finals = {}
-    setups = []
     sim.run(0.05, 1e-3, controller_params=CASE2_CONTROLLER, plant_params=CASE2_PLANT)  # warm up
     for r in range(reps):
         this = {}
@@ -460,8 +406,6 @@ def master_vs_floor(table, raw, sim, duration, reps, native):
                 wall, n, final = floor_run(sim, duration, 1e-3, CASE2_CONTROLLER, CASE2_PLANT, v)
             this.setdefault(v, []).append(wall / n * 1e6)
             finals.setdefault(v, final)
-            if v == "proposed":
-                setups.append(floor_run.setup / n * 1e6)
         floor = min(this["floor"])
         for v in per:
             x = floor if v == "floor" else this[v][0]
@@ -473,8 +417,7 @@ def master_vs_floor(table, raw, sim, duration, reps, native):
     med = {v: statistics.median(x) for v, x in per.items()}
     ratio = {v: statistics.median(x) for v, x in rel.items()}
     raw["master_vs_floor"] = {"us_per_step": per, "relative_to_floor": rel, "median_us_per_step": med,
-                              "median_ratio": ratio, "same_final_state": same, "duration_s": duration,
-                              "proposed_setup_us_per_step": setups}
+                              "median_ratio": ratio, "same_final_state": same, "duration_s": duration}
     table.add("co-sim master, Case 2: per macro step", med["master"], "µs",
               detail=f"{reps} rounds of {duration:g} s; every loop ends in the same state: {same}")
     table.add("floor (6 bare FMI calls), same rounds", med["floor"], "µs")
@@ -484,9 +427,8 @@ def master_vs_floor(table, raw, sim, duration, reps, native):
                   detail=f"the rest, {med['floor'] - nat:.2f} µs, is Python and ctypes for the six calls")
     table.add("master / floor", ratio["master"], "x", op="<=", goal=1.2)
     for v, what in VARIANTS:
-        extra = f"; its setup (per-step ctypes objects) {statistics.median(setups):.2f} µs/step outside the loop" if v == "proposed" else ""
-        table.add(f"  floor {what}", ratio[v], "x floor",
-                  detail=f"{med[v]:.2f} µs/step, {statistics.median(a - b for a, b in zip(per[v], per['floor'])):+.2f} µs vs floor{extra}")
+        table.add(f"  {what}", ratio[v], "x floor",
+                  detail=f"{med[v]:.2f} µs/step, {statistics.median(a - b for a, b in zip(per[v], per['floor'])):+.2f} µs vs floor")
     return med
 
 
@@ -500,7 +442,7 @@ RTF_EXTRAS = [
 
 
 def real_time_factors(table, raw, sim, duration, reps):
-    configs = [(a, {"algorithm": a}, {}, True) for a in ALGORITHMS]
+    configs = [(a, {"algorithm": a}, {}, True) for a in modeldesc.algorithm_names(CONTROLLER_FMU)]
     configs += [(name, c, p, False) for name, c, p in RTF_EXTRAS]
     walls = {name: [] for name, _, _, _ in configs}
     for r in range(reps):
@@ -586,7 +528,7 @@ class _PoolRunner:
 
 
 class _DaskRunner:
-    """Sweeps of scripts/quadsim/sweep.py (issue 7) on LocalClusters of 1 and 2 Dask workers:
+    """Sweeps of scripts/quadsim/sweep/ (issue 7) on LocalClusters of 1 and 2 Dask workers:
     Case 2 flown by eso_rbf, one seed per run. The figure is the sweep's flight phase: the time
     between its log lines "sweep ...: ... to fly on K Dask worker(s)" (right before the flights)
     and "flew N flights in T s" (right after), leaving out shipping the FMUs and writing the
@@ -599,8 +541,8 @@ class _DaskRunner:
 
         from distributed import Client
 
-        from quadsim import scenarios as S
-        from quadsim import sweep as SW
+        from . import scenarios as S
+        from . import sweep as SW
 
         self.SW, self.sc = SW, S.load("case2")
         self.tmp = tempfile.mkdtemp(prefix="bench-sweep-")
@@ -660,20 +602,20 @@ class _DaskRunner:
 
 def scaling(table, raw, n_runs, duration, reps):
     """Monte Carlo runs per second with 1 and 2 workers: the Dask sweep of issue 7 when
-    scripts/quadsim/sweep.py is there (and works), and a plain process pool beside it, their
+    scripts/quadsim/sweep/ is there (and works), and a plain process pool beside it, their
     batches interleaved (Dask 1, Dask 2, pool 1, pool 2, ...) so that both see the same machine.
     The machine is shared: every batch also records the CPU other processes took meanwhile, and
     the speed-ups are given over all rounds (the figure) and over the quiet rounds alone."""
     raw["scaling"] = {"runs_per_batch": n_runs, "run_duration_s": duration}
     runners, dask_error = [], None
-    if (ROOT / "scripts" / "quadsim" / "sweep.py").exists():
+    if importlib.util.find_spec(f"{__package__}.sweep") is not None:
         try:
             runners.append(_DaskRunner())
         except Exception as e:  # another engineer's module, still being written: never fatal here
             dask_error = f"{type(e).__name__}: {e}"
             log(f"the Dask sweep could not be started ({dask_error}); measuring the process pool only")
     else:
-        dask_error = "scripts/quadsim/sweep.py absent"
+        dask_error = "scripts/quadsim/sweep/ absent"
     runners.append(_PoolRunner())
     res = {r.name: {w: {"rps": [], "whole": [], "flight_s": [], "others": [], "main": []} for w in (1, 2)}
            for r in runners}
@@ -717,7 +659,7 @@ def scaling(table, raw, n_runs, duration, reps):
         quiet = [q for k, q in enumerate(ratios)
                  if max(v[2]["others"][k], *v[1]["others"][k:k + 2]) < 0.1]
         targeted = dask or dask_error is not None
-        how = ("scripts/quadsim/sweep.py on LocalClusters" if dask else
+        how = ("scripts/quadsim/sweep/ on LocalClusters" if dask else
                "concurrent.futures process pool" + (f" (no Dask figure: {dask_error})" if dask_error else ", for comparison"))
         table.add(f"Monte Carlo runs/s, 1 {unit}", statistics.median(v[1]["rps"]), "1/s",
                   detail=f"{how}; {n_runs} Case 2 runs of {duration:g} s per batch, {len(ratios)} rounds")
@@ -778,6 +720,9 @@ def cost_fits(table, raw, sim, durations, steps, step_duration, reps):
 
 
 def python_baseline(table, raw, duration, reps, master_us, native):
+    if str(REFERENCE_DIR) not in sys.path:
+        sys.path.insert(0, str(REFERENCE_DIR))
+    reference_impl: Any = importlib.import_module("reference_impl")
     per = []
     for r in range(reps):
         t0 = time.perf_counter()
@@ -797,7 +742,7 @@ def python_baseline(table, raw, duration, reps, master_us, native):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--native", default=str(ROOT / "build" / "bench-native.json"),
-                    help="JSON written by `cargo bench --bench fmu_step -- --json PATH`")
+                    help="JSON written by `cargo bench -p closed_loop --bench fmu_step -- --json PATH`")
     ap.add_argument("--out", default=str(ROOT / "build" / "bench.json"))
     ap.add_argument("--quick", action="store_true", help="short flights, few repetitions (a smoke test)")
     args = ap.parse_args()
@@ -830,7 +775,8 @@ def main():
     pathlib.Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     pathlib.Path(args.out).write_text(json.dumps(out, indent=2, default=float) + "\n")
     print(f"written to {os.path.relpath(args.out, ROOT)}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

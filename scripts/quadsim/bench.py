@@ -225,8 +225,9 @@ def _worker_init(controller_fmu, plant_fmu):
 
 def _worker_run(args):
     duration, seed = args
-    res = _WORKER_SIM.run(duration, 1e-3, controller_params=CASE2_CONTROLLER,
-                          plant_params={**CASE2_PLANT, "seed": seed})
+    res = _WORKER_SIM.run(
+        duration, 1e-3, controller_params=CASE2_CONTROLLER, plant_params={**CASE2_PLANT, "seed": seed}
+    )
     return res.error is None, float(res["x"][-1]), res.wall_seconds
 
 
@@ -278,7 +279,7 @@ def machine_info():
     return {
         "cpu": cpu,
         "cores": os.cpu_count(),
-        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "kernel": platform.release(),
         "python": platform.python_version(),
         "numpy": np.__version__,
@@ -303,8 +304,18 @@ class Table:
             ratio = value / goal
             ok = value <= goal if op == "<=" else value >= goal
             verdict = "met" if ok else "MISSED"
-        self.rows.append({"figure": figure, "value": value, "unit": unit, "target": target,
-                          "ratio": ratio, "verdict": verdict, "detail": detail, "fmt": fmt})
+        self.rows.append(
+            {
+                "figure": figure,
+                "value": value,
+                "unit": unit,
+                "target": target,
+                "ratio": ratio,
+                "verdict": verdict,
+                "detail": detail,
+                "fmt": fmt,
+            }
+        )
 
     def verdict(self, verdict):
         self.rows[-1]["verdict"] = verdict
@@ -323,14 +334,18 @@ class Table:
         cols = ["figure", "value", "target", "ratio", "verdict"]
         cells = []
         for r in self.rows:
-            value = (format(r["value"], r["fmt"]) if r.get("fmt") else fmt(r["value"])) + (f" {r['unit']}" if r["unit"] else "")
+            value = (format(r["value"], r["fmt"]) if r.get("fmt") else fmt(r["value"])) + (
+                f" {r['unit']}" if r["unit"] else ""
+            )
             ratio = "" if r["ratio"] is None else f"{r['ratio']:.3g}"
             cells.append([r["figure"], value, r["target"] or "", ratio, r["verdict"] or ""])
         widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(cols)]
         line = "  ".join(c.ljust(w) for c, w in zip(cols, widths))
         out = [line, "  ".join("-" * w for w in widths)]
         for row in cells:
-            out.append("  ".join((c.ljust(w) if i in (0, 2, 4) else c.rjust(w)) for i, (c, w) in enumerate(zip(row, widths))))
+            out.append(
+                "  ".join((c.ljust(w) if i in (0, 2, 4) else c.rjust(w)) for i, (c, w) in enumerate(zip(row, widths)))
+            )
         return "\n".join(out)
 
 
@@ -343,11 +358,17 @@ def native_rows(table, native):
         alg, s, g = c["algorithm"], c["do_step"], c["do_step_set_get"]
         detail = f"p10 {s['p10_ns']:.0f}, p90 {s['p90_ns']:.0f} ns; n = {s['n']}"
         if alg == "eso_rbf":
-            table.add(f"controller {alg}: fmi2DoStep, 1 ms sample", s["median_ns"], "ns", op="<=", goal=300.0, detail=detail)
+            table.add(
+                f"controller {alg}: fmi2DoStep, 1 ms sample", s["median_ns"], "ns", op="<=", goal=300.0, detail=detail
+            )
         else:
             table.add(f"controller {alg}: fmi2DoStep, 1 ms sample", s["median_ns"], "ns", detail=detail)
-        table.add(f"controller {alg}: doStep + set 9 / get 4", g["median_ns"], "ns",
-                  detail=f"p10 {g['p10_ns']:.0f}, p90 {g['p90_ns']:.0f} ns; batch mean {c['batch_mean_ns']:.0f} ns")
+        table.add(
+            f"controller {alg}: doStep + set 9 / get 4",
+            g["median_ns"],
+            "ns",
+            detail=f"p10 {g['p10_ns']:.0f}, p90 {g['p90_ns']:.0f} ns; batch mean {c['batch_mean_ns']:.0f} ns",
+        )
     paper = {"none", "paper_case1+white_noise", "paper_case2+white_noise"}
     for p in native.get("plant", []):
         name, s, g = p["disturbance"], p["do_step"], p["do_step_set_get"]
@@ -361,12 +382,21 @@ def native_rows(table, native):
             table.add(f"plant {name}: fmi2DoStep, 1 ms", s["median_ns"], "ns", detail=detail)
     for a in native.get("adfoc_memory", []):
         s = a["do_step"]
-        table.add(f"adfoc, memory {a['memory_length']}: fmi2DoStep", s["median_ns"], "ns",
-                  detail=f"p10 {s['p10_ns']:.0f}, p90 {s['p90_ns']:.0f} ns (memory full)")
+        table.add(
+            f"adfoc, memory {a['memory_length']}: fmi2DoStep",
+            s["median_ns"],
+            "ns",
+            detail=f"p10 {s['p10_ns']:.0f}, p90 {s['p90_ns']:.0f} ns (memory full)",
+        )
     f = native.get("adfoc_memory_fit")
     if f:
-        table.add("adfoc cost per memory sample (fit, 3 axes)", f["slope_ns_per_sample"], "ns", "linear",
-                  detail=f"{f['intercept_ns']:.0f} ns + {f['slope_ns_per_sample']:.3f} ns x length")
+        table.add(
+            "adfoc cost per memory sample (fit, 3 axes)",
+            f["slope_ns_per_sample"],
+            "ns",
+            "linear",
+            detail=f"{f['intercept_ns']:.0f} ns + {f['slope_ns_per_sample']:.3f} ns x length",
+        )
         table.add("adfoc cost vs memory length: R²", f["r2"], "", fmt=".5f")
 
 
@@ -411,24 +441,44 @@ def master_vs_floor(table, raw, sim, duration, reps, native):
             x = floor if v == "floor" else this[v][0]
             per[v].append(x)
             rel[v].append(x / floor)
-        log(f"master vs floor, round {r + 1}/{reps}: master {per['master'][-1]:.2f} µs/step, "
-            f"floor {this['floor'][0]:.2f} and {this['floor'][1]:.2f}")
+        log(
+            f"master vs floor, round {r + 1}/{reps}: master {per['master'][-1]:.2f} µs/step, "
+            f"floor {this['floor'][0]:.2f} and {this['floor'][1]:.2f}"
+        )
     same = all(np.array_equal(finals[v], finals["floor"]) for v in per)
     med = {v: statistics.median(x) for v, x in per.items()}
     ratio = {v: statistics.median(x) for v, x in rel.items()}
-    raw["master_vs_floor"] = {"us_per_step": per, "relative_to_floor": rel, "median_us_per_step": med,
-                              "median_ratio": ratio, "same_final_state": same, "duration_s": duration}
-    table.add("co-sim master, Case 2: per macro step", med["master"], "µs",
-              detail=f"{reps} rounds of {duration:g} s; every loop ends in the same state: {same}")
+    raw["master_vs_floor"] = {
+        "us_per_step": per,
+        "relative_to_floor": rel,
+        "median_us_per_step": med,
+        "median_ratio": ratio,
+        "same_final_state": same,
+        "duration_s": duration,
+    }
+    table.add(
+        "co-sim master, Case 2: per macro step",
+        med["master"],
+        "µs",
+        detail=f"{reps} rounds of {duration:g} s; every loop ends in the same state: {same}",
+    )
     table.add("floor (6 bare FMI calls), same rounds", med["floor"], "µs")
     nat = native_step_us(native)
     if nat is not None:
-        table.add("  of which native work (cargo bench figures)", nat, "µs",
-                  detail=f"the rest, {med['floor'] - nat:.2f} µs, is Python and ctypes for the six calls")
+        table.add(
+            "  of which native work (cargo bench figures)",
+            nat,
+            "µs",
+            detail=f"the rest, {med['floor'] - nat:.2f} µs, is Python and ctypes for the six calls",
+        )
     table.add("master / floor", ratio["master"], "x", op="<=", goal=1.2)
     for v, what in VARIANTS:
-        table.add(f"  {what}", ratio[v], "x floor",
-                  detail=f"{med[v]:.2f} µs/step, {statistics.median(a - b for a, b in zip(per[v], per['floor'])):+.2f} µs vs floor")
+        table.add(
+            f"  {what}",
+            ratio[v],
+            "x floor",
+            detail=f"{med[v]:.2f} µs/step, {statistics.median(a - b for a, b in zip(per[v], per['floor'])):+.2f} µs vs floor",
+        )
     return med
 
 
@@ -447,7 +497,9 @@ def real_time_factors(table, raw, sim, duration, reps):
     walls = {name: [] for name, _, _, _ in configs}
     for r in range(reps):
         for name, c, p, _ in configs:
-            res = sim.run(duration, 1e-3, controller_params={**CASE2_CONTROLLER, **c}, plant_params={**CASE2_PLANT, **p})
+            res = sim.run(
+                duration, 1e-3, controller_params={**CASE2_CONTROLLER, **c}, plant_params={**CASE2_PLANT, **p}
+            )
             if res.error is not None:
                 raise RuntimeError(f"{name}: {res.error}")
             walls[name].append(res.wall_seconds)
@@ -506,8 +558,12 @@ class _PoolRunner:
 
     def __init__(self):
         ctx = multiprocessing.get_context("spawn")
-        self.pools = {w: concurrent.futures.ProcessPoolExecutor(max_workers=w, mp_context=ctx, initializer=_worker_init,
-                                                                initargs=(CONTROLLER_FMU, PLANT_FMU)) for w in (1, 2)}
+        self.pools = {
+            w: concurrent.futures.ProcessPoolExecutor(
+                max_workers=w, mp_context=ctx, initializer=_worker_init, initargs=(CONTROLLER_FMU, PLANT_FMU)
+            )
+            for w in (1, 2)
+        }
         for w, pool in self.pools.items():  # start the workers (FMUs extracted, instances made)
             list(pool.map(_worker_run, [(0.05, 0)] * w))
 
@@ -553,8 +609,9 @@ class _DaskRunner:
                 self.clients[w] = Client(self.clusters[w], set_as_default=False)
             for w in (1, 2):
                 sw = SW.Sweep(self.sc, ["eso_rbf"], w, 0.5, 1e-3, 999, [], CONTROLLER_FMU, PLANT_FMU)
-                SW.run_sweep(sw, os.path.join(self.tmp, f"warm{w}"), client=self.clients[w], progress=False,
-                             log=lambda m: None)
+                SW.run_sweep(
+                    sw, os.path.join(self.tmp, f"warm{w}"), client=self.clients[w], progress=False, log=lambda m: None
+                )
         except BaseException:
             self.close()
             raise
@@ -570,8 +627,13 @@ class _DaskRunner:
         t0 = time.perf_counter()
         out = os.path.join(self.tmp, f"s{self.count}")
         me = [os.getpid()]
-        SW.run_sweep(sw, out, client=self.clients[w], progress=False,
-                     log=lambda msg: lines.append((time.perf_counter(), msg, _cpu_of(me))))
+        SW.run_sweep(
+            sw,
+            out,
+            client=self.clients[w],
+            progress=False,
+            log=lambda msg: lines.append((time.perf_counter(), msg, _cpu_of(me))),
+        )
         dt = time.perf_counter() - t0
         import csv
 
@@ -617,8 +679,9 @@ def scaling(table, raw, n_runs, duration, reps):
     else:
         dask_error = "scripts/quadsim/sweep/ absent"
     runners.append(_PoolRunner())
-    res = {r.name: {w: {"rps": [], "whole": [], "flight_s": [], "others": [], "main": []} for w in (1, 2)}
-           for r in runners}
+    res = {
+        r.name: {w: {"rps": [], "whole": [], "flight_s": [], "others": [], "main": []} for w in (1, 2)} for r in runners
+    }
     seed = 1
     try:
         for k in range(reps):
@@ -643,8 +706,10 @@ def scaling(table, raw, n_runs, duration, reps):
                     d["flight_s"].append(flight)
                     d["others"].append(cw.others)
                     d["main"].append(getattr(r, "main_cores", cw.main))
-            log(f"scaling, round {k + 1}/{reps}: " + "; ".join(
-                f"{n}: {v[1]['rps'][-1]:.2f} and {v[2]['rps'][-1]:.2f} runs/s" for n, v in res.items()))
+            log(
+                f"scaling, round {k + 1}/{reps}: "
+                + "; ".join(f"{n}: {v[1]['rps'][-1]:.2f} and {v[2]['rps'][-1]:.2f} runs/s" for n, v in res.items())
+            )
     finally:
         for r in runners:
             r.close()
@@ -655,34 +720,59 @@ def scaling(table, raw, n_runs, duration, reps):
         # Each 2-worker batch against the mean of the 1-worker batches just before and just after
         # it (the next round's), so that a slow drift of the machine cancels.
         one, two = v[1]["rps"], v[2]["rps"]
-        ratios = [b / statistics.fmean(one[k:k + 2]) for k, b in enumerate(two)]
-        quiet = [q for k, q in enumerate(ratios)
-                 if max(v[2]["others"][k], *v[1]["others"][k:k + 2]) < 0.1]
+        ratios = [b / statistics.fmean(one[k : k + 2]) for k, b in enumerate(two)]
+        quiet = [q for k, q in enumerate(ratios) if max(v[2]["others"][k], *v[1]["others"][k : k + 2]) < 0.1]
         targeted = dask or dask_error is not None
-        how = ("scripts/quadsim/sweep/ on LocalClusters" if dask else
-               "concurrent.futures process pool" + (f" (no Dask figure: {dask_error})" if dask_error else ", for comparison"))
-        table.add(f"Monte Carlo runs/s, 1 {unit}", statistics.median(v[1]["rps"]), "1/s",
-                  detail=f"{how}; {n_runs} Case 2 runs of {duration:g} s per batch, {len(ratios)} rounds")
+        how = (
+            "scripts/quadsim/sweep/ on LocalClusters"
+            if dask
+            else "concurrent.futures process pool"
+            + (f" (no Dask figure: {dask_error})" if dask_error else ", for comparison")
+        )
+        table.add(
+            f"Monte Carlo runs/s, 1 {unit}",
+            statistics.median(v[1]["rps"]),
+            "1/s",
+            detail=f"{how}; {n_runs} Case 2 runs of {duration:g} s per batch, {len(ratios)} rounds",
+        )
         table.add(f"Monte Carlo runs/s, 2 {units}", statistics.median(v[2]["rps"]), "1/s")
         fig = f"speed-up with 2 {units}"
-        detail = ", ".join(f"{x:.2f}" for x in ratios) + " per round (2-worker batch / mean of the 1-worker batches around it)"
+        detail = (
+            ", ".join(f"{x:.2f}" for x in ratios)
+            + " per round (2-worker batch / mean of the 1-worker batches around it)"
+        )
         if targeted:
             table.add(fig, statistics.median(ratios), "x", op=">=", goal=1.8, detail=detail)
         else:
             table.add("  " + fig, statistics.median(ratios), "x", detail=detail)
         if quiet:
-            table.add(f"  {fig}, quiet rounds only ({len(quiet)})", statistics.median(quiet), "x",
-                      detail="rounds where other processes took < 0.1 core")
+            table.add(
+                f"  {fig}, quiet rounds only ({len(quiet)})",
+                statistics.median(quiet),
+                "x",
+                detail="rounds where other processes took < 0.1 core",
+            )
         slow = statistics.median(b / a for a, b in zip(v[1]["flight_s"], v[2]["flight_s"]))
-        table.add(f"  one flight's own time, 2 vs 1 {units}", slow, "x",
-                  detail=f"{statistics.median(v[1]['flight_s']):.3f} s vs {statistics.median(v[2]['flight_s']):.3f} s "
-                  "inside the worker: both cores busy slow each flight down")
-        table.add(f"  other processes' CPU during the 2-{unit.split()[-1]} batches (median)",
-                  round(statistics.median(v[2]["others"]), 2), "cores")
+        table.add(
+            f"  one flight's own time, 2 vs 1 {units}",
+            slow,
+            "x",
+            detail=f"{statistics.median(v[1]['flight_s']):.3f} s vs {statistics.median(v[2]['flight_s']):.3f} s "
+            "inside the worker: both cores busy slow each flight down",
+        )
+        table.add(
+            f"  other processes' CPU during the 2-{unit.split()[-1]} batches (median)",
+            round(statistics.median(v[2]["others"]), 2),
+            "cores",
+        )
         if dask:
-            table.add("  Dask scheduler + client (this process) CPU, 2 workers", round(statistics.median(v[2]["main"]), 2),
-                      "cores", detail=f"during the flights; {statistics.median(v[1]['main']):.2f} with 1 worker; "
-                      "it shares the 2 cores with the workers")
+            table.add(
+                "  Dask scheduler + client (this process) CPU, 2 workers",
+                round(statistics.median(v[2]["main"]), 2),
+                "cores",
+                detail=f"during the flights; {statistics.median(v[1]['main']):.2f} with 1 worker; "
+                "it shares the 2 cores with the workers",
+            )
 
 
 def cost_fits(table, raw, sim, durations, steps, step_duration, reps):
@@ -701,22 +791,46 @@ def cost_fits(table, raw, sim, durations, steps, step_duration, reps):
         log(f"cost fits, round {r + 1}/{reps}")
     wd = [statistics.median(by_d[d]) for d in durations]
     a, b, r2 = fit_line(durations, wd)
-    table.add("run cost vs duration: slope", b * 1e3, "ms/s", "linear",
-              detail="durations " + ", ".join(f"{d:g}" for d in durations) + " s: "
-              + ", ".join(f"{w * 1e3:.0f}" for w in wd) + f" ms; intercept {a * 1e3:.2f} ms")
+    table.add(
+        "run cost vs duration: slope",
+        b * 1e3,
+        "ms/s",
+        "linear",
+        detail="durations "
+        + ", ".join(f"{d:g}" for d in durations)
+        + " s: "
+        + ", ".join(f"{w * 1e3:.0f}" for w in wd)
+        + f" ms; intercept {a * 1e3:.2f} ms",
+    )
     table.add("run cost vs duration: R²", r2, "", ">= 0.99 (linear)", fmt=".5f")
     table.verdict("met" if r2 >= 0.99 else "MISSED")
     nsteps = [round(step_duration / h) for h in steps]
     wh = [statistics.median(by_h[h]) for h in steps]
     a2, b2, r22 = fit_line(nsteps, wh)
-    table.add(f"run cost vs comm. step ({step_duration:g} s): per macro step", b2 * 1e6, "µs", "linear",
-              detail="h = " + ", ".join(f"{h * 1e3:g}" for h in steps) + " ms: "
-              + ", ".join(f"{w * 1e3:.0f}" for w in wh) + f" ms; intercept (step-independent work) {a2 * 1e3:.1f} ms")
+    table.add(
+        f"run cost vs comm. step ({step_duration:g} s): per macro step",
+        b2 * 1e6,
+        "µs",
+        "linear",
+        detail="h = "
+        + ", ".join(f"{h * 1e3:g}" for h in steps)
+        + " ms: "
+        + ", ".join(f"{w * 1e3:.0f}" for w in wh)
+        + f" ms; intercept (step-independent work) {a2 * 1e3:.1f} ms",
+    )
     table.add("run cost vs number of macro steps: R²", r22, "", ">= 0.99 (linear)", fmt=".5f")
     table.verdict("met" if r22 >= 0.99 else "MISSED")
-    raw["cost_vs_duration"] = {"durations_s": durations, "wall_seconds": by_d, "fit": {"intercept_s": a, "slope": b, "r2": r2}}
-    raw["cost_vs_step"] = {"steps_s": steps, "duration_s": step_duration, "wall_seconds": {str(h): v for h, v in by_h.items()},
-                           "fit": {"intercept_s": a2, "slope_s_per_step": b2, "r2": r22}}
+    raw["cost_vs_duration"] = {
+        "durations_s": durations,
+        "wall_seconds": by_d,
+        "fit": {"intercept_s": a, "slope": b, "r2": r2},
+    }
+    raw["cost_vs_step"] = {
+        "steps_s": steps,
+        "duration_s": step_duration,
+        "wall_seconds": {str(h): v for h, v in by_h.items()},
+        "fit": {"intercept_s": a2, "slope_s_per_step": b2, "r2": r22},
+    }
 
 
 def python_baseline(table, raw, duration, reps, master_us, native):
@@ -724,25 +838,36 @@ def python_baseline(table, raw, duration, reps, master_us, native):
         sys.path.insert(0, str(REFERENCE_DIR))
     reference_impl: Any = importlib.import_module("reference_impl")
     per = []
-    for r in range(reps):
+    for _ in range(reps):
         t0 = time.perf_counter()
         reference_impl.fly(duration, payload=True, wind=True, onset=0.0)
         per.append((time.perf_counter() - t0) / (duration / reference_impl.DT) * 1e6)
     us = statistics.median(per)
     raw["python_reference"] = {"duration_s": duration, "us_per_step": per}
-    table.add("Python reference (plain numpy): per 1 ms step", us, "µs",
-              detail=f"tests/python/reference_impl.py, Case 2 disturbed, {reps} x {duration:g} s")
+    table.add(
+        "Python reference (plain numpy): per 1 ms step",
+        us,
+        "µs",
+        detail=f"tests/python/reference_impl.py, Case 2 disturbed, {reps} x {duration:g} s",
+    )
     table.add("  Python reference / FMU co-sim (master)", us / master_us, "x")
     nat = native_step_us(native)
     if nat is not None:
-        table.add("  Python reference / native FMUs (in-process)", us / nat, "x",
-                  detail=f"native eso_rbf + plant paper_case2 steps with set/get: {nat:.2f} µs")
+        table.add(
+            "  Python reference / native FMUs (in-process)",
+            us / nat,
+            "x",
+            detail=f"native eso_rbf + plant paper_case2 steps with set/get: {nat:.2f} µs",
+        )
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--native", default=str(ROOT / "build" / "bench-native.json"),
-                    help="JSON written by `cargo bench -p closed_loop --bench fmu_step -- --json PATH`")
+    ap.add_argument(
+        "--native",
+        default=str(ROOT / "build" / "bench-native.json"),
+        help="JSON written by `cargo bench -p closed_loop --bench fmu_step -- --json PATH`",
+    )
     ap.add_argument("--out", default=str(ROOT / "build" / "bench.json"))
     ap.add_argument("--quick", action="store_true", help="short flights, few repetitions (a smoke test)")
     args = ap.parse_args()
@@ -760,15 +885,24 @@ def main():
     with CoSimulation(CONTROLLER_FMU, PLANT_FMU) as sim:
         med = master_vs_floor(table, raw, sim, duration=10.0 if q else 60.0, reps=2 if q else 7, native=native)
         real_time_factors(table, raw, sim, duration=10.0 if q else 60.0, reps=1 if q else 3)
-        cost_fits(table, raw, sim, durations=[5.0, 10.0, 20.0, 40.0] if not q else [1.0, 2.0, 4.0, 8.0],
-                  steps=[1e-3, 2e-3, 5e-3, 10e-3], step_duration=4.0 if q else 20.0, reps=1 if q else 5)
+        cost_fits(
+            table,
+            raw,
+            sim,
+            durations=[5.0, 10.0, 20.0, 40.0] if not q else [1.0, 2.0, 4.0, 8.0],
+            steps=[1e-3, 2e-3, 5e-3, 10e-3],
+            step_duration=4.0 if q else 20.0,
+            reps=1 if q else 5,
+        )
     scaling(table, raw, n_runs=4 if q else 8, duration=5.0 if q else 60.0, reps=1 if q else 5)
     python_baseline(table, raw, duration=0.5 if q else 2.0, reps=1 if q else 3, master_us=med["master"], native=native)
 
     machine["load_average_end"] = list(os.getloadavg())
     text = table.render()
-    head = (f"Benchmarks (issue 8) on {machine['cpu']}, {machine['cores']} cores, {machine['date']}; "
-            f"load average {machine['load_average_start'][0]:.2f} at start, {machine['load_average_end'][0]:.2f} at end")
+    head = (
+        f"Benchmarks (issue 8) on {machine['cpu']}, {machine['cores']} cores, {machine['date']}; "
+        f"load average {machine['load_average_start'][0]:.2f} at start, {machine['load_average_end'][0]:.2f} at end"
+    )
     print(head)
     print(text)
     out = {"machine": machine, "quick": q, "rows": table.rows, "native": native, "python": raw, "table": text}

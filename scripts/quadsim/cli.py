@@ -15,7 +15,6 @@ import math
 import os
 import shlex
 import sys
-
 from typing import TYPE_CHECKING
 
 from . import modeldesc
@@ -140,20 +139,48 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="fly a scenario, print the table, write DIR")
     r.add_argument("scenario", metavar="SCENARIO", help="case1, case2, case3, experiment (or a scenario .json file)")
     r.add_argument("--algorithms", metavar="A,B|all", help="comma-separated algorithms (default: all)")
-    r.add_argument("--duration", type=_positive("--duration"), metavar="S", help="flight time, s (default: the scenario's, 60)")
-    r.add_argument("--step", type=_positive("--step"), metavar="S", help="communication step, s (default: the scenario's, 0.001)")
+    r.add_argument(
+        "--duration", type=_positive("--duration"), metavar="S", help="flight time, s (default: the scenario's, 60)"
+    )
+    r.add_argument(
+        "--step", type=_positive("--step"), metavar="S", help="communication step, s (default: the scenario's, 0.001)"
+    )
     r.add_argument("--out", metavar="DIR", help="output folder (default: results/SCENARIO)")
-    r.add_argument("--seed", type=_seed, metavar="N", help="seed of the plant's random processes (default: the scenario's, 1)")
-    r.add_argument("--onset", type=_nonnegative("--onset"), metavar="S",
-                   help="move the disturbance onset (and the after-onset window), s; for short runs (default: the scenario's)")
-    r.add_argument("--engine", choices=ENGINES, default="master",
-                   help="master: our Gauss-Seidel fmpy master (default); ssp: build/fmu/QuadrotorSystem.ssp through fmpy.ssp.simulate_ssp (Jacobi, slow)")
-    r.add_argument("--coupling", choices=("gauss-seidel", "jacobi", "fmpy-jacobi"), default="gauss-seidel",
-                   help="master engine: coupling order (default gauss-seidel; fmpy-jacobi reproduces fmpy.ssp.simulate_ssp exactly)")
-    r.add_argument("--set", action="append", metavar="UNIT.NAME=VALUE", dest="sets",
-                   help="override a parameter for every algorithm, e.g. controller.gamma=100 or plant.measurement_noise=false (repeatable)")
-    r.add_argument("--csv-step", type=_positive("--csv-step"), default=0.01, metavar="S",
-                   help="sample interval of the CSV time series and figures, s (default 0.01; metrics always use every step)")
+    r.add_argument(
+        "--seed", type=_seed, metavar="N", help="seed of the plant's random processes (default: the scenario's, 1)"
+    )
+    r.add_argument(
+        "--onset",
+        type=_nonnegative("--onset"),
+        metavar="S",
+        help="move the disturbance onset (and the after-onset window), s; for short runs (default: the scenario's)",
+    )
+    r.add_argument(
+        "--engine",
+        choices=ENGINES,
+        default="master",
+        help="master: our Gauss-Seidel fmpy master (default); ssp: build/fmu/QuadrotorSystem.ssp through fmpy.ssp.simulate_ssp (Jacobi, slow)",
+    )
+    r.add_argument(
+        "--coupling",
+        choices=("gauss-seidel", "jacobi", "fmpy-jacobi"),
+        default="gauss-seidel",
+        help="master engine: coupling order (default gauss-seidel; fmpy-jacobi reproduces fmpy.ssp.simulate_ssp exactly)",
+    )
+    r.add_argument(
+        "--set",
+        action="append",
+        metavar="UNIT.NAME=VALUE",
+        dest="sets",
+        help="override a parameter for every algorithm, e.g. controller.gamma=100 or plant.measurement_noise=false (repeatable)",
+    )
+    r.add_argument(
+        "--csv-step",
+        type=_positive("--csv-step"),
+        default=0.01,
+        metavar="S",
+        help="sample interval of the CSV time series and figures, s (default 0.01; metrics always use every step)",
+    )
     r.add_argument("--no-figures", action="store_true", help="skip the PNG figures (report.md still written)")
     r.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     s = sub.add_parser("summary", help="print the tables of finished runs (DIR/metrics.json)")
@@ -234,11 +261,24 @@ def cmd_run(args, parser, argv) -> int:
 
         ssp_path = ensure_ssp(controller_fmu, plant_fmu)
     log = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
-    log(f"{sc.name}: {', '.join(algorithms)}; {duration:g} s at {step:g} s, seed {args.seed if args.seed is not None else sc.seed}, engine {args.engine}")
+    log(
+        f"{sc.name}: {', '.join(algorithms)}; {duration:g} s at {step:g} s, seed {args.seed if args.seed is not None else sc.seed}, engine {args.engine}"
+    )
     sr = runner.run_scenario(
-        sc, algorithms, controller_fmu, plant_fmu, out,
-        duration=duration, step=step, seed=args.seed, engine=args.engine, sets=sets,
-        csv_step=args.csv_step, ssp_path=ssp_path, log=log, coupling=args.coupling,
+        sc,
+        algorithms,
+        controller_fmu,
+        plant_fmu,
+        out,
+        duration=duration,
+        step=step,
+        seed=args.seed,
+        engine=args.engine,
+        sets=sets,
+        csv_step=args.csv_step,
+        ssp_path=ssp_path,
+        log=log,
+        coupling=args.coupling,
     )
     figures = [] if args.no_figures else report.make_figures(sr)
     command = "scripts/fly " + " ".join(shlex.quote(a) for a in argv)
@@ -248,7 +288,10 @@ def cmd_run(args, parser, argv) -> int:
     if sr.errors:
         for alg, e in sr.metrics["errors"].items():
             t = "?" if e["time"] is None else f"{e['time']:.6g}"
-            print(f"quadsim: FMU error: {alg} at t = {t} s in {e['unit']}.{e['function']}: {e['message']}", file=sys.stderr)
+            print(
+                f"quadsim: FMU error: {alg} at t = {t} s in {e['unit']}.{e['function']}: {e['message']}",
+                file=sys.stderr,
+            )
         return 1
     return 0
 

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 from typing import Any, cast
 
 import numpy as np
-from fmpy import extract, read_model_description
+from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
     FMU2Slave,
@@ -43,8 +43,6 @@ from fmpy.fmi2 import (
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
 )
-
-from fmpy import calloc, free
 
 try:
     from fmpy.logging import addLoggerProxy
@@ -67,7 +65,7 @@ class FmuError(RuntimeError):
         super().__init__(f"{unit}: {function} failed at t = {t:.6g} s: {last}")
 
 
-_SLAVES: "weakref.WeakValueDictionary[int, Slave]" = weakref.WeakValueDictionary()
+_SLAVES: weakref.WeakValueDictionary[int, Slave] = weakref.WeakValueDictionary()
 _NEXT_ID = itertools.count(1)
 
 
@@ -177,16 +175,20 @@ class Slave:
             v = self.variables[name]
             vr = [v.valueReference]
             if v.type == "Real":
-                self._call("fmi2SetReal", lambda: self.fmu.setReal(vr, [float(value)]), self.time)
+                self._call("fmi2SetReal", lambda vr=vr, value=value: self.fmu.setReal(vr, [float(value)]), self.time)
             elif v.type in ("Integer", "Enumeration"):
                 if isinstance(value, str):
                     items = {i.name: i.value for i in v.declaredType.items}
                     if value not in items:
                         raise KeyError(f"{name}: {value!r} is not one of {sorted(items)}")
                     value = items[value]
-                self._call("fmi2SetInteger", lambda: self.fmu.setInteger(vr, [int(value)]), self.time)
+                self._call(
+                    "fmi2SetInteger", lambda vr=vr, value=value: self.fmu.setInteger(vr, [int(value)]), self.time
+                )
             elif v.type == "Boolean":
-                self._call("fmi2SetBoolean", lambda: self.fmu.setBoolean(vr, [bool(value)]), self.time)
+                self._call(
+                    "fmi2SetBoolean", lambda vr=vr, value=value: self.fmu.setBoolean(vr, [bool(value)]), self.time
+                )
             else:
                 raise TypeError(f"{name}: variables of type {v.type} are not supported")
 
@@ -474,7 +476,9 @@ class CoSimulation:
             for status, (unit, fn) in zip(statuses, STEP_CALLS):
                 if status > 1:
                     slave = c if unit == "controller" else p
-                    msgs = slave.error_messages() or [f"{fn} returned {STATUS[status] if status < len(STATUS) else status}"]
+                    msgs = slave.error_messages() or [
+                        f"{fn} returned {STATUS[status] if status < len(STATUS) else status}"
+                    ]
                     error = FmuError(slave.name, fn, t, msgs)
                     break
         if error is None:

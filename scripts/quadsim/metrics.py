@@ -36,16 +36,24 @@ def compute(result, algorithm: str, duration: float, step: float, onset: float) 
     t = result.time
     keep = sample_mask(t, duration, step)
     after = keep & (t >= onset - ONSET_TOL)
-    out = {k: {} for k in (
-        "rmse", "mean_abs_error", "max_abs_error",
-        "rmse_after_onset", "mean_abs_error_after_onset", "max_abs_error_after_onset",
-        "disturbance_estimate_rmse",
-    )}
+    out = {
+        k: {}
+        for k in (
+            "rmse",
+            "mean_abs_error",
+            "max_abs_error",
+            "rmse_after_onset",
+            "mean_abs_error_after_onset",
+            "max_abs_error_after_onset",
+            "disturbance_estimate_rmse",
+        )
+    }
     for a in AXES:
         e = result[f"{a}_true"] - result[f"{a}_d"]
         out["rmse"][a], out["mean_abs_error"][a], out["max_abs_error"][a] = _stats(e[keep])
-        (out["rmse_after_onset"][a], out["mean_abs_error_after_onset"][a],
-         out["max_abs_error_after_onset"][a]) = _stats(e[after])
+        (out["rmse_after_onset"][a], out["mean_abs_error_after_onset"][a], out["max_abs_error_after_onset"][a]) = (
+            _stats(e[after])
+        )
         if algorithm in ESTIMATORS:
             de = result[f"d_hat_{a}"] - result[f"d_{a}"]
             out["disturbance_estimate_rmse"][a] = _stats(de[after])[0]
@@ -59,9 +67,13 @@ def compute(result, algorithm: str, duration: float, step: float, onset: float) 
     # Lost: a non-finite error, or an error above LOST_THRESHOLD on some axis somewhere in the
     # last tenth of the run (a diverging controller, not a slow start such as Case 2's 5 m).
     idx = np.nonzero(keep)[0]
-    tail = idx[int(0.9 * len(idx)):] if len(idx) else idx
+    tail = idx[int(0.9 * len(idx)) :] if len(idx) else idx
     finite = all(math.isfinite(out["max_abs_error"][a]) for a in AXES)
-    tail_max = max((float(np.max(np.abs(result[f"{a}_true"][tail] - result[f"{a}_d"][tail]))) for a in AXES), default=0.0) if len(tail) else 0.0
+    tail_max = (
+        max((float(np.max(np.abs(result[f"{a}_true"][tail] - result[f"{a}_d"][tail]))) for a in AXES), default=0.0)
+        if len(tail)
+        else 0.0
+    )
     out["max_abs_error_last_tenth"] = tail_max
     out["lost"] = bool(not finite or not math.isfinite(tail_max) or tail_max > LOST_THRESHOLD)
     return out

@@ -88,7 +88,7 @@ def table_text(doc: dict, controller_fmu: str | None = None) -> str:
             row += "|" + "".join(_f(m[s_][a], w) for a in AXES) + " "
         row += f"|{m['wall_seconds']:5.2f}"
         if m.get("lost"):
-            row += "  LOST (error > %g m at the end)" % doc.get("lost_threshold_m", 2.0)
+            row += f"  LOST (error > {doc.get('lost_threshold_m', 2.0):g} m at the end)"
         lines.append(row)
     if any(doc["ordering"][a].get("paper") for a in AXES):
         lines.append(f"  {mlabel} in m. * = this controller's rank on that axis differs from the paper's.")
@@ -100,9 +100,7 @@ def table_text(doc: dict, controller_fmu: str | None = None) -> str:
         o = doc["ordering"][a]
         if o.get("paper"):
             verdict = "DIFFERS" if o["differs"] else "same"
-            lines.append(
-                f"  ordering {a}: paper {' < '.join(o['paper'])}; ours {' < '.join(o['ours'])} -- {verdict}"
-            )
+            lines.append(f"  ordering {a}: paper {' < '.join(o['paper'])}; ours {' < '.join(o['ours'])} -- {verdict}")
     beat = []
     for a in AXES:
         b = doc["ordering"][a].get("beat_eso_rbf") or []
@@ -141,7 +139,10 @@ def _md_table(doc: dict, controller_fmu: str | None = None) -> list[str]:
         if alg in doc["errors"]:
             e = doc["errors"][alg]
             t = "?" if e["time"] is None else f"{e['time']:.6g}"
-            out.append(f"| {alg} | FMU error in {e['unit']}.{e['function']} at t = {t} s: {e['message']} |" + " |" * (len(head) - 2))
+            out.append(
+                f"| {alg} | FMU error in {e['unit']}.{e['function']} at t = {t} s: {e['message']} |"
+                + " |" * (len(head) - 2)
+            )
             continue
         if alg not in algs:
             continue
@@ -178,7 +179,7 @@ def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
         "",
         f"{sc.table.get('title', mlabel)}. Paper: {doc['paper_source'] or 'no printed values'}. "
         f"Our errors are the true position (no sensor noise) minus the reference the controller used, "
-        f"at every controller sample; \"after onset\" is t >= {doc['onset']:g} s.",
+        f'at every controller sample; "after onset" is t >= {doc["onset"]:g} s.',
         "",
     ]
     L += _md_table(doc, sr.controller_fmu)
@@ -204,8 +205,11 @@ def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
     for a in AXES:
         b = doc["ordering"][a].get("beat_eso_rbf") or []
         if b:
-            L.append(f"- on {a}, " + ", ".join(f"{x} ({algs[x][metric][a]:.4f} m)" for x in b)
-                     + f" {'does' if len(b) == 1 else 'do'} as well as or better than eso_rbf ({algs['eso_rbf'][metric][a]:.4f} m)")
+            L.append(
+                f"- on {a}, "
+                + ", ".join(f"{x} ({algs[x][metric][a]:.4f} m)" for x in b)
+                + f" {'does' if len(b) == 1 else 'do'} as well as or better than eso_rbf ({algs['eso_rbf'][metric][a]:.4f} m)"
+            )
     lost = [a for a, m in algs.items() if m.get("lost")]
     if lost:
         L.append(f"- lost (error above {doc['lost_threshold_m']:g} m in the last tenth of the run): {', '.join(lost)}")
@@ -213,12 +217,18 @@ def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
     head = ["algorithm"] + [f"{k} {a}" for k in ("mean abs", "max abs", "max abs after onset") for a in AXES]
     L += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for alg, m in algs.items():
-        cells = [alg] + [_f(m[k][a]).strip() for k in ("mean_abs_error", "max_abs_error", "max_abs_error_after_onset") for a in AXES]
+        cells = [alg] + [
+            _f(m[k][a]).strip() for k in ("mean_abs_error", "max_abs_error", "max_abs_error_after_onset") for a in AXES
+        ]
         L.append("| " + " | ".join(cells) + " |")
     no_estimate = [a for a in algs if a not in ESTIMATORS]
-    L += ["", "Disturbance estimate RMSE after the onset (d_hat against the plant's true d, m/s^2"
-          + (f"; {_and(no_estimate)} {'has' if len(no_estimate) == 1 else 'have'} no estimate" if no_estimate else "")
-          + "):", ""]
+    L += [
+        "",
+        "Disturbance estimate RMSE after the onset (d_hat against the plant's true d, m/s^2"
+        + (f"; {_and(no_estimate)} {'has' if len(no_estimate) == 1 else 'have'} no estimate" if no_estimate else "")
+        + "):",
+        "",
+    ]
     L += ["| algorithm | x | y | z |", "|---|---|---|---|"]
     for alg, m in algs.items():
         d = m["disturbance_estimate_rmse"]
@@ -227,8 +237,10 @@ def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
         L += ["", "## FMU errors", ""]
         for alg, e in doc["errors"].items():
             t = "?" if e["time"] is None else f"{e['time']:.6g}"
-            L.append(f"- **{alg}**: {e['unit']}.{e['function']} at t = {t} s: {e['message']} "
-                     f"(its time series up to the error is in {alg}.csv; it has no metrics)")
+            L.append(
+                f"- **{alg}**: {e['unit']}.{e['function']} at t = {t} s: {e['message']} "
+                f"(its time series up to the error is in {alg}.csv; it has no metrics)"
+            )
     L += ["", "## Choices the paper leaves open", ""]
     for k, v in sc.choices.items():
         L.append(f"- **{k.replace('_', ' ')}**: {v}")
@@ -256,7 +268,8 @@ def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
     L += [
         f"Files: `metrics.json`, one `<algorithm>.csv` per algorithm (every {doc['csv_step']:g} s; "
         "metrics use every step), and the figures. CSV columns and units: "
-        + ", ".join(f"`{c}` [{unit_of(c)}]" for c in CSV_COLUMNS) + ".",
+        + ", ".join(f"`{c}` [{unit_of(c)}]" for c in CSV_COLUMNS)
+        + ".",
         "",
     ]
     L += ["## Figures", ""]
@@ -319,8 +332,14 @@ def _legend(fig, ax_with_lines, rank: dict[str, int], ncol=6):
     position in the controller FMU's list)."""
     handles, labels = ax_with_lines.get_legend_handles_labels()
     order = sorted(range(len(labels)), key=lambda i: (labels[i] != "reference", rank.get(labels[i].split()[0], -1)))
-    fig.legend([handles[i] for i in order], [labels[i] for i in order], loc="upper center", ncol=ncol,
-               bbox_to_anchor=(0.5, 0.962), frameon=False)
+    fig.legend(
+        [handles[i] for i in order],
+        [labels[i] for i in order],
+        loc="upper center",
+        ncol=ncol,
+        bbox_to_anchor=(0.5, 0.962),
+        frameon=False,
+    )
 
 
 def _onset(ax, onset, duration):
@@ -353,8 +372,12 @@ def make_figures(sr) -> list[tuple[str, str]]:
     name = sc.name
 
     def style(alg, lw=1.0):
-        return dict(color=colors[alg], linewidth=lw * (0.7 if alg in lost else 1.0),
-                    alpha=0.55 if alg in lost else 0.95, label=_label(alg, runs, doc))
+        return dict(
+            color=colors[alg],
+            linewidth=lw * (0.7 if alg in lost else 1.0),
+            alpha=0.55 if alg in lost else 0.95,
+            label=_label(alg, runs, doc),
+        )
 
     # 1. 3D path with the reference (the paper's Figs. 4, 8, 11)
     fig = plt.figure(figsize=(8.5, 7))
@@ -372,7 +395,13 @@ def make_figures(sr) -> list[tuple[str, str]]:
     ax.set_zlabel("z [m]")
     _legend(fig, ax, rank)
     fig.suptitle(f"{name}: 3D path (true position) and the reference")
-    _save(fig, sr, "path3d.png", f"{name}: 3D path of every controller with the reference (cf. the paper's Figs. 4, 8, 11)", out)
+    _save(
+        fig,
+        sr,
+        "path3d.png",
+        f"{name}: 3D path of every controller with the reference (cf. the paper's Figs. 4, 8, 11)",
+        out,
+    )
     plt.close(fig)
 
     # 2. per-axis tracking and error (Figs. 5, 9, 12)
@@ -388,8 +417,10 @@ def make_figures(sr) -> list[tuple[str, str]]:
             axe.plot(d["time"], e, **style(alg, 0.9))
             if alg in scale_algs:
                 errs.append(e)
-        for ax, lim in ((axp, _limits([first[f"{a}_d"]] + [runs[x].data[f"{a}_true"] for x in scale_algs])),
-                        (axe, _limits(errs))):
+        for ax, lim in (
+            (axp, _limits([first[f"{a}_d"]] + [runs[x].data[f"{a}_true"] for x in scale_algs])),
+            (axe, _limits(errs)),
+        ):
             if lim:
                 ax.set_ylim(*lim)
             _onset(ax, sc.onset, sr.duration)
@@ -401,7 +432,13 @@ def make_figures(sr) -> list[tuple[str, str]]:
         ax.set_xlabel("time [s]")
     _legend(fig, axes[0][0], rank)
     fig.suptitle(f"{name}: per-axis tracking (dotted: disturbance onset at {sc.onset:g} s)")
-    _save(fig, sr, "tracking.png", f"{name}: position against the reference and the tracking error per axis (cf. Figs. 5, 9, 12)", out)
+    _save(
+        fig,
+        sr,
+        "tracking.png",
+        f"{name}: position against the reference and the tracking error per axis (cf. Figs. 5, 9, 12)",
+        out,
+    )
     plt.close(fig)
 
     # 3. control inputs (Figs. 6, 10, 17): whole run (every csv step) and 2 s at full rate
@@ -447,7 +484,9 @@ def make_figures(sr) -> list[tuple[str, str]]:
             ax = axes[i][j]
             ax.plot(d["time"], d[f"d_{a}"], color="black", linewidth=0.9, label="true d (plant)")
             if alg in ESTIMATORS:
-                ax.plot(d["time"], d[f"d_hat_{a}"], color=colors[alg], linewidth=0.8, alpha=0.85, label=f"{alg} estimate")
+                ax.plot(
+                    d["time"], d[f"d_hat_{a}"], color=colors[alg], linewidth=0.8, alpha=0.85, label=f"{alg} estimate"
+                )
             lim = _limits([d[f"d_{a}"]], pad=0.25)
             if lim:
                 ax.set_ylim(*lim)
@@ -455,12 +494,23 @@ def make_figures(sr) -> list[tuple[str, str]]:
             if j == 0:
                 ax.set_ylabel(f"d_{a} [m/s^2]")
             if i == 0:
-                ax.set_title(f"{alg}'s flight" + (" (lost)" if alg in lost else "") if alg in ESTIMATORS else "true disturbance")
+                ax.set_title(
+                    f"{alg}'s flight" + (" (lost)" if alg in lost else "") if alg in ESTIMATORS else "true disturbance"
+                )
                 ax.legend(loc="upper left")
             if i == 2:
                 ax.set_xlabel("time [s]")
-    fig.suptitle(f"{name}: lumped disturbance acceleration beyond thrust and gravity (true, black) and the observers' estimates")
-    _save(fig, sr, "disturbances.png", f"{name}: true lumped disturbance and the ESO / observer estimates over it (cf. Figs. 3, 7)", out, top=0.96)
+    fig.suptitle(
+        f"{name}: lumped disturbance acceleration beyond thrust and gravity (true, black) and the observers' estimates"
+    )
+    _save(
+        fig,
+        sr,
+        "disturbances.png",
+        f"{name}: true lumped disturbance and the ESO / observer estimates over it (cf. Figs. 3, 7)",
+        out,
+        top=0.96,
+    )
     plt.close(fig)
 
     # 4b. the same over 5 s at full rate (the estimates' lag shows there), each estimate over
@@ -484,7 +534,9 @@ def make_figures(sr) -> list[tuple[str, str]]:
                     ax.set_xlabel("time [s]")
         z = zooms[zcols[0]]
         fig.suptitle(f"{name}: disturbance and estimates, {z['time'][0]:g} to {z['time'][-1]:.4g} s, every step")
-        _save(fig, sr, "disturbances_zoom.png", f"{name}: disturbance and estimates over 5 s at full rate", out, top=0.96)
+        _save(
+            fig, sr, "disturbances_zoom.png", f"{name}: disturbance and estimates over 5 s at full rate", out, top=0.96
+        )
         plt.close(fig)
 
     # 5. attitude (Fig. 13)
@@ -523,8 +575,7 @@ def summary_lines(docs: list[dict]) -> list[str]:
         if "eso_rbf" in algs:
             ours = algs["eso_rbf"][metric]
             p = doc["paper"].get("eso_rbf")
-            head += " eso_rbf " + ", ".join(
-                f"{a} {ours[a]:.4f}" + (f" (paper {p[a]:g})" if p else "") for a in AXES)
+            head += " eso_rbf " + ", ".join(f"{a} {ours[a]:.4f}" + (f" (paper {p[a]:g})" if p else "") for a in AXES)
         out.append(head)
         alive = {a: m for a, m in algs.items() if not m.get("lost")}
         if alive:
@@ -533,8 +584,12 @@ def summary_lines(docs: list[dict]) -> list[str]:
         differs = [a for a in AXES if doc["ordering"][a].get("differs")]
         same = [a for a in AXES if doc["ordering"][a].get("paper") and not doc["ordering"][a].get("differs")]
         if differs or same:
-            out.append("    ordering vs the paper: " + (f"differs on {', '.join(differs)}" if differs else "")
-                       + ("; " if differs and same else "") + (f"same on {', '.join(same)}" if same else ""))
+            out.append(
+                "    ordering vs the paper: "
+                + (f"differs on {', '.join(differs)}" if differs else "")
+                + ("; " if differs and same else "")
+                + (f"same on {', '.join(same)}" if same else "")
+            )
         lost = [a for a, m in algs.items() if m.get("lost")]
         if lost:
             out.append(f"    lost: {', '.join(lost)}")

@@ -26,40 +26,122 @@ from .master import CoSimulation, FmuError
 from .scenarios import AXES, Scenario
 
 RECORD_PLANT = [
-    "x_true", "y_true", "z_true", "vx", "vy", "vz",
-    "d_x", "d_y", "d_z",
-    "u1_actual", "u2_actual", "u3_actual", "u4_actual",
-    "wind_x", "wind_y", "wind_z",
-    "payload_x", "payload_y", "payload_z", "cable_tension",
+    "x_true",
+    "y_true",
+    "z_true",
+    "vx",
+    "vy",
+    "vz",
+    "d_x",
+    "d_y",
+    "d_z",
+    "u1_actual",
+    "u2_actual",
+    "u3_actual",
+    "u4_actual",
+    "wind_x",
+    "wind_y",
+    "wind_z",
+    "payload_x",
+    "payload_y",
+    "payload_z",
+    "cable_tension",
 ]
 RECORD_CONTROLLER = [
-    "x_d", "y_d", "z_d", "phi_d", "theta_d", "psi_d",
-    "x_hat", "y_hat", "z_hat", "vx_hat", "vy_hat", "vz_hat",
-    "d_hat_x", "d_hat_y", "d_hat_z",
-    "g_hat_x", "g_hat_y", "g_hat_z", "weight_norm",
+    "x_d",
+    "y_d",
+    "z_d",
+    "phi_d",
+    "theta_d",
+    "psi_d",
+    "x_hat",
+    "y_hat",
+    "z_hat",
+    "vx_hat",
+    "vy_hat",
+    "vz_hat",
+    "d_hat_x",
+    "d_hat_y",
+    "d_hat_z",
+    "g_hat_x",
+    "g_hat_y",
+    "g_hat_z",
+    "weight_norm",
 ]
-RECORD = {"plant": RECORD_PLANT + ["x", "y", "z", "phi", "theta", "psi", "phi_dot", "theta_dot", "psi_dot"],
-          "controller": RECORD_CONTROLLER + ["u1", "u2", "u3", "u4"]}
+RECORD = {
+    "plant": RECORD_PLANT + ["x", "y", "z", "phi", "theta", "psi", "phi_dot", "theta_dot", "psi_dot"],
+    "controller": RECORD_CONTROLLER + ["u1", "u2", "u3", "u4"],
+}
 
 # CSV columns, in order: time; reference; true state; measured position; attitude (and its
 # command); control (requested, achieved); true disturbance; estimate; wind; network; payload.
 CSV_COLUMNS = [
     "time",
-    "x_d", "y_d", "z_d",
-    "x_true", "y_true", "z_true", "vx", "vy", "vz",
-    "x", "y", "z",
-    "phi", "theta", "psi", "phi_d", "theta_d", "psi_d", "phi_dot", "theta_dot", "psi_dot",
-    "u1", "u2", "u3", "u4", "u1_actual", "u2_actual", "u3_actual", "u4_actual",
-    "d_x", "d_y", "d_z", "d_hat_x", "d_hat_y", "d_hat_z",
-    "wind_x", "wind_y", "wind_z",
-    "x_hat", "y_hat", "z_hat", "vx_hat", "vy_hat", "vz_hat",
-    "g_hat_x", "g_hat_y", "g_hat_z", "weight_norm",
-    "payload_x", "payload_y", "payload_z", "cable_tension",
+    "x_d",
+    "y_d",
+    "z_d",
+    "x_true",
+    "y_true",
+    "z_true",
+    "vx",
+    "vy",
+    "vz",
+    "x",
+    "y",
+    "z",
+    "phi",
+    "theta",
+    "psi",
+    "phi_d",
+    "theta_d",
+    "psi_d",
+    "phi_dot",
+    "theta_dot",
+    "psi_dot",
+    "u1",
+    "u2",
+    "u3",
+    "u4",
+    "u1_actual",
+    "u2_actual",
+    "u3_actual",
+    "u4_actual",
+    "d_x",
+    "d_y",
+    "d_z",
+    "d_hat_x",
+    "d_hat_y",
+    "d_hat_z",
+    "wind_x",
+    "wind_y",
+    "wind_z",
+    "x_hat",
+    "y_hat",
+    "z_hat",
+    "vx_hat",
+    "vy_hat",
+    "vz_hat",
+    "g_hat_x",
+    "g_hat_y",
+    "g_hat_z",
+    "weight_norm",
+    "payload_x",
+    "payload_y",
+    "payload_z",
+    "cable_tension",
 ]
 CSV_UNITS = {
-    "time": "s", "u1": "N", "u2": "N", "u3": "N", "u4": "N.m",
-    "u1_actual": "N", "u2_actual": "N", "u3_actual": "N", "u4_actual": "N.m",
-    "cable_tension": "N", "weight_norm": "1/kg",
+    "time": "s",
+    "u1": "N",
+    "u2": "N",
+    "u3": "N",
+    "u4": "N.m",
+    "u1_actual": "N",
+    "u2_actual": "N",
+    "u3_actual": "N",
+    "u4_actual": "N.m",
+    "cable_tension": "N",
+    "weight_norm": "1/kg",
 }
 
 
@@ -153,7 +235,9 @@ def check_parameters(controller_md, plant_md, scenario: Scenario, algorithms, se
     for what, named in (("paper values", scenario.paper), ("algorithm_params", scenario.algorithm_params)):
         for alg in named:
             if alg not in known:
-                raise ValueError(f"{where}: {what} for unknown algorithm {alg!r} (the controller FMU has {', '.join(known)})")
+                raise ValueError(
+                    f"{where}: {what} for unknown algorithm {alg!r} (the controller FMU has {', '.join(known)})"
+                )
     for alg in algorithms:
         cp, pp = scenario.parameters(alg, None, sets)
         for md, params, unit in ((controller_md, cp, "controller"), (plant_md, pp, "plant")):
@@ -233,8 +317,12 @@ def run_scenario(
                     if sim is None:
                         sim = CoSimulation(controller_fmu, plant_fmu)
                     result = sim.run(
-                        duration, step, controller_params=cp, plant_params=pp,
-                        record_plant=RECORD["plant"], record_controller=RECORD["controller"],
+                        duration,
+                        step,
+                        controller_params=cp,
+                        plant_params=pp,
+                        record_plant=RECORD["plant"],
+                        record_controller=RECORD["controller"],
                         coupling=coupling,
                     )
             except FmuError as e:  # raised while setting parameters or initialising
@@ -243,7 +331,11 @@ def run_scenario(
             if result is not None and result.error is not None:
                 run.error = result.error
             if run.error is not None:
-                where = f"t = {run.error.time:.6g} s" if isinstance(run.error.time, float) and not math.isnan(run.error.time) else "t unknown"
+                where = (
+                    f"t = {run.error.time:.6g} s"
+                    if isinstance(run.error.time, float) and not math.isnan(run.error.time)
+                    else "t unknown"
+                )
                 msg = run.error.messages[-1] if run.error.messages else str(run.error)
                 log(f"  {alg}: FMU ERROR in {run.error.unit}.{run.error.function} at {where}: {msg}")
                 if sim is not None:  # the instances may be in the error state: start afresh
@@ -307,7 +399,8 @@ def metrics_document(sr: ScenarioRun, sets: dict | None) -> dict:
         # the same ranking on the after-onset window (free of the start transient), against the
         # paper's whole-run numbers, which are all the paper gives
         "ordering_after_onset": M.compare_ordering(
-            {a: m["rmse_after_onset" if metric == "rmse" else metric] for a, m in algs.items()}, sc.paper),
+            {a: m["rmse_after_onset" if metric == "rmse" else metric] for a, m in algs.items()}, sc.paper
+        ),
         "errors": {a: _fmu_error_dict(r.error, a) for a, r in sr.runs.items() if r.error is not None},
         "csv_step": float(sr.step * sr.csv_stride),
         "controller_parameters": cp,

@@ -116,9 +116,7 @@ def load(name_or_path: str) -> Scenario:
     else:
         path = os.path.join(SCENARIO_DIR, name_or_path + ".json")
     if not os.path.isfile(path):
-        raise ScenarioError(
-            f"unknown scenario {name_or_path!r} (known: {', '.join(ordered_names())}, or a .json file)"
-        )
+        raise ScenarioError(f"unknown scenario {name_or_path!r} (known: {', '.join(ordered_names())}, or a .json file)")
     try:
         with open(path) as f:
             d = json.load(f)

@@ -154,8 +154,7 @@ def ssd_xml(models: _Models, record: dict, scenario: str, stop_time: float) -> s
             "      </ssd:Component>"
         )
     conn_xml = [
-        f'      <ssd:Connection startElement="{se}" startConnector={_a(s)} '
-        f'endElement="{ee}" endConnector={_a(e)}/>'
+        f'      <ssd:Connection startElement="{se}" startConnector={_a(s)} endElement="{ee}" endConnector={_a(e)}/>'
         for se, s, ee, e in conns
     ]
     units = models.units()
@@ -168,7 +167,7 @@ def ssd_xml(models: _Models, record: dict, scenario: str, stop_time: float) -> s
         f'<ssd:SystemStructureDescription {NS} version="1.0" name="QuadrotorSystem" '
         'generationTool="scripts/quadsim/ssp.py">\n'
         f'  <ssd:System name="QuadrotorSystem" description="Quadrotor plant and position '
-        f'controller (ESO + adaptive RBF and four baselines), closed by equal names; '
+        f"controller (ESO + adaptive RBF and four baselines), closed by equal names; "
         f'parameters of scenario {scenario}.">\n'
         "    <ssd:ParameterBindings>\n"
         f'      <ssd:ParameterBinding type="application/x-ssp-parameter-set" '
@@ -217,9 +216,7 @@ def ssv_xml(models: _Models, name: str, params: list) -> str:
     if enums:
         parts = []
         for ename in sorted(enums):
-            items = "".join(
-                f"<ssc:Item name={_a(k)} value={_a(int(v))}/>" for k, v in enums[ename].items()
-            )
+            items = "".join(f"<ssc:Item name={_a(k)} value={_a(int(v))}/>" for k, v in enums[ename].items())
             parts.append(f"    <ssc:Enumeration name={_a(ename)}>{items}</ssc:Enumeration>")
         enum_xml = "  <ssv:Enumerations>\n" + "\n".join(parts) + "\n  </ssv:Enumerations>\n"
     return (
@@ -298,8 +295,9 @@ def fmpy_parameter_set(ssp_path: str, scenario_name: str, overrides: list | None
 _TIME_IN_MESSAGE = re.compile(r"t = ([-+0-9.eE]+) s")
 
 
-def fly_ssp(ssp_path: str, scenario, algorithm: str, duration: float, step: float, seed: int | None,
-            extra: list | None = None) -> Result:
+def fly_ssp(
+    ssp_path: str, scenario, algorithm: str, duration: float, step: float, seed: int | None, extra: list | None = None
+) -> Result:
     """Flies one algorithm of a scenario with ``fmpy.ssp.simulate_ssp`` and returns a
     :class:`quadsim.master.Result` on the master's time grid (see the module doc for the
     realignment); it starts at t_1 since fmpy records no row for the initial outputs."""
@@ -308,7 +306,10 @@ def fly_ssp(ssp_path: str, scenario, algorithm: str, duration: float, step: floa
     # The scenario's parameters come from the package's .ssv; on top of them only what is
     # chosen per run: the algorithm, the seed, the scenario's per-algorithm parameters and the
     # command line's --set.
-    overrides = [("controller", "algorithm", algorithm), ("plant", "seed", scenario.seed if seed is None else int(seed))]
+    overrides = [
+        ("controller", "algorithm", algorithm),
+        ("plant", "seed", scenario.seed if seed is None else int(seed)),
+    ]
     per_alg = scenario.algorithm_params.get(algorithm, {})
     overrides += [("controller", k, v) for k, v in per_alg.get("controller", {}).items()]
     overrides += [("plant", k, v) for k, v in per_alg.get("plant", {}).items()]
@@ -323,8 +324,7 @@ def fly_ssp(ssp_path: str, scenario, algorithm: str, duration: float, step: floa
     error = None
     wall0 = time.perf_counter()
     try:
-        rows = simulate_ssp(ssp_path, start_time=0.0, stop_time=n_steps * step, step_size=step,
-                            parameter_set=pset)
+        rows = simulate_ssp(ssp_path, start_time=0.0, stop_time=n_steps * step, step_size=step, parameter_set=pset)
     except Exception as e:  # FMICallException, or fmpy's own
         rows = None
         msgs = [m for (_, s, _, m) in master.ORPHAN_MESSAGES if s >= 2] or [str(e)]

@@ -104,9 +104,21 @@ def case2_reference(t: float):
 class EsoRbfAxis:
     """The paper's law on one axis: ESO (4), RBF network (19)-(20), law (21), adaptive law (22)."""
 
-    def __init__(self, gravity: float, omega_o=20.0, kp=5.0, kd=8.0, gamma=1000.0, nodes=5,
-                 span=1.0, width=3.0, g_min=0.5 / M, g_max=2.0 / M, w_norm_max=100.0,
-                 discretisation="zoh"):
+    def __init__(
+        self,
+        gravity: float,
+        omega_o=20.0,
+        kp=5.0,
+        kd=8.0,
+        gamma=1000.0,
+        nodes=5,
+        span=1.0,
+        width=3.0,
+        g_min=0.5 / M,
+        g_max=2.0 / M,
+        w_norm_max=100.0,
+        discretisation="zoh",
+    ):
         self.gravity = gravity  # g on z (the weight is part of the lumped disturbance), else 0
         self.b0 = 1.0 / M  # nominal gain G of eq. (3)
         self.kp, self.kd, self.gamma = kp, kd, gamma
@@ -188,8 +200,9 @@ class EsoRbfAxis:
         """The ESO step over the coming sample with the measurement and the applied force."""
         z, p, g = self.z, self.phi, self.gam
         y = self.last_y
-        self.z = [p[i, 0] * z[0] + p[i, 1] * z[1] + p[i, 2] * z[2] + g[i, 0] * y + g[i, 1] * u_applied
-                  for i in range(3)]
+        self.z = [
+            p[i, 0] * z[0] + p[i, 1] * z[1] + p[i, 2] * z[2] + g[i, 0] * y + g[i, 1] * u_applied for i in range(3)
+        ]
 
 
 class CommandFilter:
@@ -363,20 +376,22 @@ class Plant:
         st, ct = math.sin(th), math.cos(th)
         sp, cp = math.sin(psi), math.cos(psi)
         u1, u2, u3, u4 = u
-        return np.array([
-            vx,
-            vy,
-            vz,
-            (cf * cp * st + sf * sp) * u1 / M + d[0],
-            (cf * st * sp - cp * sf) * u1 / M + d[1],
-            ct * cf * u1 / M - G + d[2],
-            p,
-            q,
-            r,
-            q * r * (IY - IZ) / IX + L / IX * u2,
-            p * r * (IZ - IX) / IY + L / IY * u3,
-            p * q * (IX - IY) / IZ + u4 / IZ,
-        ])
+        return np.array(
+            [
+                vx,
+                vy,
+                vz,
+                (cf * cp * st + sf * sp) * u1 / M + d[0],
+                (cf * st * sp - cp * sf) * u1 / M + d[1],
+                ct * cf * u1 / M - G + d[2],
+                p,
+                q,
+                r,
+                q * r * (IY - IZ) / IX + L / IX * u2,
+                p * r * (IZ - IX) / IY + L / IY * u3,
+                p * q * (IX - IY) / IZ + u4 / IZ,
+            ]
+        )
 
     def outputs(self):
         """The measured state (no sensor noise): x, y, z, phi, theta, psi and the rates."""
@@ -394,7 +409,7 @@ class Plant:
             w = self.wind.at(tm) if self.wind is not None else (0.0, 0.0, 0.0)
             on = self.payload and reached(tm, self.onset)
 
-            def d(t):
+            def d(t, on=on, w=w):  # bound now: called within this substep only
                 if not on:
                     return w
                 dq = case2_payload(t)
@@ -413,8 +428,7 @@ class Plant:
 # ---- the closed loop -------------------------------------------------------------------------
 
 
-def fly(duration: float, payload=False, wind=False, onset=25.0, seed=1, x0=None,
-        discretisation="zoh"):
+def fly(duration: float, payload=False, wind=False, onset=25.0, seed=1, x0=None, discretisation="zoh"):
     """Flies Case 2 for `duration` s at the 1 ms step; `x0` is the plant's initial state and
     `discretisation` the ESO's ("zoh" as the controller FMU, or "euler").
 

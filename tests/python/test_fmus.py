@@ -22,7 +22,7 @@ def test_archive_layout(which, request):
     names = zipfile.ZipFile(path).namelist()
     assert names == sorted(names)
     assert set(names) == {
-        "binaries/linux64/%s.so" % ident,
+        f"binaries/linux64/{ident}.so",
         "documentation/index.html",
         "modelDescription.xml",
     }
@@ -37,9 +37,7 @@ def test_plant_simulates_standalone_in_free_fall(plant_fmu):
 
 
 def test_plant_hovers_at_hover_thrust(plant_fmu):
-    res = fmpy.simulate_fmu(
-        plant_fmu, stop_time=2.0, step_size=1e-3, start_values={"u1": 1.2 * 9.8}, output=["z", "x"]
-    )
+    res = fmpy.simulate_fmu(plant_fmu, stop_time=2.0, step_size=1e-3, start_values={"u1": 1.2 * 9.8}, output=["z", "x"])
     assert np.max(np.abs(res["z"])) < 1e-9
     assert np.max(np.abs(res["x"])) < 1e-12
 
@@ -84,7 +82,10 @@ def test_plant_runs_with_each_model_on(plant_fmu, models):
         start[name] = value
     start.update({"u1": 1.4 * 9.8, "z0": 1.0})
     res = fmpy.simulate_fmu(
-        plant_fmu, stop_time=1.0, step_size=1e-3, start_values=start,
+        plant_fmu,
+        stop_time=1.0,
+        step_size=1e-3,
+        start_values=start,
         output=["z", "z_true", "d_x", "d_z", "cable_tension", "u1_actual"],
     )
     for name in res.dtype.names:
@@ -126,8 +127,12 @@ def test_serialized_state_continues_bit_for_bit_in_another_process(which, reques
     names = ["u1", "u2", "d_hat_x", "g_hat_z"] if which == "controller_fmu" else ["x", "z", "d_x", "cable_tension"]
     vrs = [v.valueReference for v in md.modelVariables if v.name in names]
     by_name = {v.name: v for v in md.modelVariables}
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=fmpy.extract(path),
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="this-process")
+    fmu = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=fmpy.extract(path),
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName="this-process",
+    )
     fmu.instantiate()
     if which == "plant_fmu":
         # Everything on: pendulum, Dryden wind, rotor lag, sensor noise.
@@ -157,6 +162,8 @@ def test_serialized_state_continues_bit_for_bit_in_another_process(which, reques
     fmu.freeInstance()
     out = subprocess.run(
         [sys.executable, "-c", _CONTINUE_IN_ANOTHER_PROCESS, path, str(blob), "0.25", "250", ",".join(names)],
-        capture_output=True, text=True, check=True,
+        capture_output=True,
+        text=True,
+        check=True,
     )
     assert json.loads(out.stdout.strip().splitlines()[-1]) == here

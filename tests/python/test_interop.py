@@ -201,8 +201,13 @@ def references(controller_fmu, plant_fmu):
     for name, (cp, pp) in VARIANTS.items():
         t0 = time.perf_counter()
         r = fly(
-            controller_fmu, plant_fmu, DURATION, STEP,
-            controller_params=cp, plant_params=pp, record_plant=list(POSITION),
+            controller_fmu,
+            plant_fmu,
+            DURATION,
+            STEP,
+            controller_params=cp,
+            plant_params=pp,
+            record_plant=list(POSITION),
         )
         wall = time.perf_counter() - t0
         assert r.error is None, str(r.error)

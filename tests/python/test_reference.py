@@ -86,8 +86,9 @@ def test_fmus_fly_the_reference_trajectory(scenario, fmu_runs, reference_runs):
     fmu, reference = fmu_runs[scenario], reference_runs[scenario]
     assert np.array_equal(fmu.time, reference["time"])
     dev = deviations(fmu, reference)
-    print(f"\n{scenario}: max |FMU - reference| over {DURATION} s: "
-          + ", ".join(f"{n} {v:.2e}" for n, v in dev.items()))
+    print(
+        f"\n{scenario}: max |FMU - reference| over {DURATION} s: " + ", ".join(f"{n} {v:.2e}" for n, v in dev.items())
+    )
     # The flight is not trivial: the helix starts 5 m away, the vehicle tilts by more than
     # 0.4 rad and the thrust saturates at its 30 N limit.
     assert max(np.max(np.abs(reference["phi"])), np.max(np.abs(reference["theta"]))) > 0.4

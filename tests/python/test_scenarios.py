@@ -95,7 +95,7 @@ def _check_schema(doc, scenario, algorithms, duration, step, seed):
             assert m["rmse"][a] <= m["max_abs_error"][a] + 1e-12
             assert m["mean_abs_error"][a] <= m["rmse"][a] + 1e-12
     assert isinstance(doc["paper"], dict)
-    for alg, vals in doc["paper"].items():
+    for vals in doc["paper"].values():
         assert set(vals) == set(AXES)
 
 
@@ -129,8 +129,24 @@ def test_short_flight_of_every_algorithm(scenario, tmp_path):
 
 def test_report_and_figures(tmp_path):
     out = str(tmp_path / "c2")
-    assert _run_cli(["run", "case2", "--algorithms", "eso_rbf,ladrc", "--duration", "8", "--onset", "1",
-                     "--out", out, "--quiet"]) == 0
+    assert (
+        _run_cli(
+            [
+                "run",
+                "case2",
+                "--algorithms",
+                "eso_rbf,ladrc",
+                "--duration",
+                "8",
+                "--onset",
+                "1",
+                "--out",
+                out,
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     files = set(os.listdir(out))
     figs = {"path3d.png", "tracking.png", "controls.png", "disturbances.png", "disturbances_zoom.png", "attitude.png"}
     assert figs | {"metrics.json", "report.md", "eso_rbf.csv", "ladrc.csv"} <= files
@@ -154,10 +170,14 @@ def test_full_length_eso_rbf_rmse_is_reproduced(scenario, tmp_path, controller_f
     sr = runner.run_scenario(sc, ["eso_rbf"], controller_fmu, plant_fmu, str(tmp_path), log=lambda m: None)
     m = sr.metrics["algorithms"]["eso_rbf"]
     paper = sc.paper["eso_rbf"]
-    print(f"\n{scenario} eso_rbf RMSE (whole run): ours "
-          + ", ".join(f"{a} {m['rmse'][a]:.4f}" for a in AXES)
-          + " | paper " + ", ".join(f"{a} {paper[a]:.4f}" for a in AXES)
-          + " | after onset " + ", ".join(f"{a} {m['rmse_after_onset'][a]:.4f}" for a in AXES))
+    print(
+        f"\n{scenario} eso_rbf RMSE (whole run): ours "
+        + ", ".join(f"{a} {m['rmse'][a]:.4f}" for a in AXES)
+        + " | paper "
+        + ", ".join(f"{a} {paper[a]:.4f}" for a in AXES)
+        + " | after onset "
+        + ", ".join(f"{a} {m['rmse_after_onset'][a]:.4f}" for a in AXES)
+    )
     for a in AXES:
         want = REPRODUCED_RMSE[scenario][a]
         assert m["rmse"][a] == pytest.approx(want, rel=BAND), (scenario, a, m["rmse"][a], "paper", paper[a])
@@ -173,8 +193,27 @@ def test_same_seed_gives_identical_csvs_and_another_seed_another_wind(tmp_path):
     # (and what flew before on the same instances) must not matter
     for name, seed, algs in (("a", "7", "eso_rbf,smc"), ("b", "7", "smc,eso_rbf"), ("c", "8", "eso_rbf,smc")):
         outs[name] = str(tmp_path / name)
-        assert _run_cli(["run", "case1", "--algorithms", algs, "--duration", "2", "--onset", "0.5",
-                         "--seed", seed, "--out", outs[name], "--no-figures", "--quiet"]) == 0
+        assert (
+            _run_cli(
+                [
+                    "run",
+                    "case1",
+                    "--algorithms",
+                    algs,
+                    "--duration",
+                    "2",
+                    "--onset",
+                    "0.5",
+                    "--seed",
+                    seed,
+                    "--out",
+                    outs[name],
+                    "--no-figures",
+                    "--quiet",
+                ]
+            )
+            == 0
+        )
     for alg in ("eso_rbf", "smc"):
         a = open(os.path.join(outs["a"], f"{alg}.csv"), "rb").read()
         b = open(os.path.join(outs["b"], f"{alg}.csv"), "rb").read()
@@ -234,8 +273,9 @@ def test_unwritable_out_through_the_entry_script(tmp_path):
             out = str(target / "sub")
         else:
             out = str(ro / "sub")
-        p = subprocess.run([str(ROOT / "scripts" / "fly"), "run", "case1", "--out", out],
-                           capture_output=True, text=True, timeout=60)
+        p = subprocess.run(
+            [str(ROOT / "scripts" / "fly"), "run", "case1", "--out", out], capture_output=True, text=True, timeout=60
+        )
     finally:
         ro.chmod(0o700)
     assert p.returncode == 2, p.stderr
@@ -260,8 +300,7 @@ def test_fmu_error_in_one_algorithm_is_reported_and_the_others_still_written(tmp
     path = tmp_path / "broken.json"
     path.write_text(json.dumps(sc))
     out = str(tmp_path / "out")
-    code = cli.main(["run", str(path), "--algorithms", "eso_rbf,smc,ladrc", "--duration", "1",
-                     "--out", out, "--quiet"])
+    code = cli.main(["run", str(path), "--algorithms", "eso_rbf,smc,ladrc", "--duration", "1", "--out", out, "--quiet"])
     assert code == 1
     err = capsys.readouterr().err
     assert "smc" in err and "roll angle" in err
@@ -295,8 +334,8 @@ def test_ssp_package_layout_is_deterministic_and_valid(ssp_file, tmp_path, contr
     for sc in scenarios.ordered_names():
         assert f"resources/{sc}.ssv" in names
         read_ssv(ssp_file, resource=f"resources/{sc}.ssv")  # validates against the SSV schema
-    from lxml import etree
     from fmpy.ssp.ssd import validate_tree
+    from lxml import etree
 
     with zipfile.ZipFile(ssp_file) as zf:
         variants = [n for n in names if n.endswith(".ssd")]
@@ -312,7 +351,9 @@ def test_ssp_package_layout_is_deterministic_and_valid(ssp_file, tmp_path, contr
     conns = {(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections}
     sim = CoSimulation(controller_fmu, plant_fmu)
     try:
-        want = {("plant", n, "controller", n) for n in sim.to_controller} | {("controller", n, "plant", n) for n in sim.to_plant}
+        want = {("plant", n, "controller", n) for n in sim.to_controller} | {
+            ("controller", n, "plant", n) for n in sim.to_plant
+        }
     finally:
         sim.close()
     assert conns == want
@@ -345,8 +386,10 @@ def test_ssp_through_fmpy_matches_the_master(ssp_file, controller_fmu, plant_fmu
     ms = metrics.compute(r, "eso_rbf", T, h, 0.5)
     for a in AXES:
         assert ms["rmse"][a] == pytest.approx(mg["rmse"][a], rel=SSP_RMSE_REL_TOL, abs=SSP_RMSE_ABS_TOL), a
-    print(f"\nSSP vs Gauss-Seidel master, case1 2 s: max |dpos| = {dpos * 1000:.2f} mm; RMSE "
-          + ", ".join(f"{a} {ms['rmse'][a]:.4f}/{mg['rmse'][a]:.4f}" for a in AXES))
+    print(
+        f"\nSSP vs Gauss-Seidel master, case1 2 s: max |dpos| = {dpos * 1000:.2f} mm; RMSE "
+        + ", ".join(f"{a} {ms['rmse'][a]:.4f}/{mg['rmse'][a]:.4f}" for a in AXES)
+    )
 
 
 def test_fmpy_simulate_ssp_ignores_the_parameter_binding(tmp_path, controller_fmu, plant_fmu):
@@ -371,8 +414,27 @@ def test_cli_engine_ssp(tmp_path, monkeypatch, ssp_file):
     monkeypatch.setattr(ssp, "default_path", lambda: ssp_file)
     monkeypatch.setattr(ssp, "ensure_ssp", lambda c, p, path=None, force=False: ssp_file)
     out = str(tmp_path / "ssp")
-    assert cli.main(["run", "case1", "--engine", "ssp", "--algorithms", "ladrc", "--duration", "1",
-                     "--onset", "0.2", "--out", out, "--no-figures", "--quiet"]) == 0
+    assert (
+        cli.main(
+            [
+                "run",
+                "case1",
+                "--engine",
+                "ssp",
+                "--algorithms",
+                "ladrc",
+                "--duration",
+                "1",
+                "--onset",
+                "0.2",
+                "--out",
+                out,
+                "--no-figures",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     doc = _load(out)
     assert doc["engine"] == "ssp" and "jacobi" in doc["coupling"]
     _check_schema(doc, "case1", ["ladrc"], 1.0, 0.001, 1)

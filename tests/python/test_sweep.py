@@ -27,12 +27,14 @@ import time
 import numpy as np
 import pytest
 
+from quadsim import cli, sweep
+from quadsim import metrics as M
+from quadsim import scenarios as S
+from quadsim.master import CoSimulation
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FLY = str(ROOT / "scripts" / "fly")
 VENV_BIN = pathlib.Path(sys.executable).parent
-
-from quadsim import cli, metrics as M, scenarios as S, sweep  # noqa: E402
-from quadsim.master import CoSimulation  # noqa: E402
 
 ALGS = "eso_rbf,ladrc"
 BASE_SEED = 7
@@ -47,7 +49,7 @@ def table(path) -> list:
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
     i = rows[0].index("wall_seconds")
-    return [r[:i] + r[i + 1:] for r in rows]
+    return [r[:i] + r[i + 1 :] for r in rows]
 
 
 def records(path) -> list:
@@ -114,18 +116,52 @@ def cluster(tmp_path_factory):
     sched_file = home / "scheduler.json"
     procs = []
     try:
-        procs.append(subprocess.Popen(
-            [str(VENV_BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-             "--scheduler-file", str(sched_file)],
-            cwd=home, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
+        procs.append(
+            subprocess.Popen(
+                [
+                    str(VENV_BIN / "dask"),
+                    "scheduler",
+                    "--host",
+                    "127.0.0.1",
+                    "--port",
+                    "0",
+                    "--no-dashboard",
+                    "--scheduler-file",
+                    str(sched_file),
+                ],
+                cwd=home,
+                env=env,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                start_new_session=True,
+            )
+        )
         deadline = time.monotonic() + 60
         while not sched_file.exists() and time.monotonic() < deadline:
             time.sleep(0.1)
         assert sched_file.exists(), "the Dask scheduler did not start"
-        procs.append(subprocess.Popen(
-            [str(VENV_BIN / "dask"), "worker", "--scheduler-file", str(sched_file), "--nworkers", "2",
-             "--nthreads", "1", "--no-dashboard", "--local-directory", str(home)],
-            cwd=home, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
+        procs.append(
+            subprocess.Popen(
+                [
+                    str(VENV_BIN / "dask"),
+                    "worker",
+                    "--scheduler-file",
+                    str(sched_file),
+                    "--nworkers",
+                    "2",
+                    "--nthreads",
+                    "1",
+                    "--no-dashboard",
+                    "--local-directory",
+                    str(home),
+                ],
+                cwd=home,
+                env=env,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                start_new_session=True,
+            )
+        )
         client = Client(scheduler_file=str(sched_file), timeout="30s", set_as_default=False)
         client.wait_for_workers(2, timeout=60)
         address = client.scheduler.address
@@ -213,9 +249,14 @@ def test_the_varied_parameters_reach_the_fmus(sweeps, scenario_file, controller_
             m, omega = float(r["plant.m"]), float(r["controller.omega_o"])
             sets = {"plant": {"m": m}, "controller": {"omega_o": omega}}
             cp, pp = sc.parameters(r["algorithm"], int(r["seed"]), sets)
-            res = sim.run(2.0, sc.step, controller_params=cp, plant_params=pp,
-                          record_plant=["x_true", "y_true", "z_true", "d_x", "d_y", "d_z"],
-                          record_controller=["x_d", "y_d", "z_d", "d_hat_x", "d_hat_y", "d_hat_z"])
+            res = sim.run(
+                2.0,
+                sc.step,
+                controller_params=cp,
+                plant_params=pp,
+                record_plant=["x_true", "y_true", "z_true", "d_x", "d_y", "d_z"],
+                record_controller=["x_d", "y_d", "z_d", "d_hat_x", "d_hat_y", "d_hat_z"],
+            )
             assert res.error is None
             assert sim.plant.get("m") == m and sim.controller.get("omega_o") == omega
             assert sim.controller.get("m") == 1.2  # the controller keeps its nominal model
@@ -230,23 +271,31 @@ def test_the_varied_parameters_reach_the_fmus(sweeps, scenario_file, controller_
             assert abs(np.mean(res["d_hat_z"][window]) - g * (1 - m / 1.2)) < 0.25
         # Not vacuous: with the nominal mass, the last flight's RMSE differs.
         cp, pp = sc.parameters(r["algorithm"], int(r["seed"]), {"controller": {"omega_o": omega}})
-        res = sim.run(2.0, sc.step, controller_params=cp, plant_params=pp,
-                      record_plant=["x_true", "y_true", "z_true", "d_x", "d_y", "d_z"],
-                      record_controller=["x_d", "y_d", "z_d", "d_hat_x", "d_hat_y", "d_hat_z"])
+        res = sim.run(
+            2.0,
+            sc.step,
+            controller_params=cp,
+            plant_params=pp,
+            record_plant=["x_true", "y_true", "z_true", "d_x", "d_y", "d_z"],
+            record_controller=["x_d", "y_d", "z_d", "d_hat_x", "d_hat_y", "d_hat_z"],
+        )
         assert repr(M.compute(res, r["algorithm"], 2.0, sc.step, sc.onset)["rmse"]["z"]) != r["rmse_z"]
 
 
-@pytest.mark.parametrize("vary", [
-    "plant.no_such_parameter=1:2",   # not a variable of the plant
-    "controller.payload_mass=1:2",   # a plant parameter, not the controller's
-    "plant.x_true=0:1",              # an output, not a parameter
-    "plant.seed=1:5",                # the sweep sets it
-    "plant.payload_model=0:1",       # an enumeration
-    "plant.m=0:1.4",                 # below the FMU's declared minimum
-    "plant.m=1.4:1.0",               # LOW above HIGH
-    "plant.m=1.2",                   # no range
-    "m=1:2",                         # no unit
-])
+@pytest.mark.parametrize(
+    "vary",
+    [
+        "plant.no_such_parameter=1:2",  # not a variable of the plant
+        "controller.payload_mass=1:2",  # a plant parameter, not the controller's
+        "plant.x_true=0:1",  # an output, not a parameter
+        "plant.seed=1:5",  # the sweep sets it
+        "plant.payload_model=0:1",  # an enumeration
+        "plant.m=0:1.4",  # below the FMU's declared minimum
+        "plant.m=1.4:1.0",  # LOW above HIGH
+        "plant.m=1.2",  # no range
+        "m=1:2",  # no unit
+    ],
+)
 def test_an_unknown_or_unsettable_name_is_refused_before_anything_runs(vary, tmp_path, scenario_file, capsys):
     out = tmp_path / "out"
     with pytest.raises(SystemExit) as e:
@@ -264,13 +313,28 @@ def test_an_unknown_name_exits_2_from_the_command_line(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
-def test_fmu_errors_and_divergence_are_recorded_and_counted(tmp_path, scenario_file, cluster, controller_fmu, plant_fmu):
+def test_fmu_errors_and_divergence_are_recorded_and_counted(
+    tmp_path, scenario_file, cluster, controller_fmu, plant_fmu
+):
     """An initial roll near 90 degrees (the plant refuses |phi0| >= pi/2 at initialisation) and
     heavy vehicles (which the nominal controller cannot hold up): every flight is in runs.csv
     with its status and message, the summary counts them, and the Dask flights (which make
     fresh instances after an FMU error) match the one-by-one ones."""
-    argv = [scenario_file, "--runs", 8, "--algorithms", "eso_rbf", "--vary", "plant.phi0=1.55:1.59",
-            "--vary", "plant.m=1:5", "--duration", 1, "--seed", 1]
+    argv = [
+        scenario_file,
+        "--runs",
+        8,
+        "--algorithms",
+        "eso_rbf",
+        "--vary",
+        "plant.phi0=1.55:1.59",
+        "--vary",
+        "plant.m=1:5",
+        "--duration",
+        1,
+        "--seed",
+        1,
+    ]
     in_process(argv, tmp_path / "serial", controller_fmu, plant_fmu)
     summary = in_process(argv, tmp_path / "dask", controller_fmu, plant_fmu, client=cluster["client"])
     assert_same_sweep(tmp_path / "serial", tmp_path / "dask")
@@ -297,15 +361,31 @@ def test_killed_sweeps_resume_to_the_same_files(tmp_path, scenario_file, cluster
     """SIGTERM (graceful: exit 143), then SIGKILL of the whole process group (the LocalCluster's
     workers too) half-way; --resume keeps every row already written and flies only the rest;
     the final files are those of an uninterrupted sweep."""
-    argv = [scenario_file, "--runs", 60, "--algorithms", ALGS, "--vary", "plant.m=1.0:1.4",
-            "--duration", 5, "--seed", 3]
+    argv = [
+        scenario_file,
+        "--runs",
+        60,
+        "--algorithms",
+        ALGS,
+        "--vary",
+        "plant.m=1.0:1.4",
+        "--duration",
+        5,
+        "--seed",
+        3,
+    ]
     out = tmp_path / "killed"
     runs_csv = out / "runs.csv"
     total = 120
 
     def start_and_kill(extra, at_least, kill):
-        p = subprocess.Popen([FLY, "sweep", *map(str, argv), "--out", str(out), *extra],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+        p = subprocess.Popen(
+            [FLY, "sweep", *map(str, argv), "--out", str(out), *extra],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
+        )
         deadline = time.monotonic() + 120
         while data_rows(runs_csv) < at_least and p.poll() is None and time.monotonic() < deadline:
             time.sleep(0.02)

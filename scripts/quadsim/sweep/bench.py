@@ -30,8 +30,8 @@ import time
 
 from .. import modeldesc
 from .. import scenarios as S
-from . import run as W
 from ..build import CONTROLLER_FMU, PLANT_FMU
+from . import run as W
 
 
 def _log(msg):
@@ -52,8 +52,17 @@ def batch(sw, client) -> float:
     return len(todo) / dt
 
 
-def measure(runs=40, duration=5.0, reps=3, scenario="case2", algorithm="eso_rbf", seed=1,
-            controller_fmu=CONTROLLER_FMU, plant_fmu=PLANT_FMU, log=_log) -> dict:
+def measure(
+    runs=40,
+    duration=5.0,
+    reps=3,
+    scenario="case2",
+    algorithm="eso_rbf",
+    seed=1,
+    controller_fmu=CONTROLLER_FMU,
+    plant_fmu=PLANT_FMU,
+    log=_log,
+) -> dict:
     from distributed import Client
 
     sc = S.load(scenario)
@@ -85,8 +94,13 @@ def measure(runs=40, duration=5.0, reps=3, scenario="case2", algorithm="eso_rbf"
         "ratio": statistics.median(ratios),
         "runs_per_second_reps": {"1": rps[1], "2": rps[2]},
         "ratio_reps": ratios,
-        "runs": runs, "duration_s": float(duration), "step_s": sc.step, "scenario": sc.name,
-        "algorithm": algorithm, "reps": reps, "cores": W.cores(),
+        "runs": runs,
+        "duration_s": float(duration),
+        "step_s": sc.step,
+        "scenario": sc.name,
+        "algorithm": algorithm,
+        "reps": reps,
+        "cores": W.cores(),
         "statistic": "median over reps; ratio = median of the per-rep ratios",
     }
 

@@ -23,9 +23,12 @@ import numpy as np
 
 from .. import modeldesc
 from ..scenarios import AXES, PAPER_METHOD
-CRITERION = ("A beats B on a run when A's flight is ok and B's is not, or both are ok and A's "
-             "rmse_x + rmse_y + rmse_z is strictly smaller than B's (paired by run index: same seed, "
-             "same drawn parameters)")
+
+CRITERION = (
+    "A beats B on a run when A's flight is ok and B's is not, or both are ok and A's "
+    "rmse_x + rmse_y + rmse_z is strictly smaller than B's (paired by run index: same seed, "
+    "same drawn parameters)"
+)
 
 
 def _float(text):
@@ -40,14 +43,16 @@ def parse(columns: list, rows: list) -> list:
     out = []
     for r in rows:
         rmse = {a: _float(r[ix[f"rmse_{a}"]]) for a in AXES}
-        out.append({
-            "run": int(r[ix["run"]]),
-            "algorithm": r[ix["algorithm"]],
-            "status": r[ix["status"]],
-            "rmse": rmse,
-            "sum": None if any(v is None for v in rmse.values()) else sum(rmse[a] for a in AXES),
-            "message": r[ix["message"]],
-        })
+        out.append(
+            {
+                "run": int(r[ix["run"]]),
+                "algorithm": r[ix["algorithm"]],
+                "status": r[ix["status"]],
+                "rmse": rmse,
+                "sum": None if any(v is None for v in rmse.values()) else sum(rmse[a] for a in AXES),
+                "message": r[ix["message"]],
+            }
+        )
     return out
 
 
@@ -119,8 +124,8 @@ def summarize(doc: dict, columns: list, rows: list) -> dict:
         "flights": len(flights),
         "flights_missing": expected - len(flights),
         "statistics": "RMSE (m) of the true position against the reference over the whole flight, over the flights "
-                      "with status ok: mean, sample std (ddof 1), median, 95th percentile (linear interpolation), "
-                      "worst; 'sum' is rmse_x + rmse_y + rmse_z",
+        "with status ok: mean, sample std (ddof 1), median, 95th percentile (linear interpolation), "
+        "worst; 'sum' is rmse_x + rmse_y + rmse_z",
         "rmse": rmse,
         "failed": failed,
         "failed_total": sum(f["total"] for f in failed.values()),
@@ -142,7 +147,11 @@ def table_text(summary: dict) -> str:
     lines = [
         f"{summary['scenario']} sweep: {summary['runs']} runs x {len(summary['algorithms'])} algorithm(s), "
         f"{summary['duration']:g} s at {summary['step']:g} s, base seed {summary['seed']}"
-        + ("; varied " + ", ".join(f"{v['name']} in [{v['low']:g}, {v['high']:g}]" for v in summary["vary"]) if summary["vary"] else ""),
+        + (
+            "; varied " + ", ".join(f"{v['name']} in [{v['low']:g}, {v['high']:g}]" for v in summary["vary"])
+            if summary["vary"]
+            else ""
+        ),
         "  RMSE, m, over the ok flights: median / mean / p95 / worst",
         f"  {'algorithm':<10} {'ok':>4} {'fail':>4} | " + " | ".join(f"{'axis ' + a:^35}" for a in AXES),
     ]
@@ -157,14 +166,25 @@ def table_text(summary: dict) -> str:
     pm, best = summary["paper_method"], summary["best_baseline"]
     counts = summary["beats"]["counts"]
     if pm and len(summary["algorithms"]) > 1:
-        lines.append(f"  {pm} beats, on the sum of the axes' RMSE, paired by run: " + ", ".join(
-            f"{b} on {counts[pm][b]}/{summary['beats']['paired_runs'][pm][b]}" for b in summary["algorithms"] if b != pm))
+        lines.append(
+            f"  {pm} beats, on the sum of the axes' RMSE, paired by run: "
+            + ", ".join(
+                f"{b} on {counts[pm][b]}/{summary['beats']['paired_runs'][pm][b]}"
+                for b in summary["algorithms"]
+                if b != pm
+            )
+        )
         if best:
-            lines.append(f"  best baseline (median summed RMSE): {best}; it beats {pm} on "
-                         f"{counts[best][pm]}/{summary['beats']['paired_runs'][best][pm]} runs")
+            lines.append(
+                f"  best baseline (median summed RMSE): {best}; it beats {pm} on "
+                f"{counts[best][pm]}/{summary['beats']['paired_runs'][best][pm]} runs"
+            )
     if summary["failed_total"]:
-        lines.append(f"  failed flights: {summary['failed_total']} (" + ", ".join(
-            f"{a}: {f['total']}" for a, f in summary["failed"].items() if f["total"]) + ") -- see runs.csv")
+        lines.append(
+            f"  failed flights: {summary['failed_total']} ("
+            + ", ".join(f"{a}: {f['total']}" for a, f in summary["failed"].items() if f["total"])
+            + ") -- see runs.csv"
+        )
     if summary["flights_missing"]:
         lines.append(f"  {summary['flights_missing']} flight(s) missing: --resume flies them")
     return "\n".join(lines)
@@ -196,8 +216,14 @@ def _boxplot(plt, path, summary, flights, algs, colors):
         data = [[f["rmse"][axis] for f in flights if f["algorithm"] == a and f["status"] == "ok"] for a in algs]
         pos = [k for k, d in enumerate(data) if d]
         if pos:
-            bp = ax.boxplot([data[k] for k in pos], positions=pos, widths=0.6, patch_artist=True,
-                            medianprops={"color": "black"}, flierprops={"markersize": 3})
+            bp = ax.boxplot(
+                [data[k] for k in pos],
+                positions=pos,
+                widths=0.6,
+                patch_artist=True,
+                medianprops={"color": "black"},
+                flierprops={"markersize": 3},
+            )
             for patch, k in zip(bp["boxes"], pos):
                 patch.set_facecolor(colors.get(algs[k], "#888888"))
                 patch.set_alpha(0.6)
@@ -230,8 +256,13 @@ def _histogram(plt, path, summary, flights, a, b):
     both = list(sa.values()) + list(sb.values())
     bins = np.linspace(min(both), max(both), 31) if both and max(both) > min(both) else 30
     for alg, vals in ((a, sa), (b, sb)):
-        h1.hist(list(vals.values()), bins=bins, alpha=0.55, color=colors.get(alg, "#888888"),
-                label=f"{alg} (median {np.median(list(vals.values())):.4f} m)" if vals else alg)
+        h1.hist(
+            list(vals.values()),
+            bins=bins,
+            alpha=0.55,
+            color=colors.get(alg, "#888888"),
+            label=f"{alg} (median {np.median(list(vals.values())):.4f} m)" if vals else alg,
+        )
     h1.set_xlabel("rmse_x + rmse_y + rmse_z, m")
     h1.set_ylabel("runs")
     h1.legend()
@@ -258,7 +289,12 @@ def _md_stats(summary: dict, key: str) -> list:
 
 
 def command(doc: dict) -> str:
-    parts = ["scripts/fly sweep", doc["scenario"], f"--runs {doc['runs']}", "--algorithms " + ",".join(doc["algorithms"])]
+    parts = [
+        "scripts/fly sweep",
+        doc["scenario"],
+        f"--runs {doc['runs']}",
+        "--algorithms " + ",".join(doc["algorithms"]),
+    ]
     parts += [f"--vary {v['name']}={v['low']!r}:{v['high']!r}" for v in doc["vary"]]
     parts += [f"--duration {doc['duration']!r}", f"--step {doc['step']!r}", f"--seed {doc['seed']}"]
     return " ".join(parts)
@@ -282,20 +318,32 @@ def write(out: str, doc: dict, columns: list, rows: list, summary: dict) -> None
         histogram(os.path.join(out, name), summary, flights, pm, best)
         figures.append((f"{pm} (the paper's method) against the best baseline, {best}", name))
     else:
-        hist_note = ("No histogram of the paper's method against the best baseline: the sweep needs eso_rbf and at "
-                     "least one other algorithm with ok flights.")
+        hist_note = (
+            "No histogram of the paper's method against the best baseline: the sweep needs eso_rbf and at "
+            "least one other algorithm with ok flights."
+        )
     L = [f"# Monte Carlo sweep: {summary['scenario']}", ""]
     L.append(f"`{command(doc)}`")
     L.append("")
-    L.append(f"{summary['runs']} runs x {len(summary['algorithms'])} algorithm(s) ({', '.join(summary['algorithms'])}) = "
-             f"{summary['runs'] * len(summary['algorithms'])} flights of {summary['duration']:g} s at a {summary['step']:g} s step; "
-             f"base seed {summary['seed']}; run i's plant seed and drawn parameters are derived from the base seed and i "
-             f"(sweep.json: seed_rule, draw_rule).")
+    L.append(
+        f"{summary['runs']} runs x {len(summary['algorithms'])} algorithm(s) ({', '.join(summary['algorithms'])}) = "
+        f"{summary['runs'] * len(summary['algorithms'])} flights of {summary['duration']:g} s at a {summary['step']:g} s step; "
+        f"base seed {summary['seed']}; run i's plant seed and drawn parameters are derived from the base seed and i "
+        f"(sweep.json: seed_rule, draw_rule)."
+    )
     if summary["vary"]:
         L.append("")
-        L.append("Varied per run (uniform): " + ", ".join(f"`{v['name']}` in [{v['low']:g}, {v['high']:g}]" for v in summary["vary"]) + ".")
+        L.append(
+            "Varied per run (uniform): "
+            + ", ".join(f"`{v['name']}` in [{v['low']:g}, {v['high']:g}]" for v in summary["vary"])
+            + "."
+        )
     L.append("")
-    L.append(f"Flights in runs.csv: {summary['flights']}" + (f", {summary['flights_missing']} missing (interrupted: `--resume`)" if summary["flights_missing"] else "") + ".")
+    L.append(
+        f"Flights in runs.csv: {summary['flights']}"
+        + (f", {summary['flights_missing']} missing (interrupted: `--resume`)" if summary["flights_missing"] else "")
+        + "."
+    )
     L += ["", "## RMSE, m", "", summary["statistics"] + ".", ""]
     for key in list(AXES) + ["sum"]:
         L.append(f"**{'sum of the axes' if key == 'sum' else 'axis ' + key}**")
@@ -316,13 +364,23 @@ def write(out: str, doc: dict, columns: list, rows: list, summary: dict) -> None
         for f in bad[:20]:
             L.append(f"- run {f['run']}, {f['algorithm']}: {f['status']}: {f['message']}")
     if len(summary["algorithms"]) > 1:
-        L += ["", "## Who beats whom", "", summary["beats"]["criterion"] + ".", "",
-              "Row beats column on this many runs (of the runs both flew):", ""]
+        L += [
+            "",
+            "## Who beats whom",
+            "",
+            summary["beats"]["criterion"] + ".",
+            "",
+            "Row beats column on this many runs (of the runs both flew):",
+            "",
+        ]
         algs = summary["algorithms"]
         L.append("| | " + " | ".join(algs) + " |")
         L.append("|---|" + "---:|" * len(algs))
         for a in algs:
-            cells = ["-" if a == b else f"{summary['beats']['counts'][a][b]}/{summary['beats']['paired_runs'][a][b]}" for b in algs]
+            cells = [
+                "-" if a == b else f"{summary['beats']['counts'][a][b]}/{summary['beats']['paired_runs'][a][b]}"
+                for b in algs
+            ]
             L.append(f"| **{a}** | " + " | ".join(cells) + " |")
     L += ["", "## Figures", ""]
     for caption, name in figures:

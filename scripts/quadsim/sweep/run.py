@@ -126,8 +126,12 @@ class Sweep:
         if not self.fmu_hashes:
             self.fmu_hashes = (sha256_file(self.controller_fmu), sha256_file(self.plant_fmu))
         self.columns = (
-            ["run", "seed"] + [v.column for v in self.vary] + ["algorithm", "status"]
-            + [f"rmse_{a}" for a in AXES] + [f"max_error_{a}" for a in AXES] + ["wall_seconds", "message"]
+            ["run", "seed"]
+            + [v.column for v in self.vary]
+            + ["algorithm", "status"]
+            + [f"rmse_{a}" for a in AXES]
+            + [f"max_error_{a}" for a in AXES]
+            + ["wall_seconds", "message"]
         )
 
 
@@ -173,9 +177,14 @@ def task(sw: Sweep, run: int, algorithm: str) -> dict:
     seed = run_seed(sw.seed, run)
     cp, pp = sw.scenario.parameters(algorithm, seed, sets)
     return {
-        "run": run, "algorithm": algorithm, "seed": seed,
-        "duration": sw.duration, "step": sw.step, "onset": sw.scenario.onset,
-        "controller_params": cp, "plant_params": pp,
+        "run": run,
+        "algorithm": algorithm,
+        "seed": seed,
+        "duration": sw.duration,
+        "step": sw.step,
+        "onset": sw.scenario.onset,
+        "controller_params": cp,
+        "plant_params": pp,
         "fmus": list(sw.fmu_hashes),
         "varied": [[v.unit, v.name, v.type, values[v.column]] for v in sw.vary],
     }
@@ -212,7 +221,7 @@ def definition(sw: Sweep) -> dict:
         "parameters": params,
         "seed_rule": "plant seed of run i: first 4 bytes (big-endian) of SHA-256('quadsim.sweep seed {seed} {i}') & 0x7fffffff",
         "draw_rule": "u = (first 8 bytes of SHA-256('quadsim.sweep draw {seed} {i} {UNIT.NAME}') >> 11) / 2**53; "
-                     "Real: LOW + (HIGH - LOW) u; Integer: LOW + floor((HIGH - LOW + 1) u)",
+        "Real: LOW + (HIGH - LOW) u; Integer: LOW + floor((HIGH - LOW + 1) u)",
     }
 
 
@@ -259,7 +268,9 @@ def check_vary(vary: list, controller_md, plant_md) -> None:
         if var is None:
             raise _usage(f"--vary {key}: the {v.unit} FMU has no variable {v.name!r}")
         if var.causality != "parameter" or var.variability not in ("fixed", "tunable"):
-            raise _usage(f"--vary {key}: not a parameter of the {v.unit} FMU (causality {var.causality}, variability {var.variability})")
+            raise _usage(
+                f"--vary {key}: not a parameter of the {v.unit} FMU (causality {var.causality}, variability {var.variability})"
+            )
         if var.type not in ("Real", "Integer"):
             raise _usage(f"--vary {key}: a {var.type} parameter cannot be drawn from a range (Real or Integer only)")
         if var.type == "Integer" and (v.low != int(v.low) or v.high != int(v.high)):
@@ -296,18 +307,41 @@ def register(sub) -> None:
 
     p = sub.add_parser("sweep", help="Monte Carlo campaign: many seeded flights per algorithm on Dask, resumable")
     p.add_argument("scenario", metavar="SCENARIO", help="case1, case2, case3, experiment (or a scenario .json file)")
-    p.add_argument("--runs", type=_count("--runs"), required=True, metavar="N", help="number of runs (seeds); each is flown by every algorithm")
+    p.add_argument(
+        "--runs",
+        type=_count("--runs"),
+        required=True,
+        metavar="N",
+        help="number of runs (seeds); each is flown by every algorithm",
+    )
     p.add_argument("--algorithms", metavar="A,B|all", help="comma-separated algorithms (default: all)")
-    p.add_argument("--vary", action="append", metavar="UNIT.NAME=LOW:HIGH",
-                   help="draw this FMU parameter uniformly in [LOW, HIGH] per run, e.g. plant.m=1.0:1.4 (repeatable)")
-    p.add_argument("--duration", type=_positive("--duration"), metavar="S", help="flight time, s (default: the scenario's)")
-    p.add_argument("--step", type=_positive("--step"), metavar="S", help="communication step, s (default: the scenario's)")
-    p.add_argument("--seed", type=_seed, metavar="N", help="base seed; run i's seed is derived from it and i (default: the scenario's)")
+    p.add_argument(
+        "--vary",
+        action="append",
+        metavar="UNIT.NAME=LOW:HIGH",
+        help="draw this FMU parameter uniformly in [LOW, HIGH] per run, e.g. plant.m=1.0:1.4 (repeatable)",
+    )
+    p.add_argument(
+        "--duration", type=_positive("--duration"), metavar="S", help="flight time, s (default: the scenario's)"
+    )
+    p.add_argument(
+        "--step", type=_positive("--step"), metavar="S", help="communication step, s (default: the scenario's)"
+    )
+    p.add_argument(
+        "--seed",
+        type=_seed,
+        metavar="N",
+        help="base seed; run i's seed is derived from it and i (default: the scenario's)",
+    )
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=_count("--workers"), metavar="K", help="LocalCluster worker processes (default: one per core)")
+    where.add_argument(
+        "--workers", type=_count("--workers"), metavar="K", help="LocalCluster worker processes (default: one per core)"
+    )
     where.add_argument("--scheduler", metavar="ADDRESS", help="use an existing Dask cluster, e.g. tcp://host:8786")
     p.add_argument("--out", metavar="DIR", help="output folder (default: results/sweep-SCENARIO)")
-    p.add_argument("--resume", action="store_true", help="fly only the (run, algorithm) pairs missing from DIR/runs.csv")
+    p.add_argument(
+        "--resume", action="store_true", help="fly only the (run, algorithm) pairs missing from DIR/runs.csv"
+    )
 
 
 def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
@@ -482,9 +516,16 @@ def _progress(total: int, desc: str, enabled: bool):
         return None
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, unit="flight", file=sys.stderr, mininterval=0.5, smoothing=0.05,
-                dynamic_ncols=True, bar_format="{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} flights "
-                "[{elapsed}<{remaining}, {rate_fmt}]")
+    return tqdm(
+        total=total,
+        desc=desc,
+        unit="flight",
+        file=sys.stderr,
+        mininterval=0.5,
+        smoothing=0.05,
+        dynamic_ncols=True,
+        bar_format="{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} flights [{elapsed}<{remaining}, {rate_fmt}]",
+    )
 
 
 def _results_serial(sw: Sweep, todo: list):
@@ -503,8 +544,15 @@ def _results_serial(sw: Sweep, todo: list):
 
 
 def _worker_error(run, alg, e) -> dict:
-    return {"run": run, "algorithm": alg, "status": "worker_error", "message": f"{type(e).__name__}: {e}",
-            "rmse": {}, "max_error": {}, "wall_seconds": 0.0}
+    return {
+        "run": run,
+        "algorithm": alg,
+        "status": "worker_error",
+        "message": f"{type(e).__name__}: {e}",
+        "rmse": {},
+        "max_error": {},
+        "wall_seconds": 0.0,
+    }
 
 
 def _results_dask(sw: Sweep, todo: list, client, ship_first: bool = True):
@@ -527,8 +575,7 @@ def _results_dask(sw: Sweep, todo: list, client, ship_first: bool = True):
         if nxt is None:
             return
         run, alg = nxt
-        fut = client.submit(sweep_ship.fly, task(sw, run, alg), key=f"quadsim-sweep-{token}-{run}-{alg}",
-                            pure=False)
+        fut = client.submit(sweep_ship.fly, task(sw, run, alg), key=f"quadsim-sweep-{token}-{run}-{alg}", pure=False)
         which[fut.key] = nxt
         ac.add(fut)
 
@@ -568,7 +615,9 @@ def prepare(sw: Sweep, out: str, resume: bool = False) -> dict:
         raise _usage(f"{out} has a runs.csv but no readable sweep.json: not a sweep this command can resume") from None
     diff = [k for k in doc if k != "runs" and old.get(k) != doc[k]]
     if diff:
-        what = {"fmu_sha256": "the FMUs differ from the sweep's (rebuilt since?)"}.get(diff[0], f"its {diff[0]!r} differs")
+        what = {"fmu_sha256": "the FMUs differ from the sweep's (rebuilt since?)"}.get(
+            diff[0], f"its {diff[0]!r} differs"
+        )
         raise _usage(f"--resume: {out} holds another sweep: {what}; use the same arguments or another --out")
     if doc["runs"] < old.get("runs", 0):
         raise _usage(f"--resume: {out} has {old['runs']} runs; --runs cannot shrink")
@@ -584,8 +633,9 @@ def prepare(sw: Sweep, out: str, resume: bool = False) -> dict:
     return done
 
 
-def run_sweep(sw: Sweep, out: str, client=None, resume: bool = False, progress: bool = True, log=None,
-              done: dict | None = None) -> dict:
+def run_sweep(
+    sw: Sweep, out: str, client=None, resume: bool = False, progress: bool = True, log=None, done: dict | None = None
+) -> dict:
     """Flies the missing pairs of ``sw`` (all of them unless ``resume``), on ``client``'s Dask
     cluster or, when ``client`` is None, one by one in this process; writes DIR's files and
     returns the summary (quadsim.sweep.report.summarize). ``done``: :func:`prepare`'s answer,
@@ -607,9 +657,12 @@ def run_sweep(sw: Sweep, out: str, client=None, resume: bool = False, progress: 
     todo = [p for p in pairs(sw) if p not in done]
     total = len(pairs(sw))
     where = "in this process" if client is None else f"on {len(client.nthreads())} Dask worker(s)"
-    log(f"sweep {sw.scenario.name}: {sw.runs} runs x {len(sw.algorithms)} algorithm(s) = {total} flights of "
-        f"{sw.duration:g} s at {sw.step:g} s" + (f"; {len(done)} already in {runs_path}" if done else "")
-        + f"; {len(todo)} to fly {where}")
+    log(
+        f"sweep {sw.scenario.name}: {sw.runs} runs x {len(sw.algorithms)} algorithm(s) = {total} flights of "
+        f"{sw.duration:g} s at {sw.step:g} s"
+        + (f"; {len(done)} already in {runs_path}" if done else "")
+        + f"; {len(todo)} to fly {where}"
+    )
     rf = RunsFile(runs_path, sw.columns)
     bar = _progress(len(todo), f"{sw.scenario.name}", progress)
     t0 = time.perf_counter()
@@ -632,8 +685,10 @@ def run_sweep(sw: Sweep, out: str, client=None, resume: bool = False, progress: 
         rf.close()
     elapsed = time.perf_counter() - t0
     if todo and elapsed > 0:
-        log(f"flew {len(todo)} flights in {elapsed:.1f} s ({len(todo) / elapsed:.2f} flights/s)"
-            + (f"; {failed} failed" if failed else ""))
+        log(
+            f"flew {len(todo)} flights in {elapsed:.1f} s ({len(todo) / elapsed:.2f} flights/s)"
+            + (f"; {failed} failed" if failed else "")
+        )
     rows = read_runs(runs_path, sw.columns)
     write_sorted(runs_path, sw.columns, rows, sw.controller_fmu)
     rows = read_runs(runs_path, sw.columns)
@@ -660,9 +715,15 @@ def local_cluster(workers: int):
     from distributed import LocalCluster
 
     logging.getLogger("distributed").setLevel(logging.ERROR)
-    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                        dashboard_address=None, scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
-                        silence_logs=logging.ERROR)
+    return LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+        silence_logs=logging.ERROR,
+    )
 
 
 def connect(scheduler: str, timeout: float = 10.0):
@@ -671,7 +732,9 @@ def connect(scheduler: str, timeout: float = 10.0):
     try:
         return Client(scheduler, timeout=f"{timeout}s", set_as_default=False)
     except (OSError, TimeoutError, ValueError) as e:
-        raise SweepError(f"cannot reach the Dask scheduler at {scheduler}: {' '.join(str(e).split()) or type(e).__name__}") from None
+        raise SweepError(
+            f"cannot reach the Dask scheduler at {scheduler}: {' '.join(str(e).split()) or type(e).__name__}"
+        ) from None
 
 
 class _Interrupted(BaseException):
@@ -715,8 +778,11 @@ def main(args) -> int:
         summary = run_sweep(sw, out, client=client, resume=args.resume, done=done)
     except _Interrupted as e:
         rows = max(0, _line_count(os.path.join(out, "runs.csv")) - 1)
-        print(f"quadsim: interrupted; {rows} flight(s) are in {out}/runs.csv: the same command with --resume "
-              "flies the rest", file=sys.stderr)
+        print(
+            f"quadsim: interrupted; {rows} flight(s) are in {out}/runs.csv: the same command with --resume "
+            "flies the rest",
+            file=sys.stderr,
+        )
         return 128 + e.signum
     except SweepError as e:
         print(f"quadsim: {e}", file=sys.stderr)
@@ -736,8 +802,11 @@ def main(args) -> int:
     print(f"wrote {out}/runs.csv, summary.json, report.md", file=sys.stderr)
     lost = sum(f["worker_error"] for f in summary["failed"].values())
     if lost:
-        print(f"quadsim: {lost} flight(s) failed in the Dask workers, not in the FMUs (status worker_error, "
-              "message in runs.csv): the same command with --resume flies them again", file=sys.stderr)
+        print(
+            f"quadsim: {lost} flight(s) failed in the Dask workers, not in the FMUs (status worker_error, "
+            "message in runs.csv): the same command with --resume flies them again",
+            file=sys.stderr,
+        )
         return 1
     return 0
 

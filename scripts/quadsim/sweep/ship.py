@@ -85,7 +85,6 @@ class SweepShipment(WorkerPlugin):
             mod.close_all()
 
 
-
 def _task_function():
     def fly(task: dict) -> dict:
         from quadsim.sweep import worker as sweep_worker

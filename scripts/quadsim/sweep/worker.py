@@ -98,8 +98,12 @@ def fly_task(task: dict) -> dict:
     """
     t0 = time.perf_counter()
     row = {
-        "run": task["run"], "algorithm": task["algorithm"], "status": "ok", "message": "",
-        "rmse": {a: None for a in AXES}, "max_error": {a: None for a in AXES},
+        "run": task["run"],
+        "algorithm": task["algorithm"],
+        "status": "ok",
+        "message": "",
+        "rmse": {a: None for a in AXES},
+        "max_error": {a: None for a in AXES},
         "wall_seconds": 0.0,
     }
     key = (threading.get_ident(), *task["fmus"])
@@ -107,9 +111,12 @@ def fly_task(task: dict) -> dict:
         sim = _sim(key)
         t0 = time.perf_counter()  # the flight's cost: the instances' one-time load is left out
         result = sim.run(
-            task["duration"], task["step"],
-            controller_params=task["controller_params"], plant_params=task["plant_params"],
-            record_plant=RECORD_PLANT, record_controller=RECORD_CONTROLLER,
+            task["duration"],
+            task["step"],
+            controller_params=task["controller_params"],
+            plant_params=task["plant_params"],
+            record_plant=RECORD_PLANT,
+            record_controller=RECORD_CONTROLLER,
         )
     except FmuError as e:  # raised while instantiating, setting parameters or initialising
         _drop(key)
@@ -127,8 +134,11 @@ def fly_task(task: dict) -> dict:
             got = f"unreadable ({_one_line(e)})"
         if got != value:
             _drop(key)
-            row.update(status="fmu_error", message=f"{unit}.{name} read back from the FMU as {got!r}, not the {value!r} set",
-                       wall_seconds=time.perf_counter() - t0)
+            row.update(
+                status="fmu_error",
+                message=f"{unit}.{name} read back from the FMU as {got!r}, not the {value!r} set",
+                wall_seconds=time.perf_counter() - t0,
+            )
             return row
     m = M.compute(result, task["algorithm"], task["duration"], task["step"], task["onset"])
     row["rmse"] = {a: m["rmse"][a] for a in AXES}
@@ -137,8 +147,12 @@ def fly_task(task: dict) -> dict:
     if not finite:
         row.update(status="diverged", message="the tracking error is not finite")
     elif m["lost"]:
-        row.update(status="diverged", message=(
-            f"lost: error {m['max_abs_error_last_tenth']:.4g} m in the last tenth of the flight "
-            f"(above {M.LOST_THRESHOLD:g} m)"))
+        row.update(
+            status="diverged",
+            message=(
+                f"lost: error {m['max_abs_error_last_tenth']:.4g} m in the last tenth of the flight "
+                f"(above {M.LOST_THRESHOLD:g} m)"
+            ),
+        )
     row["wall_seconds"] = time.perf_counter() - t0
     return row

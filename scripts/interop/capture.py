@@ -12,6 +12,7 @@ import ctypes
 import os
 import sys
 import tempfile
+from collections.abc import Iterator
 from contextlib import contextmanager
 
 _libc = ctypes.CDLL(None)
@@ -27,7 +28,7 @@ class Captured:
 
 
 @contextmanager
-def captured_output():
+def captured_output() -> Iterator[Captured]:
     out = Captured()
     sys.stdout.flush()
     sys.stderr.flush()

@@ -205,7 +205,9 @@ def floor_run(
     return wall, n, final
 
 
-def master_run(sim, duration, step, controller_params, plant_params):
+def master_run(
+    sim: CoSimulation, duration: float, step: float, controller_params: dict, plant_params: dict
+) -> tuple[float, int, list[float]]:
     res = sim.run(duration, step, controller_params=controller_params, plant_params=plant_params)
     if res.error is not None:
         raise RuntimeError(f"the master's flight failed: {res.error}")
@@ -218,27 +220,28 @@ def master_run(sim, duration, step, controller_params, plant_params):
 _WORKER_SIM = None
 
 
-def _worker_init(controller_fmu, plant_fmu):
+def _worker_init(controller_fmu, plant_fmu) -> None:
     global _WORKER_SIM
     _WORKER_SIM = CoSimulation(controller_fmu, plant_fmu)
 
 
-def _worker_run(args):
+def _worker_run(args: tuple[float, int]) -> tuple[bool, float, float]:
     duration, seed = args
+    assert _WORKER_SIM is not None, "the pool's initializer makes the instances"
     res = _WORKER_SIM.run(
         duration, 1e-3, controller_params=CASE2_CONTROLLER, plant_params={**CASE2_PLANT, "seed": seed}
     )
     return res.error is None, float(res["x"][-1]), res.wall_seconds
 
 
-def _cpu_busy():
+def _cpu_busy() -> float:
     """Seconds of CPU time all cores have spent busy (user, nice, system, irq, softirq, steal)."""
     with open("/proc/stat") as f:
         v = [int(x) for x in f.readline().split()[1:]]
     return (v[0] + v[1] + v[2] + v[5] + v[6] + v[7]) / os.sysconf("SC_CLK_TCK")
 
 
-def _cpu_of(pids):
+def _cpu_of(pids: list[int]) -> float:
     """CPU seconds (user + system) used so far by the given processes."""
     total = 0
     for pid in pids:
@@ -254,7 +257,7 @@ def _cpu_of(pids):
 # ---- statistics ----------------------------------------------------------------------------
 
 
-def fit_line(x, y):
+def fit_line(x: Any, y: Any) -> tuple[float, float, float]:
     """Least squares y = a + b x; returns (a, b, R²)."""
     x, y = np.asarray(x, float), np.asarray(y, float)
     b, a = np.polyfit(x, y, 1)
@@ -263,7 +266,7 @@ def fit_line(x, y):
     return float(a), float(b), r2
 
 
-def machine_info():
+def machine_info() -> dict[str, Any]:
     cpu = "unknown"
     try:
         for line in open("/proc/cpuinfo"):
@@ -292,10 +295,10 @@ def machine_info():
 
 
 class Table:
-    def __init__(self):
-        self.rows = []
+    def __init__(self) -> None:
+        self.rows: list[dict[str, Any]] = []
 
-    def add(self, figure, value, unit, target=None, *, op=None, goal=None, detail=None, fmt=None):
+    def add(self, figure, value, unit, target=None, *, op=None, goal=None, detail=None, fmt=None) -> None:
         """``op`` "<=" or ">=" with ``goal`` makes a target (ratio = value/goal, verdict);
         ``target`` alone is free text (e.g. "linear")."""
         ratio = verdict = None
@@ -317,11 +320,11 @@ class Table:
             }
         )
 
-    def verdict(self, verdict):
+    def verdict(self, verdict) -> None:
         self.rows[-1]["verdict"] = verdict
 
-    def render(self):
-        def fmt(v):
+    def render(self) -> str:
+        def fmt(v: Any) -> str:
             if v is None:
                 return ""
             if isinstance(v, str):
@@ -352,7 +355,7 @@ class Table:
 # ---- the sections ----------------------------------------------------------------------------
 
 
-def native_rows(table, native):
+def native_rows(table, native) -> None:
     """The cargo bench figures (ns) into the table."""
     for c in native.get("controller", []):
         alg, s, g = c["algorithm"], c["do_step"], c["do_step_set_get"]
@@ -408,7 +411,7 @@ VARIANTS = [
 """floor_run's variants: the master's one loop on the floor's buffers, three ways."""
 
 
-def native_step_us(native):
+def native_step_us(native: dict) -> float | None:
     """One macro step's native work (µs) from the cargo bench figures: the eso_rbf controller's
     and the Case 2 plant's doStep with their set/get, or None."""
     ctrl = next((c for c in native.get("controller", []) if c["algorithm"] == "eso_rbf"), None)
@@ -418,17 +421,19 @@ def native_step_us(native):
     return None
 
 
-def master_vs_floor(table, raw, sim, duration, reps, native):
+def master_vs_floor(
+    table: Table, raw: dict, sim: CoSimulation, duration: float, reps: int, native: dict
+) -> dict[str, float]:
     """Each round: floor, master, every variant, floor again; every figure is taken relative to
     the faster of its round's two floors (a noisy moment only ever slows a run down), so the
     machine's slow drifts cancel; the figures are the medians over the rounds."""
     order = ["floor", "master"] + [v for v, _ in VARIANTS] + ["floor"]
-    per = {v: [] for v in ["floor", "master"] + [v for v, _ in VARIANTS]}
-    rel = {v: [] for v in per}
-    finals = {}
+    per: dict[str, list[float]] = {v: [] for v in ["floor", "master"] + [v for v, _ in VARIANTS]}
+    rel: dict[str, list[float]] = {v: [] for v in per}
+    finals: dict[str, list[float]] = {}
     sim.run(0.05, 1e-3, controller_params=CASE2_CONTROLLER, plant_params=CASE2_PLANT)  # warm up
     for r in range(reps):
-        this = {}
+        this: dict[str, list[float]] = {}
         for v in order:
             if v == "master":
                 wall, n, final = master_run(sim, duration, 1e-3, CASE2_CONTROLLER, CASE2_PLANT)
@@ -484,17 +489,18 @@ def master_vs_floor(table, raw, sim, duration, reps, native):
 
 # Beside the five algorithms at their defaults, for the discussion of the misses (no target):
 # ADFOC with shorter fractional memories, and eso_rbf with the plant's substep at 5e-4 s.
-RTF_EXTRAS = [
+RTF_EXTRAS: list[tuple[str, dict[str, Any], dict[str, Any]]] = [
     ("adfoc, adfoc_memory_length 2000", {"algorithm": "adfoc", "adfoc_memory_length": 2000}, {}),
     ("adfoc, adfoc_memory_length 1000", {"algorithm": "adfoc", "adfoc_memory_length": 1000}, {}),
     ("eso_rbf, plant solver_step 5e-4 s", {"algorithm": "eso_rbf"}, {"solver_step": 5e-4}),
 ]
 
 
-def real_time_factors(table, raw, sim, duration, reps):
+def real_time_factors(table, raw, sim, duration, reps) -> None:
+    configs: list[tuple[str, dict[str, Any], dict[str, Any], bool]]
     configs = [(a, {"algorithm": a}, {}, True) for a in modeldesc.algorithm_names(CONTROLLER_FMU)]
     configs += [(name, c, p, False) for name, c, p in RTF_EXTRAS]
-    walls = {name: [] for name, _, _, _ in configs}
+    walls: dict[str, list[float]] = {name: [] for name, _, _, _ in configs}
     for r in range(reps):
         for name, c, p, _ in configs:
             res = sim.run(
@@ -516,7 +522,7 @@ def real_time_factors(table, raw, sim, duration, reps):
 
 def _tree_pids(root: int) -> list[int]:
     """``root`` and all its descendants."""
-    children = {}
+    children: dict[int, list[int]] = {}
     for d in os.listdir("/proc"):
         if d.isdigit():
             try:
@@ -536,13 +542,13 @@ def _tree_pids(root: int) -> list[int]:
 class _CpuWatch:
     """Cores kept busy by processes outside this one's tree over an interval."""
 
-    def __enter__(self):
+    def __enter__(self) -> _CpuWatch:
         self.pids = _tree_pids(os.getpid())
         self.busy, self.ours, self.t = _cpu_busy(), _cpu_of(self.pids), time.perf_counter()
         self.main = _cpu_of([os.getpid()])
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         dt = time.perf_counter() - self.t
         pids = sorted(set(self.pids) | set(_tree_pids(os.getpid())))
         self.others = max(0.0, (_cpu_busy() - self.busy) - (_cpu_of(pids) - self.ours)) / dt
@@ -556,7 +562,7 @@ class _PoolRunner:
 
     name = "process pool"
 
-    def __init__(self):
+    def __init__(self) -> None:
         ctx = multiprocessing.get_context("spawn")
         self.pools = {
             w: concurrent.futures.ProcessPoolExecutor(
@@ -567,7 +573,7 @@ class _PoolRunner:
         for w, pool in self.pools.items():  # start the workers (FMUs extracted, instances made)
             list(pool.map(_worker_run, [(0.05, 0)] * w))
 
-    def batch(self, w, n_runs, duration, seed):
+    def batch(self, w: int, n_runs: int, duration: float, seed: int) -> tuple[float, float, float]:
         """Returns (runs/s of the flights, runs/s of the whole call, mean loop time of one flight
         inside its worker, s)."""
         tasks = [(duration, seed + i) for i in range(n_runs)]
@@ -578,7 +584,7 @@ class _PoolRunner:
             raise RuntimeError("a Monte Carlo run failed")
         return n_runs / dt, n_runs / dt, statistics.fmean(w for _, _, w in out)
 
-    def close(self):
+    def close(self) -> None:
         for pool in self.pools.values():
             pool.shutdown()
 
@@ -592,7 +598,7 @@ class _DaskRunner:
 
     name = "Dask sweep"
 
-    def __init__(self):
+    def __init__(self) -> None:
         import tempfile
 
         from distributed import Client
@@ -617,7 +623,7 @@ class _DaskRunner:
             raise
         self.count = 0
 
-    def batch(self, w, n_runs, duration, seed):
+    def batch(self, w: int, n_runs: int, duration: float, seed: int) -> tuple[float, float, float]:
         import re
 
         SW = self.SW
@@ -642,7 +648,7 @@ class _DaskRunner:
         start = next(((t, c) for t, x, c in lines if x.startswith("sweep ")), None)
         end = next(((t, x, c) for t, x, c in lines if x.startswith("flew ")), None)
         m = re.search(r"flew (\d+) flights", end[1]) if end else None
-        if start is None or m is None or int(m.group(1)) != n_runs:
+        if start is None or end is None or m is None or int(m.group(1)) != n_runs:
             raise RuntimeError(f"unexpected sweep log: {[x for _, x, _ in lines]}")
         if "failed" in end[1]:
             raise RuntimeError(f"a flight failed: {end[1]}")
@@ -650,7 +656,7 @@ class _DaskRunner:
         self.main_cores = (end[2] - start[1]) / (end[0] - start[0])
         return n_runs / (end[0] - start[0]), n_runs / dt, flight
 
-    def close(self):
+    def close(self) -> None:
         import logging
         import shutil
 
@@ -662,14 +668,15 @@ class _DaskRunner:
         shutil.rmtree(self.tmp, ignore_errors=True)
 
 
-def scaling(table, raw, n_runs, duration, reps):
+def scaling(table, raw, n_runs, duration, reps) -> None:
     """Monte Carlo runs per second with 1 and 2 workers: the Dask sweep of issue 7 when
     scripts/quadsim/sweep/ is there (and works), and a plain process pool beside it, their
     batches interleaved (Dask 1, Dask 2, pool 1, pool 2, ...) so that both see the same machine.
     The machine is shared: every batch also records the CPU other processes took meanwhile, and
     the speed-ups are given over all rounds (the figure) and over the quiet rounds alone."""
     raw["scaling"] = {"runs_per_batch": n_runs, "run_duration_s": duration}
-    runners, dask_error = [], None
+    runners: list[_DaskRunner | _PoolRunner] = []
+    dask_error: str | None = None
     if importlib.util.find_spec(f"{__package__}.sweep") is not None:
         try:
             runners.append(_DaskRunner())
@@ -679,7 +686,7 @@ def scaling(table, raw, n_runs, duration, reps):
     else:
         dask_error = "scripts/quadsim/sweep/ absent"
     runners.append(_PoolRunner())
-    res = {
+    res: dict[str, dict[int, dict[str, list[float]]]] = {
         r.name: {w: {"rps": [], "whole": [], "flight_s": [], "others": [], "main": []} for w in (1, 2)} for r in runners
     }
     seed = 1
@@ -775,9 +782,9 @@ def scaling(table, raw, n_runs, duration, reps):
             )
 
 
-def cost_fits(table, raw, sim, durations, steps, step_duration, reps):
-    by_d = {d: [] for d in durations}
-    by_h = {h: [] for h in steps}
+def cost_fits(table, raw, sim, durations, steps, step_duration, reps) -> None:
+    by_d: dict[float, list[float]] = {d: [] for d in durations}
+    by_h: dict[float, list[float]] = {h: [] for h in steps}
     for r in range(reps):
         for d in durations:
             res = sim.run(d, 1e-3, controller_params=CASE2_CONTROLLER, plant_params=STATIONARY_PLANT)
@@ -833,7 +840,7 @@ def cost_fits(table, raw, sim, durations, steps, step_duration, reps):
     }
 
 
-def python_baseline(table, raw, duration, reps, master_us, native):
+def python_baseline(table, raw, duration, reps, master_us, native) -> None:
     if str(REFERENCE_DIR) not in sys.path:
         sys.path.insert(0, str(REFERENCE_DIR))
     reference_impl: Any = importlib.import_module("reference_impl")
@@ -861,7 +868,7 @@ def python_baseline(table, raw, duration, reps, master_us, native):
         )
 
 
-def main():
+def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument(
         "--native",
@@ -880,7 +887,7 @@ def main():
         native = {}
     q = args.quick
     table = Table()
-    raw = {}
+    raw: dict[str, Any] = {}
     native_rows(table, native)
     with CoSimulation(CONTROLLER_FMU, PLANT_FMU) as sim:
         med = master_vs_floor(table, raw, sim, duration=10.0 if q else 60.0, reps=2 if q else 7, native=native)

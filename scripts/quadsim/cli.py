@@ -15,7 +15,8 @@ import math
 import os
 import shlex
 import sys
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from . import modeldesc
 from . import scenarios as S
@@ -30,7 +31,7 @@ ENGINES = ("master", "ssp")
 class OneLineParser(argparse.ArgumentParser):
     """argparse with a one-line error message (no usage block) and exit status 2."""
 
-    def error(self, message):
+    def error(self, message: str) -> NoReturn:
         print(f"{self.prog}: error: {message}", file=sys.stderr)
         sys.exit(2)
 
@@ -39,8 +40,8 @@ class UsageError(Exception):
     pass
 
 
-def _positive(kind):
-    def parse(text):
+def _positive(kind: str) -> Callable[[str], float]:
+    def parse(text: str) -> float:
         try:
             v = float(text)
         except ValueError:
@@ -52,8 +53,8 @@ def _positive(kind):
     return parse
 
 
-def _nonnegative(kind):
-    def parse(text):
+def _nonnegative(kind: str) -> Callable[[str], float]:
+    def parse(text: str) -> float:
         try:
             v = float(text)
         except ValueError:
@@ -65,7 +66,7 @@ def _nonnegative(kind):
     return parse
 
 
-def _seed(text):
+def _seed(text: str) -> int:
     try:
         v = int(text)
     except ValueError:
@@ -75,7 +76,7 @@ def _seed(text):
     return v
 
 
-def _value(text):
+def _value(text: str) -> Any:
     """A --set value: JSON (true, 2.5, "name") or a bare enumeration item name."""
     try:
         return json.loads(text)
@@ -84,7 +85,7 @@ def _value(text):
 
 
 def parse_sets(items) -> dict:
-    sets = {"controller": {}, "plant": {}}
+    sets: dict[str, dict[str, Any]] = {"controller": {}, "plant": {}}
     for item in items or []:
         key, eq, value = item.partition("=")
         unit, dot, name = key.partition(".")
@@ -286,10 +287,10 @@ def cmd_run(args, parser, argv) -> int:
     print(report.table_text(sr.metrics, controller_fmu))
     log(f"wrote {out}/metrics.json, report.md, {len(sr.runs)} CSV file(s), {len(figures)} figure(s)")
     if sr.errors:
-        for alg, e in sr.metrics["errors"].items():
-            t = "?" if e["time"] is None else f"{e['time']:.6g}"
+        for alg, err in sr.metrics["errors"].items():
+            t = "?" if err["time"] is None else f"{err['time']:.6g}"
             print(
-                f"quadsim: FMU error: {alg} at t = {t} s in {e['unit']}.{e['function']}: {e['message']}",
+                f"quadsim: FMU error: {alg} at t = {t} s in {err['unit']}.{err['function']}: {err['message']}",
                 file=sys.stderr,
             )
         return 1

@@ -31,6 +31,7 @@ import time
 import weakref
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any, cast
 
 import numpy as np
@@ -56,7 +57,7 @@ COUPLINGS = ("gauss-seidel", "jacobi", "fmpy-jacobi")
 class FmuError(RuntimeError):
     """An FMU call failed; carries the FMU's own messages and the simulation time."""
 
-    def __init__(self, unit: str, function: str, t: float, messages: list[str]):
+    def __init__(self, unit: str, function: str, t: float, messages: list[str]) -> None:
         self.unit = unit
         self.function = function
         self.time = t
@@ -81,7 +82,7 @@ ORPHAN_MESSAGES: list[tuple[str, int, str, str]] = []
 fmpy's proxy; bounded to the last 1000."""
 
 
-def _dispatch(env, instance, status, category, message):
+def _dispatch(env, instance, status, category, message) -> None:
     slave = _SLAVES.get(env) if env else None
     if slave is not None:
         slave._log(status, category or b"", message or b"")
@@ -102,7 +103,7 @@ _ALLOCATE = fmi2CallbackAllocateMemoryTYPE(calloc)
 _FREE = fmi2CallbackFreeMemoryTYPE(free)
 
 
-def claim_logger_proxy():
+def claim_logger_proxy() -> None:
     """Points fmpy's native logger proxy (one global target per process) at our dispatcher
     again, in case other code registered its own logger since (fmpy's simulate_fmu does)."""
     if addLoggerProxy is not None:
@@ -116,7 +117,7 @@ def claim_logger_proxy():
 class Slave:
     """One FMU instance, with its log messages collected."""
 
-    def __init__(self, path: str, instance_name: str, unzipdir: str | None = None):
+    def __init__(self, path: str, instance_name: str, unzipdir: str | None = None) -> None:
         self.path = path
         self.name = instance_name
         self.md = read_model_description(path)
@@ -147,13 +148,13 @@ class Slave:
         self._call("fmi2Instantiate", lambda: self.fmu.instantiate(callbacks=cb, loggingOn=False), 0.0)
         self.time = 0.0
 
-    def _log(self, status, category, message):
+    def _log(self, status, category, message) -> None:
         self.messages.append((status, category.decode(errors="replace"), message.decode(errors="replace")))
 
     def error_messages(self) -> list[str]:
         return [m for s, _, m in self.messages if s >= 2]
 
-    def _call(self, function, thunk, t):
+    def _call(self, function: str, thunk: Callable[[], Any], t: float) -> Any:
         try:
             return thunk()
         except FMICallException as e:
@@ -167,7 +168,7 @@ class Slave:
     def names(self, causality: str) -> list[str]:
         return [v.name for v in self.md.modelVariables if v.causality == causality]
 
-    def set_values(self, values: dict):
+    def set_values(self, values: dict) -> None:
         """Sets parameters or inputs by name; enumerations accept item names."""
         for name, value in values.items():
             if name not in self.variables:
@@ -175,38 +176,34 @@ class Slave:
             v = self.variables[name]
             vr = [v.valueReference]
             if v.type == "Real":
-                self._call("fmi2SetReal", lambda vr=vr, value=value: self.fmu.setReal(vr, [float(value)]), self.time)
+                self._call("fmi2SetReal", partial(self.fmu.setReal, vr, [float(value)]), self.time)
             elif v.type in ("Integer", "Enumeration"):
                 if isinstance(value, str):
                     items = {i.name: i.value for i in v.declaredType.items}
                     if value not in items:
                         raise KeyError(f"{name}: {value!r} is not one of {sorted(items)}")
                     value = items[value]
-                self._call(
-                    "fmi2SetInteger", lambda vr=vr, value=value: self.fmu.setInteger(vr, [int(value)]), self.time
-                )
+                self._call("fmi2SetInteger", partial(self.fmu.setInteger, vr, [int(value)]), self.time)
             elif v.type == "Boolean":
-                self._call(
-                    "fmi2SetBoolean", lambda vr=vr, value=value: self.fmu.setBoolean(vr, [bool(value)]), self.time
-                )
+                self._call("fmi2SetBoolean", partial(self.fmu.setBoolean, vr, [bool(value)]), self.time)
             else:
                 raise TypeError(f"{name}: variables of type {v.type} are not supported")
 
     def get(self, name: str) -> float:
         return self.fmu.getReal([self.vr(name)])[0]
 
-    def initialize(self, start: float, stop: float | None):
+    def initialize(self, start: float, stop: float | None) -> None:
         self._call("fmi2SetupExperiment", lambda: self.fmu.setupExperiment(startTime=start, stopTime=stop), start)
         self._call("fmi2EnterInitializationMode", self.fmu.enterInitializationMode, start)
         self._call("fmi2ExitInitializationMode", self.fmu.exitInitializationMode, start)
         self.time = start
 
-    def reset(self):
+    def reset(self) -> None:
         self.messages.clear()
         self._call("fmi2Reset", self.fmu.reset, self.time)
         self.time = 0.0
 
-    def close(self):
+    def close(self) -> None:
         try:
             self.fmu.freeInstance()
         except Exception:
@@ -358,14 +355,14 @@ class Result:
     wall_seconds: float = 0.0
     error: FmuError | None = None
 
-    def __getitem__(self, name):
+    def __getitem__(self, name: str) -> np.ndarray:
         return self.time if name == "time" else self.series[name]
 
 
 class CoSimulation:
     """The two FMUs coupled by equal variable names; reusable across runs (``fmi2Reset``)."""
 
-    def __init__(self, controller_path: str, plant_path: str, instance_suffix: str = ""):
+    def __init__(self, controller_path: str, plant_path: str, instance_suffix: str = "") -> None:
         self.controller = Slave(controller_path, "controller" + instance_suffix)
         self.plant = Slave(plant_path, "plant" + instance_suffix)
         c_in = self.controller.names("input")
@@ -505,14 +502,14 @@ class CoSimulation:
                     pass
         return Result(time=times, series=series, wall_seconds=wall, error=error)
 
-    def close(self):
+    def close(self) -> None:
         self.controller.close()
         self.plant.close()
 
-    def __enter__(self):
+    def __enter__(self) -> CoSimulation:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 

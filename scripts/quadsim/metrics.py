@@ -9,6 +9,7 @@ pairs the final state with the reference of the previous sample and is left out.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -36,7 +37,7 @@ def compute(result, algorithm: str, duration: float, step: float, onset: float) 
     t = result.time
     keep = sample_mask(t, duration, step)
     after = keep & (t >= onset - ONSET_TOL)
-    out = {
+    out: dict[str, Any] = {
         k: {}
         for k in (
             "rmse",
@@ -92,7 +93,7 @@ def compare_ordering(ours: dict, paper: dict) -> dict:
     common = [a for a in paper if a in ours and ours[a] is not None]
     out = {}
     for axis in AXES:
-        entry = {"paper": None, "ours": None, "differs": False, "moved": []}
+        entry: dict[str, Any] = {"paper": None, "ours": None, "differs": False, "moved": []}
         if len(common) >= 2:
             p = ranking({a: paper[a] for a in common}, axis)
             o = ranking({a: ours[a] for a in common}, axis)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+from typing import Any
 
 import numpy as np
 
@@ -24,7 +25,7 @@ METRIC_LABEL = {
 }
 
 
-def _f(v, width=7):
+def _f(v: float | None, width: int = 7) -> str:
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "-".rjust(width)
     if abs(v) >= 100:
@@ -290,7 +291,7 @@ def _json(v) -> str:
 # ---- figures ------------------------------------------------------------------------------------
 
 
-def _plt():
+def _plt() -> Any:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -300,7 +301,7 @@ def _plt():
     return plt
 
 
-def _limits(values: list, pad=0.08):
+def _limits(values: list, pad: float = 0.08) -> tuple[float, float] | None:
     vals = [np.asarray(v) for v in values if v is not None and len(v)]
     if not vals:
         return None
@@ -312,7 +313,7 @@ def _limits(values: list, pad=0.08):
     return lo - pad * span, hi + pad * span
 
 
-def _label(alg, runs, metrics):
+def _label(alg: str, runs: dict, metrics: dict) -> str:
     m = metrics["algorithms"].get(alg)
     if m is None:
         return f"{alg} (FMU error)"
@@ -327,7 +328,7 @@ def _draw_order(runs: dict, doc: dict, controller_fmu: str | None = None) -> lis
     return lost + rest[::-1]
 
 
-def _legend(fig, ax_with_lines, rank: dict[str, int], ncol=6):
+def _legend(fig, ax_with_lines, rank: dict[str, int], ncol=6) -> None:
     """The figure's legend: the reference first, then the algorithms by ``rank`` (their
     position in the controller FMU's list)."""
     handles, labels = ax_with_lines.get_legend_handles_labels()
@@ -342,12 +343,12 @@ def _legend(fig, ax_with_lines, rank: dict[str, int], ncol=6):
     )
 
 
-def _onset(ax, onset, duration):
+def _onset(ax, onset, duration) -> None:
     if 0 < onset < duration:
         ax.axvline(onset, color="0.4", linestyle=":", linewidth=1.0)
 
 
-def _save(fig, sr, fname, caption, out, top=0.935):
+def _save(fig, sr, fname, caption, out, top=0.935) -> None:
     fig.tight_layout(rect=(0, 0, 1, top))
     fig.savefig(os.path.join(sr.out_dir, fname), dpi=110)
     out.append((fname, caption))
@@ -361,7 +362,7 @@ def make_figures(sr) -> list[tuple[str, str]]:
     if not runs:
         return []
     sc = sr.scenario
-    out = []
+    out: list[tuple[str, str]] = []
     fmu = sr.controller_fmu
     rank = {a: k for k, a in enumerate(modeldesc.algorithm_names(fmu))}
     colors = {a: modeldesc.color(a, fmu) for a in runs}
@@ -371,7 +372,7 @@ def make_figures(sr) -> list[tuple[str, str]]:
     first = runs[scale_algs[0]].data
     name = sc.name
 
-    def style(alg, lw=1.0):
+    def style(alg: str, lw: float = 1.0) -> dict[str, Any]:
         return dict(
             color=colors[alg],
             linewidth=lw * (0.7 if alg in lost else 1.0),
@@ -579,7 +580,7 @@ def summary_lines(docs: list[dict]) -> list[str]:
         out.append(head)
         alive = {a: m for a, m in algs.items() if not m.get("lost")}
         if alive:
-            best = [min(alive, key=lambda x, a=a: alive[x][metric][a]) for a in AXES]
+            best = [min(alive, key=lambda x, a=a: alive[x][metric][a]) for a in AXES]  # type: ignore[misc]
             out.append("    lowest: " + ", ".join(f"{a} {b}" for a, b in zip(AXES, best)))
         differs = [a for a in AXES if doc["ordering"][a].get("differs")]
         same = [a for a in AXES if doc["ordering"][a].get("paper") and not doc["ordering"][a].get("differs")]

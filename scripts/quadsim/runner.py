@@ -18,6 +18,7 @@ import os
 import sys
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -312,6 +313,8 @@ def run_scenario(
                     extra = [("plant", "disturbance_onset", scenario.onset)]  # --onset may move it
                     extra += [("controller", k, v) for k, v in (sets or {}).get("controller", {}).items()]
                     extra += [("plant", k, v) for k, v in (sets or {}).get("plant", {}).items()]
+                    if ssp_path is None:
+                        raise ValueError("engine ssp needs ssp_path")
                     result = fly_ssp(ssp_path, scenario, alg, duration, step, seed, extra)
                 else:
                     if sim is None:
@@ -365,7 +368,7 @@ def run_scenario(
     return sr
 
 
-def _clean(v):
+def _clean(v: Any) -> Any:
     if isinstance(v, float) and not math.isfinite(v):
         return None
     if isinstance(v, dict):

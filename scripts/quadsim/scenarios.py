@@ -71,7 +71,7 @@ class Scenario:
     def metric(self) -> str:
         return self.table.get("metric", "rmse")
 
-    def parameters(self, algorithm: str, seed: int | None = None, sets: dict | None = None):
+    def parameters(self, algorithm: str, seed: int | None = None, sets: dict | None = None) -> tuple[dict, dict]:
         """(controller parameters, plant parameters) for one algorithm; ``sets`` =
         ``{"controller": {...}, "plant": {...}}`` overrides given on the command line."""
         cp = dict(self.controller)
@@ -100,7 +100,7 @@ def ordered_names() -> list[str]:
     return [n for n in ORDER if n in all_names] + [n for n in all_names if n not in ORDER]
 
 
-def _number(d, key, where, positive=True):
+def _number(d: dict, key: str, where: str, positive: bool = True) -> float:
     v = d.get(key)
     if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
         raise ScenarioError(f"{where}: {key!r} must be a finite number")

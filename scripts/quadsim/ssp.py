@@ -44,6 +44,7 @@ import shutil
 import tempfile
 import time
 import zipfile
+from typing import Any
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -74,27 +75,27 @@ def _a(v) -> str:
 class _Models:
     """The two model descriptions, by component name."""
 
-    def __init__(self, controller_fmu: str, plant_fmu: str):
+    def __init__(self, controller_fmu: str, plant_fmu: str) -> None:
         self.paths = {"controller": controller_fmu, "plant": plant_fmu}
         self.md = {name: read_model_description(path) for name, path in self.paths.items()}
         self.vars = {name: {v.name: v for v in md.modelVariables} for name, md in self.md.items()}
 
-    def names(self, comp, causality):
+    def names(self, comp: str, causality: str) -> list[str]:
         return [v.name for v in self.md[comp].modelVariables if v.causality == causality]
 
-    def variable(self, comp, name):
+    def variable(self, comp: str, name: str) -> Any:
         try:
             return self.vars[comp][name]
         except KeyError:
             raise KeyError(f"{self.md[comp].modelName} has no variable named {name!r}") from None
 
-    def units(self):
+    def units(self) -> dict[str, dict[str, Any]]:
         """name -> BaseUnit attributes, from both FMUs' UnitDefinitions."""
         out = {}
         for md in self.md.values():
             for u in md.unitDefinitions:
                 b = u.baseUnit
-                attrs = {}
+                attrs: dict[str, Any] = {}
                 if b is not None:
                     for key in ("kg", "m", "s", "A", "K", "mol", "cd", "rad"):
                         val = getattr(b, key, 0)
@@ -117,7 +118,7 @@ def connections(models: _Models) -> list[tuple[str, str, str, str]]:
     return [("plant", n, "controller", n) for n in to_c] + [("controller", n, "plant", n) for n in to_p]
 
 
-def _connector_xml(models, comp, name, kind):
+def _connector_xml(models, comp, name, kind) -> str:
     v = models.variable(comp, name)
     if v.type == "Real":
         unit = f" unit={_a(v.unit)}" if v.unit else ""
@@ -216,8 +217,8 @@ def ssv_xml(models: _Models, name: str, params: list) -> str:
     if enums:
         parts = []
         for ename in sorted(enums):
-            items = "".join(f"<ssc:Item name={_a(k)} value={_a(int(v))}/>" for k, v in enums[ename].items())
-            parts.append(f"    <ssc:Enumeration name={_a(ename)}>{items}</ssc:Enumeration>")
+            item_xml = "".join(f"<ssc:Item name={_a(k)} value={_a(int(v))}/>" for k, v in enums[ename].items())
+            parts.append(f"    <ssc:Enumeration name={_a(ename)}>{item_xml}</ssc:Enumeration>")
         enum_xml = "  <ssv:Enumerations>\n" + "\n".join(parts) + "\n  </ssv:Enumerations>\n"
     return (
         '<?xml version="1.0" encoding="UTF-8"?>\n'
@@ -252,7 +253,7 @@ def write_ssp(path: str, controller_fmu: str, plant_fmu: str, scenarios: list, r
     return path
 
 
-def fmpy_parameter_set(ssp_path: str, scenario_name: str, overrides: list | None = None):
+def fmpy_parameter_set(ssp_path: str, scenario_name: str, overrides: list | None = None) -> Any:
     """The scenario's parameter set read back from the package (``resources/<name>.ssv``), with
     ``overrides`` [(component, name, value)] applied, in the form ``simulate_ssp`` can apply."""
     from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssv

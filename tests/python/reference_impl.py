@@ -118,7 +118,7 @@ class EsoRbfAxis:
         g_max=2.0 / M,
         w_norm_max=100.0,
         discretisation="zoh",
-    ):
+    ) -> None:
         self.gravity = gravity  # g on z (the weight is part of the lumped disturbance), else 0
         self.b0 = 1.0 / M  # nominal gain G of eq. (3)
         self.kp, self.kd, self.gamma = kp, kd, gamma
@@ -158,7 +158,7 @@ class EsoRbfAxis:
     def clamp(self, g: float) -> float:
         return self.g_min if math.isnan(g) else min(max(g, self.g_min), self.g_max)
 
-    def reset(self, pos: float):
+    def reset(self, pos: float) -> None:
         self.z = [pos, 0.0, -self.gravity]
         n2 = self.basis(0.0, 0.0)
         self.w = [self.b0 * h / n2 for h in self.h]
@@ -196,7 +196,7 @@ class EsoRbfAxis:
         self.last_y = pos
         return v / g  # eq. (21)
 
-    def applied(self, u_applied: float):
+    def applied(self, u_applied: float) -> None:
         """The ESO step over the coming sample with the measurement and the applied force."""
         z, p, g = self.z, self.phi, self.gam
         y = self.last_y
@@ -208,14 +208,14 @@ class EsoRbfAxis:
 class CommandFilter:
     """x'' = w^2 (r - x) - 2 zeta w x', exact ZOH; returns value, rate, acceleration."""
 
-    def __init__(self, omega=40.0, zeta=1.0):
+    def __init__(self, omega=40.0, zeta=1.0) -> None:
         self.w, self.zeta = omega, zeta
         a = np.array([[0.0, 1.0], [-omega * omega, -2.0 * zeta * omega]])
         b = np.array([[0.0], [omega * omega]])
         self.phi, self.gam = zoh(a, b, DT)
         self.x = self.v = 0.0
 
-    def reset(self, value: float):
+    def reset(self, value: float) -> None:
         self.x, self.v = value, 0.0
 
     def step(self, r: float):
@@ -242,7 +242,7 @@ class Controller:
     ATT_OMEGA, ATT_ZETA = 20.0, 1.0
     U234_MAX = 1e3
 
-    def __init__(self, reference=case2_reference, discretisation="zoh"):
+    def __init__(self, reference=case2_reference, discretisation="zoh") -> None:
         self.reference = reference
         self.laws = [EsoRbfAxis(gr, discretisation=discretisation) for gr in (0.0, 0.0, G)]
         self.filters = [CommandFilter(), CommandFilter(), CommandFilter()]
@@ -321,7 +321,7 @@ class WhiteNoiseWind:
 
     GAMMA = 0x9E3779B97F4A7C15
 
-    def __init__(self, seed=1, amplitude=5.0, onset=25.0, hold=0.1):
+    def __init__(self, seed=1, amplitude=5.0, onset=25.0, hold=0.1) -> None:
         s = mix64((seed & MASK64) ^ 0x6A09E667F3BCC909)
         self.bases = [mix64((s + (0x0100 + a) * 0xD1B54A32D192ED03) & MASK64) for a in range(3)]
         self.amplitude, self.onset, self.hold = amplitude, onset, hold
@@ -363,7 +363,7 @@ def case2_payload(t: float):
 class Plant:
     """Eq. (1), state [x, y, z, vx, vy, vz, phi, theta, psi, phi', theta', psi'], RK4 at 1e-4 s."""
 
-    def __init__(self, payload=False, wind=False, onset=25.0, seed=1, x0=None):
+    def __init__(self, payload=False, wind=False, onset=25.0, seed=1, x0=None) -> None:
         self.s = np.zeros(12) if x0 is None else np.array(x0, dtype=float)
         self.k = 0  # substep grid index
         self.payload, self.onset = payload, onset
@@ -398,7 +398,7 @@ class Plant:
         s = self.s
         return (s[0], s[1], s[2], s[6], s[7], s[8], s[9], s[10], s[11])
 
-    def step(self, u, h=DT):
+    def step(self, u, h=DT) -> None:
         """Holds u over h (a whole number of substeps)."""
         for _ in range(round(h / SUBSTEP)):
             ta, tb = self.k * SUBSTEP, (self.k + 1) * SUBSTEP

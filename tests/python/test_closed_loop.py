@@ -35,7 +35,7 @@ def fly(sim, algorithm, case, duration=60.0):
     return r.time, err
 
 
-def test_case2_stays_within_half_a_metre_after_5_s(sim):
+def test_case2_stays_within_half_a_metre_after_5_s(sim) -> None:
     # Issue 4's sanity bound for the paper's method (not the paper's numbers).
     t, err = fly(sim, "eso_rbf", "case2")
     assert t[-1] == pytest.approx(60.0)
@@ -45,7 +45,7 @@ def test_case2_stays_within_half_a_metre_after_5_s(sim):
 
 @pytest.mark.parametrize("algorithm", ALGORITHMS)
 @pytest.mark.parametrize("case", sorted(CASES))
-def test_every_algorithm_flies_the_papers_cases_with_bounded_error(sim, algorithm, case):
+def test_every_algorithm_flies_the_papers_cases_with_bounded_error(sim, algorithm, case) -> None:
     t, err = fly(sim, algorithm, case)
     assert np.all(np.isfinite(err))
     # Case 2 starts 5 m off the helix (errata 11): judge after the initial transient.

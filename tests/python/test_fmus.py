@@ -9,13 +9,13 @@ from fmpy.validation import validate_fmu
 
 
 @pytest.mark.parametrize("which", ["controller_fmu", "plant_fmu"])
-def test_validate_fmu_reports_no_problems(which, request):
+def test_validate_fmu_reports_no_problems(which, request) -> None:
     path = request.getfixturevalue(which)
     assert validate_fmu(path) == []
 
 
 @pytest.mark.parametrize("which", ["controller_fmu", "plant_fmu"])
-def test_archive_layout(which, request):
+def test_archive_layout(which, request) -> None:
     path = request.getfixturevalue(which)
     md = fmpy.read_model_description(path)
     ident = md.coSimulation.modelIdentifier
@@ -28,7 +28,7 @@ def test_archive_layout(which, request):
     }
 
 
-def test_plant_simulates_standalone_in_free_fall(plant_fmu):
+def test_plant_simulates_standalone_in_free_fall(plant_fmu) -> None:
     # All inputs 0: the plant falls freely, z = -g t^2 / 2.
     res = fmpy.simulate_fmu(plant_fmu, stop_time=1.0, step_size=1e-3, output=["z", "vz"])
     assert res["time"][-1] == pytest.approx(1.0)
@@ -36,13 +36,13 @@ def test_plant_simulates_standalone_in_free_fall(plant_fmu):
     assert res["vz"][-1] == pytest.approx(-9.8, rel=1e-9)
 
 
-def test_plant_hovers_at_hover_thrust(plant_fmu):
+def test_plant_hovers_at_hover_thrust(plant_fmu) -> None:
     res = fmpy.simulate_fmu(plant_fmu, stop_time=2.0, step_size=1e-3, start_values={"u1": 1.2 * 9.8}, output=["z", "x"])
     assert np.max(np.abs(res["z"])) < 1e-9
     assert np.max(np.abs(res["x"])) < 1e-12
 
 
-def test_controller_simulates_standalone(controller_fmu):
+def test_controller_simulates_standalone(controller_fmu) -> None:
     # No plant: the measured position stays at 0 while the built-in hover reference asks for
     # z = 1 m, so the controller commands more than hover thrust, within its limits.
     res = fmpy.simulate_fmu(
@@ -72,7 +72,7 @@ def test_controller_simulates_standalone(controller_fmu):
     ],
     ids=lambda m: ",".join(f"{k}={v}" for k, v in m.items()),
 )
-def test_plant_runs_with_each_model_on(plant_fmu, models):
+def test_plant_runs_with_each_model_on(plant_fmu, models) -> None:
     md = fmpy.read_model_description(plant_fmu)
     start = {}
     for name, value in models.items():
@@ -115,7 +115,7 @@ print(json.dumps(rows))
 
 
 @pytest.mark.parametrize("which", ["controller_fmu", "plant_fmu"])
-def test_serialized_state_continues_bit_for_bit_in_another_process(which, request, tmp_path):
+def test_serialized_state_continues_bit_for_bit_in_another_process(which, request, tmp_path) -> None:
     import json
     import subprocess
     import sys

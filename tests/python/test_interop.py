@@ -173,7 +173,7 @@ def jacobi_final_position(controller_fmu, plant_fmu, controller_params, plant_pa
         y_out, y_in = [vp[n] for n in to_c], [vc[n] for n in to_c]
         u_out, u_in = [vc[n] for n in to_p], [vp[n] for n in to_p]
 
-        def exchange():
+        def exchange() -> None:
             y, u = p.getReal(y_out), c.getReal(u_out)
             c.setReal(y_in, y)
             p.setReal(u_in, u)
@@ -245,14 +245,14 @@ def summary(pytestconfig):
             print(f"  {importer:36s} {variant:18s} {to_master:9.2e} m {jac:>10s} {wall:7.3f} s")
 
 
-def test_references_tell_the_two_coupling_orders_apart(references):
+def test_references_tell_the_two_coupling_orders_apart(references) -> None:
     for name in CASE2_VARIANTS + ["as_shipped"]:
         gs, jac = references[name]
         d = distance(jac, gs)
         assert COUPLING_VISIBLE < d < COUPLING_TOL, (name, d)
 
 
-def test_retyped_copies_are_valid_and_differ_only_in_the_declared_types(retyped, controller_fmu, plant_fmu):
+def test_retyped_copies_are_valid_and_differ_only_in_the_declared_types(retyped, controller_fmu, plant_fmu) -> None:
     for original, copy in zip((controller_fmu, plant_fmu), retyped):
         assert validate_fmu(copy) == []
         a, b = read_model_description(original), read_model_description(copy)
@@ -266,7 +266,7 @@ def test_retyped_copies_are_valid_and_differ_only_in_the_declared_types(retyped,
 # --- libcosim, through libcosimpy -----------------------------------------------------------------
 
 
-def _raise_with_log(error: BaseException | None, log, importer: str):
+def _raise_with_log(error: BaseException | None, log, importer: str) -> None:
     if error is not None:
         raise AssertionError(f"{importer}: {type(error).__name__}: {error}\n--- log ---\n{log.text}") from error
 
@@ -325,7 +325,9 @@ def libcosim_run(fmus: dict[str, str], connect: bool, initial: dict, read: dict,
 
 
 @pytest.mark.parametrize("variant", CASE2_VARIANTS)
-def test_libcosim_flies_case2_like_our_jacobi_loop_and_within_tolerance_of_our_master(variant, retyped, references):
+def test_libcosim_flies_case2_like_our_jacobi_loop_and_within_tolerance_of_our_master(
+    variant, retyped, references
+) -> None:
     (c, p), (cp, pp) = retyped, VARIANTS[variant]
     values, log, wall = libcosim_run(
         {"controller": c, "plant": p}, True, {"controller": cp, "plant": pp}, {"plant": list(POSITION)}, DURATION
@@ -349,7 +351,7 @@ def libcosim_enumeration_warnings(fmu: str) -> tuple[str, ...]:
     )
 
 
-def test_libcosim_flies_the_fmus_as_shipped_on_their_default_trajectory(controller_fmu, plant_fmu, references):
+def test_libcosim_flies_the_fmus_as_shipped_on_their_default_trajectory(controller_fmu, plant_fmu, references) -> None:
     values, log, wall = libcosim_run(
         {"controller": controller_fmu, "plant": plant_fmu}, True, {}, {"plant": list(POSITION)}, DURATION
     )
@@ -363,7 +365,7 @@ def test_libcosim_flies_the_fmus_as_shipped_on_their_default_trajectory(controll
 
 
 @pytest.mark.parametrize("which", ["controller_fmu", "plant_fmu"])
-def test_libcosim_simulates_each_fmu_standalone_with_default_inputs(which, request):
+def test_libcosim_simulates_each_fmu_standalone_with_default_inputs(which, request) -> None:
     fmu = request.getfixturevalue(which)
     read = ["z", "vz"] if which == "plant_fmu" else ["u1", "u2", "u3", "u4", "z_d"]
     values, log, _ = libcosim_run({"unit": fmu}, False, {}, {"unit": read}, 1.0)
@@ -378,7 +380,7 @@ def test_libcosim_simulates_each_fmu_standalone_with_default_inputs(which, reque
         assert 0.0 <= v["u1"] <= 30.0
 
 
-def test_libcosim_ignores_enumerations_so_case2_needs_the_retyped_copies(controller_fmu):
+def test_libcosim_ignores_enumerations_so_case2_needs_the_retyped_copies(controller_fmu) -> None:
     # A canary for the workaround: when libcosim supports Enumerations, this fails; then fly the
     # FMUs as shipped and drop interop.retype.
     _, log, _ = libcosim_run({"unit": controller_fmu}, False, {}, {}, STEP)
@@ -386,7 +388,7 @@ def test_libcosim_ignores_enumerations_so_case2_needs_the_retyped_copies(control
         assert any(line.endswith(message) for line in log), message
 
 
-def test_libcosim_log_shows_our_fmus_errors_so_the_checks_would_see_them(plant_fmu, tmp_path):
+def test_libcosim_log_shows_our_fmus_errors_so_the_checks_would_see_them(plant_fmu, tmp_path) -> None:
     # The log checks are not blind: an invalid mass makes the plant reject fmi2SetReal with an
     # error message through the FMI logger, which libcosim logs at [error]. In a subprocess,
     # because libcosim (libcosimpy 0.0.6) then terminates the process: the cosim::error it throws
@@ -458,13 +460,13 @@ def ecos_run(fmus: dict[str, str], connect: bool, parameters: dict, read: list[s
 
 def ecos_parameters(variant: str) -> dict:
     cp, pp = VARIANTS[variant]
-    out = {f"controller::{n}": v for n, v in cp.items()}
+    out: dict[str, float] = {f"controller::{n}": v for n, v in cp.items()}
     out.update({f"plant::{n}": v for n, v in pp.items()})
     return out
 
 
 @pytest.mark.parametrize("variant", CASE2_VARIANTS)
-def test_ecos_flies_case2_like_our_jacobi_loop_and_within_tolerance_of_our_master(variant, retyped, references):
+def test_ecos_flies_case2_like_our_jacobi_loop_and_within_tolerance_of_our_master(variant, retyped, references) -> None:
     c, p = retyped
     final, log, wall = ecos_run(
         {"controller": c, "plant": p}, True, ecos_parameters(variant), [f"plant::{n}" for n in POSITION], DURATION
@@ -476,7 +478,7 @@ def test_ecos_flies_case2_like_our_jacobi_loop_and_within_tolerance_of_our_maste
     assert distance(final, gs) <= COUPLING_TOL
 
 
-def test_ecos_flies_the_fmus_as_shipped_on_their_default_trajectory(controller_fmu, plant_fmu, references):
+def test_ecos_flies_the_fmus_as_shipped_on_their_default_trajectory(controller_fmu, plant_fmu, references) -> None:
     final, log, wall = ecos_run(
         {"controller": controller_fmu, "plant": plant_fmu}, True, {}, [f"plant::{n}" for n in POSITION], DURATION
     )
@@ -488,7 +490,7 @@ def test_ecos_flies_the_fmus_as_shipped_on_their_default_trajectory(controller_f
 
 
 @pytest.mark.parametrize("which", ["controller_fmu", "plant_fmu"])
-def test_ecos_simulates_each_fmu_standalone_with_default_inputs(which, request):
+def test_ecos_simulates_each_fmu_standalone_with_default_inputs(which, request) -> None:
     fmu = request.getfixturevalue(which)
     read = ["z", "vz"] if which == "plant_fmu" else ["u1", "u2", "u3", "u4", "z_d"]
     values, log, _ = ecos_run({"unit": fmu}, False, {}, [f"unit::{n}" for n in read], 1.0)
@@ -503,7 +505,7 @@ def test_ecos_simulates_each_fmu_standalone_with_default_inputs(which, request):
         assert 0.0 <= v["u1"] <= 30.0
 
 
-def test_ecos_ignores_enumerations_so_case2_needs_the_retyped_copies(controller_fmu):
+def test_ecos_ignores_enumerations_so_case2_needs_the_retyped_copies(controller_fmu) -> None:
     # The canary for ecos, which drops Enumeration variables without a word (it only warns that a
     # parameter set names a variable it does not have): when this fails, ecos supports them.
     ecospy = _import("ecospy")
@@ -518,7 +520,7 @@ def test_ecos_ignores_enumerations_so_case2_needs_the_retyped_copies(controller_
                 sim.terminate()
 
 
-def test_ecos_log_shows_our_fmus_errors_so_the_checks_would_see_them(plant_fmu):
+def test_ecos_log_shows_our_fmus_errors_so_the_checks_would_see_them(plant_fmu) -> None:
     # ecos logs the FMU's error message (at debug level, hence ecos_run's log level), but it
     # ignores the error status itself: init() returns True and the steps go on.
     values, log, _ = ecos_run({"unit": plant_fmu}, False, {"unit::m": -1.0}, ["unit::z"], 0.01)
@@ -553,7 +555,7 @@ def system_fmu(controller_fmu, plant_fmu):
     return str(path)
 
 
-def test_container_passes_fmpy_validation_and_exposes_case2(system_fmu):
+def test_container_passes_fmpy_validation_and_exposes_case2(system_fmu) -> None:
     assert validate_fmu(system_fmu) == []
     md = read_model_description(system_fmu)
     vs = {v.name: v for v in md.modelVariables}
@@ -568,13 +570,13 @@ def test_container_passes_fmpy_validation_and_exposes_case2(system_fmu):
 
 
 @pytest.mark.parametrize("variant", CASE2_VARIANTS + ["as_shipped", "case2_offset_start"])
-def test_container_flies_like_our_master(variant, system_fmu, references):
+def test_container_flies_like_our_master(variant, system_fmu, references) -> None:
     cp, pp = VARIANTS[variant]
-    start = {f"controller.{n}": v for n, v in cp.items()}
+    start: dict[str, float] = {f"controller.{n}": v for n, v in cp.items()}
     start.update({f"plant.{n}": v for n, v in pp.items()})
     messages = []
 
-    def logger(env, instance, status, category, message):
+    def logger(env, instance, status, category, message) -> None:
         messages.append((status, message.decode(errors="replace")))
 
     t0 = time.perf_counter()

@@ -21,6 +21,8 @@ white-noise wind is the plant's seeded counter-based sequence, reproduced exactl
 reference).
 """
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -46,7 +48,7 @@ TOLERANCE = {
     "u4": 1e-6,
 }
 
-SCENARIOS = {
+SCENARIOS: dict[str, tuple[dict[str, Any], dict[str, Any]]] = {
     "undisturbed": ({}, dict(payload=False, wind=False)),
     "payload+wind": (
         {"payload_model": "paper_case2", "wind_model": "paper_white_noise", "disturbance_onset": ONSET},
@@ -82,7 +84,7 @@ def deviations(fmu, reference):
 
 
 @pytest.mark.parametrize("scenario", list(SCENARIOS))
-def test_fmus_fly_the_reference_trajectory(scenario, fmu_runs, reference_runs):
+def test_fmus_fly_the_reference_trajectory(scenario, fmu_runs, reference_runs) -> None:
     fmu, reference = fmu_runs[scenario], reference_runs[scenario]
     assert np.array_equal(fmu.time, reference["time"])
     dev = deviations(fmu, reference)
@@ -97,7 +99,7 @@ def test_fmus_fly_the_reference_trajectory(scenario, fmu_runs, reference_runs):
     assert not bad, f"deviations above tolerance: {bad}"
 
 
-def test_white_noise_wind_is_reproduced_exactly(fmu_runs):
+def test_white_noise_wind_is_reproduced_exactly(fmu_runs) -> None:
     fmu = fmu_runs["payload+wind"]
     wind = ref.WhiteNoiseWind(seed=1, onset=ONSET)
     expected = np.array([wind.at(t) for t in fmu.time])
@@ -106,7 +108,7 @@ def test_white_noise_wind_is_reproduced_exactly(fmu_runs):
     assert np.array_equal(got, expected)
 
 
-def test_the_loop_does_not_amplify_small_differences(reference_runs):
+def test_the_loop_does_not_amplify_small_differences(reference_runs) -> None:
     delta = 1e-9
     x0 = np.zeros(12)
     x0[0] = delta
@@ -118,7 +120,7 @@ def test_the_loop_does_not_amplify_small_differences(reference_runs):
     assert gain["u1"] < 10.0 and gain["u3"] < 1000.0
 
 
-def test_a_different_discretisation_is_detected(fmu_runs):
+def test_a_different_discretisation_is_detected(fmu_runs) -> None:
     fmu = fmu_runs["undisturbed"]
     euler = ref.fly(DURATION, discretisation="euler")
     dev = deviations(fmu, euler)

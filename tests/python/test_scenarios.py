@@ -48,7 +48,7 @@ SSP_RMSE_ABS_TOL = 0.001  # m, whichever is larger
 
 
 @pytest.fixture(autouse=True)
-def _use_fixture_fmus(monkeypatch, controller_fmu, plant_fmu):
+def _use_fixture_fmus(monkeypatch, controller_fmu, plant_fmu) -> None:
     """The CLI flies the session's FMUs and never starts a cargo build from a test."""
     import quadsim.build
 
@@ -74,7 +74,7 @@ def _csv(path):
 AXIS_KEYS = ("rmse", "mean_abs_error", "max_abs_error", "rmse_after_onset", "disturbance_estimate_rmse")
 
 
-def _check_schema(doc, scenario, algorithms, duration, step, seed):
+def _check_schema(doc, scenario, algorithms, duration, step, seed) -> None:
     assert doc["scenario"] == scenario
     assert doc["duration"] == duration and doc["step"] == step and doc["seed"] == seed
     assert set(doc["algorithms"]) == set(algorithms)
@@ -103,7 +103,7 @@ def _check_schema(doc, scenario, algorithms, duration, step, seed):
 
 
 @pytest.mark.parametrize("scenario", scenarios.ordered_names())
-def test_short_flight_of_every_algorithm(scenario, tmp_path):
+def test_short_flight_of_every_algorithm(scenario, tmp_path) -> None:
     out = str(tmp_path / scenario)
     code = _run_cli(["run", scenario, "--duration", "3", "--onset", "1", "--out", out, "--no-figures", "--quiet"])
     assert code == 0
@@ -127,7 +127,7 @@ def test_short_flight_of_every_algorithm(scenario, tmp_path):
             assert worst < SHORT_BOUND[scenario], (alg, worst)
 
 
-def test_report_and_figures(tmp_path):
+def test_report_and_figures(tmp_path) -> None:
     out = str(tmp_path / "c2")
     assert (
         _run_cli(
@@ -165,7 +165,7 @@ def test_report_and_figures(tmp_path):
 
 
 @pytest.mark.parametrize("scenario", ["case1", "case2"])
-def test_full_length_eso_rbf_rmse_is_reproduced(scenario, tmp_path, controller_fmu, plant_fmu):
+def test_full_length_eso_rbf_rmse_is_reproduced(scenario, tmp_path, controller_fmu, plant_fmu) -> None:
     sc = scenarios.load(scenario)
     sr = runner.run_scenario(sc, ["eso_rbf"], controller_fmu, plant_fmu, str(tmp_path), log=lambda m: None)
     m = sr.metrics["algorithms"]["eso_rbf"]
@@ -187,7 +187,7 @@ def test_full_length_eso_rbf_rmse_is_reproduced(scenario, tmp_path, controller_f
 # ---- determinism ---------------------------------------------------------------------------------
 
 
-def test_same_seed_gives_identical_csvs_and_another_seed_another_wind(tmp_path):
+def test_same_seed_gives_identical_csvs_and_another_seed_another_wind(tmp_path) -> None:
     outs = {}
     # b flies the algorithms in the other order: each run starts from fmi2Reset, so the order
     # (and what flew before on the same instances) must not matter
@@ -251,7 +251,7 @@ def test_same_seed_gives_identical_csvs_and_another_seed_another_wind(tmp_path):
         [],
     ],
 )
-def test_bad_arguments_exit_2_with_one_line(args, capsys, tmp_path):
+def test_bad_arguments_exit_2_with_one_line(args, capsys, tmp_path) -> None:
     if "--out" not in args and args[:1] == ["run"]:
         args = args + ["--out", str(tmp_path / "out")]
     with pytest.raises(SystemExit) as e:
@@ -262,7 +262,7 @@ def test_bad_arguments_exit_2_with_one_line(args, capsys, tmp_path):
     assert "error" in err
 
 
-def test_unwritable_out_through_the_entry_script(tmp_path):
+def test_unwritable_out_through_the_entry_script(tmp_path) -> None:
     ro = tmp_path / "ro"
     ro.mkdir()
     ro.chmod(0o500)
@@ -283,7 +283,7 @@ def test_unwritable_out_through_the_entry_script(tmp_path):
     assert p.stdout == ""
 
 
-def test_list_names_every_scenario_and_algorithm(capsys):
+def test_list_names_every_scenario_and_algorithm(capsys) -> None:
     assert cli.main(["list"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     assert len(lines) == len(scenarios.ordered_names()) + len(ALL)
@@ -293,7 +293,7 @@ def test_list_names_every_scenario_and_algorithm(capsys):
         assert any(line.split()[:2] == ["algorithm", alg] for line in lines)
 
 
-def test_fmu_error_in_one_algorithm_is_reported_and_the_others_still_written(tmp_path, capsys):
+def test_fmu_error_in_one_algorithm_is_reported_and_the_others_still_written(tmp_path, capsys) -> None:
     sc = json.loads((pathlib.Path(scenarios.SCENARIO_DIR) / "case1.json").read_text())
     sc["name"] = "case1_broken_smc"
     sc["algorithm_params"] = {"smc": {"plant": {"phi_dot0": 200.0}}}  # rolls past 90 deg in 10 ms
@@ -323,7 +323,7 @@ def ssp_file(tmp_path_factory, controller_fmu, plant_fmu):
     return ssp.write_ssp(path, controller_fmu, plant_fmu, scenarios.load_all(), runner.RECORD)
 
 
-def test_ssp_package_layout_is_deterministic_and_valid(ssp_file, tmp_path, controller_fmu, plant_fmu):
+def test_ssp_package_layout_is_deterministic_and_valid(ssp_file, tmp_path, controller_fmu, plant_fmu) -> None:
     from fmpy.ssp.ssd import read_ssd, read_ssv
 
     again = ssp.write_ssp(str(tmp_path / "again.ssp"), controller_fmu, plant_fmu, scenarios.load_all(), runner.RECORD)
@@ -351,16 +351,16 @@ def test_ssp_package_layout_is_deterministic_and_valid(ssp_file, tmp_path, contr
     conns = {(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections}
     sim = CoSimulation(controller_fmu, plant_fmu)
     try:
-        want = {("plant", n, "controller", n) for n in sim.to_controller} | {
+        wanted = {("plant", n, "controller", n) for n in sim.to_controller} | {
             ("controller", n, "plant", n) for n in sim.to_plant
         }
     finally:
         sim.close()
-    assert conns == want
+    assert conns == wanted
     assert [b.source for b in ssd.system.parameterBindings] == ["resources/case1.ssv"]
 
 
-def test_ssp_through_fmpy_matches_the_master(ssp_file, controller_fmu, plant_fmu):
+def test_ssp_through_fmpy_matches_the_master(ssp_file, controller_fmu, plant_fmu) -> None:
     sc = scenarios.load("case1")
     sc.onset = 0.5
     T, h = 2.0, 1e-3
@@ -370,9 +370,17 @@ def test_ssp_through_fmpy_matches_the_master(ssp_file, controller_fmu, plant_fmu
     cp, pp = sc.parameters("eso_rbf")
     sim = CoSimulation(controller_fmu, plant_fmu)
     try:
-        rec = dict(record_plant=runner.RECORD["plant"], record_controller=runner.RECORD["controller"])
-        exact = sim.run(T, h, controller_params=cp, plant_params=pp, coupling="fmpy-jacobi", **rec)
-        gs = sim.run(T, h, controller_params=cp, plant_params=pp, **rec)
+        rec_p, rec_c = runner.RECORD["plant"], runner.RECORD["controller"]
+        exact = sim.run(
+            T,
+            h,
+            controller_params=cp,
+            plant_params=pp,
+            record_plant=rec_p,
+            record_controller=rec_c,
+            coupling="fmpy-jacobi",
+        )
+        gs = sim.run(T, h, controller_params=cp, plant_params=pp, record_plant=rec_p, record_controller=rec_c)
     finally:
         sim.close()
     # fmpy's master is Jacobi with every connection starting at 0: our master in that mode
@@ -392,7 +400,7 @@ def test_ssp_through_fmpy_matches_the_master(ssp_file, controller_fmu, plant_fmu
     )
 
 
-def test_fmpy_simulate_ssp_ignores_the_parameter_binding(tmp_path, controller_fmu, plant_fmu):
+def test_fmpy_simulate_ssp_ignores_the_parameter_binding(tmp_path, controller_fmu, plant_fmu) -> None:
     """Why fly_ssp hands the .ssv over as parameter_set: fmpy 0.3.32 parses the SSD's
     ParameterBinding but never applies it. (If this starts failing, fmpy applies bindings now:
     update ssp.py's notes.)"""
@@ -410,7 +418,7 @@ def test_fmpy_simulate_ssp_ignores_the_parameter_binding(tmp_path, controller_fm
     assert rows["controller.x_d"][-1] == 0.0 and rows["controller.z_d"][-1] == 1.0
 
 
-def test_cli_engine_ssp(tmp_path, monkeypatch, ssp_file):
+def test_cli_engine_ssp(tmp_path, monkeypatch, ssp_file) -> None:
     monkeypatch.setattr(ssp, "default_path", lambda: ssp_file)
     monkeypatch.setattr(ssp, "ensure_ssp", lambda c, p, path=None, force=False: ssp_file)
     out = str(tmp_path / "ssp")

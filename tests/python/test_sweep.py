@@ -63,7 +63,7 @@ def other_files(d) -> dict:
     return {p.name: p.read_bytes() for p in sorted(d.iterdir()) if p.is_file() and p.name != "runs.csv"}
 
 
-def assert_same_sweep(a, b):
+def assert_same_sweep(a, b) -> None:
     assert table(pathlib.Path(a) / "runs.csv") == table(pathlib.Path(b) / "runs.csv")
     fa, fb = other_files(a), other_files(b)
     assert sorted(fa) == sorted(fb)
@@ -164,6 +164,7 @@ def cluster(tmp_path_factory):
         )
         client = Client(scheduler_file=str(sched_file), timeout="30s", set_as_default=False)
         client.wait_for_workers(2, timeout=60)
+        assert client.scheduler is not None
         address = client.scheduler.address
         yield {"address": address, "client": client}
         client.close()
@@ -200,7 +201,7 @@ def sweeps(tmp_path_factory, scenario_file, cluster, controller_fmu, plant_fmu):
 # --- tests ---------------------------------------------------------------------------------------
 
 
-def test_same_runs_with_2_workers_1_worker_an_existing_cluster_and_one_by_one(sweeps):
+def test_same_runs_with_2_workers_1_worker_an_existing_cluster_and_one_by_one(sweeps) -> None:
     out = sweeps["out"]
     rows = records(out["workers2"] / "runs.csv")
     assert len(rows) == 8 and {r["status"] for r in rows} == {"ok"}
@@ -224,7 +225,7 @@ def test_same_runs_with_2_workers_1_worker_an_existing_cluster_and_one_by_one(sw
     assert (out["workers2"] / "eso_rbf_vs_ladrc.png").stat().st_size > 1000
 
 
-def test_seeds_and_draws_follow_the_documented_rule(sweeps):
+def test_seeds_and_draws_follow_the_documented_rule(sweeps) -> None:
     """Seed and drawn values of run i depend on the base seed, i and the name only."""
     for r in records(sweeps["out"]["workers2"] / "runs.csv"):
         i = int(r["run"])
@@ -237,7 +238,7 @@ def test_seeds_and_draws_follow_the_documented_rule(sweeps):
             assert lo <= float(r[name]) <= hi
 
 
-def test_the_varied_parameters_reach_the_fmus(sweeps, scenario_file, controller_fmu, plant_fmu):
+def test_the_varied_parameters_reach_the_fmus(sweeps, scenario_file, controller_fmu, plant_fmu) -> None:
     """Each Dask flight is re-flown here, one by one, with the seed and the values its row
     records: the same RMSE to the last bit, the plant reads back the recorded mass, and the
     physics shows it (the ESO sees the plant's mass against the controller's nominal 1.2 kg as
@@ -296,7 +297,7 @@ def test_the_varied_parameters_reach_the_fmus(sweeps, scenario_file, controller_
         "m=1:2",  # no unit
     ],
 )
-def test_an_unknown_or_unsettable_name_is_refused_before_anything_runs(vary, tmp_path, scenario_file, capsys):
+def test_an_unknown_or_unsettable_name_is_refused_before_anything_runs(vary, tmp_path, scenario_file, capsys) -> None:
     out = tmp_path / "out"
     with pytest.raises(SystemExit) as e:
         cli.main(["sweep", scenario_file, "--runs", "2", "--vary", vary, "--out", str(out)])
@@ -306,7 +307,7 @@ def test_an_unknown_or_unsettable_name_is_refused_before_anything_runs(vary, tmp
     assert not out.exists()
 
 
-def test_an_unknown_name_exits_2_from_the_command_line(tmp_path):
+def test_an_unknown_name_exits_2_from_the_command_line(tmp_path) -> None:
     r = fly_cli("case1", "--runs", 3, "--vary", "plant.mass=1:2", "--out", tmp_path / "out", timeout=60)
     assert r.returncode == 2
     assert r.stderr.strip().count("\n") == 0 and "plant.mass" in r.stderr
@@ -315,7 +316,7 @@ def test_an_unknown_name_exits_2_from_the_command_line(tmp_path):
 
 def test_fmu_errors_and_divergence_are_recorded_and_counted(
     tmp_path, scenario_file, cluster, controller_fmu, plant_fmu
-):
+) -> None:
     """An initial roll near 90 degrees (the plant refuses |phi0| >= pi/2 at initialisation) and
     heavy vehicles (which the nominal controller cannot hold up): every flight is in runs.csv
     with its status and message, the summary counts them, and the Dask flights (which make
@@ -357,7 +358,7 @@ def test_fmu_errors_and_divergence_are_recorded_and_counted(
     assert "fmu_error" in (tmp_path / "dask" / "report.md").read_text()
 
 
-def test_killed_sweeps_resume_to_the_same_files(tmp_path, scenario_file, cluster):
+def test_killed_sweeps_resume_to_the_same_files(tmp_path, scenario_file, cluster) -> None:
     """SIGTERM (graceful: exit 143), then SIGKILL of the whole process group (the LocalCluster's
     workers too) half-way; --resume keeps every row already written and flies only the rest;
     the final files are those of an uninterrupted sweep."""
@@ -420,7 +421,7 @@ def test_killed_sweeps_resume_to_the_same_files(tmp_path, scenario_file, cluster
     assert_same_sweep(out, ref)
 
 
-def test_resume_refuses_another_sweep_and_a_plain_rerun_refuses_an_existing_dir(sweeps, tmp_path):
+def test_resume_refuses_another_sweep_and_a_plain_rerun_refuses_an_existing_dir(sweeps, tmp_path) -> None:
     d = sweeps["out"]["serial"]
     argv = sweeps["argv"]
     r = fly_cli(*argv, "--out", d, "--workers", 1, timeout=60)

@@ -34,7 +34,7 @@ from ..build import CONTROLLER_FMU, PLANT_FMU
 from . import run as W
 
 
-def _log(msg):
+def _log(msg) -> None:
     print(f"sweep_bench: {msg}", file=sys.stderr, flush=True)
 
 
@@ -76,7 +76,7 @@ def measure(
             W.ship(clients[k], warm)
             batch(warm, clients[k])  # every worker loads its FMUs once, outside the timing
             log(f"{k} worker(s) ready")
-        rps = {1: [], 2: []}
+        rps: dict[int, list[float]] = {1: [], 2: []}
         for r in range(reps):
             for k in (1, 2):
                 rps[k].append(batch(mk(runs, seed + r), clients[k]))

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import os
+from typing import Any
 
 import numpy as np
 
@@ -31,7 +32,7 @@ CRITERION = (
 )
 
 
-def _float(text):
+def _float(text: str | None) -> float | None:
     if text == "" or text is None:
         return None
     return float(text)
@@ -49,14 +50,14 @@ def parse(columns: list, rows: list) -> list:
                 "algorithm": r[ix["algorithm"]],
                 "status": r[ix["status"]],
                 "rmse": rmse,
-                "sum": None if any(v is None for v in rmse.values()) else sum(rmse[a] for a in AXES),
+                "sum": None if any(v is None for v in rmse.values()) else sum(rmse[a] or 0.0 for a in AXES),
                 "message": r[ix["message"]],
             }
         )
     return out
 
 
-def _clean(v):
+def _clean(v: Any) -> Any:
     if isinstance(v, float) and not math.isfinite(v):
         return None
     if isinstance(v, dict):
@@ -94,7 +95,8 @@ def summarize(doc: dict, columns: list, rows: list) -> dict:
         counts = {s: sum(1 for f in by[a] if f["status"] == s) for s in ("fmu_error", "diverged", "worker_error")}
         failed[a] = {"total": sum(counts.values()), **counts}
     per_run = {a: {f["run"]: f for f in by[a]} for a in algs}
-    beats, paired = {}, {}
+    beats: dict[str, dict[str, int]] = {}
+    paired: dict[str, dict[str, int]] = {}
     for a in algs:
         beats[a], paired[a] = {}, {}
         for b in algs:
@@ -136,7 +138,7 @@ def summarize(doc: dict, columns: list, rows: list) -> dict:
     return _clean(summary)
 
 
-def _f(v, width=8):
+def _f(v: float | None, width: int = 8) -> str:
     if v is None:
         return "-".rjust(width)
     return f"{v:{width}.4f}"
@@ -210,7 +212,7 @@ def boxplot(path: str, summary: dict, flights: list) -> None:
         _boxplot(plt, path, summary, flights, algs, colors)
 
 
-def _boxplot(plt, path, summary, flights, algs, colors):
+def _boxplot(plt, path, summary, flights, algs, colors) -> None:
     fig, axes = plt.subplots(1, 3, figsize=(4.2 * 3, 4.2), constrained_layout=True)
     for ax, axis in zip(axes, AXES):
         data = [[f["rmse"][axis] for f in flights if f["algorithm"] == a and f["status"] == "ok"] for a in algs]
@@ -248,7 +250,7 @@ def histogram(path: str, summary: dict, flights: list, a: str, b: str) -> None:
         _histogram(plt, path, summary, flights, a, b)
 
 
-def _histogram(plt, path, summary, flights, a, b):
+def _histogram(plt, path, summary, flights, a, b) -> None:
     colors = _colors([a, b])
     sa = {f["run"]: f["sum"] for f in flights if f["algorithm"] == a and f["status"] == "ok"}
     sb = {f["run"]: f["sum"] for f in flights if f["algorithm"] == b and f["status"] == "ok"}

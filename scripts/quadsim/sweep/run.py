@@ -71,7 +71,9 @@ import signal
 import sys
 import time
 import uuid
+from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
+from typing import Any, Never
 
 from .. import modeldesc
 from .. import scenarios as S
@@ -86,7 +88,7 @@ class SweepError(Exception):
     """A sweep that cannot start or go on (one line); exit status 1."""
 
 
-def _usage(msg):
+def _usage(msg: str) -> Exception:
     from ..cli import UsageError
 
     return UsageError(msg)
@@ -122,7 +124,7 @@ class Sweep:
     fmu_hashes: tuple = ()
     columns: list = field(default_factory=list)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not self.fmu_hashes:
             self.fmu_hashes = (sha256_file(self.controller_fmu), sha256_file(self.plant_fmu))
         self.columns = (
@@ -155,7 +157,7 @@ def unit_draw(base: int, run: int, column: str) -> float:
     return (int.from_bytes(d[:8], "big") >> 11) / float(1 << 53)
 
 
-def draw(base: int, run: int, v: Vary):
+def draw(base: int, run: int, v: Vary) -> float | int:
     u = unit_draw(base, run, v.column)
     if v.type == "Integer":
         lo, hi = int(v.low), int(v.high)
@@ -171,7 +173,7 @@ def run_values(sw: Sweep, run: int) -> dict:
 def task(sw: Sweep, run: int, algorithm: str) -> dict:
     """What a worker needs to fly one pair (quadsim.sweep.worker.fly_task)."""
     values = run_values(sw, run)
-    sets = {"controller": {}, "plant": {}}
+    sets: dict[str, dict[str, Any]] = {"controller": {}, "plant": {}}
     for v in sw.vary:
         sets[v.unit][v.name] = values[v.column]
     seed = run_seed(sw.seed, run)
@@ -228,7 +230,7 @@ def definition(sw: Sweep) -> dict:
 # --- checking the arguments -------------------------------------------------------------------
 
 
-def _number(text, what):
+def _number(text: str, what: str) -> float:
     try:
         v = float(text)
     except ValueError:
@@ -286,10 +288,10 @@ def check_vary(vary: list, controller_md, plant_md) -> None:
             v.low, v.high = int(v.low), int(v.high)
 
 
-def _count(kind):
+def _count(kind: str) -> Callable[[str], int]:
     import argparse
 
-    def parse(text):
+    def parse(text: str) -> int:
         try:
             v = int(text)
         except ValueError:
@@ -415,7 +417,7 @@ def format_row(sw: Sweep, row: dict) -> list:
 class RunsFile:
     """DIR/runs.csv opened for appending; every row is flushed as it is written."""
 
-    def __init__(self, path: str, columns: list):
+    def __init__(self, path: str, columns: list) -> None:
         self.path = path
         new = not os.path.exists(path) or os.path.getsize(path) == 0
         self.f = open(path, "a", newline="")
@@ -511,7 +513,7 @@ def ship(client, sw: Sweep) -> None:
     client.register_plugin(sweep_ship.SweepShipment(code_hash, files, fmus), name=sweep_ship.PLUGIN_NAME)
 
 
-def _progress(total: int, desc: str, enabled: bool):
+def _progress(total: int, desc: str, enabled: bool) -> Any:
     if not enabled:
         return None
     from tqdm import tqdm
@@ -528,7 +530,7 @@ def _progress(total: int, desc: str, enabled: bool):
     )
 
 
-def _results_serial(sw: Sweep, todo: list):
+def _results_serial(sw: Sweep, todo: list) -> Generator[dict, None, None]:
     from . import worker as sweep_worker
 
     sweep_worker.install({sw.fmu_hashes[0]: sw.controller_fmu, sw.fmu_hashes[1]: sw.plant_fmu})
@@ -555,7 +557,7 @@ def _worker_error(run, alg, e) -> dict:
     }
 
 
-def _results_dask(sw: Sweep, todo: list, client, ship_first: bool = True):
+def _results_dask(sw: Sweep, todo: list, client: Any, ship_first: bool = True) -> Generator[dict, None, None]:
     """The flights' result dicts in completion order, at most a few per worker thread in flight."""
     from distributed import as_completed
 
@@ -570,7 +572,7 @@ def _results_dask(sw: Sweep, todo: list, client, ship_first: bool = True):
     which = {}
     ac = as_completed(loop=client.loop)
 
-    def submit_next():
+    def submit_next() -> None:
         nxt = next(pending, None)
         if nxt is None:
             return
@@ -603,7 +605,7 @@ def prepare(sw: Sweep, out: str, resume: bool = False) -> dict:
     runs_path = os.path.join(out, "runs.csv")
     def_path = os.path.join(out, "sweep.json")
     doc = definition(sw)
-    done = {}
+    done: dict[tuple[int, str], list[str]] = {}
     if not (os.path.exists(runs_path) and os.path.getsize(runs_path) > 0):
         return done
     if not resume:
@@ -707,7 +709,7 @@ def cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def local_cluster(workers: int):
+def local_cluster(workers: int) -> Any:
     """A LocalCluster of ``workers`` processes with one thread each, on 127.0.0.1, no dashboard
     (its HTTP endpoint on a free port), its logs limited to errors."""
     import logging
@@ -726,7 +728,7 @@ def local_cluster(workers: int):
     )
 
 
-def connect(scheduler: str, timeout: float = 10.0):
+def connect(scheduler: str, timeout: float = 10.0) -> Any:
     from distributed import Client
 
     try:
@@ -738,7 +740,7 @@ def connect(scheduler: str, timeout: float = 10.0):
 
 
 class _Interrupted(BaseException):
-    def __init__(self, signum):
+    def __init__(self, signum) -> None:
         self.signum = signum
 
 
@@ -760,7 +762,7 @@ def main(args) -> int:
         print(f"quadsim: {e}", file=sys.stderr)
         return 1
 
-    def on_signal(signum, frame):
+    def on_signal(signum, frame) -> Never:
         raise _Interrupted(signum)
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGTERM, signal.SIGINT)}

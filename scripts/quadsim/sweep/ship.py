@@ -17,6 +17,7 @@ from __future__ import annotations
 import os
 import sys
 import tempfile
+from collections.abc import Callable
 
 from distributed.diagnostics.plugin import WorkerPlugin
 
@@ -61,12 +62,12 @@ class SweepShipment(WorkerPlugin):
 
     idempotent = False
 
-    def __init__(self, code_hash: str, code_files: dict, fmus: dict):
+    def __init__(self, code_hash: str, code_files: dict, fmus: dict) -> None:
         self.code_hash = code_hash
         self.code_files = code_files  # relative path -> bytes
         self.fmus = fmus  # sha256 -> bytes
 
-    def setup(self, worker=None):
+    def setup(self, worker=None) -> None:
         base = getattr(worker, "local_directory", None) or tempfile.mkdtemp(prefix="quadsim-sweep-")
         root = os.path.join(base, "quadsim-sweep")
         install_code(root, self.code_hash, self.code_files)
@@ -79,13 +80,13 @@ class SweepShipment(WorkerPlugin):
 
         sweep_worker.install(paths)
 
-    def teardown(self, worker=None):
+    def teardown(self, worker=None) -> None:
         mod = sys.modules.get("quadsim.sweep.worker")
         if mod is not None:
             mod.close_all()
 
 
-def _task_function():
+def _task_function() -> Callable[[dict], dict]:
     def fly(task: dict) -> dict:
         from quadsim.sweep import worker as sweep_worker
 

@@ -18,7 +18,7 @@ import threading
 import time
 
 from .. import metrics as M
-from ..master import CoSimulation, FmuError
+from ..master import CoSimulation, FmuError, Slave
 from ..scenarios import AXES
 
 RECORD_PLANT = ["x_true", "y_true", "z_true", "d_x", "d_y", "d_z"]
@@ -72,11 +72,11 @@ def _drop(key) -> None:
             pass
 
 
-def _one_line(text: str) -> str:
+def _one_line(text: object) -> str:
     return " ".join(str(text).split())
 
 
-def _read_back(slave, name: str, kind: str):
+def _read_back(slave: Slave, name: str, kind: str) -> object:
     v = slave.variables[name]
     if kind == "Integer":
         return int(slave.fmu.getInteger([v.valueReference])[0])

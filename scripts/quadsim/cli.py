@@ -1,5 +1,5 @@
 """Command line: ``scripts/fly list``, ``scripts/fly run SCENARIO ...``, ``scripts/fly summary``,
-``scripts/fly ssp`` (and ``sweep`` when ``quadsim/sweep.py`` is present).
+``scripts/fly ssp`` (and ``sweep`` when ``quadsim/sweep/`` is present).
 
 Exit status: 0 when every algorithm flew; 1 when at least one algorithm hit an FMU error (the
 others are still flown and written, and the error is reported with the FMU's message, the
@@ -15,9 +15,15 @@ import math
 import os
 import shlex
 import sys
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, NoReturn
 
+from . import modeldesc
 from . import scenarios as S
 from .build import ROOT
+
+if TYPE_CHECKING:
+    from fmpy.model_description import ModelDescription
 
 ENGINES = ("master", "ssp")
 
@@ -25,7 +31,7 @@ ENGINES = ("master", "ssp")
 class OneLineParser(argparse.ArgumentParser):
     """argparse with a one-line error message (no usage block) and exit status 2."""
 
-    def error(self, message):
+    def error(self, message: str) -> NoReturn:
         print(f"{self.prog}: error: {message}", file=sys.stderr)
         sys.exit(2)
 
@@ -34,8 +40,8 @@ class UsageError(Exception):
     pass
 
 
-def _positive(kind):
-    def parse(text):
+def _positive(kind: str) -> Callable[[str], float]:
+    def parse(text: str) -> float:
         try:
             v = float(text)
         except ValueError:
@@ -47,8 +53,8 @@ def _positive(kind):
     return parse
 
 
-def _nonnegative(kind):
-    def parse(text):
+def _nonnegative(kind: str) -> Callable[[str], float]:
+    def parse(text: str) -> float:
         try:
             v = float(text)
         except ValueError:
@@ -60,7 +66,7 @@ def _nonnegative(kind):
     return parse
 
 
-def _seed(text):
+def _seed(text: str) -> int:
     try:
         v = int(text)
     except ValueError:
@@ -70,7 +76,7 @@ def _seed(text):
     return v
 
 
-def _value(text):
+def _value(text: str) -> Any:
     """A --set value: JSON (true, 2.5, "name") or a bare enumeration item name."""
     try:
         return json.loads(text)
@@ -79,7 +85,7 @@ def _value(text):
 
 
 def parse_sets(items) -> dict:
-    sets = {"controller": {}, "plant": {}}
+    sets: dict[str, dict[str, Any]] = {"controller": {}, "plant": {}}
     for item in items or []:
         key, eq, value = item.partition("=")
         unit, dot, name = key.partition(".")
@@ -91,16 +97,24 @@ def parse_sets(items) -> dict:
     return {k: v for k, v in sets.items() if v}
 
 
-def parse_algorithms(text: str | None) -> list[str]:
+def parse_algorithms(text: str | None, known: list[str]) -> list[str]:
+    """The algorithms of ``--algorithms`` (``all`` or none: every one of ``known``, the
+    controller FMU's, in its order)."""
     if text is None or text.strip() == "all":
-        return list(S.ALGORITHMS)
+        return list(known)
     algs = [a.strip() for a in text.split(",") if a.strip()]
     if not algs:
         raise UsageError("--algorithms needs at least one algorithm (or 'all')")
     for a in algs:
-        if a not in S.ALGORITHMS:
-            raise UsageError(f"unknown algorithm {a!r} (known: {', '.join(S.ALGORITHMS)}, or all)")
+        if a not in known:
+            raise UsageError(f"unknown algorithm {a!r} (known: {', '.join(known)}, or all)")
     return list(dict.fromkeys(algs))
+
+
+def check_algorithms_syntax(text: str | None) -> None:
+    """What of ``--algorithms`` can be checked before the FMUs are there."""
+    if text is not None and text.strip() != "all" and not [a for a in text.split(",") if a.strip()]:
+        raise UsageError("--algorithms needs at least one algorithm (or 'all')")
 
 
 def check_writable(path: str) -> None:
@@ -126,20 +140,48 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="fly a scenario, print the table, write DIR")
     r.add_argument("scenario", metavar="SCENARIO", help="case1, case2, case3, experiment (or a scenario .json file)")
     r.add_argument("--algorithms", metavar="A,B|all", help="comma-separated algorithms (default: all)")
-    r.add_argument("--duration", type=_positive("--duration"), metavar="S", help="flight time, s (default: the scenario's, 60)")
-    r.add_argument("--step", type=_positive("--step"), metavar="S", help="communication step, s (default: the scenario's, 0.001)")
+    r.add_argument(
+        "--duration", type=_positive("--duration"), metavar="S", help="flight time, s (default: the scenario's, 60)"
+    )
+    r.add_argument(
+        "--step", type=_positive("--step"), metavar="S", help="communication step, s (default: the scenario's, 0.001)"
+    )
     r.add_argument("--out", metavar="DIR", help="output folder (default: results/SCENARIO)")
-    r.add_argument("--seed", type=_seed, metavar="N", help="seed of the plant's random processes (default: the scenario's, 1)")
-    r.add_argument("--onset", type=_nonnegative("--onset"), metavar="S",
-                   help="move the disturbance onset (and the after-onset window), s; for short runs (default: the scenario's)")
-    r.add_argument("--engine", choices=ENGINES, default="master",
-                   help="master: our Gauss-Seidel fmpy master (default); ssp: build/fmu/QuadrotorSystem.ssp through fmpy.ssp.simulate_ssp (Jacobi, slow)")
-    r.add_argument("--coupling", choices=("gauss-seidel", "jacobi", "fmpy-jacobi"), default="gauss-seidel",
-                   help="master engine: coupling order (default gauss-seidel; fmpy-jacobi reproduces fmpy.ssp.simulate_ssp exactly)")
-    r.add_argument("--set", action="append", metavar="UNIT.NAME=VALUE", dest="sets",
-                   help="override a parameter for every algorithm, e.g. controller.gamma=100 or plant.measurement_noise=false (repeatable)")
-    r.add_argument("--csv-step", type=_positive("--csv-step"), default=0.01, metavar="S",
-                   help="sample interval of the CSV time series and figures, s (default 0.01; metrics always use every step)")
+    r.add_argument(
+        "--seed", type=_seed, metavar="N", help="seed of the plant's random processes (default: the scenario's, 1)"
+    )
+    r.add_argument(
+        "--onset",
+        type=_nonnegative("--onset"),
+        metavar="S",
+        help="move the disturbance onset (and the after-onset window), s; for short runs (default: the scenario's)",
+    )
+    r.add_argument(
+        "--engine",
+        choices=ENGINES,
+        default="master",
+        help="master: our Gauss-Seidel fmpy master (default); ssp: build/fmu/QuadrotorSystem.ssp through fmpy.ssp.simulate_ssp (Jacobi, slow)",
+    )
+    r.add_argument(
+        "--coupling",
+        choices=("gauss-seidel", "jacobi", "fmpy-jacobi"),
+        default="gauss-seidel",
+        help="master engine: coupling order (default gauss-seidel; fmpy-jacobi reproduces fmpy.ssp.simulate_ssp exactly)",
+    )
+    r.add_argument(
+        "--set",
+        action="append",
+        metavar="UNIT.NAME=VALUE",
+        dest="sets",
+        help="override a parameter for every algorithm, e.g. controller.gamma=100 or plant.measurement_noise=false (repeatable)",
+    )
+    r.add_argument(
+        "--csv-step",
+        type=_positive("--csv-step"),
+        default=0.01,
+        metavar="S",
+        help="sample interval of the CSV time series and figures, s (default 0.01; metrics always use every step)",
+    )
     r.add_argument("--no-figures", action="store_true", help="skip the PNG figures (report.md still written)")
     r.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     s = sub.add_parser("summary", help="print the tables of finished runs (DIR/metrics.json)")
@@ -147,7 +189,7 @@ def build_parser() -> argparse.ArgumentParser:
     w = sub.add_parser("ssp", help="(re)write build/fmu/QuadrotorSystem.ssp")
     w.add_argument("--out", metavar="PATH", help="where to write it (default build/fmu/QuadrotorSystem.ssp)")
     if importlib.util.find_spec(f"{__package__}.sweep") is not None:
-        # the sweep subcommand, when quadsim/sweep.py is present (register(subparsers) and
+        # the sweep subcommand, when quadsim/sweep/ is present (register(subparsers) and
         # main(args)); a sweep module that fails to load must not take list/run down with it
         try:
             from . import sweep
@@ -159,19 +201,24 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def cmd_list() -> int:
+    from . import build
+
+    try:
+        controller_fmu, _ = build.ensure_fmus()
+    except build.BuildError as e:
+        print(f"quadsim: {e}", file=sys.stderr)
+        return 1
     for name in S.ordered_names():
         sc = S.load(name)
         paper = f"paper values for {', '.join(sc.paper)}" if sc.paper else "no paper values"
         print(f"scenario  {name:<11} {sc.duration:g} s, onset {sc.onset:g} s, {paper} -- {sc.title}")
-    for alg, desc in S.ALGORITHMS.items():
-        print(f"algorithm {alg:<11} {desc}")
+    for item in modeldesc.algorithms(controller_fmu):
+        print(f"algorithm {item.name:<11} {item.description}")
     return 0
 
 
-def _fmu_models(controller_fmu, plant_fmu):
-    from fmpy import read_model_description
-
-    return read_model_description(controller_fmu), read_model_description(plant_fmu)
+def _fmu_models(controller_fmu: str, plant_fmu: str) -> tuple[ModelDescription, ModelDescription]:
+    return modeldesc.model_description(controller_fmu), modeldesc.model_description(plant_fmu)
 
 
 def cmd_run(args, parser, argv) -> int:
@@ -179,7 +226,7 @@ def cmd_run(args, parser, argv) -> int:
         sc = S.load(args.scenario)
     except S.ScenarioError as e:
         raise UsageError(str(e)) from None
-    algorithms = parse_algorithms(args.algorithms)
+    check_algorithms_syntax(args.algorithms)
     if args.onset is not None:
         sc.onset = args.onset
     duration = sc.duration if args.duration is None else args.duration
@@ -195,19 +242,16 @@ def cmd_run(args, parser, argv) -> int:
     if args.engine == "ssp" and (sc.path != os.path.join(S.SCENARIO_DIR, sc.name + ".json")):
         raise UsageError("--engine ssp flies the scenarios packaged in the SSP only (case1, case2, case3, experiment)")
 
-    from . import report, runner
-    from .build import BuildError, ensure_fmus
+    from . import build, report, runner
 
     try:
-        controller_fmu, plant_fmu = ensure_fmus()
-    except BuildError as e:
+        controller_fmu, plant_fmu = build.ensure_fmus()
+    except build.BuildError as e:
         print(f"quadsim: {e}", file=sys.stderr)
         return 1
+    # The algorithms are the controller FMU's (built just now if it was stale).
+    algorithms = parse_algorithms(args.algorithms, modeldesc.algorithm_names(controller_fmu))
     cmd, pmd = _fmu_models(controller_fmu, plant_fmu)
-    fmu_algs = [i.name for v in cmd.modelVariables if v.name == "algorithm" for i in v.declaredType.items]
-    missing = [a for a in algorithms if a not in fmu_algs]
-    if missing:
-        raise UsageError(f"the controller FMU does not know algorithm {missing[0]!r}")
     try:
         runner.check_parameters(cmd, pmd, sc, algorithms, sets)
     except ValueError as e:
@@ -218,21 +262,37 @@ def cmd_run(args, parser, argv) -> int:
 
         ssp_path = ensure_ssp(controller_fmu, plant_fmu)
     log = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
-    log(f"{sc.name}: {', '.join(algorithms)}; {duration:g} s at {step:g} s, seed {args.seed if args.seed is not None else sc.seed}, engine {args.engine}")
+    log(
+        f"{sc.name}: {', '.join(algorithms)}; {duration:g} s at {step:g} s, seed {args.seed if args.seed is not None else sc.seed}, engine {args.engine}"
+    )
     sr = runner.run_scenario(
-        sc, algorithms, controller_fmu, plant_fmu, out,
-        duration=duration, step=step, seed=args.seed, engine=args.engine, sets=sets,
-        csv_step=args.csv_step, ssp_path=ssp_path, log=log, coupling=args.coupling,
+        sc,
+        algorithms,
+        controller_fmu,
+        plant_fmu,
+        out,
+        duration=duration,
+        step=step,
+        seed=args.seed,
+        engine=args.engine,
+        sets=sets,
+        csv_step=args.csv_step,
+        ssp_path=ssp_path,
+        log=log,
+        coupling=args.coupling,
     )
     figures = [] if args.no_figures else report.make_figures(sr)
     command = "scripts/fly " + " ".join(shlex.quote(a) for a in argv)
     report.write_report(sr, figures, command)
-    print(report.table_text(sr.metrics))
+    print(report.table_text(sr.metrics, controller_fmu))
     log(f"wrote {out}/metrics.json, report.md, {len(sr.runs)} CSV file(s), {len(figures)} figure(s)")
     if sr.errors:
-        for alg, e in sr.metrics["errors"].items():
-            t = "?" if e["time"] is None else f"{e['time']:.6g}"
-            print(f"quadsim: FMU error: {alg} at t = {t} s in {e['unit']}.{e['function']}: {e['message']}", file=sys.stderr)
+        for alg, err in sr.metrics["errors"].items():
+            t = "?" if err["time"] is None else f"{err['time']:.6g}"
+            print(
+                f"quadsim: FMU error: {alg} at t = {t} s in {err['unit']}.{err['function']}: {err['message']}",
+                file=sys.stderr,
+            )
         return 1
     return 0
 

@@ -4,21 +4,18 @@ from __future__ import annotations
 
 import math
 import os
+from typing import Any
 
 import numpy as np
 
+from . import modeldesc
 from .runner import CSV_COLUMNS, unit_of
-from .scenarios import ALGORITHMS, AXES, ESTIMATORS
+from .scenarios import AXES, ESTIMATORS
 
-COLORS = {
-    "eso_rbf": "#d62728",  # red: the paper's method
-    "ladrc": "#1f77b4",  # blue
-    "smc": "#2ca02c",  # green
-    "mftsmc": "#ff7f0e",  # orange
-    "adfoc": "#9467bd",  # purple
-}
-"""One colour per algorithm, the same in every figure of every scenario."""
-REF_STYLE = dict(color="black", linestyle="--", linewidth=1.2)
+# One colour per algorithm, the same in every figure of every scenario: the palette's colour at
+# the algorithm's position in the controller FMU's list (quadsim.modeldesc.color); the
+# reference in black.
+REF_STYLE = dict(color=modeldesc.REFERENCE_COLOR, linestyle="--", linewidth=1.2)
 
 METRIC_LABEL = {
     "rmse": "RMSE",
@@ -28,7 +25,7 @@ METRIC_LABEL = {
 }
 
 
-def _f(v, width=7):
+def _f(v: float | None, width: int = 7) -> str:
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "-".rjust(width)
     if abs(v) >= 100:
@@ -47,7 +44,11 @@ def _moved(doc: dict) -> dict:
     return {a: set(doc["ordering"][a].get("moved") or []) for a in AXES}
 
 
-def table_text(doc: dict) -> str:
+def _and(names: list[str]) -> str:
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+
+
+def table_text(doc: dict, controller_fmu: str | None = None) -> str:
     metric = doc["paper_metric"]
     algs = doc["algorithms"]
     paper = doc["paper"]
@@ -71,7 +72,7 @@ def table_text(doc: dict) -> str:
     top += "| loop"
     sub += "|    s"
     lines += [top, sub, "  " + "-" * (len(sub) - 2)]
-    order = [a for a in ALGORITHMS if a in algs or a in doc["errors"]]
+    order = modeldesc.ordered(set(algs) | set(doc["errors"]), controller_fmu)
     for alg in order:
         if alg in doc["errors"]:
             e = doc["errors"][alg]
@@ -88,7 +89,7 @@ def table_text(doc: dict) -> str:
             row += "|" + "".join(_f(m[s_][a], w) for a in AXES) + " "
         row += f"|{m['wall_seconds']:5.2f}"
         if m.get("lost"):
-            row += "  LOST (error > %g m at the end)" % doc.get("lost_threshold_m", 2.0)
+            row += f"  LOST (error > {doc.get('lost_threshold_m', 2.0):g} m at the end)"
         lines.append(row)
     if any(doc["ordering"][a].get("paper") for a in AXES):
         lines.append(f"  {mlabel} in m. * = this controller's rank on that axis differs from the paper's.")
@@ -100,9 +101,7 @@ def table_text(doc: dict) -> str:
         o = doc["ordering"][a]
         if o.get("paper"):
             verdict = "DIFFERS" if o["differs"] else "same"
-            lines.append(
-                f"  ordering {a}: paper {' < '.join(o['paper'])}; ours {' < '.join(o['ours'])} -- {verdict}"
-            )
+            lines.append(f"  ordering {a}: paper {' < '.join(o['paper'])}; ours {' < '.join(o['ours'])} -- {verdict}")
     beat = []
     for a in AXES:
         b = doc["ordering"][a].get("beat_eso_rbf") or []
@@ -123,7 +122,7 @@ def _md_label(metric: str) -> str:
     return METRIC_LABEL.get(metric, metric).replace("|e|", "abs. error")  # no '|' in a table
 
 
-def _md_table(doc: dict) -> list[str]:
+def _md_table(doc: dict, controller_fmu: str | None = None) -> list[str]:
     metric = doc["paper_metric"]
     algs = doc["algorithms"]
     paper = doc["paper"]
@@ -137,11 +136,14 @@ def _md_table(doc: dict) -> list[str]:
         head += [f"{a}: {_md_label(s)}" for a in AXES]
     head += ["loop s", "real-time factor"]
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for alg in ALGORITHMS:
+    for alg in modeldesc.ordered(set(algs) | set(doc["errors"]), controller_fmu):
         if alg in doc["errors"]:
             e = doc["errors"][alg]
             t = "?" if e["time"] is None else f"{e['time']:.6g}"
-            out.append(f"| {alg} | FMU error in {e['unit']}.{e['function']} at t = {t} s: {e['message']} |" + " |" * (len(head) - 2))
+            out.append(
+                f"| {alg} | FMU error in {e['unit']}.{e['function']} at t = {t} s: {e['message']} |"
+                + " |" * (len(head) - 2)
+            )
             continue
         if alg not in algs:
             continue
@@ -178,10 +180,10 @@ def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
         "",
         f"{sc.table.get('title', mlabel)}. Paper: {doc['paper_source'] or 'no printed values'}. "
         f"Our errors are the true position (no sensor noise) minus the reference the controller used, "
-        f"at every controller sample; \"after onset\" is t >= {doc['onset']:g} s.",
+        f'at every controller sample; "after onset" is t >= {doc["onset"]:g} s.',
         "",
     ]
-    L += _md_table(doc)
+    L += _md_table(doc, sr.controller_fmu)
     L.append("")
     if any(doc["ordering"][a].get("paper") for a in AXES):
         L += ["\\* this controller's rank on that axis differs from its rank in the paper.", ""]
@@ -204,8 +206,11 @@ def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
     for a in AXES:
         b = doc["ordering"][a].get("beat_eso_rbf") or []
         if b:
-            L.append(f"- on {a}, " + ", ".join(f"{x} ({algs[x][metric][a]:.4f} m)" for x in b)
-                     + f" {'does' if len(b) == 1 else 'do'} as well as or better than eso_rbf ({algs['eso_rbf'][metric][a]:.4f} m)")
+            L.append(
+                f"- on {a}, "
+                + ", ".join(f"{x} ({algs[x][metric][a]:.4f} m)" for x in b)
+                + f" {'does' if len(b) == 1 else 'do'} as well as or better than eso_rbf ({algs['eso_rbf'][metric][a]:.4f} m)"
+            )
     lost = [a for a, m in algs.items() if m.get("lost")]
     if lost:
         L.append(f"- lost (error above {doc['lost_threshold_m']:g} m in the last tenth of the run): {', '.join(lost)}")
@@ -213,10 +218,18 @@ def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
     head = ["algorithm"] + [f"{k} {a}" for k in ("mean abs", "max abs", "max abs after onset") for a in AXES]
     L += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for alg, m in algs.items():
-        cells = [alg] + [_f(m[k][a]).strip() for k in ("mean_abs_error", "max_abs_error", "max_abs_error_after_onset") for a in AXES]
+        cells = [alg] + [
+            _f(m[k][a]).strip() for k in ("mean_abs_error", "max_abs_error", "max_abs_error_after_onset") for a in AXES
+        ]
         L.append("| " + " | ".join(cells) + " |")
-    L += ["", "Disturbance estimate RMSE after the onset (d_hat against the plant's true d, m/s^2; "
-          "smc and adfoc have no estimate):", ""]
+    no_estimate = [a for a in algs if a not in ESTIMATORS]
+    L += [
+        "",
+        "Disturbance estimate RMSE after the onset (d_hat against the plant's true d, m/s^2"
+        + (f"; {_and(no_estimate)} {'has' if len(no_estimate) == 1 else 'have'} no estimate" if no_estimate else "")
+        + "):",
+        "",
+    ]
     L += ["| algorithm | x | y | z |", "|---|---|---|---|"]
     for alg, m in algs.items():
         d = m["disturbance_estimate_rmse"]
@@ -225,8 +238,10 @@ def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
         L += ["", "## FMU errors", ""]
         for alg, e in doc["errors"].items():
             t = "?" if e["time"] is None else f"{e['time']:.6g}"
-            L.append(f"- **{alg}**: {e['unit']}.{e['function']} at t = {t} s: {e['message']} "
-                     f"(its time series up to the error is in {alg}.csv; it has no metrics)")
+            L.append(
+                f"- **{alg}**: {e['unit']}.{e['function']} at t = {t} s: {e['message']} "
+                f"(its time series up to the error is in {alg}.csv; it has no metrics)"
+            )
     L += ["", "## Choices the paper leaves open", ""]
     for k, v in sc.choices.items():
         L.append(f"- **{k.replace('_', ' ')}**: {v}")
@@ -254,7 +269,8 @@ def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
     L += [
         f"Files: `metrics.json`, one `<algorithm>.csv` per algorithm (every {doc['csv_step']:g} s; "
         "metrics use every step), and the figures. CSV columns and units: "
-        + ", ".join(f"`{c}` [{unit_of(c)}]" for c in CSV_COLUMNS) + ".",
+        + ", ".join(f"`{c}` [{unit_of(c)}]" for c in CSV_COLUMNS)
+        + ".",
         "",
     ]
     L += ["## Figures", ""]
@@ -275,7 +291,7 @@ def _json(v) -> str:
 # ---- figures ------------------------------------------------------------------------------------
 
 
-def _plt():
+def _plt() -> Any:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -285,7 +301,7 @@ def _plt():
     return plt
 
 
-def _limits(values: list, pad=0.08):
+def _limits(values: list, pad: float = 0.08) -> tuple[float, float] | None:
     vals = [np.asarray(v) for v in values if v is not None and len(v)]
     if not vals:
         return None
@@ -297,33 +313,42 @@ def _limits(values: list, pad=0.08):
     return lo - pad * span, hi + pad * span
 
 
-def _label(alg, runs, metrics):
+def _label(alg: str, runs: dict, metrics: dict) -> str:
     m = metrics["algorithms"].get(alg)
     if m is None:
         return f"{alg} (FMU error)"
     return f"{alg} (lost)" if m.get("lost") else alg
 
 
-def _draw_order(runs: dict, doc: dict) -> list[str]:
-    """Lost algorithms first (underneath), then the others with eso_rbf last (on top)."""
+def _draw_order(runs: dict, doc: dict, controller_fmu: str | None = None) -> list[str]:
+    """Lost algorithms first (underneath), then the others in the FMU's order reversed, so that
+    the first (eso_rbf, the paper's) is drawn last (on top)."""
     lost = [a for a in runs if (doc["algorithms"].get(a) or {}).get("lost", True)]
-    rest = [a for a in ALGORITHMS if a in runs and a not in lost]
+    rest = modeldesc.ordered([a for a in runs if a not in lost], controller_fmu)
     return lost + rest[::-1]
 
 
-def _legend(fig, ax_with_lines, ncol=6):
+def _legend(fig, ax_with_lines, rank: dict[str, int], ncol=6) -> None:
+    """The figure's legend: the reference first, then the algorithms by ``rank`` (their
+    position in the controller FMU's list)."""
     handles, labels = ax_with_lines.get_legend_handles_labels()
-    order = sorted(range(len(labels)), key=lambda i: (labels[i] != "reference", list(COLORS).index(labels[i].split()[0]) if labels[i].split()[0] in COLORS else -1))
-    fig.legend([handles[i] for i in order], [labels[i] for i in order], loc="upper center", ncol=ncol,
-               bbox_to_anchor=(0.5, 0.962), frameon=False)
+    order = sorted(range(len(labels)), key=lambda i: (labels[i] != "reference", rank.get(labels[i].split()[0], -1)))
+    fig.legend(
+        [handles[i] for i in order],
+        [labels[i] for i in order],
+        loc="upper center",
+        ncol=ncol,
+        bbox_to_anchor=(0.5, 0.962),
+        frameon=False,
+    )
 
 
-def _onset(ax, onset, duration):
+def _onset(ax, onset, duration) -> None:
     if 0 < onset < duration:
         ax.axvline(onset, color="0.4", linestyle=":", linewidth=1.0)
 
 
-def _save(fig, sr, fname, caption, out, top=0.935):
+def _save(fig, sr, fname, caption, out, top=0.935) -> None:
     fig.tight_layout(rect=(0, 0, 1, top))
     fig.savefig(os.path.join(sr.out_dir, fname), dpi=110)
     out.append((fname, caption))
@@ -337,16 +362,23 @@ def make_figures(sr) -> list[tuple[str, str]]:
     if not runs:
         return []
     sc = sr.scenario
-    out = []
-    order = _draw_order(runs, doc)
+    out: list[tuple[str, str]] = []
+    fmu = sr.controller_fmu
+    rank = {a: k for k, a in enumerate(modeldesc.algorithm_names(fmu))}
+    colors = {a: modeldesc.color(a, fmu) for a in runs}
+    order = _draw_order(runs, doc, fmu)
     lost = {a for a in runs if (doc["algorithms"].get(a) or {}).get("lost", True)}
     scale_algs = [a for a in runs if a not in lost] or list(runs)
     first = runs[scale_algs[0]].data
     name = sc.name
 
-    def style(alg, lw=1.0):
-        return dict(color=COLORS[alg], linewidth=lw * (0.7 if alg in lost else 1.0),
-                    alpha=0.55 if alg in lost else 0.95, label=_label(alg, runs, doc))
+    def style(alg: str, lw: float = 1.0) -> dict[str, Any]:
+        return dict(
+            color=colors[alg],
+            linewidth=lw * (0.7 if alg in lost else 1.0),
+            alpha=0.55 if alg in lost else 0.95,
+            label=_label(alg, runs, doc),
+        )
 
     # 1. 3D path with the reference (the paper's Figs. 4, 8, 11)
     fig = plt.figure(figsize=(8.5, 7))
@@ -362,9 +394,15 @@ def make_figures(sr) -> list[tuple[str, str]]:
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
-    _legend(fig, ax)
+    _legend(fig, ax, rank)
     fig.suptitle(f"{name}: 3D path (true position) and the reference")
-    _save(fig, sr, "path3d.png", f"{name}: 3D path of every controller with the reference (cf. the paper's Figs. 4, 8, 11)", out)
+    _save(
+        fig,
+        sr,
+        "path3d.png",
+        f"{name}: 3D path of every controller with the reference (cf. the paper's Figs. 4, 8, 11)",
+        out,
+    )
     plt.close(fig)
 
     # 2. per-axis tracking and error (Figs. 5, 9, 12)
@@ -380,8 +418,10 @@ def make_figures(sr) -> list[tuple[str, str]]:
             axe.plot(d["time"], e, **style(alg, 0.9))
             if alg in scale_algs:
                 errs.append(e)
-        for ax, lim in ((axp, _limits([first[f"{a}_d"]] + [runs[x].data[f"{a}_true"] for x in scale_algs])),
-                        (axe, _limits(errs))):
+        for ax, lim in (
+            (axp, _limits([first[f"{a}_d"]] + [runs[x].data[f"{a}_true"] for x in scale_algs])),
+            (axe, _limits(errs)),
+        ):
             if lim:
                 ax.set_ylim(*lim)
             _onset(ax, sc.onset, sr.duration)
@@ -391,9 +431,15 @@ def make_figures(sr) -> list[tuple[str, str]]:
     axes[0][1].set_title("tracking error (true position - reference)")
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
-    _legend(fig, axes[0][0])
+    _legend(fig, axes[0][0], rank)
     fig.suptitle(f"{name}: per-axis tracking (dotted: disturbance onset at {sc.onset:g} s)")
-    _save(fig, sr, "tracking.png", f"{name}: position against the reference and the tracking error per axis (cf. Figs. 5, 9, 12)", out)
+    _save(
+        fig,
+        sr,
+        "tracking.png",
+        f"{name}: position against the reference and the tracking error per axis (cf. Figs. 5, 9, 12)",
+        out,
+    )
     plt.close(fig)
 
     # 3. control inputs (Figs. 6, 10, 17): whole run (every csv step) and 2 s at full rate
@@ -424,13 +470,13 @@ def make_figures(sr) -> list[tuple[str, str]]:
         axes[0][1].set_title(f"{z0:g} to {z0 + 2:g} s, every step")
     axes[-1][0].set_xlabel("time [s]")
     axes[-1][1].set_xlabel("time [s]")
-    _legend(fig, axes[0][0])
+    _legend(fig, axes[0][0], rank)
     fig.suptitle(f"{name}: control inputs requested by the controllers (cf. Figs. 6, 10, 17)")
     _save(fig, sr, "controls.png", f"{name}: control inputs u1..u4, whole run and a 2 s window at full rate", out)
     plt.close(fig)
 
     # 4. disturbances with the estimates over them (Figs. 3, 7): one column per estimator
-    est = [a for a in ALGORITHMS if a in runs and a in ESTIMATORS]
+    est = [a for a in modeldesc.ordered(runs, fmu) if a in ESTIMATORS]
     cols = est or [order[-1]]
     fig, axes = plt.subplots(3, len(cols), figsize=(4.8 * len(cols) + 1.5, 8.5), sharex=True, squeeze=False)
     for j, alg in enumerate(cols):
@@ -439,7 +485,9 @@ def make_figures(sr) -> list[tuple[str, str]]:
             ax = axes[i][j]
             ax.plot(d["time"], d[f"d_{a}"], color="black", linewidth=0.9, label="true d (plant)")
             if alg in ESTIMATORS:
-                ax.plot(d["time"], d[f"d_hat_{a}"], color=COLORS[alg], linewidth=0.8, alpha=0.85, label=f"{alg} estimate")
+                ax.plot(
+                    d["time"], d[f"d_hat_{a}"], color=colors[alg], linewidth=0.8, alpha=0.85, label=f"{alg} estimate"
+                )
             lim = _limits([d[f"d_{a}"]], pad=0.25)
             if lim:
                 ax.set_ylim(*lim)
@@ -447,12 +495,23 @@ def make_figures(sr) -> list[tuple[str, str]]:
             if j == 0:
                 ax.set_ylabel(f"d_{a} [m/s^2]")
             if i == 0:
-                ax.set_title(f"{alg}'s flight" + (" (lost)" if alg in lost else "") if alg in ESTIMATORS else "true disturbance")
+                ax.set_title(
+                    f"{alg}'s flight" + (" (lost)" if alg in lost else "") if alg in ESTIMATORS else "true disturbance"
+                )
                 ax.legend(loc="upper left")
             if i == 2:
                 ax.set_xlabel("time [s]")
-    fig.suptitle(f"{name}: lumped disturbance acceleration beyond thrust and gravity (true, black) and the observers' estimates")
-    _save(fig, sr, "disturbances.png", f"{name}: true lumped disturbance and the ESO / observer estimates over it (cf. Figs. 3, 7)", out, top=0.96)
+    fig.suptitle(
+        f"{name}: lumped disturbance acceleration beyond thrust and gravity (true, black) and the observers' estimates"
+    )
+    _save(
+        fig,
+        sr,
+        "disturbances.png",
+        f"{name}: true lumped disturbance and the ESO / observer estimates over it (cf. Figs. 3, 7)",
+        out,
+        top=0.96,
+    )
     plt.close(fig)
 
     # 4b. the same over 5 s at full rate (the estimates' lag shows there), each estimate over
@@ -466,7 +525,7 @@ def make_figures(sr) -> list[tuple[str, str]]:
                 ax = axes[i][j]
                 ax.plot(z["time"], z[f"d_{a}"], color="black", linewidth=1.1, label="true d (plant)")
                 if alg in ESTIMATORS:
-                    ax.plot(z["time"], z[f"d_hat_{a}"], color=COLORS[alg], linewidth=1.0, label=f"{alg} estimate")
+                    ax.plot(z["time"], z[f"d_hat_{a}"], color=colors[alg], linewidth=1.0, label=f"{alg} estimate")
                 if j == 0:
                     ax.set_ylabel(f"d_{a} [m/s^2]")
                 if i == 0:
@@ -476,7 +535,9 @@ def make_figures(sr) -> list[tuple[str, str]]:
                     ax.set_xlabel("time [s]")
         z = zooms[zcols[0]]
         fig.suptitle(f"{name}: disturbance and estimates, {z['time'][0]:g} to {z['time'][-1]:.4g} s, every step")
-        _save(fig, sr, "disturbances_zoom.png", f"{name}: disturbance and estimates over 5 s at full rate", out, top=0.96)
+        _save(
+            fig, sr, "disturbances_zoom.png", f"{name}: disturbance and estimates over 5 s at full rate", out, top=0.96
+        )
         plt.close(fig)
 
     # 5. attitude (Fig. 13)
@@ -487,7 +548,7 @@ def make_figures(sr) -> list[tuple[str, str]]:
         for alg in order:
             d = runs[alg].data
             ax.plot(d["time"], np.degrees(d[ang]), **style(alg, 0.9))
-            ax.plot(d["time"], np.degrees(d[f"{ang}_d"]), color=COLORS[alg], linewidth=0.7, linestyle="--", alpha=0.5)
+            ax.plot(d["time"], np.degrees(d[f"{ang}_d"]), color=colors[alg], linewidth=0.7, linestyle="--", alpha=0.5)
             if alg in scale_algs:
                 vals += [np.degrees(d[ang]), np.degrees(d[f"{ang}_d"])]
         lim = _limits(vals, pad=0.05)
@@ -496,7 +557,7 @@ def make_figures(sr) -> list[tuple[str, str]]:
         ax.set_ylabel(f"{sym} {ang} [deg]")
         _onset(ax, sc.onset, sr.duration)
     axes[-1].set_xlabel("time [s]")
-    _legend(fig, axes[0])
+    _legend(fig, axes[0], rank)
     fig.suptitle(f"{name}: attitude, measured (solid) and commanded (dashed) (cf. Fig. 13)")
     _save(fig, sr, "attitude.png", f"{name}: attitude angles and their commands (cf. Fig. 13)", out)
     plt.close(fig)
@@ -515,18 +576,21 @@ def summary_lines(docs: list[dict]) -> list[str]:
         if "eso_rbf" in algs:
             ours = algs["eso_rbf"][metric]
             p = doc["paper"].get("eso_rbf")
-            head += " eso_rbf " + ", ".join(
-                f"{a} {ours[a]:.4f}" + (f" (paper {p[a]:g})" if p else "") for a in AXES)
+            head += " eso_rbf " + ", ".join(f"{a} {ours[a]:.4f}" + (f" (paper {p[a]:g})" if p else "") for a in AXES)
         out.append(head)
         alive = {a: m for a, m in algs.items() if not m.get("lost")}
         if alive:
-            best = [min(alive, key=lambda x, a=a: alive[x][metric][a]) for a in AXES]
+            best = [min(alive, key=lambda x, a=a: alive[x][metric][a]) for a in AXES]  # type: ignore[misc]
             out.append("    lowest: " + ", ".join(f"{a} {b}" for a, b in zip(AXES, best)))
         differs = [a for a in AXES if doc["ordering"][a].get("differs")]
         same = [a for a in AXES if doc["ordering"][a].get("paper") and not doc["ordering"][a].get("differs")]
         if differs or same:
-            out.append("    ordering vs the paper: " + (f"differs on {', '.join(differs)}" if differs else "")
-                       + ("; " if differs and same else "") + (f"same on {', '.join(same)}" if same else ""))
+            out.append(
+                "    ordering vs the paper: "
+                + (f"differs on {', '.join(differs)}" if differs else "")
+                + ("; " if differs and same else "")
+                + (f"same on {', '.join(same)}" if same else "")
+            )
         lost = [a for a, m in algs.items() if m.get("lost")]
         if lost:
             out.append(f"    lost: {', '.join(lost)}")

@@ -9,26 +9,26 @@ from fmpy.validation import validate_fmu
 
 
 @pytest.mark.parametrize("which", ["controller_fmu", "plant_fmu"])
-def test_validate_fmu_reports_no_problems(which, request):
+def test_validate_fmu_reports_no_problems(which, request) -> None:
     path = request.getfixturevalue(which)
     assert validate_fmu(path) == []
 
 
 @pytest.mark.parametrize("which", ["controller_fmu", "plant_fmu"])
-def test_archive_layout(which, request):
+def test_archive_layout(which, request) -> None:
     path = request.getfixturevalue(which)
     md = fmpy.read_model_description(path)
     ident = md.coSimulation.modelIdentifier
     names = zipfile.ZipFile(path).namelist()
     assert names == sorted(names)
     assert set(names) == {
-        "binaries/linux64/%s.so" % ident,
+        f"binaries/linux64/{ident}.so",
         "documentation/index.html",
         "modelDescription.xml",
     }
 
 
-def test_plant_simulates_standalone_in_free_fall(plant_fmu):
+def test_plant_simulates_standalone_in_free_fall(plant_fmu) -> None:
     # All inputs 0: the plant falls freely, z = -g t^2 / 2.
     res = fmpy.simulate_fmu(plant_fmu, stop_time=1.0, step_size=1e-3, output=["z", "vz"])
     assert res["time"][-1] == pytest.approx(1.0)
@@ -36,15 +36,13 @@ def test_plant_simulates_standalone_in_free_fall(plant_fmu):
     assert res["vz"][-1] == pytest.approx(-9.8, rel=1e-9)
 
 
-def test_plant_hovers_at_hover_thrust(plant_fmu):
-    res = fmpy.simulate_fmu(
-        plant_fmu, stop_time=2.0, step_size=1e-3, start_values={"u1": 1.2 * 9.8}, output=["z", "x"]
-    )
+def test_plant_hovers_at_hover_thrust(plant_fmu) -> None:
+    res = fmpy.simulate_fmu(plant_fmu, stop_time=2.0, step_size=1e-3, start_values={"u1": 1.2 * 9.8}, output=["z", "x"])
     assert np.max(np.abs(res["z"])) < 1e-9
     assert np.max(np.abs(res["x"])) < 1e-12
 
 
-def test_controller_simulates_standalone(controller_fmu):
+def test_controller_simulates_standalone(controller_fmu) -> None:
     # No plant: the measured position stays at 0 while the built-in hover reference asks for
     # z = 1 m, so the controller commands more than hover thrust, within its limits.
     res = fmpy.simulate_fmu(
@@ -74,7 +72,7 @@ def test_controller_simulates_standalone(controller_fmu):
     ],
     ids=lambda m: ",".join(f"{k}={v}" for k, v in m.items()),
 )
-def test_plant_runs_with_each_model_on(plant_fmu, models):
+def test_plant_runs_with_each_model_on(plant_fmu, models) -> None:
     md = fmpy.read_model_description(plant_fmu)
     start = {}
     for name, value in models.items():
@@ -84,7 +82,10 @@ def test_plant_runs_with_each_model_on(plant_fmu, models):
         start[name] = value
     start.update({"u1": 1.4 * 9.8, "z0": 1.0})
     res = fmpy.simulate_fmu(
-        plant_fmu, stop_time=1.0, step_size=1e-3, start_values=start,
+        plant_fmu,
+        stop_time=1.0,
+        step_size=1e-3,
+        start_values=start,
         output=["z", "z_true", "d_x", "d_z", "cable_tension", "u1_actual"],
     )
     for name in res.dtype.names:
@@ -114,7 +115,7 @@ print(json.dumps(rows))
 
 
 @pytest.mark.parametrize("which", ["controller_fmu", "plant_fmu"])
-def test_serialized_state_continues_bit_for_bit_in_another_process(which, request, tmp_path):
+def test_serialized_state_continues_bit_for_bit_in_another_process(which, request, tmp_path) -> None:
     import json
     import subprocess
     import sys
@@ -126,8 +127,12 @@ def test_serialized_state_continues_bit_for_bit_in_another_process(which, reques
     names = ["u1", "u2", "d_hat_x", "g_hat_z"] if which == "controller_fmu" else ["x", "z", "d_x", "cable_tension"]
     vrs = [v.valueReference for v in md.modelVariables if v.name in names]
     by_name = {v.name: v for v in md.modelVariables}
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=fmpy.extract(path),
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="this-process")
+    fmu = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=fmpy.extract(path),
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName="this-process",
+    )
     fmu.instantiate()
     if which == "plant_fmu":
         # Everything on: pendulum, Dryden wind, rotor lag, sensor noise.
@@ -157,6 +162,8 @@ def test_serialized_state_continues_bit_for_bit_in_another_process(which, reques
     fmu.freeInstance()
     out = subprocess.run(
         [sys.executable, "-c", _CONTINUE_IN_ANOTHER_PROCESS, path, str(blob), "0.25", "250", ",".join(names)],
-        capture_output=True, text=True, check=True,
+        capture_output=True,
+        text=True,
+        check=True,
     )
     assert json.loads(out.stdout.strip().splitlines()[-1]) == here

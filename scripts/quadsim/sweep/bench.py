@@ -1,5 +1,5 @@
-"""Sweep throughput with 1 and 2 Dask workers: ``python -m quadsim.sweep_bench`` (with
-``scripts/`` on ``PYTHONPATH``, e.g. ``PYTHONPATH=scripts .venv/bin/python -m quadsim.sweep_bench``).
+"""Sweep throughput with 1 and 2 Dask workers: ``python -m quadsim.sweep.bench`` (with
+``scripts/`` on ``PYTHONPATH``, e.g. ``PYTHONPATH=scripts .venv/bin/python -m quadsim.sweep.bench``).
 
 Starts two LocalClusters (1 and 2 worker processes, one thread each), ships the code and FMUs to
 both and warms every worker up (its FMUs loaded, its instances made), then flies the same sweep
@@ -28,12 +28,13 @@ import statistics
 import sys
 import time
 
-from . import scenarios as S
-from . import sweep as W
-from .build import CONTROLLER_FMU, PLANT_FMU
+from .. import modeldesc
+from .. import scenarios as S
+from ..build import CONTROLLER_FMU, PLANT_FMU
+from . import run as W
 
 
-def _log(msg):
+def _log(msg) -> None:
     print(f"sweep_bench: {msg}", file=sys.stderr, flush=True)
 
 
@@ -51,8 +52,17 @@ def batch(sw, client) -> float:
     return len(todo) / dt
 
 
-def measure(runs=40, duration=5.0, reps=3, scenario="case2", algorithm="eso_rbf", seed=1,
-            controller_fmu=CONTROLLER_FMU, plant_fmu=PLANT_FMU, log=_log) -> dict:
+def measure(
+    runs=40,
+    duration=5.0,
+    reps=3,
+    scenario="case2",
+    algorithm="eso_rbf",
+    seed=1,
+    controller_fmu=CONTROLLER_FMU,
+    plant_fmu=PLANT_FMU,
+    log=_log,
+) -> dict:
     from distributed import Client
 
     sc = S.load(scenario)
@@ -66,7 +76,7 @@ def measure(runs=40, duration=5.0, reps=3, scenario="case2", algorithm="eso_rbf"
             W.ship(clients[k], warm)
             batch(warm, clients[k])  # every worker loads its FMUs once, outside the timing
             log(f"{k} worker(s) ready")
-        rps = {1: [], 2: []}
+        rps: dict[int, list[float]] = {1: [], 2: []}
         for r in range(reps):
             for k in (1, 2):
                 rps[k].append(batch(mk(runs, seed + r), clients[k]))
@@ -84,19 +94,24 @@ def measure(runs=40, duration=5.0, reps=3, scenario="case2", algorithm="eso_rbf"
         "ratio": statistics.median(ratios),
         "runs_per_second_reps": {"1": rps[1], "2": rps[2]},
         "ratio_reps": ratios,
-        "runs": runs, "duration_s": float(duration), "step_s": sc.step, "scenario": sc.name,
-        "algorithm": algorithm, "reps": reps, "cores": W.cores(),
+        "runs": runs,
+        "duration_s": float(duration),
+        "step_s": sc.step,
+        "scenario": sc.name,
+        "algorithm": algorithm,
+        "reps": reps,
+        "cores": W.cores(),
         "statistic": "median over reps; ratio = median of the per-rep ratios",
     }
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m quadsim.sweep_bench", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python -m quadsim.sweep.bench", description=__doc__.split("\n\n")[0])
     p.add_argument("--runs", type=int, default=40)
     p.add_argument("--duration", type=float, default=5.0)
     p.add_argument("--reps", type=int, default=3)
     p.add_argument("--scenario", default="case2")
-    p.add_argument("--algorithm", default="eso_rbf", choices=list(S.ALGORITHMS))
+    p.add_argument("--algorithm", default="eso_rbf", choices=modeldesc.algorithm_names(CONTROLLER_FMU))
     p.add_argument("--seed", type=int, default=1)
     a = p.parse_args(argv)
     if a.runs < 1 or a.reps < 1 or not a.duration > 0:

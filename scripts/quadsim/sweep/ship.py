@@ -8,7 +8,7 @@ writes, once per content hash, the package into ``<worker local dir>/quadsim-swe
 and each FMU into ``<worker local dir>/quadsim-sweep/fmu/<hash>.fmu`` (the worker's own
 temporary directory, which Dask removes when the worker closes), puts the code first on
 ``sys.path`` (dropping a ``quadsim`` imported from elsewhere, so that every worker runs the
-client's code) and tells ``quadsim.sweep_worker`` where the FMUs are. ``teardown`` frees the
+client's code) and tells ``quadsim.sweep.worker`` where the FMUs are. ``teardown`` frees the
 cached FMU instances.
 """
 
@@ -17,6 +17,7 @@ from __future__ import annotations
 import os
 import sys
 import tempfile
+from collections.abc import Callable
 
 from distributed.diagnostics.plugin import WorkerPlugin
 
@@ -42,7 +43,7 @@ def install_code(root: str, code_hash: str, files: dict) -> str:
     here = os.path.join(code_dir, "quadsim")
     if loaded is not None and os.path.dirname(os.path.abspath(getattr(loaded, "__file__", "") or "")) != here:
         try:  # free the instances of the code we replace
-            sys.modules["quadsim.sweep_worker"].close_all()
+            sys.modules["quadsim.sweep.worker"].close_all()
         except Exception:
             pass
         for name in [n for n in sys.modules if n == "quadsim" or n.startswith("quadsim.")]:
@@ -61,12 +62,12 @@ class SweepShipment(WorkerPlugin):
 
     idempotent = False
 
-    def __init__(self, code_hash: str, code_files: dict, fmus: dict):
+    def __init__(self, code_hash: str, code_files: dict, fmus: dict) -> None:
         self.code_hash = code_hash
         self.code_files = code_files  # relative path -> bytes
         self.fmus = fmus  # sha256 -> bytes
 
-    def setup(self, worker=None):
+    def setup(self, worker=None) -> None:
         base = getattr(worker, "local_directory", None) or tempfile.mkdtemp(prefix="quadsim-sweep-")
         root = os.path.join(base, "quadsim-sweep")
         install_code(root, self.code_hash, self.code_files)
@@ -75,20 +76,19 @@ class SweepShipment(WorkerPlugin):
             path = os.path.join(root, "fmu", f"{h}.fmu")
             _write_once(path, data)
             paths[h] = path
-        from quadsim import sweep_worker
+        from quadsim.sweep import worker as sweep_worker
 
         sweep_worker.install(paths)
 
-    def teardown(self, worker=None):
-        mod = sys.modules.get("quadsim.sweep_worker")
+    def teardown(self, worker=None) -> None:
+        mod = sys.modules.get("quadsim.sweep.worker")
         if mod is not None:
             mod.close_all()
 
 
-
-def _task_function():
+def _task_function() -> Callable[[dict], dict]:
     def fly(task: dict) -> dict:
-        from quadsim import sweep_worker
+        from quadsim.sweep import worker as sweep_worker
 
         return sweep_worker.fly_task(task)
 

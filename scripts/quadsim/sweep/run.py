@@ -28,9 +28,9 @@ Where the flights run: by default a ``LocalCluster`` with one worker process per
 (``--workers K`` to choose), one thread each; ``--scheduler tcp://host:8786`` uses an existing
 Dask cluster (its workers need the same Python packages: numpy, fmpy, dask/distributed; not
 this repository). The package's code and the FMUs travel to the workers as bytes in one worker
-plugin (``quadsim.sweep_ship``), written once per worker into its own local directory keyed by
+plugin (``quadsim.sweep.ship``), written once per worker into its own local directory keyed by
 content hash; each worker process keeps its FMU instances between flights
-(``quadsim.sweep_worker``), so a flight costs its flight.
+(``quadsim.sweep.worker``), so a flight costs its flight.
 
 What a sweep writes in DIR (default ``results/sweep-SCENARIO``):
 
@@ -46,7 +46,7 @@ What a sweep writes in DIR (default ``results/sweep-SCENARIO``):
   Numbers are written with ``repr`` (shortest exact round trip), so the file does not depend
   on where a flight ran -- except wall_seconds, which is a measurement;
 * ``summary.json``, ``report.md`` and the figures ``rmse_boxplot.png`` and
-  ``eso_rbf_vs_BASELINE.png`` (``quadsim.sweep_report``), written at the end from runs.csv.
+  ``eso_rbf_vs_BASELINE.png`` (``quadsim.sweep.report``), written at the end from runs.csv.
 
 ``--resume`` flies only the (run, algorithm) pairs missing from DIR/runs.csv (a row with status
 worker_error -- a worker that died or a task that raised, not a property of the flight -- counts
@@ -71,10 +71,13 @@ import signal
 import sys
 import time
 import uuid
+from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
+from typing import Any, Never
 
-from . import scenarios as S
-from .scenarios import AXES
+from .. import modeldesc
+from .. import scenarios as S
+from ..scenarios import AXES
 
 STATUSES = ("ok", "fmu_error", "diverged", "worker_error")
 RESERVED = {("controller", "algorithm"), ("plant", "seed")}
@@ -85,8 +88,8 @@ class SweepError(Exception):
     """A sweep that cannot start or go on (one line); exit status 1."""
 
 
-def _usage(msg):
-    from .cli import UsageError
+def _usage(msg: str) -> Exception:
+    from ..cli import UsageError
 
     return UsageError(msg)
 
@@ -121,12 +124,16 @@ class Sweep:
     fmu_hashes: tuple = ()
     columns: list = field(default_factory=list)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not self.fmu_hashes:
             self.fmu_hashes = (sha256_file(self.controller_fmu), sha256_file(self.plant_fmu))
         self.columns = (
-            ["run", "seed"] + [v.column for v in self.vary] + ["algorithm", "status"]
-            + [f"rmse_{a}" for a in AXES] + [f"max_error_{a}" for a in AXES] + ["wall_seconds", "message"]
+            ["run", "seed"]
+            + [v.column for v in self.vary]
+            + ["algorithm", "status"]
+            + [f"rmse_{a}" for a in AXES]
+            + [f"max_error_{a}" for a in AXES]
+            + ["wall_seconds", "message"]
         )
 
 
@@ -150,7 +157,7 @@ def unit_draw(base: int, run: int, column: str) -> float:
     return (int.from_bytes(d[:8], "big") >> 11) / float(1 << 53)
 
 
-def draw(base: int, run: int, v: Vary):
+def draw(base: int, run: int, v: Vary) -> float | int:
     u = unit_draw(base, run, v.column)
     if v.type == "Integer":
         lo, hi = int(v.low), int(v.high)
@@ -164,31 +171,35 @@ def run_values(sw: Sweep, run: int) -> dict:
 
 
 def task(sw: Sweep, run: int, algorithm: str) -> dict:
-    """What a worker needs to fly one pair (quadsim.sweep_worker.fly_task)."""
+    """What a worker needs to fly one pair (quadsim.sweep.worker.fly_task)."""
     values = run_values(sw, run)
-    sets = {"controller": {}, "plant": {}}
+    sets: dict[str, dict[str, Any]] = {"controller": {}, "plant": {}}
     for v in sw.vary:
         sets[v.unit][v.name] = values[v.column]
     seed = run_seed(sw.seed, run)
     cp, pp = sw.scenario.parameters(algorithm, seed, sets)
     return {
-        "run": run, "algorithm": algorithm, "seed": seed,
-        "duration": sw.duration, "step": sw.step, "onset": sw.scenario.onset,
-        "controller_params": cp, "plant_params": pp,
+        "run": run,
+        "algorithm": algorithm,
+        "seed": seed,
+        "duration": sw.duration,
+        "step": sw.step,
+        "onset": sw.scenario.onset,
+        "controller_params": cp,
+        "plant_params": pp,
         "fmus": list(sw.fmu_hashes),
         "varied": [[v.unit, v.name, v.type, values[v.column]] for v in sw.vary],
     }
 
 
-def ordered(algorithms) -> list:
+def ordered(algorithms, controller_fmu: str | None = None) -> list:
     """Algorithms in the controller FMU's order (that of runs.csv and of the reports)."""
-    order = {a: k for k, a in enumerate(S.ALGORITHMS)}
-    return sorted(algorithms, key=lambda a: (order.get(a, len(order)), a))
+    return modeldesc.ordered(algorithms, controller_fmu)
 
 
 def pairs(sw: Sweep) -> list:
     """Every (run, algorithm) pair of the sweep, in runs.csv's order."""
-    algs = ordered(sw.algorithms)
+    algs = ordered(sw.algorithms, sw.controller_fmu)
     return [(i, a) for i in range(sw.runs) for a in algs]
 
 
@@ -201,7 +212,7 @@ def definition(sw: Sweep) -> dict:
     return {
         "format": FORMAT,
         "scenario": sc.name,
-        "algorithms": ordered(sw.algorithms),
+        "algorithms": ordered(sw.algorithms, sw.controller_fmu),
         "runs": sw.runs,
         "duration": sw.duration,
         "step": sw.step,
@@ -212,14 +223,14 @@ def definition(sw: Sweep) -> dict:
         "parameters": params,
         "seed_rule": "plant seed of run i: first 4 bytes (big-endian) of SHA-256('quadsim.sweep seed {seed} {i}') & 0x7fffffff",
         "draw_rule": "u = (first 8 bytes of SHA-256('quadsim.sweep draw {seed} {i} {UNIT.NAME}') >> 11) / 2**53; "
-                     "Real: LOW + (HIGH - LOW) u; Integer: LOW + floor((HIGH - LOW + 1) u)",
+        "Real: LOW + (HIGH - LOW) u; Integer: LOW + floor((HIGH - LOW + 1) u)",
     }
 
 
 # --- checking the arguments -------------------------------------------------------------------
 
 
-def _number(text, what):
+def _number(text: str, what: str) -> float:
     try:
         v = float(text)
     except ValueError:
@@ -259,7 +270,9 @@ def check_vary(vary: list, controller_md, plant_md) -> None:
         if var is None:
             raise _usage(f"--vary {key}: the {v.unit} FMU has no variable {v.name!r}")
         if var.causality != "parameter" or var.variability not in ("fixed", "tunable"):
-            raise _usage(f"--vary {key}: not a parameter of the {v.unit} FMU (causality {var.causality}, variability {var.variability})")
+            raise _usage(
+                f"--vary {key}: not a parameter of the {v.unit} FMU (causality {var.causality}, variability {var.variability})"
+            )
         if var.type not in ("Real", "Integer"):
             raise _usage(f"--vary {key}: a {var.type} parameter cannot be drawn from a range (Real or Integer only)")
         if var.type == "Integer" and (v.low != int(v.low) or v.high != int(v.high)):
@@ -275,10 +288,10 @@ def check_vary(vary: list, controller_md, plant_md) -> None:
             v.low, v.high = int(v.low), int(v.high)
 
 
-def _count(kind):
+def _count(kind: str) -> Callable[[str], int]:
     import argparse
 
-    def parse(text):
+    def parse(text: str) -> int:
         try:
             v = int(text)
         except ValueError:
@@ -292,34 +305,57 @@ def _count(kind):
 
 def register(sub) -> None:
     """The ``sweep`` subcommand of ``quadsim.cli``."""
-    from .cli import _positive, _seed
+    from ..cli import _positive, _seed
 
     p = sub.add_parser("sweep", help="Monte Carlo campaign: many seeded flights per algorithm on Dask, resumable")
     p.add_argument("scenario", metavar="SCENARIO", help="case1, case2, case3, experiment (or a scenario .json file)")
-    p.add_argument("--runs", type=_count("--runs"), required=True, metavar="N", help="number of runs (seeds); each is flown by every algorithm")
+    p.add_argument(
+        "--runs",
+        type=_count("--runs"),
+        required=True,
+        metavar="N",
+        help="number of runs (seeds); each is flown by every algorithm",
+    )
     p.add_argument("--algorithms", metavar="A,B|all", help="comma-separated algorithms (default: all)")
-    p.add_argument("--vary", action="append", metavar="UNIT.NAME=LOW:HIGH",
-                   help="draw this FMU parameter uniformly in [LOW, HIGH] per run, e.g. plant.m=1.0:1.4 (repeatable)")
-    p.add_argument("--duration", type=_positive("--duration"), metavar="S", help="flight time, s (default: the scenario's)")
-    p.add_argument("--step", type=_positive("--step"), metavar="S", help="communication step, s (default: the scenario's)")
-    p.add_argument("--seed", type=_seed, metavar="N", help="base seed; run i's seed is derived from it and i (default: the scenario's)")
+    p.add_argument(
+        "--vary",
+        action="append",
+        metavar="UNIT.NAME=LOW:HIGH",
+        help="draw this FMU parameter uniformly in [LOW, HIGH] per run, e.g. plant.m=1.0:1.4 (repeatable)",
+    )
+    p.add_argument(
+        "--duration", type=_positive("--duration"), metavar="S", help="flight time, s (default: the scenario's)"
+    )
+    p.add_argument(
+        "--step", type=_positive("--step"), metavar="S", help="communication step, s (default: the scenario's)"
+    )
+    p.add_argument(
+        "--seed",
+        type=_seed,
+        metavar="N",
+        help="base seed; run i's seed is derived from it and i (default: the scenario's)",
+    )
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=_count("--workers"), metavar="K", help="LocalCluster worker processes (default: one per core)")
+    where.add_argument(
+        "--workers", type=_count("--workers"), metavar="K", help="LocalCluster worker processes (default: one per core)"
+    )
     where.add_argument("--scheduler", metavar="ADDRESS", help="use an existing Dask cluster, e.g. tcp://host:8786")
     p.add_argument("--out", metavar="DIR", help="output folder (default: results/sweep-SCENARIO)")
-    p.add_argument("--resume", action="store_true", help="fly only the (run, algorithm) pairs missing from DIR/runs.csv")
+    p.add_argument(
+        "--resume", action="store_true", help="fly only the (run, algorithm) pairs missing from DIR/runs.csv"
+    )
 
 
 def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
     """A checked Sweep from parsed arguments (UsageError for anything wrong); builds the FMUs
     when they are missing or stale, unless their paths are given."""
-    from . import cli
+    from .. import cli
 
     try:
         sc = S.load(args.scenario)
     except S.ScenarioError as e:
         raise _usage(str(e)) from None
-    algorithms = cli.parse_algorithms(args.algorithms)
+    cli.check_algorithms_syntax(args.algorithms)
     duration = sc.duration if args.duration is None else args.duration
     step = sc.step if args.step is None else args.step
     n = round(duration / step)
@@ -329,21 +365,17 @@ def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
     if args.scheduler is not None and not args.scheduler.strip():
         raise _usage("--scheduler needs an address, e.g. tcp://host:8786")
     if controller_fmu is None:
-        from .build import BuildError, ensure_fmus
+        from ..build import BuildError, ensure_fmus
 
         try:
             controller_fmu, plant_fmu = ensure_fmus()
         except BuildError as e:
             raise SweepError(str(e)) from None
-    from fmpy import read_model_description
-
-    cmd, pmd = read_model_description(controller_fmu), read_model_description(plant_fmu)
-    fmu_algs = [i.name for v in cmd.modelVariables if v.name == "algorithm" for i in v.declaredType.items]
-    missing = [a for a in algorithms if a not in fmu_algs]
-    if missing:
-        raise _usage(f"the controller FMU does not know algorithm {missing[0]!r}")
+    # The algorithms are the controller FMU's (built just now if it was stale).
+    algorithms = cli.parse_algorithms(args.algorithms, modeldesc.algorithm_names(controller_fmu))
+    cmd, pmd = modeldesc.model_description(controller_fmu), modeldesc.model_description(plant_fmu)
     check_vary(vary, cmd, pmd)
-    from . import runner
+    from .. import runner
 
     try:
         runner.check_parameters(cmd, pmd, sc, algorithms, None)
@@ -369,7 +401,7 @@ def _fmt(v) -> str:
 
 
 def format_row(sw: Sweep, row: dict) -> list:
-    """runs.csv fields of a flight's result (quadsim.sweep_worker.fly_task's dict)."""
+    """runs.csv fields of a flight's result (quadsim.sweep.worker.fly_task's dict)."""
     run = int(row["run"])
     values = run_values(sw, run)
     return (
@@ -385,7 +417,7 @@ def format_row(sw: Sweep, row: dict) -> list:
 class RunsFile:
     """DIR/runs.csv opened for appending; every row is flushed as it is written."""
 
-    def __init__(self, path: str, columns: list):
+    def __init__(self, path: str, columns: list) -> None:
         self.path = path
         new = not os.path.exists(path) or os.path.getsize(path) == 0
         self.f = open(path, "a", newline="")
@@ -423,18 +455,19 @@ def read_runs(path: str, columns: list) -> list:
     return [r for r in rows[1:] if len(r) == len(columns)]
 
 
-def sort_key(fields: list, columns: list):
-    order = {a: k for k, a in enumerate(S.ALGORITHMS)}
+def sort_key(fields: list, columns: list, order: dict[str, int]) -> tuple[int, int, str]:
+    """runs.csv's order: by run, then by algorithm in ``order`` (name -> rank)."""
     alg = fields[columns.index("algorithm")]
     return (int(fields[0]), order.get(alg, len(order)), alg)
 
 
-def write_sorted(path: str, columns: list, rows: list) -> None:
+def write_sorted(path: str, columns: list, rows: list, controller_fmu: str | None = None) -> None:
+    order = {a: k for k, a in enumerate(modeldesc.algorithm_names(controller_fmu))}
     tmp = path + ".tmp"
     with open(tmp, "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(columns)
-        for r in sorted(rows, key=lambda r: sort_key(r, columns)):
+        for r in sorted(rows, key=lambda r: sort_key(r, columns, order)):
             w.writerow(r)
     os.replace(tmp, path)
 
@@ -443,13 +476,18 @@ def write_sorted(path: str, columns: list, rows: list) -> None:
 
 
 def package_files() -> tuple[str, dict]:
-    """(SHA-256, {relative path: bytes}) of the quadsim package's Python files."""
-    here = os.path.dirname(os.path.abspath(__file__))
+    """(SHA-256, {relative path: bytes}) of the quadsim package's Python files, subpackages
+    (``quadsim/sweep/``) included."""
+    package = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # quadsim/, with its subpackages
     files = {}
-    for name in sorted(os.listdir(here)):
-        if name.endswith(".py"):
-            with open(os.path.join(here, name), "rb") as f:
-                files[f"quadsim/{name}"] = f.read()
+    for dirpath, dirnames, names in os.walk(package):
+        dirnames[:] = sorted(d for d in dirnames if d != "__pycache__")
+        for name in sorted(names):
+            if name.endswith(".py"):
+                path = os.path.join(dirpath, name)
+                rel = os.path.relpath(path, os.path.dirname(package)).replace(os.sep, "/")
+                with open(path, "rb") as f:
+                    files[rel] = f.read()
     h = hashlib.sha256()
     for rel, data in files.items():
         h.update(rel.encode() + b"\0" + hashlib.sha256(data).digest())
@@ -458,10 +496,10 @@ def package_files() -> tuple[str, dict]:
 
 def ship(client, sw: Sweep) -> None:
     """Sends the code and the FMUs to every worker of ``client``'s cluster (and to workers that
-    join later) as one worker plugin; see quadsim.sweep_ship."""
+    join later) as one worker plugin; see quadsim.sweep.ship."""
     import cloudpickle
 
-    from . import sweep_ship
+    from . import ship as sweep_ship
 
     cloudpickle.register_pickle_by_value(sweep_ship)
     code_hash, files = package_files()
@@ -475,18 +513,25 @@ def ship(client, sw: Sweep) -> None:
     client.register_plugin(sweep_ship.SweepShipment(code_hash, files, fmus), name=sweep_ship.PLUGIN_NAME)
 
 
-def _progress(total: int, desc: str, enabled: bool):
+def _progress(total: int, desc: str, enabled: bool) -> Any:
     if not enabled:
         return None
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, unit="flight", file=sys.stderr, mininterval=0.5, smoothing=0.05,
-                dynamic_ncols=True, bar_format="{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} flights "
-                "[{elapsed}<{remaining}, {rate_fmt}]")
+    return tqdm(
+        total=total,
+        desc=desc,
+        unit="flight",
+        file=sys.stderr,
+        mininterval=0.5,
+        smoothing=0.05,
+        dynamic_ncols=True,
+        bar_format="{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} flights [{elapsed}<{remaining}, {rate_fmt}]",
+    )
 
 
-def _results_serial(sw: Sweep, todo: list):
-    from . import sweep_worker
+def _results_serial(sw: Sweep, todo: list) -> Generator[dict, None, None]:
+    from . import worker as sweep_worker
 
     sweep_worker.install({sw.fmu_hashes[0]: sw.controller_fmu, sw.fmu_hashes[1]: sw.plant_fmu})
     try:
@@ -501,15 +546,22 @@ def _results_serial(sw: Sweep, todo: list):
 
 
 def _worker_error(run, alg, e) -> dict:
-    return {"run": run, "algorithm": alg, "status": "worker_error", "message": f"{type(e).__name__}: {e}",
-            "rmse": {}, "max_error": {}, "wall_seconds": 0.0}
+    return {
+        "run": run,
+        "algorithm": alg,
+        "status": "worker_error",
+        "message": f"{type(e).__name__}: {e}",
+        "rmse": {},
+        "max_error": {},
+        "wall_seconds": 0.0,
+    }
 
 
-def _results_dask(sw: Sweep, todo: list, client, ship_first: bool = True):
+def _results_dask(sw: Sweep, todo: list, client: Any, ship_first: bool = True) -> Generator[dict, None, None]:
     """The flights' result dicts in completion order, at most a few per worker thread in flight."""
     from distributed import as_completed
 
-    from . import sweep_ship
+    from . import ship as sweep_ship
 
     if ship_first:
         ship(client, sw)
@@ -520,13 +572,12 @@ def _results_dask(sw: Sweep, todo: list, client, ship_first: bool = True):
     which = {}
     ac = as_completed(loop=client.loop)
 
-    def submit_next():
+    def submit_next() -> None:
         nxt = next(pending, None)
         if nxt is None:
             return
         run, alg = nxt
-        fut = client.submit(sweep_ship.fly, task(sw, run, alg), key=f"quadsim-sweep-{token}-{run}-{alg}",
-                            pure=False)
+        fut = client.submit(sweep_ship.fly, task(sw, run, alg), key=f"quadsim-sweep-{token}-{run}-{alg}", pure=False)
         which[fut.key] = nxt
         ac.add(fut)
 
@@ -554,7 +605,7 @@ def prepare(sw: Sweep, out: str, resume: bool = False) -> dict:
     runs_path = os.path.join(out, "runs.csv")
     def_path = os.path.join(out, "sweep.json")
     doc = definition(sw)
-    done = {}
+    done: dict[tuple[int, str], list[str]] = {}
     if not (os.path.exists(runs_path) and os.path.getsize(runs_path) > 0):
         return done
     if not resume:
@@ -566,7 +617,9 @@ def prepare(sw: Sweep, out: str, resume: bool = False) -> dict:
         raise _usage(f"{out} has a runs.csv but no readable sweep.json: not a sweep this command can resume") from None
     diff = [k for k in doc if k != "runs" and old.get(k) != doc[k]]
     if diff:
-        what = {"fmu_sha256": "the FMUs differ from the sweep's (rebuilt since?)"}.get(diff[0], f"its {diff[0]!r} differs")
+        what = {"fmu_sha256": "the FMUs differ from the sweep's (rebuilt since?)"}.get(
+            diff[0], f"its {diff[0]!r} differs"
+        )
         raise _usage(f"--resume: {out} holds another sweep: {what}; use the same arguments or another --out")
     if doc["runs"] < old.get("runs", 0):
         raise _usage(f"--resume: {out} has {old['runs']} runs; --runs cannot shrink")
@@ -582,13 +635,14 @@ def prepare(sw: Sweep, out: str, resume: bool = False) -> dict:
     return done
 
 
-def run_sweep(sw: Sweep, out: str, client=None, resume: bool = False, progress: bool = True, log=None,
-              done: dict | None = None) -> dict:
+def run_sweep(
+    sw: Sweep, out: str, client=None, resume: bool = False, progress: bool = True, log=None, done: dict | None = None
+) -> dict:
     """Flies the missing pairs of ``sw`` (all of them unless ``resume``), on ``client``'s Dask
     cluster or, when ``client`` is None, one by one in this process; writes DIR's files and
-    returns the summary (quadsim.sweep_report.summarize). ``done``: :func:`prepare`'s answer,
+    returns the summary (quadsim.sweep.report.summarize). ``done``: :func:`prepare`'s answer,
     when the caller already has it."""
-    from . import sweep_report
+    from . import report as sweep_report
 
     log = log or (lambda m: print(m, file=sys.stderr, flush=True))
     os.makedirs(out, exist_ok=True)
@@ -598,16 +652,19 @@ def run_sweep(sw: Sweep, out: str, client=None, resume: bool = False, progress: 
     doc = definition(sw)
     if done or os.path.exists(runs_path):
         # Rewrite without the rows that will be flown again (worker_error, duplicates, a cut line).
-        write_sorted(runs_path, sw.columns, list(done.values()))
+        write_sorted(runs_path, sw.columns, list(done.values()), sw.controller_fmu)
     with open(os.path.join(out, "sweep.json"), "w") as f:
         json.dump(doc, f, indent=2)
         f.write("\n")
     todo = [p for p in pairs(sw) if p not in done]
     total = len(pairs(sw))
     where = "in this process" if client is None else f"on {len(client.nthreads())} Dask worker(s)"
-    log(f"sweep {sw.scenario.name}: {sw.runs} runs x {len(sw.algorithms)} algorithm(s) = {total} flights of "
-        f"{sw.duration:g} s at {sw.step:g} s" + (f"; {len(done)} already in {runs_path}" if done else "")
-        + f"; {len(todo)} to fly {where}")
+    log(
+        f"sweep {sw.scenario.name}: {sw.runs} runs x {len(sw.algorithms)} algorithm(s) = {total} flights of "
+        f"{sw.duration:g} s at {sw.step:g} s"
+        + (f"; {len(done)} already in {runs_path}" if done else "")
+        + f"; {len(todo)} to fly {where}"
+    )
     rf = RunsFile(runs_path, sw.columns)
     bar = _progress(len(todo), f"{sw.scenario.name}", progress)
     t0 = time.perf_counter()
@@ -630,10 +687,12 @@ def run_sweep(sw: Sweep, out: str, client=None, resume: bool = False, progress: 
         rf.close()
     elapsed = time.perf_counter() - t0
     if todo and elapsed > 0:
-        log(f"flew {len(todo)} flights in {elapsed:.1f} s ({len(todo) / elapsed:.2f} flights/s)"
-            + (f"; {failed} failed" if failed else ""))
+        log(
+            f"flew {len(todo)} flights in {elapsed:.1f} s ({len(todo) / elapsed:.2f} flights/s)"
+            + (f"; {failed} failed" if failed else "")
+        )
     rows = read_runs(runs_path, sw.columns)
-    write_sorted(runs_path, sw.columns, rows)
+    write_sorted(runs_path, sw.columns, rows, sw.controller_fmu)
     rows = read_runs(runs_path, sw.columns)
     summary = sweep_report.summarize(doc, sw.columns, rows)
     sweep_report.write(out, doc, sw.columns, rows, summary)
@@ -650,7 +709,7 @@ def cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def local_cluster(workers: int):
+def local_cluster(workers: int) -> Any:
     """A LocalCluster of ``workers`` processes with one thread each, on 127.0.0.1, no dashboard
     (its HTTP endpoint on a free port), its logs limited to errors."""
     import logging
@@ -658,27 +717,35 @@ def local_cluster(workers: int):
     from distributed import LocalCluster
 
     logging.getLogger("distributed").setLevel(logging.ERROR)
-    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                        dashboard_address=None, scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
-                        silence_logs=logging.ERROR)
+    return LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+        silence_logs=logging.ERROR,
+    )
 
 
-def connect(scheduler: str, timeout: float = 10.0):
+def connect(scheduler: str, timeout: float = 10.0) -> Any:
     from distributed import Client
 
     try:
         return Client(scheduler, timeout=f"{timeout}s", set_as_default=False)
     except (OSError, TimeoutError, ValueError) as e:
-        raise SweepError(f"cannot reach the Dask scheduler at {scheduler}: {' '.join(str(e).split()) or type(e).__name__}") from None
+        raise SweepError(
+            f"cannot reach the Dask scheduler at {scheduler}: {' '.join(str(e).split()) or type(e).__name__}"
+        ) from None
 
 
 class _Interrupted(BaseException):
-    def __init__(self, signum):
+    def __init__(self, signum) -> None:
         self.signum = signum
 
 
 def main(args) -> int:
-    from .build import ROOT
+    from ..build import ROOT
 
     try:
         sw = build_sweep(args)
@@ -686,7 +753,7 @@ def main(args) -> int:
         print(f"quadsim: {e}", file=sys.stderr)
         return 1
     out = args.out or os.path.join(ROOT, "results", f"sweep-{sw.scenario.name}")
-    from .cli import check_writable
+    from ..cli import check_writable
 
     check_writable(out)
     try:
@@ -695,7 +762,7 @@ def main(args) -> int:
         print(f"quadsim: {e}", file=sys.stderr)
         return 1
 
-    def on_signal(signum, frame):
+    def on_signal(signum, frame) -> Never:
         raise _Interrupted(signum)
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGTERM, signal.SIGINT)}
@@ -713,8 +780,11 @@ def main(args) -> int:
         summary = run_sweep(sw, out, client=client, resume=args.resume, done=done)
     except _Interrupted as e:
         rows = max(0, _line_count(os.path.join(out, "runs.csv")) - 1)
-        print(f"quadsim: interrupted; {rows} flight(s) are in {out}/runs.csv: the same command with --resume "
-              "flies the rest", file=sys.stderr)
+        print(
+            f"quadsim: interrupted; {rows} flight(s) are in {out}/runs.csv: the same command with --resume "
+            "flies the rest",
+            file=sys.stderr,
+        )
         return 128 + e.signum
     except SweepError as e:
         print(f"quadsim: {e}", file=sys.stderr)
@@ -728,14 +798,17 @@ def main(args) -> int:
                     thing.close()
                 except BaseException:
                     pass
-    from . import sweep_report
+    from . import report as sweep_report
 
     print(sweep_report.table_text(summary))
     print(f"wrote {out}/runs.csv, summary.json, report.md", file=sys.stderr)
     lost = sum(f["worker_error"] for f in summary["failed"].values())
     if lost:
-        print(f"quadsim: {lost} flight(s) failed in the Dask workers, not in the FMUs (status worker_error, "
-              "message in runs.csv): the same command with --resume flies them again", file=sys.stderr)
+        print(
+            f"quadsim: {lost} flight(s) failed in the Dask workers, not in the FMUs (status worker_error, "
+            "message in runs.csv): the same command with --resume flies them again",
+            file=sys.stderr,
+        )
         return 1
     return 0
 

@@ -2,7 +2,7 @@
 
 Runs in a Dask worker process (or in-process for ``sweep.run_sweep(..., client=None)``). The
 FMUs are known by the SHA-256 of their bytes: :func:`install` records where this process has
-them (the Dask worker plugin of ``quadsim.sweep_ship`` writes the bytes it was sent into the
+them (the Dask worker plugin of ``quadsim.sweep.ship`` writes the bytes it was sent into the
 worker's own local directory and calls it), and :func:`fly_task` keeps ONE
 :class:`quadsim.master.CoSimulation` per (controller, plant) pair for the life of the process,
 so the FMUs are extracted and instantiated once and every later run reuses the instances
@@ -17,9 +17,9 @@ import os
 import threading
 import time
 
-from . import metrics as M
-from .master import CoSimulation, FmuError
-from .scenarios import AXES
+from .. import metrics as M
+from ..master import CoSimulation, FmuError, Slave
+from ..scenarios import AXES
 
 RECORD_PLANT = ["x_true", "y_true", "z_true", "d_x", "d_y", "d_z"]
 RECORD_CONTROLLER = ["x_d", "y_d", "z_d", "d_hat_x", "d_hat_y", "d_hat_z"]
@@ -72,11 +72,11 @@ def _drop(key) -> None:
             pass
 
 
-def _one_line(text: str) -> str:
+def _one_line(text: object) -> str:
     return " ".join(str(text).split())
 
 
-def _read_back(slave, name: str, kind: str):
+def _read_back(slave: Slave, name: str, kind: str) -> object:
     v = slave.variables[name]
     if kind == "Integer":
         return int(slave.fmu.getInteger([v.valueReference])[0])
@@ -98,8 +98,12 @@ def fly_task(task: dict) -> dict:
     """
     t0 = time.perf_counter()
     row = {
-        "run": task["run"], "algorithm": task["algorithm"], "status": "ok", "message": "",
-        "rmse": {a: None for a in AXES}, "max_error": {a: None for a in AXES},
+        "run": task["run"],
+        "algorithm": task["algorithm"],
+        "status": "ok",
+        "message": "",
+        "rmse": {a: None for a in AXES},
+        "max_error": {a: None for a in AXES},
         "wall_seconds": 0.0,
     }
     key = (threading.get_ident(), *task["fmus"])
@@ -107,9 +111,12 @@ def fly_task(task: dict) -> dict:
         sim = _sim(key)
         t0 = time.perf_counter()  # the flight's cost: the instances' one-time load is left out
         result = sim.run(
-            task["duration"], task["step"],
-            controller_params=task["controller_params"], plant_params=task["plant_params"],
-            record_plant=RECORD_PLANT, record_controller=RECORD_CONTROLLER,
+            task["duration"],
+            task["step"],
+            controller_params=task["controller_params"],
+            plant_params=task["plant_params"],
+            record_plant=RECORD_PLANT,
+            record_controller=RECORD_CONTROLLER,
         )
     except FmuError as e:  # raised while instantiating, setting parameters or initialising
         _drop(key)
@@ -127,8 +134,11 @@ def fly_task(task: dict) -> dict:
             got = f"unreadable ({_one_line(e)})"
         if got != value:
             _drop(key)
-            row.update(status="fmu_error", message=f"{unit}.{name} read back from the FMU as {got!r}, not the {value!r} set",
-                       wall_seconds=time.perf_counter() - t0)
+            row.update(
+                status="fmu_error",
+                message=f"{unit}.{name} read back from the FMU as {got!r}, not the {value!r} set",
+                wall_seconds=time.perf_counter() - t0,
+            )
             return row
     m = M.compute(result, task["algorithm"], task["duration"], task["step"], task["onset"])
     row["rmse"] = {a: m["rmse"][a] for a in AXES}
@@ -137,8 +147,12 @@ def fly_task(task: dict) -> dict:
     if not finite:
         row.update(status="diverged", message="the tracking error is not finite")
     elif m["lost"]:
-        row.update(status="diverged", message=(
-            f"lost: error {m['max_abs_error_last_tenth']:.4g} m in the last tenth of the flight "
-            f"(above {M.LOST_THRESHOLD:g} m)"))
+        row.update(
+            status="diverged",
+            message=(
+                f"lost: error {m['max_abs_error_last_tenth']:.4g} m in the last tenth of the flight "
+                f"(above {M.LOST_THRESHOLD:g} m)"
+            ),
+        )
     row["wall_seconds"] = time.perf_counter() - t0
     return row

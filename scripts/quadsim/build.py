@@ -12,14 +12,11 @@ CONTROLLER_FMU = os.path.join(FMU_DIR, "QuadrotorController.fmu")
 PLANT_FMU = os.path.join(FMU_DIR, "QuadrotorPlant.fmu")
 FMUS = (CONTROLLER_FMU, PLANT_FMU)
 
-# What the FMUs are built from: both crates, the packager, the manifests.
-SOURCE_TREES = ("src", os.path.join("plant_fmu", "src"), os.path.join("scripts", "fmutool", "src"))
-SOURCE_FILES = (
-    "Cargo.toml",
-    "Cargo.lock",
-    os.path.join("plant_fmu", "Cargo.toml"),
-    os.path.join("scripts", "fmutool", "Cargo.toml"),
-)
+# What the FMUs are built from: the FMI layer, both models, the two shared-library crates, the
+# packager, the manifests.
+CRATES = ("fmi2", "plant_fmu", os.path.join("fmus", "controller"), os.path.join("fmus", "plant"), os.path.join("scripts", "fmutool"))
+SOURCE_TREES = ("src", *(os.path.join(c, "src") for c in CRATES))
+SOURCE_FILES = ("Cargo.toml", "Cargo.lock", *(os.path.join(c, "Cargo.toml") for c in CRATES))
 
 
 class BuildError(RuntimeError):

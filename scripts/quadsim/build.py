@@ -14,7 +14,13 @@ FMUS = (CONTROLLER_FMU, PLANT_FMU)
 
 # What the FMUs are built from: the FMI layer, both models, the two shared-library crates, the
 # packager, the manifests.
-CRATES = ("fmi2", "plant_fmu", os.path.join("fmus", "controller"), os.path.join("fmus", "plant"), os.path.join("scripts", "fmutool"))
+CRATES = (
+    "fmi2",
+    "plant_fmu",
+    os.path.join("fmus", "controller"),
+    os.path.join("fmus", "plant"),
+    os.path.join("scripts", "fmutool"),
+)
 SOURCE_TREES = ("src", *(os.path.join(c, "src") for c in CRATES))
 SOURCE_FILES = ("Cargo.toml", "Cargo.lock", *(os.path.join(c, "Cargo.toml") for c in CRATES))
 

@@ -24,4 +24,6 @@ pub mod allocation;
 pub mod attitude;
 pub mod command_filter;
 pub mod controller;
+pub mod params;
+pub mod signals;
 pub mod trajectory;

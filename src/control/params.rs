@@ -1,0 +1,106 @@
+//! The parameters of the algorithm-independent part of the controller ([`ControllerParams`]:
+//! sample period, nominal mass and gravity, command filters, reference source, allocation
+//! limits, attitude loop), their validation, and the [`axis_contexts`] every law is built with.
+
+use super::allocation::AllocationParams;
+use super::attitude::AttitudeParams;
+use super::law::{require, Axis, AxisContext};
+use super::trajectory::Trajectory;
+use fmi2::variables::{Kind, Variable};
+
+const P: Kind = Kind::FixedParameter;
+
+fmi2::block! {
+    /// Parameters of the algorithm-independent part of the controller.
+    #[derive(Copy)]
+    pub struct ControllerParams {
+        /// Controller sample period, s. Default 1e-3 (1 kHz).
+        pub dt: f64 = 0 as "sample_period" => Variable::real(P, 1e-3, "s", "Controller sample period.").min(1e-6).max(1.0),
+        /// Nominal vehicle mass, kg (Table 1). Default 1.2. Sets the nominal gain `1/m` of every law.
+        pub mass: f64 = 1 as "m" => Variable::real(P, 1.2, "kg", "Nominal mass (Table 1): the nominal gain 1/m of every law and the hover trim.").min(1e-06),
+        /// Gravitational acceleration, m/s² (Table 1). Default 9.8.
+        pub gravity: f64 = 2 as "g" => Variable::real(P, 9.8, "m/s2", "Nominal gravitational acceleration (Table 1).").min(0.0),
+        /// Natural frequency of the attitude command filters, rad/s. Default 40.
+        pub cmd_filter_omega: f64 = 16 => Variable::real(P, 40.0, "rad/s", "Natural frequency of the attitude command filters (desired rates come from them).").min(0.0).max(10000.0),
+        /// Damping ratio of the attitude command filters. Default 1.
+        pub cmd_filter_zeta: f64 = 17 => Variable::real(P, 1.0, "", "Damping ratio of the attitude command filters.").min(0.0).max(10.0),
+        /// Reference source. Default case1.
+        pub trajectory: Trajectory = 1 => Variable::enumeration_of::<Trajectory>(P, 2, "The reference."),
+    }
+    nested {
+        /// Tilt and thrust limits.
+        pub allocation: AllocationParams,
+        /// Attitude loop (nominal inertias, arm length, bandwidth, torque limits).
+        pub attitude: AttitudeParams,
+    }
+}
+impl ControllerParams {
+    /// Checks every parameter; the message is a full sentence naming parameter and value.
+    pub fn validate(&self) -> Result<(), String> {
+        for (n, v) in [
+            ("sample_period", self.dt),
+            ("m", self.mass),
+            ("g", self.gravity),
+            ("cmd_filter_omega", self.cmd_filter_omega),
+            ("cmd_filter_zeta", self.cmd_filter_zeta),
+        ] {
+            require(v.is_finite(), n, v, "it must be a finite number.")?;
+        }
+        require(
+            self.dt > 0.0 && self.dt <= 0.1,
+            "sample_period",
+            self.dt,
+            "the sample period must lie in (0, 0.1] s.",
+        )?;
+        require(
+            self.mass > 0.0,
+            "m",
+            self.mass,
+            "the nominal mass must be positive.",
+        )?;
+        require(
+            self.gravity >= 0.0,
+            "g",
+            self.gravity,
+            "gravity must not be negative.",
+        )?;
+        require(
+            self.cmd_filter_omega > 0.0,
+            "cmd_filter_omega",
+            self.cmd_filter_omega,
+            "the command-filter frequency must be positive.",
+        )?;
+        require(
+            self.cmd_filter_zeta > 0.0,
+            "cmd_filter_zeta",
+            self.cmd_filter_zeta,
+            "the command-filter damping must be positive.",
+        )?;
+        self.allocation.validate()?;
+        self.attitude.validate()?;
+        let weight = self.mass * self.gravity;
+        if self.allocation.u1_max <= weight {
+            return Err(format!(
+                "Parameter u1_max = {} is invalid: it must exceed the nominal weight m·g = {weight} N or the vehicle cannot hover.",
+                self.allocation.u1_max
+            ));
+        }
+        if self.allocation.u1_min >= weight {
+            return Err(format!(
+                "Parameter u1_min = {} is invalid: it must be below the nominal weight m·g = {weight} N or the vehicle cannot descend.",
+                self.allocation.u1_min
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The axis contexts every law is built with: sample period, nominal gain `1/m`, gravity on z.
+pub fn axis_contexts(p: &ControllerParams) -> [AxisContext; 3] {
+    Axis::ALL.map(|axis| AxisContext {
+        axis,
+        dt: p.dt,
+        nominal_gain: 1.0 / p.mass,
+        gravity: if axis == Axis::Z { p.gravity } else { 0.0 },
+    })
+}

@@ -1,0 +1,126 @@
+//! The controller's signals: its inputs ([`Measurement`], [`ExternalReference`]) and its
+//! outputs ([`ControllerOutput`], with the [`hover_trim`](ControllerOutput::hover_trim) it
+//! starts from).
+
+use super::law::AxisReference;
+use super::params::ControllerParams;
+use super::trajectory::ReferencePoint;
+use fmi2::variables::{Kind, Variable};
+
+const OUT: Kind = Kind::DiscreteOutput;
+
+const IN: Kind = Kind::Input;
+
+fmi2::block! {
+    /// Measured state (from the plant's sensors), world frame, z up.
+    #[derive(Copy)]
+    pub struct Measurement {
+        /// Position, m.
+        pub x: f64 = 53 => Variable::real(IN, 0.0, "m", "Measured position x, world frame (z up)."),
+        pub y: f64 = 54 => Variable::real(IN, 0.0, "m", "Measured position y."),
+        pub z: f64 = 55 => Variable::real(IN, 0.0, "m", "Measured position z."),
+        /// Euler angles of eq. (1), rad.
+        pub phi: f64 = 56 => Variable::real(IN, 0.0, "rad", "Measured roll angle."),
+        pub theta: f64 = 57 => Variable::real(IN, 0.0, "rad", "Measured pitch angle."),
+        pub psi: f64 = 58 => Variable::real(IN, 0.0, "rad", "Measured yaw angle."),
+        /// Their time derivatives, rad/s.
+        pub phi_dot: f64 = 59 => Variable::real(IN, 0.0, "rad/s", "Measured roll-angle rate."),
+        pub theta_dot: f64 = 60 => Variable::real(IN, 0.0, "rad/s", "Measured pitch-angle rate."),
+        pub psi_dot: f64 = 61 => Variable::real(IN, 0.0, "rad/s", "Measured yaw-angle rate."),
+    }
+}
+
+fmi2::block! {
+    /// The reference inputs used with
+    /// [`Trajectory::External`](super::trajectory::Trajectory::External), world frame.
+    #[derive(Copy)]
+    pub struct ExternalReference {
+        /// Desired position, m.
+        pub x_ref: f64 = 62 => Variable::real(IN, 0.0, "m", "Reference position x (trajectory = external)."),
+        pub y_ref: f64 = 63 => Variable::real(IN, 0.0, "m", "Reference position y."),
+        pub z_ref: f64 = 64 => Variable::real(IN, 0.0, "m", "Reference position z."),
+        /// Desired velocity, m/s.
+        pub vx_ref: f64 = 65 => Variable::real(IN, 0.0, "m/s", "Reference velocity x."),
+        pub vy_ref: f64 = 66 => Variable::real(IN, 0.0, "m/s", "Reference velocity y."),
+        pub vz_ref: f64 = 67 => Variable::real(IN, 0.0, "m/s", "Reference velocity z."),
+        /// Desired acceleration (feed-forward), m/s².
+        pub ax_ref: f64 = 68 => Variable::real(IN, 0.0, "m/s2", "Reference acceleration x (feed-forward)."),
+        pub ay_ref: f64 = 69 => Variable::real(IN, 0.0, "m/s2", "Reference acceleration y."),
+        pub az_ref: f64 = 70 => Variable::real(IN, 0.0, "m/s2", "Reference acceleration z."),
+        /// Desired yaw, rad.
+        pub psi_ref: f64 = 71 => Variable::real(IN, 0.0, "rad", "Reference yaw angle."),
+    }
+}
+
+impl ExternalReference {
+    pub fn point(&self) -> ReferencePoint {
+        let ax = |pos, vel, acc| AxisReference { pos, vel, acc };
+        ReferencePoint {
+            axes: [
+                ax(self.x_ref, self.vx_ref, self.ax_ref),
+                ax(self.y_ref, self.vy_ref, self.ay_ref),
+                ax(self.z_ref, self.vz_ref, self.az_ref),
+            ],
+            psi: self.psi_ref,
+        }
+    }
+}
+
+fmi2::block! {
+    /// Everything the controller outputs after a sample.
+    #[derive(Copy)]
+    pub struct ControllerOutput {
+        /// Total thrust, N.
+        pub u1: f64 = 72 => Variable::real(OUT, 0.0, "N", "Total thrust."),
+        /// Roll input of eq. (1), N (a force, errata item 12).
+        pub u2: f64 = 73 => Variable::real(OUT, 0.0, "N", "Roll input (a force entering as l/Ix u2, erratum 12)."),
+        /// Pitch input of eq. (1), N.
+        pub u3: f64 = 74 => Variable::real(OUT, 0.0, "N", "Pitch input (a force entering as l/Iy u3)."),
+        /// Yaw torque of eq. (1), N·m.
+        pub u4: f64 = 75 => Variable::real(OUT, 0.0, "N.m", "Yaw torque."),
+        /// Desired roll, pitch, yaw as tracked by the attitude loop (command-filter outputs), rad.
+        pub phi_d: f64 = 76 => Variable::real(OUT, 0.0, "rad", "Desired roll angle (command-filtered)."),
+        pub theta_d: f64 = 77 => Variable::real(OUT, 0.0, "rad", "Desired pitch angle (command-filtered)."),
+        pub psi_d: f64 = 78 => Variable::real(OUT, 0.0, "rad", "Desired yaw angle (command-filtered)."),
+        /// Estimated position (the laws' observers at this sample), m.
+        pub x_hat: f64 = 79 => Variable::real(OUT, 0.0, "m", "Estimated position x (ESO Z1, or the law's observer)."),
+        pub y_hat: f64 = 80 => Variable::real(OUT, 0.0, "m", "Estimated position y."),
+        pub z_hat: f64 = 81 => Variable::real(OUT, 0.0, "m", "Estimated position z."),
+        /// Estimated velocity, m/s.
+        pub vx_hat: f64 = 82 => Variable::real(OUT, 0.0, "m/s", "Estimated velocity x (ESO Z2)."),
+        pub vy_hat: f64 = 83 => Variable::real(OUT, 0.0, "m/s", "Estimated velocity y."),
+        pub vz_hat: f64 = 84 => Variable::real(OUT, 0.0, "m/s", "Estimated velocity z."),
+        /// Estimated lumped disturbance acceleration, gravity excluded, m/s².
+        pub d_hat_x: f64 = 85 => Variable::real(OUT, 0.0, "m/s2", "Estimated lumped disturbance x (ESO Z3), comparable with the plant's d_x."),
+        pub d_hat_y: f64 = 86 => Variable::real(OUT, 0.0, "m/s2", "Estimated lumped disturbance y."),
+        pub d_hat_z: f64 = 87 => Variable::real(OUT, 0.0, "m/s2", "Estimated lumped disturbance z, gravity excluded (Z3 + g)."),
+        /// Input-gain estimates Ĝ, 1/kg.
+        pub g_hat_x: f64 = 88 => Variable::real(OUT, 0.0, "1/kg", "Network estimate G-hat of the input gain, x (eq. 19)."),
+        pub g_hat_y: f64 = 89 => Variable::real(OUT, 0.0, "1/kg", "G-hat, y."),
+        pub g_hat_z: f64 = 90 => Variable::real(OUT, 0.0, "1/kg", "G-hat, z."),
+        /// Norm of all adaptive weights of the three axes together.
+        pub weight_norm: f64 = 91 => Variable::real(OUT, 0.0, "1/kg", "Norm of all adaptive weights (network weights; adfoc: switching gains)."),
+        /// Tracking error reference − measured, m.
+        pub e_x: f64 = 92 => Variable::real(OUT, 0.0, "m", "Tracking error x_d - x."),
+        pub e_y: f64 = 93 => Variable::real(OUT, 0.0, "m", "Tracking error y_d - y."),
+        pub e_z: f64 = 94 => Variable::real(OUT, 0.0, "m", "Tracking error z_d - z."),
+        /// The reference position used in this sample, m.
+        pub x_ref_used: f64 = 95 as "x_d" => Variable::real(OUT, 0.0, "m", "Reference position x in use."),
+        pub y_ref_used: f64 = 96 as "y_d" => Variable::real(OUT, 0.0, "m", "Reference position y in use."),
+        pub z_ref_used: f64 = 97 as "z_d" => Variable::real(OUT, 0.0, "m", "Reference position z in use."),
+    }
+}
+
+impl ControllerOutput {
+    /// The hover trim: `u1 = m·g`, everything else 0, the gains at `1/m`.
+    pub fn hover_trim(p: &ControllerParams) -> ControllerOutput {
+        let g = 1.0 / p.mass;
+        ControllerOutput {
+            u1: p.mass * p.gravity,
+            g_hat_x: g,
+            g_hat_y: g,
+            g_hat_z: g,
+            ..Default::default()
+        }
+    }
+}

@@ -62,7 +62,7 @@
 //! oscillatory mode. Forward Euler puts an extra sample of delay into that loop and pushes the
 //! mode unstable (the ~30 Hz limit cycle of errata item 10, bounded only by the projection);
 //! updating the weights before they are used removes the delay. The closed-loop figures of
-//! `controller.rs`'s tests (printed with `--nocapture`) are the measurement behind the default:
+//! `closed_loop/tests/controller.rs` (printed with `--nocapture`) are the measurement behind the default:
 //! at undisturbed hover the explicit update swings `u1` with a std of 5.8 N at ~32 Hz, the
 //! semi-implicit one holds `u1 = mg` to 1e-9 N.
 //!
@@ -75,7 +75,7 @@
 //! disturbance is left to the PD. Eq. (22) has no leakage, so with persistent disturbances `Ĝ`
 //! wanders (on x and y it spends 30–50 % of the time on a bound with γ = 1000, ~5 % with
 //! γ = 100) and on z its small oscillations about `b0` modulate `u1`. The figures are printed by
-//! `controller.rs`'s `explicit_vs_semi_implicit_u1_std_and_time_on_bounds` test.
+//! `closed_loop/tests/controller.rs`'s `explicit_vs_semi_implicit_u1_std_and_time_on_bounds` test.
 
 use super::eso::Eso;
 use super::law::{AxisContext, AxisEstimates, AxisLaw, AxisReference};

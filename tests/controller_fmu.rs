@@ -6,7 +6,9 @@
 mod harness;
 
 use harness::*;
+use quadrotor_controller::control::algorithms::Algorithm;
 use quadrotor_controller::fmu::{info, ControllerModel};
+use std::cell::Cell;
 
 /// The value reference of the controller's variable `name`.
 fn vr(name: &str) -> u32 {
@@ -55,22 +57,38 @@ fn algorithm(f: &Fmu, index: i32) {
     assert_eq!(f.set_integer(vr("algorithm"), index), OK);
 }
 
-const CONFIGURE: [fn(&Fmu); 5] = [
-    |f| algorithm(f, 1),
-    |f| algorithm(f, 2),
-    |f| algorithm(f, 3),
-    |f| algorithm(f, 4),
-    |f| algorithm(f, 5),
-];
+thread_local! {
+    /// The algorithm [`select_algorithm`] sets (a `Profile` takes a plain function; each test
+    /// runs on its own thread).
+    static ALGORITHM: Cell<i32> = const { Cell::new(1) };
+}
+
+fn select_algorithm(f: &Fmu) {
+    algorithm(f, ALGORITHM.with(Cell::get));
+}
+
+/// Every algorithm of the registry (so a new one is tested without a line here), each with
+/// the configure function that selects it; `ALGORITHM` is set as the iteration reaches it.
+fn every_algorithm() -> impl Iterator<Item = (Algorithm, fn(&Fmu))> {
+    Algorithm::ALL.into_iter().map(|a| {
+        ALGORITHM.with(|c| c.set(a.index()));
+        (a, select_algorithm as fn(&Fmu))
+    })
+}
+
+/// The default algorithm (eso_rbf).
+fn first_algorithm(f: &Fmu) {
+    algorithm(f, 1);
+}
 
 #[test]
 fn every_function_in_every_state() {
-    assert_eq!(state_machine_matrix(&api(), &profile(CONFIGURE[0])), 150);
+    assert_eq!(state_machine_matrix(&api(), &profile(first_algorithm)), 150);
 }
 
 #[test]
 fn fmu_state_round_trips_for_every_algorithm() {
-    for configure in CONFIGURE {
+    for (_, configure) in every_algorithm() {
         state_round_trips(&api(), &profile(configure), 1e-3, 200, 200);
     }
 }
@@ -78,8 +96,8 @@ fn fmu_state_round_trips_for_every_algorithm() {
 #[test]
 fn zero_error_at_hover_gives_hover_thrust_for_every_algorithm() {
     let a = api();
-    for (k, configure) in CONFIGURE.iter().enumerate() {
-        let p = profile(*configure);
+    for (alg, configure) in every_algorithm() {
+        let p = profile(configure);
         let f = Fmu::new(&a, &p.guid);
         configure(&f);
         assert_eq!(f.set_integer(vr("trajectory"), 4), OK); // hover at [0, 0, 1]
@@ -94,11 +112,11 @@ fn zero_error_at_hover_gives_hover_thrust_for_every_algorithm() {
         assert!(
             (u[0] - 1.2 * 9.8).abs() < 1e-6,
             "algorithm {}: u1 = {}",
-            k + 1,
+            alg.name(),
             u[0]
         );
         for v in &u[1..] {
-            assert!(v.abs() < 1e-9, "algorithm {}: {u:?}", k + 1);
+            assert!(v.abs() < 1e-9, "algorithm {}: {u:?}", alg.name());
         }
     }
 }
@@ -106,7 +124,7 @@ fn zero_error_at_hover_gives_hover_thrust_for_every_algorithm() {
 #[test]
 fn outputs_stay_finite_and_within_limits_under_saturation() {
     let a = api();
-    for configure in CONFIGURE {
+    for (_, configure) in every_algorithm() {
         let p = profile(configure);
         let f = Fmu::new(&a, &p.guid);
         configure(&f);
@@ -130,7 +148,7 @@ fn outputs_stay_finite_and_within_limits_under_saturation() {
 #[test]
 fn nan_inputs_are_rejected_without_changing_the_state() {
     let a = api();
-    let p = profile(CONFIGURE[0]);
+    let p = profile(first_algorithm);
     let f = Fmu::new(&a, &p.guid);
     f.initialize();
     assert_eq!(f.do_step(0.0, 1e-3), OK);
@@ -148,7 +166,7 @@ fn nan_inputs_are_rejected_without_changing_the_state() {
 #[test]
 fn impossible_settings_fail_initialization_naming_the_parameter() {
     let a = api();
-    let p = profile(CONFIGURE[0]);
+    let p = profile(first_algorithm);
     // Inside the declared ranges (so fmi2SetReal accepts them) but impossible together.
     for (vr, value, needle) in [
         (vr("omega_o"), 0.0, "omega_o = 0"),
@@ -172,7 +190,7 @@ fn impossible_settings_fail_initialization_naming_the_parameter() {
 #[test]
 fn a_long_step_runs_every_sample_and_equals_short_steps() {
     let a = api();
-    let p = profile(CONFIGURE[0]);
+    let p = profile(first_algorithm);
     let run_with = |h: f64, n: usize| {
         let f = Fmu::new(&a, &p.guid);
         f.initialize();
@@ -191,7 +209,7 @@ fn a_long_step_runs_every_sample_and_equals_short_steps() {
 #[test]
 fn reset_restores_the_start_state_for_every_algorithm() {
     let a = api();
-    for configure in CONFIGURE {
+    for (_, configure) in every_algorithm() {
         let p = profile(configure);
         let f = Fmu::new(&a, &p.guid);
         let fly = |f: &Fmu| {

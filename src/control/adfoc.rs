@@ -359,43 +359,6 @@ mod tests {
         Adfoc::new(&AdfocParams::default(), &ctx(axis)).unwrap()
     }
 
-    #[test]
-    fn hover_after_reset_gives_the_weight_and_zero_on_x() {
-        for axis in [Axis::Z, Axis::X] {
-            let c = ctx(axis);
-            let mut l = law(axis);
-            let r = constant(4.0)(0.0);
-            l.reset(4.0, &r);
-            for _ in 0..100 {
-                let u = l.update(4.0, &r);
-                l.applied(u);
-                assert!(
-                    (u - c.gravity / c.nominal_gain).abs() < 1e-9,
-                    "{axis:?}: {u}"
-                );
-            }
-            // Rounding-level |s| (≈ 1e-15) feeds ρ̂ through |s|/σ.
-            assert!(l.estimates().weight_norm < 1e-12);
-        }
-    }
-
-    #[test]
-    fn tracks_a_sinusoid_with_bounded_error() {
-        for axis in [Axis::Z, Axis::X] {
-            let c = ctx(axis);
-            let mut l = law(axis);
-            let (r0, dist) = sine_tracking(&mut law(axis), &mut l, &c, |_, _| {});
-            let r1 = rmse(&dist, 5.0);
-            let m1 = max_abs_error(&dist, 5.0);
-            eprintln!(
-                "ADFOC {axis:?}: RMSE after 5 s clean {r0:.2e} m, disturbed {r1:.4} m, max {m1:.4} m, ρ̂ at the end {:.3}",
-                l.rho_hat()
-            );
-            assert!(r0 < 4e-4, "clean RMSE {r0}");
-            assert!(r1 < 0.11 && m1 < 0.22, "disturbed RMSE {r1}, max {m1}");
-        }
-    }
-
     /// ρ̂ grows while |s| is large (a 3 m initial error), never exceeds the σ-modification
     /// bound max(ρ̂0, sup|s|/σ), and over a long run with a persistent disturbance settles at
     /// the σ-equilibrium mean ρ̂ ≈ mean|s|/σ instead of drifting.
@@ -513,67 +476,27 @@ mod tests {
         assert!(kicks[1] > 0.9 * expected);
     }
 
+    /// The law-specific checks (the conformance suite covers 0, negative and NaN gains): the
+    /// fractional order lies in (0, 1), and `new` refuses a λ beyond the sampled loop's limit
+    /// that `validate` alone accepts.
     #[test]
-    fn persist_round_trip_is_bit_exact() {
-        let c = ctx(Axis::Z);
-        let mut a = law(Axis::Z);
-        let mut b = law(Axis::Z);
-        persist_round_trip(&mut a, &mut b, &c);
-    }
-
-    type Case = (fn(&mut AdfocParams), &'static str);
-
-    #[test]
-    fn validate_names_bad_parameters() {
-        let cases: [Case; 10] = [
-            (
-                |p| p.adfoc_c1 = 0.0,
-                "Parameter adfoc_c1 = 0 is invalid: the backstepping gain",
-            ),
-            (|p| p.adfoc_c2 = -2.0, "adfoc_c2 = -2"),
-            (|p| p.adfoc_lambda = f64::NAN, "adfoc_lambda = NaN"),
-            (|p| p.adfoc_order = 1.0, "adfoc_order = 1"),
-            (|p| p.adfoc_order = 0.0, "adfoc_order = 0"),
-            (|p| p.adfoc_gamma = -1.0, "adfoc_gamma = -1"),
-            (|p| p.adfoc_sigma = 0.0, "adfoc_sigma = 0"),
-            (|p| p.adfoc_epsilon = -0.1, "adfoc_epsilon = -0.1"),
-            (|p| p.adfoc_memory_length = 0, "adfoc_memory_length = 0"),
-            (|p| p.adfoc_observer_omega = 0.0, "adfoc_observer_omega = 0"),
-        ];
-        for (modify, needle) in cases {
-            let mut p = AdfocParams::default();
-            modify(&mut p);
+    fn validate_checks_the_order_and_the_discrete_lambda_limit() {
+        for (order, needle) in [(1.0, "adfoc_order = 1"), (1.5, "adfoc_order = 1.5")] {
+            let p = AdfocParams {
+                adfoc_order: order,
+                ..Default::default()
+            };
             let e = p.validate().unwrap_err();
             assert!(e.contains(needle), "{e}");
             assert!(Adfoc::new(&p, &ctx(Axis::X)).is_err());
         }
-        let mut p = AdfocParams {
-            adfoc_rho0: -1.0,
+        let p = AdfocParams {
+            adfoc_rho0: 0.0,
+            adfoc_lambda: 5.0,
             ..Default::default()
         };
-        assert!(p.validate().unwrap_err().contains("adfoc_rho0 = -1"));
-        p.adfoc_rho0 = 0.0;
-        p.adfoc_lambda = 5.0;
         assert!(p.validate().is_ok());
         let e = Adfoc::new(&p, &ctx(Axis::X)).unwrap_err();
         assert!(e.contains("adfoc_lambda = 5"), "{e}");
-    }
-
-    #[test]
-    fn never_nan_from_finite_inputs() {
-        let mut l = law(Axis::Z);
-        l.reset(0.0, &AxisReference::default());
-        for &y in &[1e300, -1e300, 0.0, 1e-300, 5.0] {
-            let r = AxisReference {
-                pos: -1e300,
-                vel: 1e300,
-                acc: -1e300,
-            };
-            let u = l.update(y, &r);
-            assert!(!u.is_nan());
-            l.applied(u);
-            let e = l.estimates();
-            assert!(!e.pos.is_nan() && !e.vel.is_nan() && !e.weight_norm.is_nan());
-        }
     }
 }

@@ -8,8 +8,8 @@
 //! implementing [`AxisLaw`] with the constructor `new(&Params, &AxisContext) -> Result<Self,
 //! String>`; add `pub mod NAME;` to `control/mod.rs` and one row below. Then
 //! `cargo run -p fmutool -- xml` regenerates the model description (and appends the new
-//! variables to the `.vrs` list); the conformance suite (`tests/conformance.rs`) runs the new
-//! law through every test, and the Python tools find it in the model description.
+//! variables to the `.vrs` list); the conformance suite (`control/conformance.rs`) runs the
+//! new law through every test, and the Python tools find it in the model description.
 
 use super::controller::{axis_contexts, ControllerParams};
 use super::law::{AxisContext, AxisLaw};

@@ -523,7 +523,6 @@ impl AxisLaw for EsoRbf {
 mod tests {
     use super::*;
     use crate::control::law::Axis;
-    use fmi2::persist::{Persist, StateReader, StateWriter};
 
     fn ctx(axis: Axis) -> AxisContext {
         AxisContext {
@@ -747,91 +746,24 @@ mod tests {
         }
     }
 
+    /// The law-specific checks (the conformance suite covers 0, negative and NaN gains): the
+    /// projection interval must be ordered and contain the nominal gain; the adaptation
+    /// enumeration round-trips.
     #[test]
-    fn persist_round_trip_continues_bit_identically() {
-        let c = ctx(Axis::X);
-        let p = EsoRbfParams::default();
-        let mut a = EsoRbf::new(&p, &c).unwrap();
-        a.reset(0.0, &AxisReference::default());
-        drive(&mut a, 400);
-        let mut w = StateWriter::new();
-        a.save(&mut w);
-        let bytes = w.into_bytes();
-        let mut b = EsoRbf::new(&p, &c).unwrap();
-        let mut r = StateReader::new(&bytes);
-        b.load(&mut r).unwrap();
-        r.finish().unwrap();
-        let ua = drive(&mut a, 400);
-        let ub = drive(&mut b, 400);
-        assert!(ua.iter().zip(&ub).all(|(x, y)| x.to_bits() == y.to_bits()));
-        // A truncated state is refused.
-        let mut c2 = EsoRbf::new(&p, &c).unwrap();
-        assert!(c2
-            .load(&mut StateReader::new(&bytes[..bytes.len() - 1]))
-            .is_err());
-    }
-
-    #[test]
-    fn validation_messages_name_parameter_and_value() {
+    fn validation_of_the_projection_interval() {
         let d = EsoRbfParams::default();
         assert!(d.validate().is_ok());
-        let cases: Vec<(EsoRbfParams, &str)> = vec![
-            (
-                EsoRbfParams { omega_o: -3.0, ..d },
-                "Parameter omega_o = -3 is invalid: the observer bandwidth must be positive.",
-            ),
-            (EsoRbfParams { kp: 0.0, ..d }, "kp = 0"),
-            (EsoRbfParams { kd: -1.0, ..d }, "kd = -1"),
-            (EsoRbfParams { gamma: -1.0, ..d }, "gamma = -1"),
-            (
-                EsoRbfParams {
-                    rbf_width: 0.0,
-                    ..d
-                },
-                "rbf_width = 0",
-            ),
-            (
-                EsoRbfParams {
-                    g_hat_min: 0.0,
-                    ..d
-                },
-                "g_hat_min = 0",
-            ),
-            (
-                EsoRbfParams {
-                    g_hat_min: 2.0,
-                    g_hat_max: 1.0,
-                    ..d
-                },
-                "g_hat_max = 1 is invalid: it must exceed g_hat_min = 2",
-            ),
-            (
-                EsoRbfParams {
-                    omega_o: f64::NAN,
-                    ..d
-                },
-                "omega_o = NaN",
-            ),
-            (
-                EsoRbfParams {
-                    kp: f64::INFINITY,
-                    ..d
-                },
-                "kp = inf",
-            ),
-            (EsoRbfParams { rbf_nodes: 0, ..d }, "rbf_nodes = 0"),
-            (
-                EsoRbfParams {
-                    weight_norm_max: 0.0,
-                    ..d
-                },
-                "weight_norm_max = 0",
-            ),
-        ];
-        for (p, want) in cases {
-            let e = p.validate().unwrap_err();
-            assert!(e.contains(want), "{e:?} does not contain {want:?}");
+        let e = EsoRbfParams {
+            g_hat_min: 2.0,
+            g_hat_max: 1.0,
+            ..d
         }
+        .validate()
+        .unwrap_err();
+        assert!(
+            e.contains("g_hat_max = 1 is invalid: it must exceed g_hat_min = 2"),
+            "{e}"
+        );
         assert_eq!(
             EsoRbfParams { omega_o: -3.0, ..d }.validate().unwrap_err(),
             "Parameter omega_o = -3 is invalid: the observer bandwidth must be positive."

@@ -185,7 +185,6 @@ impl AxisLaw for Ladrc {
 mod tests {
     use super::*;
     use crate::control::law::Axis;
-    use fmi2::persist::{Persist, StateReader, StateWriter};
 
     fn ctx() -> AxisContext {
         AxisContext {
@@ -218,26 +217,10 @@ mod tests {
         (us, last_err)
     }
 
+    /// The ESO removes a constant disturbance (hover trim, persistence and validation are the
+    /// conformance suite's); the paper's gains give a different law than the bandwidth form.
     #[test]
-    fn hover_trim_and_step_with_disturbance() {
-        let mut law = Ladrc::new(&LadrcParams::default(), &ctx()).unwrap();
-        law.reset(
-            1.0,
-            &AxisReference {
-                pos: 1.0,
-                vel: 0.0,
-                acc: 0.0,
-            },
-        );
-        let u = law.update(
-            1.0,
-            &AxisReference {
-                pos: 1.0,
-                vel: 0.0,
-                acc: 0.0,
-            },
-        );
-        assert!((u - 11.76).abs() < 1e-12);
+    fn eso_removes_a_constant_disturbance_and_paper_gains_differ() {
         // From the ground to 1 m, then a constant 2 m/s² disturbance from t = 5 s: the ESO
         // removes it, so the final error is ~0.
         let mut law = Ladrc::new(&LadrcParams::default(), &ctx()).unwrap();
@@ -260,37 +243,5 @@ mod tests {
         ld.reset(0.0, &AxisReference::default());
         let (u_def, _) = run(&mut ld, 2000, 0.0);
         assert!(u_paper.iter().zip(&u_def).any(|(a, b)| (a - b).abs() > 0.1));
-    }
-
-    #[test]
-    fn persist_and_validate() {
-        let mut a = Ladrc::new(&LadrcParams::default(), &ctx()).unwrap();
-        a.reset(0.0, &AxisReference::default());
-        run(&mut a, 300, 0.0);
-        let mut w = StateWriter::new();
-        a.save(&mut w);
-        let bytes = w.into_bytes();
-        let mut b = Ladrc::new(&LadrcParams::default(), &ctx()).unwrap();
-        b.load(&mut StateReader::new(&bytes)).unwrap();
-        let r = AxisReference {
-            pos: 0.3,
-            vel: 0.1,
-            acc: 0.0,
-        };
-        assert_eq!(a.update(0.2, &r).to_bits(), b.update(0.2, &r).to_bits());
-        let e = LadrcParams {
-            omega_c: 0.0,
-            ..Default::default()
-        }
-        .validate()
-        .unwrap_err();
-        assert!(e.contains("omega_c = 0"), "{e}");
-        let e = LadrcParams {
-            omega_o: f64::NAN,
-            ..Default::default()
-        }
-        .validate()
-        .unwrap_err();
-        assert!(e.contains("omega_o = NaN"), "{e}");
     }
 }

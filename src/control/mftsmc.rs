@@ -375,26 +375,6 @@ mod tests {
         Mftsmc::new(&MftsmcParams::default(), &ctx(axis)).unwrap()
     }
 
-    #[test]
-    fn hover_after_reset_gives_the_weight_and_zero_on_x() {
-        for axis in [Axis::Z, Axis::X] {
-            let c = ctx(axis);
-            let mut l = law(axis);
-            let r = constant(-3.0)(0.0);
-            l.reset(-3.0, &r);
-            for _ in 0..200 {
-                let u = l.update(-3.0, &r);
-                l.applied(u);
-                // Not bit-exact: rounding-level (1e-15) velocity estimates remain.
-                assert!(
-                    (u - c.gravity / c.nominal_gain).abs() < 1e-8,
-                    "{axis:?}: {u}"
-                );
-                assert!(l.estimates().disturbance.abs() < 1e-9);
-            }
-        }
-    }
-
     /// Holds hover on the toy for 5 s; returns the largest |u − hover| after 1 s.
     fn hover_ripple(l: &mut Mftsmc) -> f64 {
         let c = ctx(Axis::Z);
@@ -428,30 +408,6 @@ mod tests {
         eprintln!("MFTSMC hover ripple: literal power law {literal:.4} N, continued below v0 = {v0:.2e} m/s {regularised:.1e} N");
         assert!(literal > 0.01, "{literal}");
         assert!(regularised < 1e-6, "{regularised}");
-    }
-
-    #[test]
-    fn tracks_a_sinusoid_with_bounded_error() {
-        for axis in [Axis::Z, Axis::X] {
-            let c = ctx(axis);
-            let mut est_err = 0.0_f64;
-            let mut l = law(axis);
-            let (r0, dist) = sine_tracking(&mut law(axis), &mut l, &c, |smp, law| {
-                if smp.t > 5.0 {
-                    let e = law.estimates().disturbance - disturbance(smp.t);
-                    est_err += e * e;
-                }
-            });
-            let n = dist.iter().filter(|s| s.t > 5.0).count() as f64;
-            let r1 = rmse(&dist, 5.0);
-            let m1 = max_abs_error(&dist, 5.0);
-            eprintln!(
-                "MFTSMC {axis:?}: RMSE after 5 s clean {r0:.2e} m, disturbed {r1:.4} m, max {m1:.4} m; F̂ RMSE {:.3} m/s²",
-                (est_err / n).sqrt()
-            );
-            assert!(r0 < 8e-4, "clean RMSE {r0}");
-            assert!(r1 < 0.03 && m1 < 0.07, "disturbed RMSE {r1}, max {m1}");
-        }
     }
 
     /// A 20 % heavier vehicle than the model (b_true = 0.8·α): still tracks.
@@ -565,36 +521,14 @@ mod tests {
         (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
     }
 
+    /// The law-specific checks (the conformance suite covers 0, negative and NaN gains): the
+    /// exponent pair must be odd integers with 1 < p/q < 2.
     #[test]
-    fn persist_round_trip_is_bit_exact() {
-        let c = ctx(Axis::Z);
-        let mut a = law(Axis::Z);
-        let mut b = law(Axis::Z);
-        persist_round_trip(&mut a, &mut b, &c);
-    }
-
-    type Case = (fn(&mut MftsmcParams), &'static str);
-
-    #[test]
-    fn validate_names_bad_parameters() {
-        let cases: [Case; 8] = [
-            (
-                |p| p.mftsmc_alpha_ratio = 0.0,
-                "Parameter mftsmc_alpha_ratio = 0 is invalid",
-            ),
-            (
-                |p| p.mftsmc_filter_omega = -30.0,
-                "mftsmc_filter_omega = -30",
-            ),
-            (|p| p.mftsmc_beta = f64::NAN, "mftsmc_beta = NaN"),
+    fn validate_checks_the_exponent_pair() {
+        type Case = (fn(&mut MftsmcParams), &'static str);
+        let cases: [Case; 2] = [
             (|p| p.mftsmc_p = 3.0, "mftsmc_p = 3 and mftsmc_q = 3"),
             (|p| p.mftsmc_q = 1.0, "p/q = 5"),
-            (|p| p.mftsmc_k = -1.0, "mftsmc_k = -1"),
-            (|p| p.mftsmc_phi = 0.0, "mftsmc_phi = 0"),
-            (
-                |p| p.mftsmc_observer_omega = f64::NAN,
-                "mftsmc_observer_omega = NaN",
-            ),
         ];
         for (modify, needle) in cases {
             let mut p = MftsmcParams::default();
@@ -604,28 +538,5 @@ mod tests {
             assert!(Mftsmc::new(&p, &ctx(Axis::X)).is_err());
         }
         assert!(MftsmcParams::default().validate().is_ok());
-    }
-
-    #[test]
-    fn never_nan_from_finite_inputs() {
-        let mut l = law(Axis::Z);
-        l.reset(0.0, &AxisReference::default());
-        for &y in &[1e300, -1e300, 0.0, 1e-300, 5.0, 5.0, 5.0] {
-            let r = AxisReference {
-                pos: -1e300,
-                vel: 1e300,
-                acc: -1e300,
-            };
-            let u = l.update(y, &r);
-            assert!(!u.is_nan());
-            l.applied(u);
-            let e = l.estimates();
-            assert!(!e.pos.is_nan() && !e.vel.is_nan() && !e.disturbance.is_nan());
-        }
-        // ε̇ = 0 exactly: the 2 − p/q power is fine.
-        let mut l = law(Axis::X);
-        let r = AxisReference::default();
-        l.reset(0.5, &r);
-        assert!(l.update(0.5, &r).is_finite());
     }
 }

@@ -25,3 +25,7 @@ pub mod attitude;
 pub mod command_filter;
 pub mod controller;
 pub mod trajectory;
+
+// Every algorithm of the registry through the same tests.
+#[cfg(test)]
+mod conformance;

@@ -234,43 +234,6 @@ mod tests {
         Smc::new(&SmcParams::default(), &ctx(axis)).unwrap()
     }
 
-    #[test]
-    fn hover_after_reset_gives_the_weight_and_zero_on_x() {
-        for axis in [Axis::Z, Axis::X] {
-            let c = ctx(axis);
-            let mut l = law(axis);
-            let r = constant(2.0)(0.0);
-            l.reset(2.0, &r);
-            for _ in 0..10 {
-                let u = l.update(2.0, &r);
-                l.applied(u);
-                let expected = c.gravity / c.nominal_gain;
-                assert!((u - expected).abs() < 1e-12, "{axis:?}: u = {u}");
-            }
-            if axis == Axis::Z {
-                assert!((l.update(2.0, &r) - 9.8 * 1.2).abs() < 1e-12);
-            }
-        }
-    }
-
-    /// Sinusoidal tracking on the toy double integrator, z and x, with and without the bounded
-    /// disturbance. Thresholds are ~1.5× the measured values (printed with --nocapture).
-    #[test]
-    fn tracks_a_sinusoid_with_bounded_error() {
-        for axis in [Axis::Z, Axis::X] {
-            let c = ctx(axis);
-            let mut l = law(axis);
-            let (r0, dist) = sine_tracking(&mut law(axis), &mut l, &c, |_, _| {});
-            let r1 = rmse(&dist, 5.0);
-            let m1 = max_abs_error(&dist, 5.0);
-            eprintln!(
-                "SMC {axis:?}: RMSE after 5 s clean {r0:.2e} m, disturbed {r1:.4} m, max {m1:.4} m"
-            );
-            assert!(r0 < 3e-4, "clean RMSE {r0}");
-            assert!(r1 < 0.12 && m1 < 0.25, "disturbed RMSE {r1}, max {m1}");
-        }
-    }
-
     /// From a 5 m step the sliding variable enters |s| ≤ Φ in finite time and stays within
     /// it; the time is checked against the Slotine–Li bound.
     #[test]
@@ -308,59 +271,5 @@ mod tests {
         assert!(t_r > 0.1, "reached too early to be meaningful: {t_r}");
         assert!(t_r <= bound_k, "t_r = {t_r} above the bound {bound_k}");
         assert!(worst_after <= phi, "left the layer: {worst_after}");
-    }
-
-    #[test]
-    fn persist_round_trip_is_bit_exact() {
-        let c = ctx(Axis::Z);
-        let mut a = law(Axis::Z);
-        let mut b = law(Axis::Z);
-        persist_round_trip(&mut a, &mut b, &c);
-    }
-
-    type Case = (fn(&mut SmcParams), &'static str);
-
-    #[test]
-    fn validate_names_bad_parameters() {
-        let cases: [Case; 6] = [
-            (
-                |p| p.smc_lambda = -1.0,
-                "Parameter smc_lambda = -1 is invalid: the sliding-surface slope must be positive.",
-            ),
-            (|p| p.smc_k = f64::NAN, "smc_k = NaN"),
-            (|p| p.smc_eta = -0.5, "smc_eta = -0.5"),
-            (|p| p.smc_phi = 0.0, "smc_phi = 0"),
-            (|p| p.smc_observer_omega = 0.0, "smc_observer_omega = 0"),
-            (|p| p.smc_lambda = f64::INFINITY, "smc_lambda = inf"),
-        ];
-        for (modify, needle) in cases {
-            let mut p = SmcParams::default();
-            modify(&mut p);
-            let e = p.validate().unwrap_err();
-            assert!(e.contains(needle), "{e}");
-            assert!(Smc::new(&p, &ctx(Axis::X)).is_err());
-        }
-        assert!(SmcParams::default().validate().is_ok());
-        let mut c = ctx(Axis::X);
-        c.nominal_gain = 0.0;
-        assert!(Smc::new(&SmcParams::default(), &c).is_err());
-    }
-
-    #[test]
-    fn never_nan_from_finite_inputs() {
-        let mut l = law(Axis::Z);
-        l.reset(0.0, &AxisReference::default());
-        for &y in &[1e300, -1e300, 0.0, 1e-300, 5.0] {
-            let r = AxisReference {
-                pos: -1e300,
-                vel: 1e300,
-                acc: -1e300,
-            };
-            let u = l.update(y, &r);
-            assert!(!u.is_nan());
-            l.applied(u);
-            let e = l.estimates();
-            assert!(!e.pos.is_nan() && !e.vel.is_nan());
-        }
     }
 }

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{aa0ad92e-ba81-cc6c-d411-dd08914a2233}"
+  guid="{3f8d648c-c13a-1642-b2e9-a9f9aed10571}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   version="0.1.0"
@@ -68,6 +68,7 @@
         <Item name="smc" value="3" description="Classical sliding mode with a boundary layer, no disturbance estimate."/>
         <Item name="mftsmc" value="4" description="Model-free nonsingular terminal sliding mode with a time-delay estimate."/>
         <Item name="adfoc" value="5" description="Adaptive fractional-order sliding mode with backstepping (Gruenwald-Letnikov)."/>
+        <Item name="pid" value="6" description="PID with derivative on the measurement and back-calculation anti-windup (Astrom &amp; Hagglund)."/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="Trajectory" description="The reference the controller follows.">
@@ -488,42 +489,66 @@
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 99 -->
+    <ScalarVariable name="pid_kp" valueReference="98" description="pid: proportional gain Kp ((s^2 + 8 s + 5)(s + 0.25) = s^3 + Kd s^2 + Kp s + Ki)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s2" min="0.0" max="10000.0" start="7.0"/>
+    </ScalarVariable>
+    <!-- index 100 -->
+    <ScalarVariable name="pid_integral_time" valueReference="99" description="pid: integral time Ti; the integral gain is Ki = pid_kp/Ti." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.0" max="10000.0" start="5.6"/>
+    </ScalarVariable>
+    <!-- index 101 -->
+    <ScalarVariable name="pid_kd" valueReference="100" description="pid: derivative gain Kd (on the measured velocity; the reference enters through its own velocity)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0.0" max="10000.0" start="8.25"/>
+    </ScalarVariable>
+    <!-- index 102 -->
+    <ScalarVariable name="pid_tracking_time" valueReference="101" description="pid: anti-windup back-calculation time constant T_t (sqrt(Ti Td))." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.0" max="10000.0" start="2.57"/>
+    </ScalarVariable>
+    <!-- index 103 -->
+    <ScalarVariable name="pid_integral_limit" valueReference="102" description="pid: bound on the magnitude of the integral term." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" min="0.0" max="10000.0" start="8.0"/>
+    </ScalarVariable>
+    <!-- index 104 -->
+    <ScalarVariable name="pid_observer_omega" valueReference="103" description="pid: bandwidth of the velocity observer (the derivative filter)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
+    </ScalarVariable>
+    <!-- index 105 -->
     <ScalarVariable name="algorithm" valueReference="0" description="The position-control law." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Algorithm" start="1"/>
     </ScalarVariable>
-    <!-- index 100 -->
+    <!-- index 106 -->
     <ScalarVariable name="trajectory" valueReference="1" description="The reference." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Trajectory" start="2"/>
     </ScalarVariable>
-    <!-- index 101 -->
+    <!-- index 107 -->
     <ScalarVariable name="adaptation" valueReference="2" description="eso_rbf: discretisation of the weight update (22); semi_implicit by default (see the documentation for the measured figures)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Adaptation" start="2"/>
     </ScalarVariable>
-    <!-- index 102 -->
+    <!-- index 108 -->
     <ScalarVariable name="rbf_nodes" valueReference="3" description="eso_rbf: number of Gaussian nodes (eq. 20)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="64" start="5"/>
     </ScalarVariable>
-    <!-- index 103 -->
+    <!-- index 109 -->
     <ScalarVariable name="mftsmc_filter_order" valueReference="4" description="mftsmc: order of the low-pass filter on the estimate of F (1 or 2)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <!-- index 104 -->
+    <!-- index 110 -->
     <ScalarVariable name="adfoc_memory_length" valueReference="5" description="adfoc: Gruenwald-Letnikov memory in samples (5000 = 5 s at 1 kHz)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="1000000" start="5000"/>
     </ScalarVariable>
-    <!-- index 105 -->
+    <!-- index 111 -->
     <ScalarVariable name="start_at_reference_velocity" valueReference="0" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 106 -->
+    <!-- index 112 -->
     <ScalarVariable name="ladrc_use_paper_gains" valueReference="1" description="ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 107 -->
+    <!-- index 113 -->
     <ScalarVariable name="ladrc_start_at_reference_velocity" valueReference="2" description="ladrc: start the ESO velocity at the reference velocity." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 108 -->
+    <!-- index 114 -->
     <ScalarVariable name="adfoc_steady_history" valueReference="3" description="adfoc: fill the fractional memory with the initial error at reset." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>

@@ -58,6 +58,7 @@ algorithms! {
     3 Smc "smc", smc: smc::SmcParams => smc::Smc::new, "Classical sliding mode with a boundary layer, no disturbance estimate.";
     4 Mftsmc "mftsmc", mftsmc: mftsmc::MftsmcParams => mftsmc::Mftsmc::new, "Model-free nonsingular terminal sliding mode with a time-delay estimate.";
     5 Adfoc "adfoc", adfoc: adfoc::AdfocParams => adfoc::Adfoc::new, "Adaptive fractional-order sliding mode with backstepping (Gruenwald-Letnikov).";
+    6 Pid "pid", pid: super::pid::PidParams => super::pid::Pid::new, "PID with derivative on the measurement and back-calculation anti-windup (Astrom & Hagglund).";
 }
 
 /// One law per axis, each built by the law's constructor.

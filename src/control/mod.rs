@@ -16,6 +16,7 @@ pub mod differentiator;
 pub mod fractional;
 pub mod ladrc;
 pub mod mftsmc;
+pub mod pid;
 pub mod smc;
 
 // Shared by every algorithm: reference, allocation, attitude loop.

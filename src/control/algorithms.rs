@@ -8,8 +8,8 @@
 //! implementing [`AxisLaw`] with the constructor `new(&Params, &AxisContext) -> Result<Self,
 //! String>`; add `pub mod NAME;` to `control/mod.rs` and one row below. Then
 //! `cargo run -p fmutool -- xml` regenerates the model description (and appends the new
-//! variables to the `.vrs` list); the conformance suite (`tests/conformance.rs`) runs the new
-//! law through every test, and the Python tools find it in the model description.
+//! variables to the `.vrs` list); the conformance suite (`control/conformance.rs`) runs the
+//! new law through every test, and the Python tools find it in the model description.
 
 use super::controller::{axis_contexts, ControllerParams};
 use super::law::{AxisContext, AxisLaw};
@@ -58,6 +58,7 @@ algorithms! {
     3 Smc "smc", smc: smc::SmcParams => smc::Smc::new, "Classical sliding mode with a boundary layer, no disturbance estimate.";
     4 Mftsmc "mftsmc", mftsmc: mftsmc::MftsmcParams => mftsmc::Mftsmc::new, "Model-free nonsingular terminal sliding mode with a time-delay estimate.";
     5 Adfoc "adfoc", adfoc: adfoc::AdfocParams => adfoc::Adfoc::new, "Adaptive fractional-order sliding mode with backstepping (Gruenwald-Letnikov).";
+    6 Pid "pid", pid: super::pid::PidParams => super::pid::Pid::new, "PID with derivative on the measurement and back-calculation anti-windup (Astrom & Hagglund).";
 }
 
 /// One law per axis, each built by the law's constructor.

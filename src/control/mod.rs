@@ -16,6 +16,7 @@ pub mod differentiator;
 pub mod fractional;
 pub mod ladrc;
 pub mod mftsmc;
+pub mod pid;
 pub mod smc;
 
 // Shared by every algorithm: reference, allocation, attitude loop.
@@ -27,3 +28,7 @@ pub mod controller;
 pub mod params;
 pub mod signals;
 pub mod trajectory;
+
+// Every algorithm of the registry through the same tests.
+#[cfg(test)]
+mod conformance;

@@ -578,12 +578,11 @@ fn main() {
     let vu_p = U.map(pvr);
 
     // ---- controller, per algorithm: 30 s of Case 2 (disturbances from 25 s) --------------
-    let algs: Vec<CtrlCfg> = ["eso_rbf", "ladrc", "smc", "mftsmc", "adfoc"]
+    let algs: Vec<CtrlCfg> = quadrotor_controller::control::algorithms::Algorithm::ALL
         .iter()
-        .enumerate()
-        .map(|(i, n)| CtrlCfg {
-            name: (*n).into(),
-            algorithm: i as i32 + 1,
+        .map(|a| CtrlCfg {
+            name: a.name().into(),
+            algorithm: a.index(),
             adfoc_memory: None,
         })
         .filter(|c| want(&format!("controller/{}", c.name)))

@@ -6,11 +6,9 @@
 //! `cargo run --release --example tune`
 
 use quadrotor_controller::control::algorithms::{build_laws, Algorithm, AlgorithmParams};
-use quadrotor_controller::control::controller::{
-    Controller, ControllerParams, ExternalReference, Measurement,
-};
+use quadrotor_controller::control::controller::{Controller, ControllerParams, ExternalReference};
 use quadrotor_controller::control::trajectory::Trajectory;
-use quadrotor_plant::physics::{Plant, PlantInputs, PlantParams};
+use quadrotor_plant::physics::{Plant, PlantParams};
 
 const DT: f64 = 1e-3;
 
@@ -35,17 +33,7 @@ fn score(algorithm: Algorithm, laws: &AlgorithmParams) -> f64 {
     for k in 0..60_000 {
         let t = k as f64 * DT;
         let y = p.outputs();
-        let m = Measurement {
-            x: y.x,
-            y: y.y,
-            z: y.z,
-            phi: y.phi,
-            theta: y.theta,
-            psi: y.psi,
-            phi_dot: y.phi_dot,
-            theta_dot: y.theta_dot,
-            psi_dot: y.psi_dot,
-        };
+        let m = closed_loop::measurement(&y);
         let o = *c.sample(t, &m, &ExternalReference::default());
         if t >= 5.0 {
             let e = [
@@ -58,10 +46,7 @@ fn score(algorithm: Algorithm, laws: &AlgorithmParams) -> f64 {
             }
             n += 1.0;
         }
-        let u = PlantInputs {
-            u: [o.u1, o.u2, o.u3, o.u4],
-            d_ext: [0.0; 3],
-        };
+        let u = closed_loop::plant_inputs(&o, [0.0; 3]);
         if p.step(&u, DT).is_err() {
             return f64::INFINITY;
         }

@@ -3,12 +3,10 @@
 //! (errata 10). Figures are printed (`cargo test --test closed_loop -- --nocapture`).
 
 use quadrotor_controller::control::algorithms::{build_laws, Algorithm, AlgorithmParams};
-use quadrotor_controller::control::controller::{
-    Controller, ControllerParams, ExternalReference, Measurement,
-};
+use quadrotor_controller::control::controller::{Controller, ControllerParams, ExternalReference};
 use quadrotor_controller::control::eso_rbf::Adaptation;
 use quadrotor_controller::control::trajectory::Trajectory;
-use quadrotor_plant::physics::{PayloadModel, Plant, PlantInputs, PlantParams, WindModel};
+use quadrotor_plant::physics::{PayloadModel, Plant, PlantParams, WindModel};
 
 const DT: f64 = 1e-3;
 
@@ -43,17 +41,7 @@ fn fly(
     for k in 0..n {
         let t = k as f64 * DT;
         let y = p.outputs();
-        let m = Measurement {
-            x: y.x,
-            y: y.y,
-            z: y.z,
-            phi: y.phi,
-            theta: y.theta,
-            psi: y.psi,
-            phi_dot: y.phi_dot,
-            theta_dot: y.theta_dot,
-            psi_dot: y.psi_dot,
-        };
+        let m = closed_loop::measurement(&y);
         let o = *c.sample(t, &m, &ExternalReference::default());
         f.errors.push([
             o.x_ref_used - y.x_true,
@@ -66,10 +54,7 @@ fn fly(
                 f.on_bound[i] += 1;
             }
         }
-        let u = PlantInputs {
-            u: [o.u1, o.u2, o.u3, o.u4],
-            d_ext: [0.0; 3],
-        };
+        let u = closed_loop::plant_inputs(&o, [0.0; 3]);
         p.step(&u, DT)
             .unwrap_or_else(|e| panic!("{algorithm:?} {trajectory:?}: {e}"));
     }

@@ -106,17 +106,7 @@ impl Vehicle {
     /// What the controller measures now.
     fn measure(&self) -> Measurement {
         let y = self.plant.outputs();
-        Measurement {
-            x: y.x,
-            y: y.y,
-            z: y.z,
-            phi: y.phi,
-            theta: y.theta,
-            psi: y.psi,
-            phi_dot: y.phi_dot,
-            theta_dot: y.theta_dot,
-            psi_dot: y.psi_dot,
-        }
+        closed_loop::measurement(&y)
     }
 
     /// The true position now, m.
@@ -126,10 +116,7 @@ impl Vehicle {
     }
 
     fn inputs(&self, o: &ControllerOutput, t: f64) -> PlantInputs {
-        PlantInputs {
-            u: [o.u1, o.u2, o.u3, o.u4],
-            d_ext: self.dist.d_ext(t),
-        }
+        closed_loop::plant_inputs(o, self.dist.d_ext(t))
     }
 
     /// The true disturbance acceleration (gravity excluded, m/s²) the plant applies at `t` (s)

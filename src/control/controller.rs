@@ -288,42 +288,33 @@ mod tests {
     use super::*;
     use crate::control::algorithms::{build_laws, Algorithm, AlgorithmParams};
     use crate::control::eso_rbf::{Adaptation, EsoRbfParams};
-    use crate::control::ladrc::LadrcParams;
     use crate::control::law::AxisContext;
     use crate::control::trajectory::Trajectory;
+
+    /// The laws of `algorithm` with the given gains, for the contexts' sample period and model.
+    fn laws_of(
+        algorithm: Algorithm,
+        laws: AlgorithmParams,
+        ctx: &[AxisContext; 3],
+    ) -> Result<[Box<dyn AxisLaw>; 3], String> {
+        let p = ControllerParams {
+            dt: ctx[0].dt,
+            mass: 1.0 / ctx[0].nominal_gain,
+            gravity: ctx[2].gravity,
+            ..ControllerParams::default()
+        };
+        build_laws(algorithm, &laws, &p)
+    }
 
     fn eso_rbf_laws(
         lp: &EsoRbfParams,
         ctx: &[AxisContext; 3],
     ) -> Result<[Box<dyn AxisLaw>; 3], String> {
-        let p = ControllerParams {
-            dt: ctx[0].dt,
-            mass: 1.0 / ctx[0].nominal_gain,
-            gravity: ctx[2].gravity,
-            ..ControllerParams::default()
-        };
         let laws = AlgorithmParams {
             eso_rbf: *lp,
             ..AlgorithmParams::default()
         };
-        build_laws(Algorithm::EsoRbf, &laws, &p)
-    }
-
-    fn ladrc_laws(
-        lp: &LadrcParams,
-        ctx: &[AxisContext; 3],
-    ) -> Result<[Box<dyn AxisLaw>; 3], String> {
-        let p = ControllerParams {
-            dt: ctx[0].dt,
-            mass: 1.0 / ctx[0].nominal_gain,
-            gravity: ctx[2].gravity,
-            ..ControllerParams::default()
-        };
-        let laws = AlgorithmParams {
-            ladrc: *lp,
-            ..AlgorithmParams::default()
-        };
-        build_laws(Algorithm::Ladrc, &laws, &p)
+        laws_of(Algorithm::EsoRbf, laws, ctx)
     }
 
     fn eso_rbf_controller(traj: Trajectory, adaptation: Adaptation) -> Controller {
@@ -395,7 +386,12 @@ mod tests {
                 Controller::new(p, eso_rbf_laws(&lp, &axis_contexts(&p)).unwrap()).unwrap(),
                 Controller::new(
                     p,
-                    ladrc_laws(&LadrcParams::default(), &axis_contexts(&p)).unwrap(),
+                    laws_of(
+                        Algorithm::Ladrc,
+                        AlgorithmParams::default(),
+                        &axis_contexts(&p),
+                    )
+                    .unwrap(),
                 )
                 .unwrap(),
             ];

@@ -13,7 +13,6 @@ use crate::control::algorithms::{build_laws, Algorithm, AlgorithmParams};
 use crate::control::controller::{
     Controller, ControllerOutput, ControllerParams, ExternalReference, Measurement,
 };
-use fmi2::model::{enum_table, variable_table};
 use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
 use fmi2::variables::{Kind, Values, Variable};
 use fmi2::{Block, Context, DefaultExperiment, Model, ModelInfo};
@@ -64,18 +63,21 @@ fn write_outputs(o: &ControllerOutput, v: &mut Values) {
 pub fn info() -> &'static ModelInfo {
     static INFO: OnceLock<ModelInfo> = OnceLock::new();
     INFO.get_or_init(|| {
-        let mut vars = Setup::variables();
-        Measurement::declare(&mut vars);
-        ExternalReference::declare(&mut vars);
-        ControllerOutput::declare(&mut vars);
-        let variables = variable_table(vars);
+        static TABLE: fmi2::model::TableCell = fmi2::model::TableCell::new();
+        let (variables, enum_types) = TABLE.init(|| {
+            let mut vars = Setup::variables();
+            Measurement::declare(&mut vars);
+            ExternalReference::declare(&mut vars);
+            ControllerOutput::declare(&mut vars);
+            vars
+        });
         ModelInfo {
             model_name: "QuadrotorController",
             model_identifier: "QuadrotorController",
             description: "Quadrotor position controller of 'ESO based adaptive neural network control for a quadrotor against wind and payload disturbances' (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper's reference trajectories.",
             version: env!("CARGO_PKG_VERSION"),
             variables,
-            enum_types: enum_table(variables),
+            enum_types,
             default_experiment: DefaultExperiment {
                 start_time: 0.0,
                 stop_time: 10.0,

@@ -5,6 +5,7 @@ use crate::logging::{Category, Logger, Status};
 use crate::persist::{Persist, StateError, StateReader};
 use crate::variables::{check_table, enum_types_of, EnumType, Values, Variable};
 use std::path::Path;
+use std::sync::OnceLock;
 
 /// `<DefaultExperiment>`.
 #[derive(Debug, Clone, Copy)]
@@ -43,21 +44,81 @@ impl ModelInfo {
     }
 }
 
-/// A model's variable table, assembled from its blocks: checked ([`check_table`]: unique names
-/// and value references, starts in range), sorted by base type and value reference (the order
-/// of `<ModelVariables>`), and kept for the life of the process. Panics on an invalid table —
-/// a declaration bug that every model's tests exercise.
-pub fn variable_table(mut vars: Vec<Variable>) -> &'static [Variable] {
-    if let Err(e) = check_table(&vars) {
-        panic!("invalid variable table: {e}");
-    }
-    vars.sort_by_key(|v| (v.base_type(), v.vr));
-    Box::leak(vars.into_boxed_slice())
+/// The most variables one model may declare.
+pub const MAX_VARIABLES: usize = 256;
+/// The most enumeration types one model may use.
+pub const MAX_ENUM_TYPES: usize = 32;
+
+const NO_VARIABLE: Variable = Variable::real(crate::variables::Kind::Output, 0.0, "", "");
+const NO_ENUM: &EnumType = &EnumType {
+    name: "",
+    description: "",
+    items: &[],
+};
+
+/// A model's variable table and enumeration types, stored inline.
+struct Tables {
+    vars: [Variable; MAX_VARIABLES],
+    len: usize,
+    enums: [&'static EnumType; MAX_ENUM_TYPES],
+    n_enums: usize,
 }
 
-/// The enumeration types a table uses, kept for the life of the process.
-pub fn enum_table(vars: &[Variable]) -> &'static [&'static EnumType] {
-    Box::leak(enum_types_of(vars).into_boxed_slice())
+/// Where a model keeps its variable table for the life of the process: a `static` of the
+/// model's crate. The table is assembled at the first use from the model's blocks and stored
+/// *inline* in the static, not on the heap, so a shared library that is loaded and unloaded
+/// again (`dlopen`/`dlclose`, as importers and valgrind's memcheck do) leaves nothing behind.
+pub struct TableCell(OnceLock<Tables>);
+
+impl TableCell {
+    pub const fn new() -> Self {
+        TableCell(OnceLock::new())
+    }
+
+    /// Checks the table ([`check_table`]: unique names and value references, starts in range),
+    /// sorts it by base type and value reference (the order of `<ModelVariables>`) and stores it
+    /// with the enumeration types it uses (each once, in order of first use). Only the first
+    /// call's `vars` count. Panics on an invalid table — a declaration bug that every model's
+    /// tests exercise.
+    pub fn init(
+        &'static self,
+        vars: impl FnOnce() -> Vec<Variable>,
+    ) -> (&'static [Variable], &'static [&'static EnumType]) {
+        let t = self.0.get_or_init(|| {
+            let mut vars = vars();
+            if let Err(e) = check_table(&vars) {
+                panic!("invalid variable table: {e}");
+            }
+            assert!(
+                vars.len() <= MAX_VARIABLES,
+                "a model may declare at most {MAX_VARIABLES} variables, this one declares {}",
+                vars.len()
+            );
+            vars.sort_by_key(|v| (v.base_type(), v.vr));
+            let mut t = Tables {
+                vars: [NO_VARIABLE; MAX_VARIABLES],
+                len: vars.len(),
+                enums: [NO_ENUM; MAX_ENUM_TYPES],
+                n_enums: 0,
+            };
+            t.vars[..vars.len()].copy_from_slice(&vars);
+            let enums = enum_types_of(&vars);
+            assert!(
+                enums.len() <= MAX_ENUM_TYPES,
+                "a model may use at most {MAX_ENUM_TYPES} enumeration types"
+            );
+            t.enums[..enums.len()].copy_from_slice(&enums);
+            t.n_enums = enums.len();
+            t
+        });
+        (&t.vars[..t.len], &t.enums[..t.n_enums])
+    }
+}
+
+impl Default for TableCell {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 /// What a model may use while it runs: the logger (for notices) and the resource folder.

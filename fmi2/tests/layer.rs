@@ -52,17 +52,20 @@ mod counter {
     pub fn info() -> &'static ModelInfo {
         static INFO: std::sync::OnceLock<ModelInfo> = std::sync::OnceLock::new();
         INFO.get_or_init(|| {
-            let mut vars = Setup::variables();
-            Inputs::declare(&mut vars);
-            Outputs::declare(&mut vars);
-            let variables = fmi2::model::variable_table(vars);
+            static TABLE: fmi2::model::TableCell = fmi2::model::TableCell::new();
+            let (variables, enum_types) = TABLE.init(|| {
+                let mut vars = Setup::variables();
+                Inputs::declare(&mut vars);
+                Outputs::declare(&mut vars);
+                vars
+            });
             ModelInfo {
                 model_name: "Counter",
                 model_identifier: "Counter",
                 description: "A test integrator.",
                 version: "1",
                 variables,
-                enum_types: fmi2::model::enum_table(variables),
+                enum_types,
                 default_experiment: DefaultExperiment {
                     start_time: 0.0,
                     stop_time: 1.0,

@@ -7,7 +7,6 @@
 //! dependency lists say so).
 
 use crate::physics::{Plant, PlantInputs, PlantOutputs, PlantParams};
-use fmi2::model::{enum_table, variable_table};
 use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
 use fmi2::variables::{Kind, Values, Variable};
 use fmi2::{Block, Context, DefaultExperiment, Model, ModelInfo};
@@ -54,17 +53,20 @@ fn write_outputs(o: &PlantOutputs, v: &mut Values) {
 pub fn info() -> &'static ModelInfo {
     static INFO: OnceLock<ModelInfo> = OnceLock::new();
     INFO.get_or_init(|| {
-        let mut vars = PlantParams::variables();
-        InputVars::declare(&mut vars);
-        PlantOutputs::declare(&mut vars);
-        let variables = variable_table(vars);
+        static TABLE: fmi2::model::TableCell = fmi2::model::TableCell::new();
+        let (variables, enum_types) = TABLE.init(|| {
+            let mut vars = PlantParams::variables();
+            InputVars::declare(&mut vars);
+            PlantOutputs::declare(&mut vars);
+            vars
+        });
         ModelInfo {
             model_name: "QuadrotorPlant",
             model_identifier: "QuadrotorPlant",
             description: "Quadrotor dynamics of eq. (1) of 'ESO based adaptive neural network control for a quadrotor against wind and payload disturbances', with the paper's wind and payload disturbances, a cable-suspended payload, Dryden wind with drag, rotor lag and saturation, and sensor noise.",
             version: env!("CARGO_PKG_VERSION"),
             variables,
-            enum_types: enum_table(variables),
+            enum_types,
             default_experiment: DefaultExperiment {
                 start_time: 0.0,
                 stop_time: 10.0,

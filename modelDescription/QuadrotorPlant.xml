@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorPlant"
-  guid="{3aea8624-8d81-e4fa-eced-30605d95e457}"
+  guid="{02c89064-6156-388f-1a4c-029db9ab55a0}"
   description="Quadrotor dynamics of eq. (1) of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos;, with the paper&apos;s wind and payload disturbances, a cable-suspended payload, Dryden wind with drag, rotor lag and saturation, and sensor noise."
   generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   version="0.1.0"
@@ -423,30 +423,78 @@
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 83 -->
+    <ScalarVariable name="rotor_efficiency_1" valueReference="82" description="Thrust efficiency of rotor 1 (+x): its thrust is this times its motor&apos;s lagged thrust (limits bound the motor command). first_order rotors only; ignored by ideal rotors." causality="parameter" variability="fixed" initial="exact">
+      <Real min="0.0" max="1.5" start="1.0"/>
+    </ScalarVariable>
+    <!-- index 84 -->
+    <ScalarVariable name="rotor_efficiency_2" valueReference="83" description="Thrust efficiency of rotor 2 (-y), as rotor_efficiency_1." causality="parameter" variability="fixed" initial="exact">
+      <Real min="0.0" max="1.5" start="1.0"/>
+    </ScalarVariable>
+    <!-- index 85 -->
+    <ScalarVariable name="rotor_efficiency_3" valueReference="84" description="Thrust efficiency of rotor 3 (-x), as rotor_efficiency_1." causality="parameter" variability="fixed" initial="exact">
+      <Real min="0.0" max="1.5" start="1.0"/>
+    </ScalarVariable>
+    <!-- index 86 -->
+    <ScalarVariable name="rotor_efficiency_4" valueReference="85" description="Thrust efficiency of rotor 4 (+y), as rotor_efficiency_1." causality="parameter" variability="fixed" initial="exact">
+      <Real min="0.0" max="1.5" start="1.0"/>
+    </ScalarVariable>
+    <!-- index 87 -->
+    <ScalarVariable name="fault_efficiency" valueReference="86" description="Factor on the failing rotor&apos;s efficiency from fault_onset on (0.7: 30 % thrust loss)." causality="parameter" variability="fixed" initial="exact">
+      <Real min="0.0" max="1.0" start="0.7"/>
+    </ScalarVariable>
+    <!-- index 88 -->
+    <ScalarVariable name="fault_onset" valueReference="87" description="Time of the rotor fault: it switches at the first solver grid point at or after this time." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 89 -->
+    <ScalarVariable name="rotor_thrust_1" valueReference="88" description="Thrust of rotor 1 (+x): achieved (efficiency times lagged motor thrust) with first_order rotors; the unmixed request (no limits) with ideal rotors." causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 90 -->
+    <ScalarVariable name="rotor_thrust_2" valueReference="89" description="Thrust of rotor 2 (-y), as rotor_thrust_1." causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 91 -->
+    <ScalarVariable name="rotor_thrust_3" valueReference="90" description="Thrust of rotor 3 (-x), as rotor_thrust_1." causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 92 -->
+    <ScalarVariable name="rotor_thrust_4" valueReference="91" description="Thrust of rotor 4 (+y), as rotor_thrust_1." causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 93 -->
+    <ScalarVariable name="rotors_at_limit" valueReference="92" description="Number of rotors (0-4) whose unmixed thrust request (the held u1..u4) is at or beyond [rotor_thrust_min, rotor_thrust_max]: clamped there by first_order rotors; with ideal rotors the rotors real limits would clip." causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 94 -->
     <ScalarVariable name="seed" valueReference="0" description="Seed of every random process (each process and axis has its own stream)." causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>
     </ScalarVariable>
-    <!-- index 84 -->
+    <!-- index 95 -->
     <ScalarVariable name="push_count" valueReference="1" description="Number of random pushes on the payload (the experiment&apos;s manual adjustments)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="10000" start="0"/>
     </ScalarVariable>
-    <!-- index 85 -->
+    <!-- index 96 -->
     <ScalarVariable name="payload_model" valueReference="2" description="Payload disturbance model." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="PayloadModel" start="1"/>
     </ScalarVariable>
-    <!-- index 86 -->
+    <!-- index 97 -->
     <ScalarVariable name="wind_model" valueReference="3" description="Wind disturbance model." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="WindModel" start="1"/>
     </ScalarVariable>
-    <!-- index 87 -->
+    <!-- index 98 -->
     <ScalarVariable name="rotor_model" valueReference="4" description="Actuator model." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="RotorModel" start="1"/>
     </ScalarVariable>
-    <!-- index 88 -->
+    <!-- index 99 -->
+    <ScalarVariable name="fault_rotor" valueReference="5" description="Rotor that fails: 0 = none (default), 1..4. From fault_onset on its efficiency is multiplied by fault_efficiency. first_order rotors only." causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="4" start="0"/>
+    </ScalarVariable>
+    <!-- index 100 -->
     <ScalarVariable name="disturbance_as_force" valueReference="0" description="Erratum 2: false (default) reads the paper&apos;s disturbance signals as accelerations (m/s2, the unit the paper gives); true reads them as forces divided by m, as eq. 1 writes." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 89 -->
+    <!-- index 101 -->
     <ScalarVariable name="measurement_noise" valueReference="1" description="Adds seeded Gaussian noise to the measured position, attitude and rate outputs." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
@@ -482,6 +530,11 @@
       <Unknown index="80" dependencies=""/>
       <Unknown index="81" dependencies=""/>
       <Unknown index="82" dependencies=""/>
+      <Unknown index="89" dependencies=""/>
+      <Unknown index="90" dependencies=""/>
+      <Unknown index="91" dependencies=""/>
+      <Unknown index="92" dependencies=""/>
+      <Unknown index="93" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="54"/>
@@ -513,6 +566,11 @@
       <Unknown index="80"/>
       <Unknown index="81"/>
       <Unknown index="82"/>
+      <Unknown index="89"/>
+      <Unknown index="90"/>
+      <Unknown index="91"/>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -135,6 +135,25 @@ impl Model for PlantModel {
             p.measurement_noise,
             p.solver_step
         ));
+        let eta = p.rotor_efficiencies();
+        if p.fault_rotor != 0 || eta.iter().any(|&e| e != 1.0) {
+            let fault = if p.fault_rotor == 0 {
+                "no fault".to_string()
+            } else {
+                format!(
+                    "rotor {} efficiency x {} from t = {} s",
+                    p.fault_rotor, p.fault_efficiency, p.fault_onset
+                )
+            };
+            let effect = if p.rotor_model == crate::physics::RotorModel::FirstOrder {
+                ""
+            } else {
+                " (ignored: they act only with rotor_model = first_order)"
+            };
+            ctx.notice(&format!(
+                "QuadrotorPlant rotor efficiencies {eta:?}, {fault}{effect}."
+            ));
+        }
         write_outputs(&plant.outputs(), values);
         self.plant = Some(plant);
         Ok(())

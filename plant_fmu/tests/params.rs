@@ -375,3 +375,81 @@ fn params_persist_round_trip_and_reject_bad_enum() {
         "{err}"
     );
 }
+
+#[test]
+fn rotor_efficiency_and_fault_parameters_are_checked() {
+    let d = PlantParams::default;
+    let p = d();
+    assert_eq!(p.rotor_efficiencies(), [1.0; 4]);
+    assert_eq!(
+        (p.fault_rotor, p.fault_efficiency, p.fault_onset),
+        (0, 0.7, 0.0)
+    );
+    rejected(
+        PlantParams {
+            rotor_efficiency_1: -0.1,
+            ..d()
+        },
+        "rotor_efficiency_1",
+        "-0.1",
+    );
+    rejected(
+        PlantParams {
+            rotor_efficiency_3: 1.6,
+            ..d()
+        },
+        "rotor_efficiency_3",
+        "1.6",
+    );
+    rejected(
+        PlantParams {
+            rotor_efficiency_4: f64::NAN,
+            ..d()
+        },
+        "rotor_efficiency_4",
+        "NaN",
+    );
+    rejected(
+        PlantParams {
+            fault_rotor: 5,
+            ..d()
+        },
+        "fault_rotor",
+        "5",
+    );
+    rejected(
+        PlantParams {
+            fault_rotor: -1,
+            ..d()
+        },
+        "fault_rotor",
+        "-1",
+    );
+    rejected(
+        PlantParams {
+            fault_efficiency: 1.2,
+            ..d()
+        },
+        "fault_efficiency",
+        "1.2",
+    );
+    rejected(
+        PlantParams {
+            fault_onset: f64::INFINITY,
+            ..d()
+        },
+        "fault_onset",
+        "inf",
+    );
+    // The extremes are valid: a dead rotor, a 50 % better one, a fault before the start.
+    PlantParams {
+        rotor_efficiency_2: 0.0,
+        rotor_efficiency_3: 1.5,
+        fault_rotor: 4,
+        fault_efficiency: 0.0,
+        fault_onset: -5.0,
+        ..d()
+    }
+    .validate()
+    .unwrap();
+}

@@ -78,6 +78,9 @@ pub struct Ctx {
     pub u_req: [f64; 4],
     /// Clamped per-rotor commands, N (first-order rotors).
     pub f_cmd: [f64; 4],
+    /// Per-rotor thrust efficiencies over the substep, the fault included (first-order
+    /// rotors; unused, and zero, with ideal rotors).
+    pub eta: [f64; 4],
     /// Acceleration on the quadrotor that is constant over the substep, m/s²: d_ext, paper
     /// white-noise wind, pushes on the body / m.
     pub a_body: [f64; 3],
@@ -99,6 +102,9 @@ pub struct Aux {
     pub tension: f64,
     /// Achieved u1 N, u2 N, u3 N, u4 N·m.
     pub u: [f64; 4],
+    /// Achieved rotor thrusts f1..f4, N: efficiency times the lagged motor thrust
+    /// (first-order rotors; zero with ideal rotors).
+    pub f: [f64; 4],
 }
 
 /// The plant's constants and disturbance generators, derived once from the parameters.
@@ -148,7 +154,26 @@ pub struct Model {
     pub k_yaw: f64,
     pub f_min: f64,
     pub f_max: f64,
+    /// Rotor efficiencies η1..η4 before the fault.
+    pub eta: [f64; 4],
+    /// The failing rotor's index 0..3, if any.
+    pub fault_rotor: Option<usize>,
+    /// Factor on its efficiency from `fault_time` on.
+    pub fault_factor: f64,
+    /// The solver grid point at which the fault switches, s: the first at or after
+    /// `fault_onset` (outputs at this time and substeps after it see the fault).
+    pub fault_time: f64,
     pub noise: Option<SensorNoise>,
+}
+
+/// The first solver grid point `origin + k·step` at or after `onset` (a time within the grid
+/// tolerance of a grid point is that point), s.
+pub fn fault_grid_time(onset: f64, origin: f64, step: f64) -> f64 {
+    let k = match grid::snap(onset, origin, step) {
+        Some(k) => k,
+        None => ((onset - origin) / step).ceil() as i64,
+    };
+    grid::time_of(origin, step, k)
 }
 
 impl Model {
@@ -219,6 +244,10 @@ impl Model {
             k_yaw: p.rotor_yaw_coefficient,
             f_min: p.rotor_thrust_min,
             f_max: p.rotor_thrust_max,
+            eta: p.rotor_efficiencies(),
+            fault_rotor: (p.fault_rotor > 0).then(|| (p.fault_rotor - 1) as usize),
+            fault_factor: p.fault_efficiency,
+            fault_time: fault_grid_time(p.fault_onset, start_time, p.solver_step),
             noise: p.measurement_noise.then(|| {
                 SensorNoise::new(
                     p.seed,
@@ -234,8 +263,9 @@ impl Model {
 
     /// The initial state. The payload hangs at rest relative to the quadrotor, straight below
     /// it at L + m_p·g/k (the static stretch), so the cable starts in equilibrium; the rotors
-    /// start at the thrust that holds the vehicle (and payload) in hover, so the default
-    /// all-zero initial state is an equilibrium with every model.
+    /// start at the thrust that holds the vehicle (and payload) in hover (each motor at
+    /// hover/4 divided by its rotor's efficiency at the start, within the limits), so the
+    /// default all-zero initial state is an equilibrium with every model.
     pub fn initial_state(&self, p: &PlantParams) -> State {
         let mut y = [0.0; NX];
         y[..12].copy_from_slice(&[
@@ -263,8 +293,18 @@ impl Model {
         } else {
             self.m
         };
-        let hover = (carried * self.g / 4.0).clamp(self.f_min, self.f_max);
-        y[F1..F1 + 4].copy_from_slice(&[hover; 4]);
+        // Each motor at the thrust that makes its rotor give a quarter of the hover thrust at
+        // its efficiency at the start (hover / 1 = hover exactly for the default).
+        let hover = carried * self.g / 4.0;
+        let eta = if self.first_order {
+            self.efficiencies(self.origin)
+        } else {
+            [1.0; 4]
+        };
+        for i in 0..4 {
+            let f = if eta[i] > 0.0 { hover / eta[i] } else { hover };
+            y[F1 + i] = f.clamp(self.f_min, self.f_max);
+        }
         y
     }
 
@@ -299,8 +339,24 @@ impl Model {
         }
         if self.first_order {
             c.f_cmd = rotors::commands(u, self.k_yaw, self.f_min, self.f_max);
+            c.eta = self.efficiencies(t);
         }
         c
+    }
+
+    /// The rotor efficiencies at time `t` (s; a substep midpoint or an output time): η1..η4,
+    /// with the failing rotor's multiplied by the fault factor from the fault's grid time on.
+    /// Midpoints never fall on the grid, so a substep is either wholly before or wholly after
+    /// the switch.
+    #[inline]
+    pub fn efficiencies(&self, t: f64) -> [f64; 4] {
+        let mut eta = self.eta;
+        if let Some(i) = self.fault_rotor {
+            if t >= self.fault_time {
+                eta[i] *= self.fault_factor;
+            }
+        }
+        eta
     }
 
     /// The paper payload signal as applied at absolute time `t`, m/s² (before the gate).
@@ -338,8 +394,19 @@ impl Model {
         let (sth, cth) = y[THETA].sin_cos();
         let (spsi, cpsi) = y[PSI].sin_cos();
 
+        // Efficiency 1 is exact in IEEE arithmetic (1·x = x), so the default changes no bit.
+        let f = if self.first_order {
+            [
+                c.eta[0] * y[F1],
+                c.eta[1] * y[F1 + 1],
+                c.eta[2] * y[F1 + 2],
+                c.eta[3] * y[F1 + 3],
+            ]
+        } else {
+            [0.0; 4]
+        };
         let u = if self.first_order {
-            rotors::mix(&[y[F1], y[F1 + 1], y[F1 + 2], y[F1 + 3]], self.k_yaw)
+            rotors::mix(&f, self.k_yaw)
         } else {
             c.u_req
         };
@@ -418,7 +485,7 @@ impl Model {
         } else {
             dy[F1..F1 + 4].fill(0.0);
         }
-        Aux { d, tension, u }
+        Aux { d, tension, u, f }
     }
 
     /// One classical RK4 substep of `y` from `ta` to `tb` (s) with context `c`.

@@ -208,11 +208,39 @@ pub struct PlantParams {
     pub rate_noise_std: f64 = 44 => Variable::real(P, 0.01, "rad/s", "Rate measurement noise standard deviation.").min(0.0),
     /// Noise sample period, s (default 1e-3), on the absolute grid from start_time.
     pub noise_period: f64 = 45 => Variable::real(P, 1e-3, "s", "Measurement noise sample period on the absolute grid.").min(1e-7),
+
+    // ---- Rotor efficiency and fault (first-order rotors only) ------------------------------------
+    /// Thrust efficiency η1 of rotor 1 (on +x), dimensionless (default 1). The thrust rotor 1
+    /// produces is η1 times its motor's lagged thrust: a worn or chipped propeller, a weak
+    /// motor or ESC. The limits [rotor_thrust_min, rotor_thrust_max] bound the motor's
+    /// command, so at η1 = 0.7 rotor 1 gives at most 0.7 rotor_thrust_max. Acts only with
+    /// rotor_model = first_order: ideal rotors achieve the request exactly, whatever η says.
+    /// At exactly 1 the multiplication is exact, so the default changes no bit.
+    pub rotor_efficiency_1: f64 = 82 => Variable::real(P, 1.0, "", "Thrust efficiency of rotor 1 (+x): its thrust is this times its motor's lagged thrust (limits bound the motor command). first_order rotors only; ignored by ideal rotors.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
+    /// Thrust efficiency η2 of rotor 2 (on −y), as rotor_efficiency_1.
+    pub rotor_efficiency_2: f64 = 83 => Variable::real(P, 1.0, "", "Thrust efficiency of rotor 2 (-y), as rotor_efficiency_1.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
+    /// Thrust efficiency η3 of rotor 3 (on −x), as rotor_efficiency_1.
+    pub rotor_efficiency_3: f64 = 84 => Variable::real(P, 1.0, "", "Thrust efficiency of rotor 3 (-x), as rotor_efficiency_1.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
+    /// Thrust efficiency η4 of rotor 4 (on +y), as rotor_efficiency_1.
+    pub rotor_efficiency_4: f64 = 85 => Variable::real(P, 1.0, "", "Thrust efficiency of rotor 4 (+y), as rotor_efficiency_1.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
+    /// The rotor that fails (0 = none, default; 1..4). From `fault_onset` on, its efficiency
+    /// is multiplied by `fault_efficiency`. first_order rotors only.
+    pub fault_rotor: i32 = 5 => Variable::integer(P, 0, "Rotor that fails: 0 = none (default), 1..4. From fault_onset on its efficiency is multiplied by fault_efficiency. first_order rotors only.").min(0.0).max(4.0),
+    /// Factor on the failing rotor's efficiency after the onset, dimensionless (default 0.7:
+    /// a rotor that loses 30 % of its thrust, e.g. a damaged propeller).
+    pub fault_efficiency: f64 = 86 => Variable::real(P, 0.7, "", "Factor on the failing rotor's efficiency from fault_onset on (0.7: 30 % thrust loss).").min(0.0).max(1.0),
+    /// Time of the rotor fault, s (default 0). The fault switches at the first solver grid
+    /// point start_time + k·solver_step at or after it (within the grid tolerance), so it
+    /// does not depend on how the importer splits time; it acts from there to the end.
+    pub fault_onset: f64 = 87 => Variable::real(P, 0.0, "s", "Time of the rotor fault: it switches at the first solver grid point at or after this time."),
 }
 }
 
 /// Largest accepted `push_count`: the push table is built once at construction.
 pub const MAX_PUSH_COUNT: i32 = 100_000;
+
+/// Largest accepted rotor efficiency (a propeller 50 % better than nominal).
+pub const MAX_ROTOR_EFFICIENCY: f64 = 1.5;
 
 /// Largest accepted `solver_step`, s.
 pub const MAX_SOLVER_STEP: f64 = 0.1;
@@ -248,6 +276,16 @@ fn finite(name: &str, v: f64, what: &str) -> Result<(), String> {
 }
 
 impl PlantParams {
+    /// The four rotor efficiencies η1..η4 (before any fault).
+    pub fn rotor_efficiencies(&self) -> [f64; 4] {
+        [
+            self.rotor_efficiency_1,
+            self.rotor_efficiency_2,
+            self.rotor_efficiency_3,
+            self.rotor_efficiency_4,
+        ]
+    }
+
     /// Checks every parameter, including those of models that are switched off (a value is
     /// either meaningful or not, whatever the switches say), and the step-size limits that
     /// keep RK4 stable and accurate for the stiff parts that are switched on.
@@ -410,6 +448,33 @@ impl PlantParams {
             "the rate noise standard deviation",
         )?;
         positive("noise_period", self.noise_period, "the noise sample period")?;
+
+        for (name, v) in [
+            ("rotor_efficiency_1", self.rotor_efficiency_1),
+            ("rotor_efficiency_2", self.rotor_efficiency_2),
+            ("rotor_efficiency_3", self.rotor_efficiency_3),
+            ("rotor_efficiency_4", self.rotor_efficiency_4),
+        ] {
+            check(
+                (0.0..=MAX_ROTOR_EFFICIENCY).contains(&v),
+                name,
+                v,
+                &format!("a rotor's thrust efficiency must lie in [0, {MAX_ROTOR_EFFICIENCY}]"),
+            )?;
+        }
+        check(
+            (0..=4).contains(&self.fault_rotor),
+            "fault_rotor",
+            self.fault_rotor as f64,
+            "the failing rotor must be 0 (none) or 1 to 4",
+        )?;
+        check(
+            (0.0..=1.0).contains(&self.fault_efficiency),
+            "fault_efficiency",
+            self.fault_efficiency,
+            "the factor on the failing rotor's efficiency must lie in [0, 1]",
+        )?;
+        finite("fault_onset", self.fault_onset, "the rotor fault time")?;
 
         // Step-size limits of the stiff parts that are switched on (RK4 is stable up to
         // ωh ≈ 2.8; ωh ≤ 1 keeps it accurate).

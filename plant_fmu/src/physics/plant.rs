@@ -113,11 +113,25 @@ outputs_struct! {
     wind_y = 80 => Variable::real(OUT, 0.0, "m/s", "Wind velocity y (see wind_x)."),
     /// Wind z (as wind_x).
     wind_z = 81 => Variable::real(OUT, 0.0, "m/s", "Wind velocity z (see wind_x)."),
+    /// Thrust of rotor 1 (on +x), N: with first-order rotors the achieved one (efficiency ×
+    /// the lagged motor thrust); with ideal rotors the request unmixed onto the four rotors
+    /// (no limits: it may be negative).
+    rotor_thrust_1 = 88 => Variable::real(OUT, 0.0, "N", "Thrust of rotor 1 (+x): achieved (efficiency times lagged motor thrust) with first_order rotors; the unmixed request (no limits) with ideal rotors."),
+    /// Thrust of rotor 2 (on −y), N (as rotor_thrust_1).
+    rotor_thrust_2 = 89 => Variable::real(OUT, 0.0, "N", "Thrust of rotor 2 (-y), as rotor_thrust_1."),
+    /// Thrust of rotor 3 (on −x), N (as rotor_thrust_1).
+    rotor_thrust_3 = 90 => Variable::real(OUT, 0.0, "N", "Thrust of rotor 3 (-x), as rotor_thrust_1."),
+    /// Thrust of rotor 4 (on +y), N (as rotor_thrust_1).
+    rotor_thrust_4 = 91 => Variable::real(OUT, 0.0, "N", "Thrust of rotor 4 (+y), as rotor_thrust_1."),
+    /// Number of rotors (0..4) whose thrust request (u1..u4 held over the step just taken,
+    /// unmixed) is at or beyond [rotor_thrust_min, rotor_thrust_max]: first-order rotors clamp
+    /// it there; ideal rotors do not, and this counts the rotors a real vehicle would clip.
+    rotors_at_limit = 92 => Variable::real(OUT, 0.0, "", "Number of rotors (0-4) whose unmixed thrust request (the held u1..u4) is at or beyond [rotor_thrust_min, rotor_thrust_max]: clamped there by first_order rotors; with ideal rotors the rotors real limits would clip."),
 }
 
 /// Tag and version of the serialized plant state.
 const STATE_TAG: u32 = u32::from_le_bytes(*b"QPLT");
-const STATE_VERSION: u32 = 1;
+const STATE_VERSION: u32 = 2;
 
 /// The quadrotor plant of eq. (1) with its optional wind, payload, rotor and sensor models.
 ///
@@ -364,6 +378,12 @@ impl Plant {
         } else {
             [0.0; 3]
         };
+        let request = super::rotors::unmix(&self.u, m.k_yaw);
+        let rotor = if m.first_order { aux.f } else { request };
+        let at_limit = request
+            .iter()
+            .filter(|&&f| f <= m.f_min || f >= m.f_max)
+            .count() as f64;
         let y = &self.y;
         let payload = if m.pendulum {
             [y[PX], y[PX + 1], y[PX + 2]]
@@ -400,6 +420,11 @@ impl Plant {
             wind_x: wind[0],
             wind_y: wind[1],
             wind_z: wind[2],
+            rotor_thrust_1: rotor[0],
+            rotor_thrust_2: rotor[1],
+            rotor_thrust_3: rotor[2],
+            rotor_thrust_4: rotor[3],
+            rotors_at_limit: at_limit,
         }
     }
 }

@@ -184,7 +184,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     r.add_argument("--no-figures", action="store_true", help="skip the PNG figures (report.md still written)")
     r.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
-    s = sub.add_parser("summary", help="print the tables of finished runs (DIR/metrics.json)")
+    s = sub.add_parser(
+        "summary",
+        help="print the tables of finished runs (DIR/metrics.json); a realistic scenario's RMSE ratio "
+        "to its ideal one when both are given",
+    )
     s.add_argument("dirs", nargs="+", metavar="DIR")
     w = sub.add_parser("ssp", help="(re)write build/fmu/QuadrotorSystem.ssp")
     w.add_argument("--out", metavar="PATH", help="where to write it (default build/fmu/QuadrotorSystem.ssp)")
@@ -297,6 +301,14 @@ def cmd_run(args, parser, argv) -> int:
     return 0
 
 
+def _ideal_of(name: str) -> str:
+    """The ``ideal`` of a packaged scenario (for a metrics.json written before it was recorded)."""
+    try:
+        return S.load(name).ideal if name in S.names() else ""
+    except S.ScenarioError:
+        return ""
+
+
 def cmd_summary(args) -> int:
     from . import report
 
@@ -311,11 +323,16 @@ def cmd_summary(args) -> int:
             print(f"quadsim: cannot read {path}: {e}", file=sys.stderr)
             status = 1
             continue
-        print(report.table_text(doc))
-        print()
         docs.append(doc)
         if doc.get("errors"):
             status = 1
+    by_name = {doc["scenario"]: doc for doc in docs}
+    for doc in docs:
+        print(report.table_text(doc))
+        ideal = by_name.get(doc.get("ideal") or _ideal_of(doc["scenario"]))
+        if ideal is not None:
+            print("\n".join(report.ratio_lines(doc, ideal)))
+        print()
     if len(docs) > 1:
         print("\n".join(report.summary_lines(docs)))
     return status

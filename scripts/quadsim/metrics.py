@@ -21,6 +21,31 @@ marked lost (diverged or fallen), as is one with a non-finite error."""
 
 ONSET_TOL = 1e-9
 
+TILT_LIMIT_TOL = 1e-9
+"""rad: a commanded tilt within this of the controller's ``max_tilt`` (or beyond) is at the limit."""
+
+TILT_NEAR_LIMIT_TOL = 0.01
+"""rad (0.6 degrees): ``tilt_near_limit_fraction``. The controller's phi_d, theta_d are the command
+filter's outputs, which approach the allocation's tilt limit only asymptotically, so the 1e-9 rad
+test of ``tilt_limit_fraction`` almost never fires even while the allocation clips the tilt."""
+
+G_HAT_BOUND_RTOL = 1e-12
+"""Relative tolerance of "G-hat on its projection bound" (eso_rbf's ``g_hat_min``/``g_hat_max``)."""
+
+EFFORT_KEYS = (
+    "thrust_rate_rms",
+    "tilt_rate_rms",
+    "rotor_saturation_fraction",
+    "tilt_limit_fraction",
+    "tilt_near_limit_fraction",
+    "g_hat_on_bound_fraction",
+)
+"""The control-effort metrics (see :func:`effort`)."""
+
+LIMIT_PARAMETERS = ("max_tilt", "g_hat_min", "g_hat_max")
+"""Controller parameters the effort metrics compare with (the FMU's start values unless the
+scenario sets them)."""
+
 
 def sample_mask(time: np.ndarray, duration: float, step: float) -> np.ndarray:
     return time < duration - 0.5 * step
@@ -32,8 +57,88 @@ def _stats(e: np.ndarray) -> tuple[float, float, float]:
     return (float(np.sqrt(np.mean(e * e))), float(np.mean(np.abs(e))), float(np.max(np.abs(e))))
 
 
-def compute(result, algorithm: str, duration: float, step: float, onset: float) -> dict:
-    """The metrics of one algorithm's run (see metrics.json in the README/issue)."""
+def _series(result, name: str) -> np.ndarray | None:
+    try:
+        return np.asarray(result[name], dtype=float)
+    except KeyError:
+        return None
+
+
+def commanded_tilt(phi_d: np.ndarray, theta_d: np.ndarray) -> np.ndarray:
+    """The angle between the commanded thrust direction (body z at roll ``phi_d``, pitch
+    ``theta_d``, Z-Y-X Euler angles as eq. (1)) and the vertical, rad; independent of yaw.
+    atan2 of the horizontal and vertical parts, accurate near zero (unlike acos)."""
+    cp, sp = np.cos(phi_d), np.sin(phi_d)
+    horizontal = np.sqrt((cp * np.sin(theta_d)) ** 2 + sp * sp)
+    return np.arctan2(horizontal, cp * np.cos(theta_d))
+
+
+def _rate_rms(t: np.ndarray, v: np.ndarray) -> float | None:
+    if len(v) < 2:
+        return None
+    rate = np.diff(v) / np.diff(t)
+    return float(np.sqrt(np.mean(rate * rate)))
+
+
+def effort(result, algorithm: str, duration: float, step: float, limits: dict | None = None) -> dict:
+    """The control-effort metrics of one run, over the controller samples t_k < duration (the
+    rows :func:`compute` uses); ``None`` where a signal was not recorded or does not apply.
+
+    * ``thrust_rate_rms``, N/s: RMS of the finite difference (u1_k+1 - u1_k)/(t_k+1 - t_k) of the
+      COMMANDED total thrust u1 (the controller's output; the rotors' lag smooths the achieved
+      u1_actual, which would hide what the controller asks for);
+    * ``tilt_rate_rms``, rad/s: the same of the commanded tilt, the angle between the vertical
+      and the thrust direction at the controller's (command-filtered) phi_d, theta_d;
+    * ``rotor_saturation_fraction``: share of the communication steps in which some rotor's
+      thrust request is at or beyond [rotor_thrust_min, rotor_thrust_max] (the plant's
+      ``rotors_at_limit`` > 0 at the end of the step, which reflects the request held over it;
+      with ideal rotors nothing is clipped and this is how often real rotors would clip);
+    * ``tilt_limit_fraction``: share of samples whose commanded tilt is within 1e-9 rad of the
+      controller's ``max_tilt`` or beyond (phi_d, theta_d are the command filter's outputs, so
+      this counts the filtered command sitting on the limit, not each sample the allocation
+      clips); ``tilt_near_limit_fraction``: the same within 0.01 rad, which does see it;
+    * ``g_hat_on_bound_fraction`` (eso_rbf only): share of samples with any of g_hat_x/y/z on
+      ``g_hat_min`` or ``g_hat_max`` (relative tolerance 1e-12) or beyond.
+
+    ``limits``: the controller's ``max_tilt``, ``g_hat_min``, ``g_hat_max``."""
+    limits = limits or {}
+    t = result.time
+    keep = sample_mask(t, duration, step)
+    idx = np.nonzero(keep)[0]
+    out: dict[str, Any] = dict.fromkeys(EFFORT_KEYS)
+    tk = t[idx]
+    u1 = _series(result, "u1")
+    if u1 is not None:
+        out["thrust_rate_rms"] = _rate_rms(tk, u1[idx])
+    phi_d, theta_d = _series(result, "phi_d"), _series(result, "theta_d")
+    if phi_d is not None and theta_d is not None:
+        tilt = commanded_tilt(phi_d[idx], theta_d[idx])
+        out["tilt_rate_rms"] = _rate_rms(tk, tilt)
+        if limits.get("max_tilt") is not None and len(tilt):
+            out["tilt_limit_fraction"] = float(np.mean(tilt >= limits["max_tilt"] - TILT_LIMIT_TOL))
+            out["tilt_near_limit_fraction"] = float(np.mean(tilt >= limits["max_tilt"] - TILT_NEAR_LIMIT_TOL))
+    at_limit = _series(result, "rotors_at_limit")
+    if at_limit is not None:
+        ends = idx + 1  # the plant's row at the end of step k
+        ends = ends[ends < len(t)]
+        if len(ends):
+            out["rotor_saturation_fraction"] = float(np.mean(at_limit[ends] > 0))
+    lo, hi = limits.get("g_hat_min"), limits.get("g_hat_max")
+    if algorithm == "eso_rbf" and lo is not None and hi is not None and len(idx):
+        on = np.zeros(len(idx), dtype=bool)
+        for a in AXES:
+            g = _series(result, f"g_hat_{a}")
+            if g is None:
+                return out
+            g = g[idx]
+            on |= (g <= lo + G_HAT_BOUND_RTOL * abs(lo)) | (g >= hi - G_HAT_BOUND_RTOL * abs(hi))
+        out["g_hat_on_bound_fraction"] = float(np.mean(on))
+    return out
+
+
+def compute(result, algorithm: str, duration: float, step: float, onset: float, limits: dict | None = None) -> dict:
+    """The metrics of one algorithm's run (see metrics.json in the README/issue); ``limits``
+    (the controller's max_tilt, g_hat_min, g_hat_max) for the effort metrics (:func:`effort`)."""
     t = result.time
     keep = sample_mask(t, duration, step)
     after = keep & (t >= onset - ONSET_TOL)
@@ -77,6 +182,7 @@ def compute(result, algorithm: str, duration: float, step: float, onset: float) 
     )
     out["max_abs_error_last_tenth"] = tail_max
     out["lost"] = bool(not finite or not math.isfinite(tail_max) or tail_max > LOST_THRESHOLD)
+    out.update(effort(result, algorithm, duration, step, limits))
     return out
 
 

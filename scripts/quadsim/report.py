@@ -33,6 +33,51 @@ def _f(v: float | None, width: int = 7) -> str:
     return f"{v:{width}.4f}"
 
 
+EFFORT_COLUMNS = (
+    ("thrust_rate_rms", "thrust rate", "N/s", 1.0),
+    ("tilt_rate_rms", "tilt rate", "rad/s", 1.0),
+    ("rotor_saturation_fraction", "rotors at limit", "%", 100.0),
+    ("tilt_limit_fraction", "tilt at limit", "%", 100.0),
+    ("tilt_near_limit_fraction", "tilt >= lim-0.01", "%", 100.0),
+    ("g_hat_on_bound_fraction", "G-hat on bound", "%", 100.0),
+)
+"""The effort metrics' columns: key, label, unit, scale (fractions shown in percent)."""
+
+EFFORT_NOTE = (
+    "effort: RMS rates of the commanded u1 and of the commanded tilt (phi_d, theta_d), per sample; "
+    "% of steps with a rotor request at/beyond its 0..max limits (ideal rotors: would be clipped), "
+    "of samples with the commanded tilt at max_tilt (1e-9 rad; phi_d, theta_d are command-filtered) or within "
+    "0.01 rad of it, and (eso_rbf) with G-hat on its projection bound."
+)
+
+
+def _effort_cell(m: dict, key: str, scale: float, width: int) -> str:
+    v = m.get(key)
+    if v is None:
+        return "-".rjust(width)
+    v = v * scale
+    return f"{v:{width}.1f}" if abs(v) >= 100 else f"{v:{width}.3f}" if scale != 1.0 else _f(v, width)
+
+
+def effort_lines(doc: dict, controller_fmu: str | None = None) -> list[str]:
+    """The effort table of a run (rows in the FMU's order; controllers with an FMU error left out)."""
+    algs = doc["algorithms"]
+    if not any(any(k in m for k, *_ in EFFORT_COLUMNS) for m in algs.values()):
+        return []  # a metrics.json written before the effort metrics
+    widths = [max(len(label), len(unit) + 2, 8) for _, label, unit, _ in EFFORT_COLUMNS]
+    top = f"  {'effort':<10}|" + "|".join(f" {label:>{w}} " for (_, label, _, _), w in zip(EFFORT_COLUMNS, widths))
+    sub = f"  {'algorithm':<10}|" + "|".join(f" {unit:>{w}} " for (_, _, unit, _), w in zip(EFFORT_COLUMNS, widths))
+    lines = [top, sub, "  " + "-" * (len(sub) - 2)]
+    for alg in modeldesc.ordered(set(algs), controller_fmu):
+        m = algs[alg]
+        lines.append(
+            f"  {alg:<10}|"
+            + "|".join(f" {_effort_cell(m, k, scale, w)} " for (k, _, _, scale), w in zip(EFFORT_COLUMNS, widths))
+        )
+    lines.append("  " + EFFORT_NOTE)
+    return lines
+
+
 def _secondary(metric: str) -> list[str]:
     if metric == "rmse":
         return ["rmse_after_onset"]
@@ -112,6 +157,7 @@ def table_text(doc: dict, controller_fmu: str | None = None) -> str:
         lines.append("  baselines doing as well as or better than eso_rbf (" + mlabel + "): " + "; ".join(beat))
     elif "eso_rbf" in algs and len(algs) > 1:
         lines.append(f"  eso_rbf has the lowest {mlabel} on every axis.")
+    lines += effort_lines(doc, controller_fmu)
     return "\n".join(lines)
 
 
@@ -214,6 +260,28 @@ def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
     lost = [a for a, m in algs.items() if m.get("lost")]
     if lost:
         L.append(f"- lost (error above {doc['lost_threshold_m']:g} m in the last tenth of the run): {', '.join(lost)}")
+    eff = [m for m in algs.values() if any(k in m for k, *_ in EFFORT_COLUMNS)]
+    if eff:
+        L += ["", "### Control effort", ""]
+        head = ["algorithm"] + [f"{label} [{unit}]" for _, label, unit, _ in EFFORT_COLUMNS]
+        L += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        for alg, m in algs.items():
+            L.append(
+                "| "
+                + " | ".join([alg] + [_effort_cell(m, k, sc_, 0).strip() for k, _, _, sc_ in EFFORT_COLUMNS])
+                + " |"
+            )
+        L += [
+            "",
+            "Thrust rate: RMS of the finite difference of the commanded total thrust u1 between controller samples. "
+            "Tilt rate: the same of the commanded tilt (the angle between the vertical and the thrust direction at the "
+            "controller's command-filtered phi_d, theta_d). Rotors at limit: share of the communication steps in which "
+            "some rotor's thrust request (u1..u4 unmixed) is at or beyond [rotor_thrust_min, rotor_thrust_max] "
+            "(with ideal rotors nothing is clipped: the share real rotors would clip). Tilt at limit: share of samples "
+            "with the commanded tilt within 1e-9 rad of max_tilt, and within 0.01 rad of it (phi_d, theta_d are the "
+            "command filter's outputs, which reach the allocation's limit only asymptotically). G-hat on bound (eso_rbf): share of samples with "
+            "any of g_hat_x/y/z on g_hat_min or g_hat_max.",
+        ]
     L += ["", "### More metrics", ""]
     head = ["algorithm"] + [f"{k} {a}" for k in ("mean abs", "max abs", "max abs after onset") for a in AXES]
     L += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -562,6 +630,34 @@ def make_figures(sr) -> list[tuple[str, str]]:
     _save(fig, sr, "attitude.png", f"{name}: attitude angles and their commands (cf. Fig. 13)", out)
     plt.close(fig)
     return out
+
+
+def ratio_lines(doc: dict, ideal: dict, controller_fmu: str | None = None) -> list[str]:
+    """The realistic scenario's RMSE (whole run) beside its ideal scenario's, per axis, with the
+    ratio realistic / ideal, for the controllers flown in both."""
+    metric = "rmse"
+    a_real, a_ideal = doc["algorithms"], ideal["algorithms"]
+    common = [a for a in modeldesc.ordered(set(a_real) & set(a_ideal), controller_fmu)]
+    if not common:
+        return []
+    w = 8
+    lines = [
+        f"  {doc['scenario']} against {ideal['scenario']} (RMSE, m: realistic, ideal, ratio realistic/ideal)",
+        f"  {'algorithm':<10}|"
+        + "".join(f"{a + ' real':>{w + 1}}{a + ' ideal':>{w + 1}}{'ratio':>{w}} |" for a in AXES),
+    ]
+    lines.append("  " + "-" * (len(lines[-1]) - 2))
+    for alg in common:
+        row = f"  {alg:<10}|"
+        for a in AXES:
+            r, i = a_real[alg][metric][a], a_ideal[alg][metric][a]
+            ratio = r / i if r is not None and i not in (None, 0) else None
+            rtext = "-".rjust(w - 1) if ratio is None or not math.isfinite(ratio) else f"{ratio:{w - 1}.2f}"
+            row += f"{_f(r, w)} {_f(i, w)} {rtext} |"
+        if a_real[alg].get("lost"):
+            row += " LOST"
+        lines.append(row)
+    return lines
 
 
 def summary_lines(docs: list[dict]) -> list[str]:

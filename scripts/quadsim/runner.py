@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from . import metrics as M
+from . import modeldesc
 from .master import CoSimulation, FmuError
 from .scenarios import AXES, Scenario
 
@@ -47,6 +48,11 @@ RECORD_PLANT = [
     "payload_y",
     "payload_z",
     "cable_tension",
+    "rotor_thrust_1",
+    "rotor_thrust_2",
+    "rotor_thrust_3",
+    "rotor_thrust_4",
+    "rotors_at_limit",
 ]
 RECORD_CONTROLLER = [
     "x_d",
@@ -75,7 +81,8 @@ RECORD = {
 }
 
 # CSV columns, in order: time; reference; true state; measured position; attitude (and its
-# command); control (requested, achieved); true disturbance; estimate; wind; network; payload.
+# command); control (requested, achieved); true disturbance; estimate; wind; network; payload;
+# rotor thrusts and the number of rotors at a limit.
 CSV_COLUMNS = [
     "time",
     "x_d",
@@ -130,6 +137,11 @@ CSV_COLUMNS = [
     "payload_y",
     "payload_z",
     "cable_tension",
+    "rotor_thrust_1",
+    "rotor_thrust_2",
+    "rotor_thrust_3",
+    "rotor_thrust_4",
+    "rotors_at_limit",
 ]
 CSV_UNITS = {
     "time": "s",
@@ -143,6 +155,11 @@ CSV_UNITS = {
     "u4_actual": "N.m",
     "cable_tension": "N",
     "weight_norm": "1/kg",
+    "rotor_thrust_1": "N",
+    "rotor_thrust_2": "N",
+    "rotor_thrust_3": "N",
+    "rotor_thrust_4": "N",
+    "rotors_at_limit": "rotors",
 }
 
 
@@ -264,6 +281,17 @@ def check_parameters(controller_md, plant_md, scenario: Scenario, algorithms, se
                         raise ValueError(f"{unit}.{name} takes a finite number, not {value!r}")
 
 
+def controller_limits(controller_md, controller_params: dict) -> dict:
+    """The controller's max_tilt, g_hat_min, g_hat_max (rad, 1/kg, 1/kg) for the effort
+    metrics: the run's parameters, else the FMU's start values (None if it has none)."""
+    starts = {v.name: v.start for v in controller_md.modelVariables if v.name in M.LIMIT_PARAMETERS}
+    out = {}
+    for name in M.LIMIT_PARAMETERS:
+        v = controller_params.get(name, starts.get(name))
+        out[name] = None if v is None else float(v)
+    return out
+
+
 def _fmu_error_dict(err: FmuError, algorithm: str) -> dict:
     return {
         "algorithm": algorithm,
@@ -351,7 +379,8 @@ def run_scenario(
                 with open(os.path.join(out_dir, f"{alg}.csv"), "w", newline="\n") as f:
                     f.write(csv_text(data, n))
                 if run.error is None:
-                    run.metrics = M.compute(result, alg, duration, step, scenario.onset)
+                    limits = controller_limits(modeldesc.model_description(controller_fmu), cp)
+                    run.metrics = M.compute(result, alg, duration, step, scenario.onset, limits)
                     log(
                         f"  {alg}: {duration:g} s in {result.wall_seconds:.2f} s (loop), "
                         f"{time.perf_counter() - t0:.2f} s in all; rmse "
@@ -412,5 +441,6 @@ def metrics_document(sr: ScenarioRun, sets: dict | None) -> dict:
         "overrides": sets or {},
         "choices": sc.choices,
         "lost_threshold_m": M.LOST_THRESHOLD,
+        "ideal": sc.ideal,
     }
     return _clean(doc)

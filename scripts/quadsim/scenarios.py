@@ -12,8 +12,11 @@ A scenario file holds (see ``scenarios/case1.json``):
   numbers are comparable with (``rmse`` for Tables 2 and 3, ``mean_abs_error_after_onset`` for
   the flight test);
 * ``paper``: ``{algorithm: {"x": .., "y": .., "z": ..}}``, the paper's printed values (empty
-  where the paper prints none);
-* ``choices``: ``{topic: sentence}``, every decision the paper leaves open.
+  where the paper prints none: Case 3 and the scenarios beyond the paper, e.g. the realistic ones);
+* ``choices``: ``{topic: sentence}``, every decision the paper leaves open;
+* ``ideal`` (optional): for a scenario that adds real-world effects (rotor lag and limits, sensor
+  noise, a rotor fault) to one of the paper's, that scenario's name: ``scripts/reproduce`` prints
+  the RMSE ratio to it beside the table.
 """
 
 from __future__ import annotations
@@ -62,6 +65,7 @@ class Scenario:
     paper_reference: str = ""
     description: str = ""
     path: str = ""
+    ideal: str = ""
 
     @property
     def ssp_default_algorithm(self) -> str:
@@ -92,7 +96,16 @@ def names() -> list[str]:
     return sorted(f[:-5] for f in os.listdir(SCENARIO_DIR) if f.endswith(".json"))
 
 
-ORDER = ("case1", "case2", "case3", "experiment")
+ORDER = (
+    "case1",
+    "case2",
+    "case3",
+    "experiment",
+    "case1_realistic",
+    "case2_realistic",
+    "case3_realistic",
+    "case1_rotor_fault",
+)
 
 
 def ordered_names() -> list[str]:
@@ -142,6 +155,9 @@ def load(name_or_path: str) -> Scenario:
     for alg, vals in paper.items():
         if not isinstance(vals, dict) or set(vals) != set(AXES):
             raise ScenarioError(f"{where}: paper values of {alg} need exactly x, y, z")
+    ideal = d.get("ideal", "")
+    if not isinstance(ideal, str):
+        raise ScenarioError(f"{where}: 'ideal' names a scenario")
     algp = d.get("algorithm_params", {}) or {}
     for alg, extra in algp.items():
         if not isinstance(extra, dict) or not set(extra) <= {"controller", "plant"}:
@@ -163,6 +179,7 @@ def load(name_or_path: str) -> Scenario:
         paper_algorithms=list(d.get("paper_algorithms", list(paper))),
         algorithm_params=algp,
         path=os.path.abspath(path),
+        ideal=ideal,
     )
 
 

@@ -36,6 +36,10 @@ BAND = 0.10  # relative
 # 4 m off the helix in y; the experiment climbs 1 m from the ground). mftsmc does not survive
 # the experiment's sensor noise (it falls), so there it is only required to stay finite.
 SHORT_BOUND = {"case1": 1.0, "case2": 5.5, "case3": 4.5, "experiment": 1.5}
+# The realistic scenarios (rotor lag and limits, sensor noise): the vehicle is not lost (an
+# error below the lost threshold in Case 1; in Cases 2 and 3 the start offset of 5 m and 4 m
+# plus an overshoot that the 8 N rotors cannot brake as hard as ideal ones).
+SHORT_BOUND.update({"case1_realistic": 2.0, "case2_realistic": 8.0, "case3_realistic": 6.0, "case1_rotor_fault": 2.0})
 SHORT_UNBOUNDED = {("experiment", "mftsmc")}
 
 # SSP (fmpy.ssp.simulate_ssp, Jacobi) against our default Gauss-Seidel master, Case 1.

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{3f8d648c-c13a-1642-b2e9-a9f9aed10571}"
+  guid="{f9657d9f-6c68-a037-a369-11b6078e4162}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   version="0.1.0"
@@ -83,6 +83,13 @@
       <Enumeration>
         <Item name="explicit" value="1" description="The paper&apos;s: control with the current weights, then a forward-Euler update (a ~30 Hz limit cycle in z at gamma = 1000)."/>
         <Item name="semi_implicit" value="2" description="Update the weights first, then control with the new weights."/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="AdaptiveLaw" description="The weight update of the ESO-RBF law (eq. 22 or a robust version).">
+      <Enumeration>
+        <Item name="paper" value="1" description="Eq. (22) with the projection of G-hat onto [g_hat_min, g_hat_max] (errata item 9)."/>
+        <Item name="e_modification" value="2" description="Eq. (22) plus the leakage -gamma*nu*|s|*(W - W0) (Narendra &amp; Annaswamy 1987), backward Euler."/>
+        <Item name="normalized" value="3" description="Eq. (22) divided by m^2 = 1 + |h|^2 u^2 / u_ref^2 (Ioannou &amp; Sun 1996, ch. 8)."/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -513,43 +520,63 @@
       <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
     </ScalarVariable>
     <!-- index 105 -->
+    <ScalarVariable name="e_modification_nu" valueReference="160" description="eso_rbf: e-modification leakage weight nu, unit N.kg: W&apos; = -gamma*(s*u*h + nu*|s|*(W - W0)) (adaptive_law = e_modification)." causality="parameter" variability="fixed" initial="exact">
+      <Real min="0.0" max="1000000000.0" start="100.0"/>
+    </ScalarVariable>
+    <!-- index 106 -->
+    <ScalarVariable name="normalization_force" valueReference="161" description="eso_rbf: reference force u_ref of the normalised gradient, m^2 = 1 + |h|^2 u^2/u_ref^2 (adaptive_law = normalized)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0.0" max="1000000.0" start="1.0"/>
+    </ScalarVariable>
+    <!-- index 107 -->
+    <ScalarVariable name="weight_projection_radius" valueReference="162" description="eso_rbf: radius of the ball |W - W0| &lt;= M of the weight projection (0.12: G-hat within about +-0.3/m of its initial map)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/kg" min="0.0" max="1000.0" start="0.12"/>
+    </ScalarVariable>
+    <!-- index 108 -->
     <ScalarVariable name="algorithm" valueReference="0" description="The position-control law." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Algorithm" start="1"/>
     </ScalarVariable>
-    <!-- index 106 -->
+    <!-- index 109 -->
     <ScalarVariable name="trajectory" valueReference="1" description="The reference." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Trajectory" start="2"/>
     </ScalarVariable>
-    <!-- index 107 -->
+    <!-- index 110 -->
     <ScalarVariable name="adaptation" valueReference="2" description="eso_rbf: discretisation of the weight update (22); semi_implicit by default (see the documentation for the measured figures)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Adaptation" start="2"/>
     </ScalarVariable>
-    <!-- index 108 -->
+    <!-- index 111 -->
     <ScalarVariable name="rbf_nodes" valueReference="3" description="eso_rbf: number of Gaussian nodes (eq. 20)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="64" start="5"/>
     </ScalarVariable>
-    <!-- index 109 -->
+    <!-- index 112 -->
     <ScalarVariable name="mftsmc_filter_order" valueReference="4" description="mftsmc: order of the low-pass filter on the estimate of F (1 or 2)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <!-- index 110 -->
+    <!-- index 113 -->
     <ScalarVariable name="adfoc_memory_length" valueReference="5" description="adfoc: Gruenwald-Letnikov memory in samples (5000 = 5 s at 1 kHz)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="1000000" start="5000"/>
     </ScalarVariable>
-    <!-- index 111 -->
+    <!-- index 114 -->
+    <ScalarVariable name="adaptive_law" valueReference="20" description="eso_rbf: weight update: paper (eq. 22), e_modification (Narendra &amp; Annaswamy 1987) or normalized (Ioannou &amp; Sun 1996, ch. 8)." causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="AdaptiveLaw" start="1"/>
+    </ScalarVariable>
+    <!-- index 115 -->
     <ScalarVariable name="start_at_reference_velocity" valueReference="0" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 112 -->
+    <!-- index 116 -->
     <ScalarVariable name="ladrc_use_paper_gains" valueReference="1" description="ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 113 -->
+    <!-- index 117 -->
     <ScalarVariable name="ladrc_start_at_reference_velocity" valueReference="2" description="ladrc: start the ESO velocity at the reference velocity." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 114 -->
+    <!-- index 118 -->
     <ScalarVariable name="adfoc_steady_history" valueReference="3" description="adfoc: fill the fractional memory with the initial error at reset." causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 119 -->
+    <ScalarVariable name="weight_projection" valueReference="20" description="eso_rbf: project the weights onto the ball |W - W0| &lt;= weight_projection_radius after every update (Ioannou &amp; Sun 1996), with any adaptive_law." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
   </ModelVariables>

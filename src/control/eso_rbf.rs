@@ -77,6 +77,7 @@
 //! γ = 100) and on z its small oscillations about `b0` modulate `u1`. The figures are printed by
 //! `closed_loop/tests/controller.rs`'s `explicit_vs_semi_implicit_u1_std_and_time_on_bounds` test.
 
+use super::adaptive_law::{self, AdaptiveLaw};
 use super::eso::Eso;
 use super::law::{AxisContext, AxisEstimates, AxisLaw, AxisReference};
 use super::lyapunov::xi_for_gains;
@@ -125,6 +126,20 @@ fmi2::block! {
         pub weight_norm_max: f64 = 26 => Variable::real(P, 100.0, "1/kg", "eso_rbf: cap on the norm of the network weights.").min(0.0),
         /// Discretisation of the weight update. Default semi-implicit.
         pub adaptation: Adaptation = 2 => Variable::enumeration_of::<Adaptation>(P, 2, "eso_rbf: discretisation of the weight update (22); semi_implicit by default (see the documentation for the measured figures)."),
+        /// The weight update: eq. (22) or a robust version ([`super::adaptive_law`]). Default
+        /// `paper`.
+        pub adaptive_law: AdaptiveLaw = 20 => Variable::enumeration_of::<AdaptiveLaw>(P, 1, "eso_rbf: weight update: paper (eq. 22), e_modification (Narendra & Annaswamy 1987) or normalized (Ioannou & Sun 1996, ch. 8)."),
+        /// e-modification leakage weight ν (unit N·kg; used with `adaptive_law =
+        /// e_modification`). Default 100.
+        pub e_modification_nu: f64 = 160 => Variable::real(P, 100.0, "", "eso_rbf: e-modification leakage weight nu, unit N.kg: W' = -gamma*(s*u*h + nu*|s|*(W - W0)) (adaptive_law = e_modification).").min(0.0).max(1000000000.0),
+        /// Reference force ū of the normalisation `m² = 1 + ‖h‖²u²/ū²`, N (used with
+        /// `adaptive_law = normalized`). Default 1.
+        pub normalization_force: f64 = 161 => Variable::real(P, 1.0, "N", "eso_rbf: reference force u_ref of the normalised gradient, m^2 = 1 + |h|^2 u^2/u_ref^2 (adaptive_law = normalized).").min(0.0).max(1000000.0),
+        /// Project the weights onto the ball `‖Ŵ − Ŵ0‖ ≤ weight_projection_radius` after every
+        /// update (Ioannou & Sun 1996, parameter projection; any `adaptive_law`). Default false.
+        pub weight_projection: bool = 20 => Variable::boolean(P, false, "eso_rbf: project the weights onto the ball |W - W0| <= weight_projection_radius after every update (Ioannou & Sun 1996), with any adaptive_law."),
+        /// Radius M of the weight ball, 1/kg (`weight_projection = true`). Default 0.12.
+        pub weight_projection_radius: f64 = 162 => Variable::real(P, 0.12, "1/kg", "eso_rbf: radius of the ball |W - W0| <= M of the weight projection (0.12: G-hat within about +-0.3/m of its initial map).").min(0.0).max(1000.0),
         /// Start the ESO's velocity at the reference velocity (true) or at zero (false, default:
         /// the paper's simulations and its flight start from rest).
         pub start_at_reference_velocity: bool = 0 => Variable::boolean(P, false, "eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)."),
@@ -146,6 +161,9 @@ impl EsoRbfParams {
             ("g_hat_min", self.g_hat_min),
             ("g_hat_max", self.g_hat_max),
             ("weight_norm_max", self.weight_norm_max),
+            ("e_modification_nu", self.e_modification_nu),
+            ("normalization_force", self.normalization_force),
+            ("weight_projection_radius", self.weight_projection_radius),
         ];
         for (n, v) in reals {
             if !v.is_finite() {
@@ -224,6 +242,27 @@ impl EsoRbfParams {
                 "the weight-norm cap must be positive",
             );
         }
+        if self.e_modification_nu < 0.0 {
+            return bad(
+                "e_modification_nu",
+                self.e_modification_nu,
+                "the leakage weight must not be negative",
+            );
+        }
+        if self.normalization_force <= 0.0 {
+            return bad(
+                "normalization_force",
+                self.normalization_force,
+                "the reference force of the normalisation must be positive",
+            );
+        }
+        if self.weight_projection_radius <= 0.0 {
+            return bad(
+                "weight_projection_radius",
+                self.weight_projection_radius,
+                "the radius of the weight ball must be positive",
+            );
+        }
         Ok(())
     }
 }
@@ -267,6 +306,9 @@ pub struct EsoRbf {
     xi22: f64,
     eso: Eso,
     rbf: RbfNetwork,
+    /// The initial weights Ŵ0 (derived from the parameters, not state): the centre of the
+    /// e-modification's leakage and of the weight projection.
+    w0: Vec<f64>,
     /// Measurement of the current sample, m (fed to the ESO in `applied`).
     last_y: f64,
     /// Last commanded virtual control, N.
@@ -328,6 +370,7 @@ impl EsoRbf {
                 rbf.weight_norm()
             ));
         }
+        let w0 = rbf.weights().to_vec();
         let mut law = EsoRbf {
             p: *params,
             ctx: *ctx,
@@ -335,6 +378,7 @@ impl EsoRbf {
             xi22: xi[(1, 1)],
             eso: Eso::new(params.omega_o, ctx.nominal_gain, ctx.dt),
             rbf,
+            w0,
             last_y: 0.0,
             u_cmd: 0.0,
             g_hat: ctx.nominal_gain,
@@ -397,11 +441,31 @@ impl EsoRbf {
     /// update) and the projection; returns the new `Ŵᵀh`.
     #[inline]
     fn adapt(&mut self, s: f64, u: f64, g_raw: f64, n2: f64) -> f64 {
-        let scale = -self.ctx.dt * self.p.gamma * s * u;
         let mut g = g_raw;
-        if scale != 0.0 && scale.is_finite() {
-            self.rbf.add_along_h(scale);
-            g = self.rbf.output();
+        match self.p.adaptive_law {
+            AdaptiveLaw::Paper => {
+                // Eq. (22) exactly as before `adaptive_law` existed (bit for bit).
+                let scale = -self.ctx.dt * self.p.gamma * s * u;
+                if scale != 0.0 && scale.is_finite() {
+                    self.rbf.add_along_h(scale);
+                    g = self.rbf.output();
+                }
+            }
+            law => {
+                if adaptive_law::step(
+                    law,
+                    &mut self.rbf,
+                    &self.w0,
+                    self.ctx.dt * self.p.gamma,
+                    s,
+                    u,
+                    n2,
+                    self.p.e_modification_nu,
+                    self.p.normalization_force,
+                ) {
+                    g = self.rbf.output();
+                }
+            }
         }
         if self.rbf.limit_norm(self.p.weight_norm_max) {
             g = self.rbf.output();
@@ -414,7 +478,19 @@ impl EsoRbf {
                 g = self.rbf.output();
             }
         }
+        if self.p.weight_projection
+            && self
+                .rbf
+                .project_to_ball(&self.w0, self.p.weight_projection_radius)
+        {
+            g = self.rbf.output();
+        }
         g
+    }
+
+    /// The initial weights Ŵ0, 1/kg.
+    pub fn initial_weights(&self) -> &[f64] {
+        &self.w0
     }
 }
 

@@ -5,6 +5,7 @@
 pub mod law;
 
 // The paper's method (eqs. 4-22) and what it needs.
+pub mod adaptive_law;
 pub mod eso;
 pub mod eso_rbf;
 pub mod lyapunov;

@@ -138,6 +138,45 @@ impl RbfNetwork {
         }
     }
 
+    /// `Ŵ ← w0 + f·(Ŵ + scale·h − w0)` with the stored `h`: a gradient step followed by a
+    /// contraction by `f ∈ (0, 1]` towards `w0` (the backward-Euler leakage of the
+    /// e-modification, `control/adaptive_law.rs`).
+    #[inline]
+    pub fn step_with_leakage(&mut self, scale: f64, w0: &[f64], f: f64) {
+        for ((w, h), c) in self.weights.iter_mut().zip(&self.h).zip(w0) {
+            *w = c + f * (*w + scale * h - c);
+        }
+    }
+
+    /// `‖Ŵ − w0‖`, 1/kg.
+    pub fn distance_from(&self, w0: &[f64]) -> f64 {
+        self.weights
+            .iter()
+            .zip(w0)
+            .map(|(w, c)| (w - c) * (w - c))
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    /// Orthogonal projection onto the ball `‖Ŵ − w0‖ ≤ radius` (radial for a ball); returns
+    /// whether it acted. Non-finite weights are put on the centre `w0`.
+    #[inline]
+    pub fn project_to_ball(&mut self, w0: &[f64], radius: f64) -> bool {
+        let d = self.distance_from(w0);
+        if d <= radius {
+            return false;
+        }
+        if !d.is_finite() {
+            self.weights.copy_from_slice(w0);
+            return true;
+        }
+        let f = radius / d;
+        for (w, c) in self.weights.iter_mut().zip(w0) {
+            *w = c + f * (*w - c);
+        }
+        true
+    }
+
     /// `‖Ŵ‖`, 1/kg.
     pub fn weight_norm(&self) -> f64 {
         self.weights.iter().map(|w| w * w).sum::<f64>().sqrt()

@@ -1,0 +1,454 @@
+//! Robust versions of the weight update (22) of the ESO-RBF law (issue 13), selected by the
+//! `adaptive_law` parameter, and an optional parameter-space projection of the weights.
+//!
+//! Notation as in [`super::eso_rbf`]: per axis `s = QᵀΞΘ = Ξ12 q + Ξ22 q̇` (m·s), `h = h([q, q̇])`
+//! the hidden layer (dimensionless), `u` the virtual control (N), `Ŵ` the weights (1/kg),
+//! `Ŵ0 = G_nom·h(0)/‖h(0)‖²` the initial weights (`Ĝ = G_nom` at zero error), `dt` the sample
+//! period (s) and `γ` the adaptation gain. Every law is one step per sample; the explicit or
+//! semi-implicit order of [`super::eso_rbf::Adaptation`] applies to all of them unchanged.
+//!
+//! ```text
+//! paper           Ŵ ← Ŵ − dt·γ·s·u·h                                           eq. (22)
+//! e_modification  Ŵ ← Ŵ0 + (Ŵ − dt·γ·s·u·h − Ŵ0) / (1 + dt·γ·ν·|s|)
+//! normalized      Ŵ ← Ŵ − dt·γ·s·u·h / m²,   m² = 1 + ‖h‖²·u²/ū²
+//! ```
+//!
+//! after which, for every law and exactly as before, `‖Ŵ‖` is capped at `weight_norm_max` and
+//! `Ĝ = Ŵᵀh` is projected onto `[g_hat_min, g_hat_max]` along `h` (errata item 9). With
+//! `weight_projection = true` the weights are finally projected onto the ball
+//! `‖Ŵ − Ŵ0‖ ≤ M` (`M = weight_projection_radius`).
+//!
+//! **e-modification** (K. S. Narendra, A. M. Annaswamy, "A new adaptive law for robust
+//! adaptation without persistent excitation", IEEE Trans. Automatic Control 32(2), 1987,
+//! pp. 134–145): the leakage `−γ·ν·|e|·Ŵ` of the original, with the tracking-error signal
+//! `e = s`, is centred on `Ŵ0` instead of 0 (Ioannou & Sun 1996, §8.4.1, allow any prior
+//! estimate as the centre of the leakage): leaking towards 0 would pull `Ĝ` towards 0, whereas
+//! here the gain that cancels the lumped disturbance is the ESO's own nominal `b0 = G_nom`
+//! ([`super::eso_rbf`]'s measured caveat). `ν` (unit N·kg, declared dimensionless like `γ`)
+//! weighs the leakage against the gradient `s·u·h`. The leakage is discretised by backward
+//! Euler (the division above), so it contracts `Ŵ − Ŵ0` for any `|s|`, however large; forward
+//! Euler would overshoot and diverge once `dt·γ·ν·|s| > 2` (with `γ = 1000`, `ν = 100` that is
+//! `|s| > 0.02 m·s`, an ordinary transient). The leakage vanishes with the error, so unlike
+//! σ-modification it does not bias the estimate at zero error.
+//!
+//! **Normalised gradient** (P. A. Ioannou, J. Sun, *Robust Adaptive Control*, Prentice Hall
+//! 1996, ch. 8, §8.5.2, the normalising signal `m² = 1 + n_s²`, `n_s² = αφᵀφ`): the regressor
+//! of (22) is `φ = h·u`, and `α = 1/ū²` with the reference force `ū`
+//! (`normalization_force`, N). The normalisation bounds the step by `γ·|s|·ū/(2‖h‖)·dt`
+//! independently of `u`, which is exactly the term that makes the paper's weight loop high-gain
+//! on z (`u ≈ mg`: the effective gain there is `γ/(1 + ‖h‖²(mg)²/ū²) ≈ γ/600` for `ū = 1 N`)
+//! while leaving x and y (`u ≈ 0`) almost untouched.
+//!
+//! **Parameter projection** (Ioannou & Sun 1996, §8.5.5 / §4.11.3, projection onto a closed
+//! convex set; in discrete time the orthogonal projection after each step): the set is the ball
+//! `S = {Ŵ : ‖Ŵ − Ŵ0‖ ≤ M}`, whose Euclidean projection is the radial one
+//! `Ŵ ← Ŵ0 + M·(Ŵ − Ŵ0)/‖Ŵ − Ŵ0‖` whenever `‖Ŵ − Ŵ0‖ > M`. It is applied last, so the
+//! weights are always in `S`; on `S`, `|Ĝ − Ŵ0ᵀh| ≤ M‖h‖ ≤ M·√n` (every `h_j ≤ 1`; in flight
+//! `‖h‖ ∈ [1.8, 2.12]` for the default network, so `M = 0.12` 1/kg keeps `Ĝ` within about
+//! ±0.3·G_nom of `Ŵ0ᵀh`). The clamp of `Ĝ` remains. The projection is combinable with every law;
+//! it bounds the whole weight vector in parameter space, unlike the clamp of `Ĝ`, which only
+//! bounds the current output along the current `h` and lets the orthogonal components drift.
+
+use super::rbf::RbfNetwork;
+
+fmi2::enumeration! {
+    /// The weight update (an FMI enumeration, 1-based).
+    #[derive(Default)]
+    AdaptiveLaw, "adaptive_law", "AdaptiveLaw", "The weight update of the ESO-RBF law (eq. 22 or a robust version)." {
+        /// Eq. (22) as printed, with the clamp of Ĝ (errata item 9): bit-identical to the law
+        /// before `adaptive_law` existed.
+        #[default]
+        Paper = 1, "paper", "Eq. (22) with the projection of G-hat onto [g_hat_min, g_hat_max] (errata item 9).";
+        /// Narendra–Annaswamy e-modification, leakage centred on the initial weights.
+        EModification = 2, "e_modification", "Eq. (22) plus the leakage -gamma*nu*|s|*(W - W0) (Narendra & Annaswamy 1987), backward Euler.";
+        /// Ioannou–Sun normalised gradient.
+        Normalized = 3, "normalized", "Eq. (22) divided by m^2 = 1 + |h|^2 u^2 / u_ref^2 (Ioannou & Sun 1996, ch. 8).";
+    }
+}
+
+/// One weight step of the selected law on `rbf` (whose stored `h` is this sample's), before the
+/// norm cap and the projections. `s` = QᵀΞΘ (m·s), `u` (N), `n2 = ‖h‖²`, `w0` the initial
+/// weights. Returns whether the weights changed. A non-finite step leaves the weights
+/// unchanged (the paper's guard); an infinite leakage puts them on `Ŵ0`.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn step(
+    law: AdaptiveLaw,
+    rbf: &mut RbfNetwork,
+    w0: &[f64],
+    dt_gamma: f64,
+    s: f64,
+    u: f64,
+    n2: f64,
+    nu: f64,
+    u_ref: f64,
+) -> bool {
+    match law {
+        AdaptiveLaw::Paper => {
+            let scale = -dt_gamma * s * u;
+            if scale != 0.0 && scale.is_finite() {
+                rbf.add_along_h(scale);
+                true
+            } else {
+                false
+            }
+        }
+        AdaptiveLaw::Normalized => {
+            let r = u / u_ref;
+            let m2 = 1.0 + n2 * r * r;
+            let scale = -dt_gamma * s * u / m2;
+            if scale != 0.0 && scale.is_finite() {
+                rbf.add_along_h(scale);
+                true
+            } else {
+                false
+            }
+        }
+        AdaptiveLaw::EModification => {
+            let mut scale = -dt_gamma * s * u;
+            if !scale.is_finite() {
+                scale = 0.0;
+            }
+            let a = dt_gamma * nu * s.abs();
+            if a == 0.0 {
+                if scale != 0.0 {
+                    rbf.add_along_h(scale);
+                    return true;
+                }
+                return false;
+            }
+            if a.is_finite() {
+                rbf.step_with_leakage(scale, w0, 1.0 / (1.0 + a));
+            } else {
+                rbf.set_weights(w0);
+            }
+            true
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::eso_rbf::{Adaptation, EsoRbf, EsoRbfParams};
+    use super::super::law::{Axis, AxisContext, AxisLaw, AxisReference};
+    use super::super::rbf::H_NORM2_MIN;
+    use super::AdaptiveLaw;
+
+    fn ctx(axis: Axis) -> AxisContext {
+        AxisContext {
+            axis,
+            dt: 1e-3,
+            nominal_gain: 1.0 / 1.2,
+            gravity: if axis == Axis::Z { 9.8 } else { 0.0 },
+        }
+    }
+
+    /// A 64-bit LCG (Knuth's MMIX constants): reproducible pseudo-random numbers in [−1, 1).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    /// FNV-1a over the bits of every control, gain and weight of a 20 s run on a double
+    /// integrator with a wrong mass, a disturbance, measurement noise and, from 12 s on, hostile
+    /// measurement jumps (errors up to 1e6 m): the record of the law's trajectory.
+    pub(super) fn trajectory_hash(p: &EsoRbfParams, axis: Axis) -> u64 {
+        let c = ctx(axis);
+        let mut law = EsoRbf::new(p, &c).unwrap();
+        let mut rng = Lcg(12345 + axis.index() as u64);
+        let (mut x, mut v, dt) = (0.0f64, 0.0f64, 1e-3);
+        let reference = |t: f64| AxisReference {
+            pos: 1.0 + (0.5 * t).sin(),
+            vel: 0.5 * (0.5 * t).cos(),
+            acc: -0.25 * (0.5 * t).sin(),
+        };
+        law.reset(x, &reference(0.0));
+        let mut hash = 0xcbf2_9ce4_8422_2325u64;
+        let mut mix = |b: u64| {
+            for k in 0..8 {
+                hash ^= (b >> (8 * k)) & 0xff;
+                hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        };
+        for k in 0..20_000i32 {
+            let t = f64::from(k) * dt;
+            let mut y = x + 2e-3 * rng.next();
+            if k >= 12_000 && k % 97 < 5 {
+                y += 10f64.powi(k % 7) * rng.next();
+            }
+            let u = law.update(y, &reference(t));
+            let ua = u.clamp(-40.0, 40.0);
+            law.applied(ua);
+            let e = law.estimates();
+            mix(u.to_bits());
+            mix(e.gain.to_bits());
+            for w in law.weights() {
+                mix(w.to_bits());
+            }
+            let a = ua / 1.5 - c.gravity + 2.0 * (1.3 * t).sin() + 0.5 * rng.next();
+            x += v * dt + 0.5 * a * dt * dt;
+            v += a * dt;
+        }
+        hash
+    }
+
+    /// Recorded with the code before `adaptive_law` existed (commit 098f2f3): the paper's law
+    /// must reproduce those trajectories bit for bit, for both discretisations and all axes.
+    #[test]
+    fn paper_law_reproduces_the_recorded_trajectories() {
+        let mut got = Vec::new();
+        for adaptation in Adaptation::ALL {
+            for gamma in [1000.0, 100.0] {
+                for axis in [Axis::X, Axis::Z] {
+                    let p = EsoRbfParams {
+                        adaptation,
+                        gamma,
+                        ..Default::default()
+                    };
+                    got.push(trajectory_hash(&p, axis));
+                }
+            }
+        }
+        println!("recorded trajectory hashes: {got:#018x?}");
+        assert_eq!(got, RECORDED);
+    }
+
+    const RECORDED: [u64; 8] = [
+        0x6db7_ad13_8ae0_82d0,
+        0x5954_94ad_9839_5955,
+        0xa349_9f6b_2e20_f119,
+        0x6ff5_4a6b_62da_8b4c,
+        0xaf21_c055_7093_4c84,
+        0x58be_d7ec_5d2c_a767,
+        0xf138_4181_77c5_12ea,
+        0xfbd1_5bb0_fd08_d987,
+    ];
+
+    /// Every law, with and without the weight projection, on long hostile sequences
+    /// (pseudo-random references and measurements from 1e-3 to 1e7 m, reference jumps, NaN-free
+    /// but absurd): Ĝ stays in [g_hat_min, g_hat_max], u and the weights stay finite, ‖Ŵ‖ stays
+    /// bounded, and with the projection the weights never leave the ball ‖Ŵ − Ŵ0‖ ≤ M.
+    #[test]
+    fn every_law_keeps_the_gain_bounded_under_hostile_inputs() {
+        for law_kind in AdaptiveLaw::ALL {
+            for weight_projection in [false, true] {
+                for adaptation in Adaptation::ALL {
+                    for axis in [Axis::X, Axis::Z] {
+                        let p = EsoRbfParams {
+                            adaptive_law: law_kind,
+                            weight_projection,
+                            adaptation,
+                            ..Default::default()
+                        };
+                        let mut law = EsoRbf::new(&p, &ctx(axis)).unwrap();
+                        law.reset(0.0, &AxisReference::default());
+                        let w0 = law.initial_weights().to_vec();
+                        let mut rng = Lcg(7 + axis.index() as u64);
+                        let mut worst_ball = 0.0f64;
+                        for k in 0..60_000u64 {
+                            let mag = 10f64.powi((k % 11) as i32 - 3);
+                            let r = AxisReference {
+                                pos: mag * rng.next(),
+                                vel: mag * rng.next(),
+                                acc: 20.0 * rng.next(),
+                            };
+                            let y = if k % 5 == 0 {
+                                mag * rng.next()
+                            } else {
+                                rng.next()
+                            };
+                            let u = law.update(y, &r);
+                            assert!(u.is_finite(), "{law_kind:?} sample {k}: u = {u}");
+                            let e = law.estimates();
+                            assert!(
+                                e.gain >= p.g_hat_min && e.gain <= p.g_hat_max,
+                                "{law_kind:?} {adaptation:?} sample {k}: Ĝ = {}",
+                                e.gain
+                            );
+                            let bound = 2.0 * p.weight_norm_max + p.g_hat_max / H_NORM2_MIN.sqrt();
+                            assert!(e.weight_norm.is_finite() && e.weight_norm <= bound);
+                            let d: f64 = law
+                                .weights()
+                                .iter()
+                                .zip(&w0)
+                                .map(|(a, b)| (a - b) * (a - b))
+                                .sum::<f64>()
+                                .sqrt();
+                            if weight_projection {
+                                assert!(
+                                    d <= p.weight_projection_radius * (1.0 + 1e-12),
+                                    "{law_kind:?} sample {k}: ‖Ŵ − Ŵ0‖ = {d}"
+                                );
+                            }
+                            worst_ball = worst_ball.max(d);
+                            law.applied(u.clamp(-30.0, 30.0));
+                        }
+                        if weight_projection {
+                            // The projection was active (the set is reached, not avoided).
+                            assert!(
+                                worst_ball > 0.999 * p.weight_projection_radius,
+                                "{law_kind:?}: {worst_ball}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The robust laws really differ from the paper's on the recorded run, and with γ = 0 every
+    /// law is the frozen network (the same controls bit for bit).
+    #[test]
+    fn laws_differ_with_adaptation_and_agree_without() {
+        let hash = |adaptive_law, weight_projection, gamma| {
+            let p = EsoRbfParams {
+                adaptive_law,
+                weight_projection,
+                gamma,
+                ..Default::default()
+            };
+            trajectory_hash(&p, Axis::Z)
+        };
+        let paper = hash(AdaptiveLaw::Paper, false, 1000.0);
+        for l in AdaptiveLaw::ALL {
+            for wp in [false, true] {
+                if (l, wp) != (AdaptiveLaw::Paper, false) {
+                    assert_ne!(hash(l, wp, 1000.0), paper, "{l:?} {wp}");
+                }
+                assert_eq!(
+                    hash(l, wp, 0.0),
+                    hash(AdaptiveLaw::Paper, false, 0.0),
+                    "{l:?} {wp}"
+                );
+            }
+        }
+    }
+
+    /// Each law tracks on a double integrator 30 % heavier than nominal with a disturbance
+    /// (the test of eso_rbf.rs, every law and the projection).
+    #[test]
+    fn every_law_tracks_with_a_wrong_mass() {
+        for adaptive_law in AdaptiveLaw::ALL {
+            for weight_projection in [false, true] {
+                let p = EsoRbfParams {
+                    adaptive_law,
+                    weight_projection,
+                    ..Default::default()
+                };
+                let mut law = EsoRbf::new(&p, &ctx(Axis::Z)).unwrap();
+                let (mut x, mut v, dt) = (0.0f64, 0.0f64, 1e-3);
+                let reference = |t: f64| AxisReference {
+                    pos: 1.0 + (0.5 * t).sin(),
+                    vel: 0.5 * (0.5 * t).cos(),
+                    acc: -0.25 * (0.5 * t).sin(),
+                };
+                law.reset(x, &reference(0.0));
+                let mut max_late = 0.0f64;
+                for k in 0..30_000 {
+                    let t = k as f64 * dt;
+                    let r = reference(t);
+                    let u = law.update(x, &r).clamp(0.0, 30.0);
+                    law.applied(u);
+                    let a = u / 1.56 - 9.8 + (0.7 * t).cos() + 0.5;
+                    x += v * dt + 0.5 * a * dt * dt;
+                    v += a * dt;
+                    if t > 10.0 {
+                        max_late = max_late.max((r.pos - x).abs());
+                    }
+                }
+                println!("{adaptive_law:?}, projection {weight_projection}: max |e| after 10 s = {max_late:.4} m");
+                assert!(
+                    max_late < 0.02,
+                    "{adaptive_law:?} {weight_projection}: {max_late}"
+                );
+            }
+        }
+    }
+
+    /// Saving the state mid-run and loading it into a freshly built law continues bit for bit
+    /// (the robust laws add no state: Ŵ0 is derived from the parameters).
+    #[test]
+    fn state_round_trip_continues_bit_for_bit() {
+        use fmi2::persist::{Persist, StateReader, StateWriter};
+        let p = EsoRbfParams {
+            adaptive_law: AdaptiveLaw::EModification,
+            weight_projection: true,
+            ..Default::default()
+        };
+        let c = ctx(Axis::Z);
+        let mut a = EsoRbf::new(&p, &c).unwrap();
+        let r = |k: usize| AxisReference {
+            pos: (k as f64 * 1e-3).sin(),
+            vel: (k as f64 * 1e-3).cos(),
+            acc: 0.0,
+        };
+        a.reset(0.0, &r(0));
+        for k in 0..3000 {
+            let u = a.update(0.3 * (k as f64 * 7e-3).sin(), &r(k));
+            a.applied(u.clamp(0.0, 30.0));
+        }
+        let mut w = StateWriter::new();
+        a.save(&mut w);
+        let bytes = w.into_bytes();
+        let mut b = EsoRbf::new(&p, &c).unwrap();
+        b.load(&mut StateReader::new(&bytes)).unwrap();
+        for k in 3000..6000 {
+            let y = 0.3 * (k as f64 * 7e-3).sin();
+            let (ua, ub) = (a.update(y, &r(k)), b.update(y, &r(k)));
+            assert_eq!(ua.to_bits(), ub.to_bits(), "sample {k}");
+            a.applied(ua.clamp(0.0, 30.0));
+            b.applied(ub.clamp(0.0, 30.0));
+        }
+        assert_eq!(a.weights(), b.weights());
+    }
+
+    #[test]
+    fn validation_of_the_new_parameters() {
+        let d = EsoRbfParams::default();
+        for (p, msg) in [
+            (
+                EsoRbfParams {
+                    e_modification_nu: -1.0,
+                    ..d
+                },
+                "e_modification_nu = -1",
+            ),
+            (
+                EsoRbfParams {
+                    normalization_force: 0.0,
+                    ..d
+                },
+                "normalization_force = 0",
+            ),
+            (
+                EsoRbfParams {
+                    weight_projection_radius: 0.0,
+                    ..d
+                },
+                "weight_projection_radius = 0",
+            ),
+            (
+                EsoRbfParams {
+                    normalization_force: f64::NAN,
+                    ..d
+                },
+                "normalization_force = NaN",
+            ),
+        ] {
+            let e = p.validate().unwrap_err();
+            assert!(e.contains(msg), "{e}");
+        }
+        for l in AdaptiveLaw::ALL {
+            assert_eq!(AdaptiveLaw::from_index(l.index()), Some(l));
+            assert_eq!(AdaptiveLaw::from_name(l.name()), Some(l));
+        }
+        assert_eq!(AdaptiveLaw::from_index(4), None);
+        assert_eq!(AdaptiveLaw::default(), AdaptiveLaw::Paper);
+    }
+}

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{f9657d9f-6c68-a037-a369-11b6078e4162}"
+  guid="{629c6a4d-05e2-e5e6-abd2-a8c7441325c3}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   version="0.1.0"
@@ -528,8 +528,8 @@
       <Real unit="N" min="0.0" max="1000000.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 107 -->
-    <ScalarVariable name="weight_projection_radius" valueReference="162" description="eso_rbf: radius of the ball |W - W0| &lt;= M of the weight projection (0.12: G-hat within about +-0.3/m of its initial map)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/kg" min="0.0" max="1000.0" start="0.12"/>
+    <ScalarVariable name="weight_projection_radius" valueReference="162" description="eso_rbf: radius M of the ball |W - W0| &lt;= M of the weight projection (weight_projection = true); |G-hat - W0&apos;h| &lt;= M |h|." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/kg" min="0.0" max="1000.0" start="0.25"/>
     </ScalarVariable>
     <!-- index 108 -->
     <ScalarVariable name="algorithm" valueReference="0" description="The position-control law." causality="parameter" variability="fixed" initial="exact">

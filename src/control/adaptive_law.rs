@@ -44,10 +44,81 @@
 //! `S = {Ŵ : ‖Ŵ − Ŵ0‖ ≤ M}`, whose Euclidean projection is the radial one
 //! `Ŵ ← Ŵ0 + M·(Ŵ − Ŵ0)/‖Ŵ − Ŵ0‖` whenever `‖Ŵ − Ŵ0‖ > M`. It is applied last, so the
 //! weights are always in `S`; on `S`, `|Ĝ − Ŵ0ᵀh| ≤ M‖h‖ ≤ M·√n` (every `h_j ≤ 1`; in flight
-//! `‖h‖ ∈ [1.8, 2.12]` for the default network, so `M = 0.12` 1/kg keeps `Ĝ` within about
-//! ±0.3·G_nom of `Ŵ0ᵀh`). The clamp of `Ĝ` remains. The projection is combinable with every law;
+//! `‖h‖ ∈ [1.8, 2.12]` for the default network, so the default `M = 0.25` 1/kg keeps `Ĝ` within
+//! about ±0.6·G_nom of `Ŵ0ᵀh`, `M = 0.12` within ±0.3·G_nom). The clamp of `Ĝ` remains. The projection is combinable with every law;
 //! it bounds the whole weight vector in parameter space, unlike the clamp of `Ĝ`, which only
 //! bounds the current output along the current `h` and lets the orthogonal components drift.
+
+//!
+//! # Parameters (the same on all three axes; `gamma` is the shared γ of eq. 22)
+//!
+//! | parameter | unit | default | range | used by |
+//! |---|---|---|---|---|
+//! | `adaptive_law` | – | `paper` | `paper`, `e_modification`, `normalized` | – |
+//! | `e_modification_nu` | N·kg (declared without unit, like `gamma`) | 100 | ≥ 0 | `e_modification` |
+//! | `normalization_force` | N | 1 | > 0 (declared ≤ 1e6) | `normalized` |
+//! | `weight_projection` | Boolean | false | – | every law |
+//! | `weight_projection_radius` | 1/kg | 0.25 | > 0 (declared ≤ 1000) | `weight_projection` |
+//!
+//! # Measured: the high-gain finding, and how the defaults were chosen
+//!
+//! **Why γ = 1000 misbehaves.** Linearised about a trim `u`, eq. (22) and (21) give
+//! `δu̇ = γ‖h‖²u²/Ĝ · s`: through the plant gain `b0` the weight loop closes a third-order loop
+//! `δë' ≈ −K(Ξ12 e + Ξ22 ė)`, `K = γ‖h‖²u²b0/Ĝ`, whose crossover is
+//! `ω_a ≈ |u|·‖h‖·√(γΞ22·b0/Ĝ)`. It grows with `|u|`: on z at hover (`u = mg = 11.8 N`,
+//! `‖h‖ = 2.12`, `Ξ22 = 0.075`) `ω_a = 216 rad/s = 34 Hz` for γ = 1000 (11 Hz for γ = 100),
+//! on x and y `18 rad/s ≈ 2.9 Hz` per newton of `|u|` (γ = 1000). 34 Hz is ten times the ESO
+//! bandwidth (3.2 Hz) and far above the 20 ms rotor lag of the realistic plant (77° of phase at
+//! 34 Hz). On the ideal plant this high-gain loop acts as extra fast feedback and *helps* Case 1
+//! (z RMSE 0.0106 m against 0.0383 m with the network frozen); with the rotor lag it limit-cycles
+//! between the `Ĝ` bounds. The normalisation divides `K` by `m² = 1 + ‖h‖²u²/ū²`, so
+//! `ω_a → ū·√(γΞ22) = 8.7 rad/s = 1.4 Hz` on z for `ū = 1 N` (x and y unchanged while
+//! `|u|‖h‖ ≪ ū`); the e-modification does not move the crossover but adds the weight-error
+//! decay rate `γν|s|` (200 1/s at `|s| = 0.002 m·s`), i.e. damping that grows with the error;
+//! the weight projection changes neither, it only bounds the weight excursion in parameter space
+//! (with `M = 0.25` it is rarely reached before the `Ĝ` clamp).
+//!
+//! **Rule, written before the measurements.** E = sum over the axes of the experiment's mean |e|
+//! after the onset (t ≥ 10 s); C1 = sum of the Case 1 (ideal) RMSE, whole run. Each law's own
+//! parameter from the grids ν ∈ {10, 100, 1000}, ū ∈ {0.3, 1, 3} N, M ∈ {0.06, 0.12, 0.25} 1/kg
+//! (seed 1): lowest E with C1 ≤ 1.10 × the paper's; if none qualifies, the pilot's value. The
+//! default law among {paper, e_modification, normalized} × {projection off, on} and the paper's
+//! law with γ = 100, `Ĝ ∈ [0.7, 1.3]/m`: lowest median E over seeds 1–5 with median C1 no worse
+//! than the paper's and no lost flight; if none qualifies, `paper` stays the default.
+//!
+//! Tuning (seed 1; E in m, C1 relative to the paper's 0.1741 m): ν = 10: E 0.285, 1.01×;
+//! **ν = 100: 0.0133, 1.08×**; ν = 1000: 0.0098, 1.40×. ū = 0.3 N: 0.0170, 1.18×; ū = 1 N:
+//! 0.0135, 1.36×; ū = 3 N: 0.267, 1.16× (none qualifies: **ū = 1 N**, the pilot's). M = 0.06:
+//! 0.0102, 1.25×; M = 0.12: 0.0259, 1.12×; **M = 0.25: 0.381, 1.01×** — the radius trades the
+//! experiment against Case 1 monotonically; no radius helps both.
+//!
+//! Medians over seeds 1–5 (`scripts/fly run SCENARIO --algorithms eso_rbf --seed N --set
+//! controller.adaptive_law=…`; “bound” = share of the samples after the onset with `Ĝ` on
+//! `g_hat_min` or `g_hat_max`, x/y/z; Δu1 = std of the per-sample difference of u1, N;
+//! realistic Case 1 = `--set plant.rotor_model=first_order --set plant.measurement_noise=true`):
+//!
+//! | law | experiment mean abs e, m | bound % | Δu1 | Case 1 RMSE, m | bound % | Δu1 | realistic Case 1 RMSE, m | bound % | Δu1 |
+//! |---|---|---|---|---|---|---|---|---|---|
+//! | paper | 0.2210 / 0.0709 / 0.0135 | 82/70/13 | 5.84 | 0.0858 / 0.1232 / 0.0106 | 85/85/7 | 3.03 | 0.428 / 0.500 / 0.225 | 91/93/62 | 4.10 |
+//! | e_modification, ν = 100 | 0.0089 / 0.0038 / 0.0009 | 0/0/0 | 4.01 | 0.0860 / 0.1239 / 0.0201 | 34/37/1 | 2.21 | 0.426 / 0.606 / 0.249 | 55/60/20 | 2.98 |
+//! | normalized, ū = 1 N | 0.0044 / 0.0053 / 0.0030 | 0/55/0 | 0.13 | 0.1030 / 0.1431 / 0.0495 | 77/71/2 | 0.61 | 0.415 / 0.556 / 0.329 | 73/74/34 | 0.65 |
+//! | paper + projection, M = 0.25 | 0.2513 / 0.0688 / 0.0152 | 80/66/4 | 5.53 | 0.0868 / 0.1231 / 0.0125 | 81/81/1 | 3.18 | 0.529 / 0.571 / 0.225 | 81/83/29 | 3.91 |
+//! | e_modification + projection | 0.0089 / 0.0038 / 0.0009 | 0/0/0 | 4.01 | 0.0860 / 0.1239 / 0.0201 | 34/37/1 | 2.21 | 0.476 / 0.628 / 0.211 | 56/62/20 | 3.04 |
+//! | normalized + projection | 0.0041 / 0.0053 / 0.0030 | 0/56/0 | 0.13 | 0.1006 / 0.1419 / 0.0426 | 78/71/0 | 0.61 | 0.371 / 0.586 / 0.312 | 73/72/21 | 0.66 |
+//! | paper, γ = 100, Ĝ ∈ [0.7, 1.3]/m | 0.0047 / 0.0048 / 0.0008 | 12/64/0 | 0.96 | 0.0919 / 0.1307 / 0.0275 | 85/82/56 | 1.29 | 0.398 / 0.666 / 0.254 | 88/89/81 | 1.15 |
+//! | paper, γ = 0 (frozen) | 0.0046 / 0.0038 / 0.0023 | 0/0/0 | 0.12 | 0.1064 / 0.1459 / 0.0383 | 0/0/0 | 0.43 | 0.485 / 0.594 / 0.312 | 0/0/0 | 0.54 |
+//! | ladrc (reference) | 0.0066 / 0.0051 / 0.0031 | – | 0.10 | 0.0877 / 0.1289 / 0.0463 | – | 0.35 | 0.404 / 0.462 / 0.307 | – | 0.41 |
+//!
+//! Median E / C1 (m): paper 0.299 / 0.223; e_modification 0.0135 / 0.242 (1.08×); normalized
+//! 0.0131 / 0.289 (1.29×); paper + projection 0.308 / 0.227 (1.02×); e_modification +
+//! projection 0.0135 / 0.242; normalized + projection 0.0128 / 0.276 (1.24×); γ = 100 with
+//! tight bounds 0.0105 / 0.256 (1.15×); γ = 0 0.0109 / 0.301 (1.35×). Every robust law cuts the
+//! experiment error by a factor 20–30 and every one of them raises Case 1 (the high-gain loop
+//! was what made the paper's law good there), so by the rule **`paper` stays the default**
+//! (no table of the README changes). The realistic Case 1 (rotor lag, noise, ±5 m/s² wind) is
+//! at the edge of the vehicle's authority for every eso_rbf variant: at least one of the five
+//! seeds ends "lost" (error above 2 m in the last tenth of the run) for every variant except paper + projection,
+//! including the frozen network; ladrc lost none.
 
 use super::rbf::RbfNetwork;
 

@@ -76,6 +76,33 @@
 //! wanders (on x and y it spends 30–50 % of the time on a bound with γ = 1000, ~5 % with
 //! γ = 100) and on z its small oscillations about `b0` modulate `u1`. The figures are printed by
 //! `closed_loop/tests/controller.rs`'s `explicit_vs_semi_implicit_u1_std_and_time_on_bounds` test.
+//!
+//! # Robust weight updates (issue 13)
+//!
+//! `adaptive_law` selects eq. (22) (`paper`, the default) or a robust version, `e_modification`
+//! or `normalized`; `weight_projection` adds a projection of the weights onto the ball
+//! `‖Ŵ − Ŵ0‖ ≤ weight_projection_radius`, combinable with each. The equations as implemented,
+//! their sources, the parameters and the measurements behind the defaults are in
+//! [`super::adaptive_law`]. With `adaptive_law = paper` and `weight_projection = false` every
+//! result is bit for bit the one from before the options existed (recorded trajectories in
+//! `adaptive_law.rs`'s tests; `scripts/reproduce` CSV files compared byte for byte).
+//!
+//! # The literal paper configuration
+//!
+//! The paper's law as printed is `adaptive_law = paper`, `adaptation = explicit` (forward Euler),
+//! `gamma = 1000`, with the other defaults (ω_o 20, kp 5, kd 8, 5 nodes on the diagonal, span 1,
+//! width 3); the only additions are the clamp of `Ĝ` (errata item 9, without which `Ĝ` crosses
+//! zero) and the weight-norm cap (never active in flight):
+//!
+//! ```text
+//! scripts/fly run experiment --algorithms eso_rbf --set controller.adaptive_law=paper \
+//!     --set controller.adaptation=explicit --set controller.gamma=1000
+//! ```
+//!
+//! Measured (seed 1): experiment mean |e| 0.244 / 0.033 / 0.014 m, `Ĝ` on a bound 40 / 33 / 6 %
+//! of the samples after the onset, std of the per-sample u1 difference 9.95 N; Case 1 RMSE
+//! 0.0734 / 0.0909 / 0.0109 m. The project's default differs only by `adaptation =
+//! semi_implicit` (errata item 10).
 
 use super::adaptive_law::{self, AdaptiveLaw};
 use super::eso::Eso;
@@ -138,8 +165,10 @@ fmi2::block! {
         /// Project the weights onto the ball `‖Ŵ − Ŵ0‖ ≤ weight_projection_radius` after every
         /// update (Ioannou & Sun 1996, parameter projection; any `adaptive_law`). Default false.
         pub weight_projection: bool = 20 => Variable::boolean(P, false, "eso_rbf: project the weights onto the ball |W - W0| <= weight_projection_radius after every update (Ioannou & Sun 1996), with any adaptive_law."),
-        /// Radius M of the weight ball, 1/kg (`weight_projection = true`). Default 0.12.
-        pub weight_projection_radius: f64 = 162 => Variable::real(P, 0.12, "1/kg", "eso_rbf: radius of the ball |W - W0| <= M of the weight projection (0.12: G-hat within about +-0.3/m of its initial map).").min(0.0).max(1000.0),
+        /// Radius M of the weight ball, 1/kg (`weight_projection = true`). Default 0.25 (chosen
+        /// by the rule of [`super::adaptive_law`]: the largest experiment gain among the radii
+        /// that keep Case 1 within 10 % of the paper's law).
+        pub weight_projection_radius: f64 = 162 => Variable::real(P, 0.25, "1/kg", "eso_rbf: radius M of the ball |W - W0| <= M of the weight projection (weight_projection = true); |G-hat - W0'h| <= M |h|.").min(0.0).max(1000.0),
         /// Start the ESO's velocity at the reference velocity (true) or at zero (false, default:
         /// the paper's simulations and its flight start from rest).
         pub start_at_reference_velocity: bool = 0 => Variable::boolean(P, false, "eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)."),

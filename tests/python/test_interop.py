@@ -226,8 +226,10 @@ def retyped(tmp_path_factory, controller_fmu, plant_fmu):
     """(controller, plant): copies with their Enumerations declared as Integer."""
     d = tmp_path_factory.mktemp("retyped")
     c, p = str(d / "QuadrotorController.fmu"), str(d / "QuadrotorPlant.fmu")
-    assert enumerations_as_integers(controller_fmu, c) == ["algorithm", "trajectory", "adaptation"]
-    assert enumerations_as_integers(plant_fmu, p) == ["payload_model", "wind_model", "rotor_model"]
+    for src, dst in ((controller_fmu, c), (plant_fmu, p)):
+        enums = [v.name for v in fmpy.read_model_description(src).modelVariables if v.type == "Enumeration"]
+        assert enums, src
+        assert sorted(enumerations_as_integers(src, dst)) == sorted(enums)
     return c, p
 
 

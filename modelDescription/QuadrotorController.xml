@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{3f8d648c-c13a-1642-b2e9-a9f9aed10571}"
+  guid="{258822a7-8916-fef9-16d7-88f8cadfa472}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   version="0.1.0"
@@ -56,6 +56,9 @@
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
     </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+    </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
     </Unit>
@@ -83,6 +86,12 @@
       <Enumeration>
         <Item name="explicit" value="1" description="The paper&apos;s: control with the current weights, then a forward-Euler update (a ~30 Hz limit cycle in z at gamma = 1000)."/>
         <Item name="semi_implicit" value="2" description="Update the weights first, then control with the new weights."/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="InnerLoop" description="The attitude loop and rotor allocation behind the position law.">
+      <Enumeration>
+        <Item name="paper_pd" value="1" description="Feedback-linearising PD on the angles (att_omega, att_zeta), u2..u4 unlimited by the rotors (the earlier releases)."/>
+        <Item name="cascaded" value="2" description="Cascaded angle -&gt; rate loop (PX4, Brescianini 2013) designed for the rotor lag, prioritised desaturating mixer into the rotor envelope."/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -513,43 +522,87 @@
       <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
     </ScalarVariable>
     <!-- index 105 -->
+    <ScalarVariable name="rotor_thrust_min" valueReference="120" description="Minimum thrust of one rotor (inner_loop = cascaded; the plant&apos;s default)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 106 -->
+    <ScalarVariable name="rotor_thrust_max" valueReference="121" description="Maximum thrust of one rotor (inner_loop = cascaded; the plant&apos;s default)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0.0" start="8.0"/>
+    </ScalarVariable>
+    <!-- index 107 -->
+    <ScalarVariable name="rotor_yaw_coefficient" valueReference="122" description="Rotor yaw-torque coefficient: u4 = k (f1 - f2 + f3 - f4) (the plant&apos;s default)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="1e-9" start="0.016"/>
+    </ScalarVariable>
+    <!-- index 108 -->
+    <ScalarVariable name="motor_time_constant" valueReference="123" description="Rotor time constant the rate loop compensates (inner_loop = cascaded; the plant&apos;s default)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.0" max="1.0" start="0.02"/>
+    </ScalarVariable>
+    <!-- index 109 -->
+    <ScalarVariable name="rate_crossover" valueReference="124" description="Rate-loop crossover frequency (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="1000.0" start="30.0"/>
+    </ScalarVariable>
+    <!-- index 110 -->
+    <ScalarVariable name="rate_integral_omega" valueReference="125" description="Rate-loop integral corner: K_i = K_r omega_i (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="1000.0" start="3.0"/>
+    </ScalarVariable>
+    <!-- index 111 -->
+    <ScalarVariable name="angle_gain" valueReference="126" description="Angle-loop gain: rate set-point per angle error (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0.0" max="1000.0" start="7.5"/>
+    </ScalarVariable>
+    <!-- index 112 -->
+    <ScalarVariable name="max_tilt_rate" valueReference="127" description="Limit of the roll and pitch rate set-points (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="100.0" start="4.0"/>
+    </ScalarVariable>
+    <!-- index 113 -->
+    <ScalarVariable name="rate_integral_max" valueReference="128" description="Bound of the rate integrator&apos;s angular-acceleration output (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s2" min="0.0" start="20.0"/>
+    </ScalarVariable>
+    <!-- index 114 -->
     <ScalarVariable name="algorithm" valueReference="0" description="The position-control law." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Algorithm" start="1"/>
     </ScalarVariable>
-    <!-- index 106 -->
+    <!-- index 115 -->
     <ScalarVariable name="trajectory" valueReference="1" description="The reference." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Trajectory" start="2"/>
     </ScalarVariable>
-    <!-- index 107 -->
+    <!-- index 116 -->
     <ScalarVariable name="adaptation" valueReference="2" description="eso_rbf: discretisation of the weight update (22); semi_implicit by default (see the documentation for the measured figures)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Adaptation" start="2"/>
     </ScalarVariable>
-    <!-- index 108 -->
+    <!-- index 117 -->
     <ScalarVariable name="rbf_nodes" valueReference="3" description="eso_rbf: number of Gaussian nodes (eq. 20)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="64" start="5"/>
     </ScalarVariable>
-    <!-- index 109 -->
+    <!-- index 118 -->
     <ScalarVariable name="mftsmc_filter_order" valueReference="4" description="mftsmc: order of the low-pass filter on the estimate of F (1 or 2)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <!-- index 110 -->
+    <!-- index 119 -->
     <ScalarVariable name="adfoc_memory_length" valueReference="5" description="adfoc: Gruenwald-Letnikov memory in samples (5000 = 5 s at 1 kHz)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="1000000" start="5000"/>
     </ScalarVariable>
-    <!-- index 111 -->
+    <!-- index 120 -->
+    <ScalarVariable name="inner_loop" valueReference="10" description="The attitude loop and rotor allocation: paper_pd (feedback-linearising PD, unlimited u2..u4) or cascaded (angle -&gt; rate loop, prioritised mixer into the rotor envelope)." causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="InnerLoop" start="1"/>
+    </ScalarVariable>
+    <!-- index 121 -->
     <ScalarVariable name="start_at_reference_velocity" valueReference="0" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 112 -->
+    <!-- index 122 -->
     <ScalarVariable name="ladrc_use_paper_gains" valueReference="1" description="ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 113 -->
+    <!-- index 123 -->
     <ScalarVariable name="ladrc_start_at_reference_velocity" valueReference="2" description="ladrc: start the ESO velocity at the reference velocity." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 114 -->
+    <!-- index 124 -->
     <ScalarVariable name="adfoc_steady_history" valueReference="3" description="adfoc: fill the fractional memory with the initial error at reset." causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 125 -->
+    <ScalarVariable name="airmode" valueReference="10" description="Airmode: at low thrust the collective rises so roll/pitch are kept; off: only lowered at high thrust, roll/pitch scaled at low thrust (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
   </ModelVariables>

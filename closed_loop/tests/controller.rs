@@ -628,3 +628,50 @@ fn timing_per_sample() {
         assert!(ns < 1000.0, "{ns} ns per sample");
     }
 }
+
+/// `inner_loop = cascaded` behind three laws on Case 1 with the paper's payload signals: every
+/// commanded u1..u4 unmixes (the plant's own map) into rotor thrusts inside 0–8 N, and the
+/// tracking stays bounded (0.5 m; 1 m, half the lost threshold, for pid).
+#[test]
+fn cascaded_inner_loop_keeps_every_rotor_in_the_envelope() {
+    use quadrotor_controller::control::cascade::InnerLoop;
+    use quadrotor_plant::physics::rotors::unmix;
+    for alg in [Algorithm::EsoRbf, Algorithm::Ladrc, Algorithm::Pid] {
+        let p = ControllerParams {
+            inner_loop: InnerLoop::Cascaded,
+            ..Default::default()
+        };
+        let laws = build_laws(alg, &AlgorithmParams::default(), &p).unwrap();
+        let mut c = Controller::new(p, laws).unwrap();
+        let mut v = Vehicle::new(
+            Disturbance::payload(PayloadModel::PaperCase1, 10.0),
+            [0.0; 3],
+        );
+        c.reset(&v.measure(), 0.0);
+        let ext = ExternalReference::default();
+        let (dt, mut max_e, mut at_limit) = (p.dt, 0.0f64, 0usize);
+        let n = 30_000;
+        for k in 0..n {
+            let t = k as f64 * dt;
+            let o = *c.sample(t, &v.measure(), &ext);
+            let f = unmix(&[o.u1, o.u2, o.u3, o.u4], p.rotor.rotor_yaw_coefficient);
+            assert!(
+                f.iter().all(|f| (-1e-9..=8.0 + 1e-9).contains(f)),
+                "{alg:?} t = {t}: rotor thrusts {f:?}"
+            );
+            at_limit += usize::from(f.iter().any(|f| *f < 1e-9 || *f > 8.0 - 1e-9));
+            if t >= 10.0 {
+                max_e = max_e.max(o.e_x.abs()).max(o.e_y.abs()).max(o.e_z.abs());
+            }
+            v.step(&o, t, dt);
+        }
+        println!(
+            "{alg:?} cascaded, case1 payload from 10 s: max |e| after 10 s {max_e:.4} m, a rotor at a limit in {:.2} % of the samples, mixer cut {} samples",
+            100.0 * at_limit as f64 / n as f64,
+            c.mixer_limited_samples()
+        );
+        // pid has no disturbance estimate (0.6 m with either inner loop on this run).
+        let bound = if alg == Algorithm::Pid { 1.0 } else { 0.5 };
+        assert!(max_e < bound, "{alg:?}: {max_e}");
+    }
+}

@@ -18,6 +18,12 @@
 //! 6. The attitude loop ([`AttitudeController`]) gives `u2`, `u3` (N) and `u4` (N·m), eq. (1)'s
 //!    units (errata item 12).
 //!
+//! With `inner_loop = cascaded` steps 4–6 become: command filters → the cascaded angle → rate
+//! loop ([`CascadedAttitude`]) → the prioritised mixer into the rotor envelope → the outputs
+//! `u1..u4` are the mix of the desaturated rotor thrusts, and step 4 uses the thrust *after* the
+//! mixer, `mix.u[0]·b3(φ, θ, ψ)` with the measured attitude, so no law integrates a force the
+//! rotors did not give. `inner_loop = paper_pd` (the default) is exactly the sequence above.
+//!
 //! The laws are `Box<dyn AxisLaw>` so every algorithm of the comparison plugs in unchanged;
 //! [`build_laws`](super::algorithms::build_laws) builds the laws of any algorithm.
 //!
@@ -28,6 +34,7 @@
 
 use super::allocation::{allocate, applied_forces, Allocation};
 use super::attitude::{wrap_pi, AttitudeCommand, AttitudeController};
+use super::cascade::{CascadedAttitude, InnerLoop};
 use super::command_filter::CommandFilter;
 use super::law::AxisLaw;
 use super::trajectory::ReferencePoint;
@@ -53,12 +60,15 @@ pub struct Controller {
     laws: [Box<dyn AxisLaw>; 3],
     filters: [CommandFilter; 3],
     attitude: AttitudeController,
+    cascade: CascadedAttitude,
     out: ControllerOutput,
     alloc: Allocation,
     initialized: bool,
     samples: u64,
     tilt_limited_samples: u64,
     thrust_limited_samples: u64,
+    /// Samples in which the mixer cut roll/pitch, thrust or yaw (cascaded only).
+    mixer_limited_samples: u64,
 }
 
 impl Controller {
@@ -70,6 +80,12 @@ impl Controller {
         Ok(Controller {
             filters: [f(), f(), f()],
             attitude: AttitudeController::new(params.attitude),
+            cascade: CascadedAttitude::new(
+                params.attitude,
+                params.rotor,
+                params.cascade,
+                params.dt,
+            ),
             out: ControllerOutput::hover_trim(&params),
             alloc: Allocation::default(),
             laws,
@@ -78,6 +94,7 @@ impl Controller {
             samples: 0,
             tilt_limited_samples: 0,
             thrust_limited_samples: 0,
+            mixer_limited_samples: 0,
         })
     }
 
@@ -102,6 +119,11 @@ impl Controller {
             self.tilt_limited_samples,
             self.thrust_limited_samples,
         )
+    }
+
+    /// Samples since reset in which the cascaded loop's mixer had to cut a demand.
+    pub fn mixer_limited_samples(&self) -> u64 {
+        self.mixer_limited_samples
     }
 
     pub fn laws(&self) -> &[Box<dyn AxisLaw>; 3] {
@@ -156,6 +178,8 @@ impl Controller {
         self.samples = 0;
         self.tilt_limited_samples = 0;
         self.thrust_limited_samples = 0;
+        self.mixer_limited_samples = 0;
+        self.cascade.reset();
     }
 
     /// A notice one of the laws wants logged (e.g. the first projection of Ĝ), or `None`.
@@ -186,9 +210,11 @@ impl Controller {
             f[i] = self.laws[i].update(pos[i], &r.axes[i]);
         }
         let a = allocate(f, r.psi, &self.p.allocation);
-        let applied = applied_forces(a.u1, meas.phi, meas.theta, meas.psi);
-        for (law, &fa) in self.laws.iter_mut().zip(&applied) {
-            law.applied(fa);
+        if self.p.inner_loop == InnerLoop::PaperPd {
+            let applied = applied_forces(a.u1, meas.phi, meas.theta, meas.psi);
+            for (law, &fa) in self.laws.iter_mut().zip(&applied) {
+                law.applied(fa);
+            }
         }
         // Yaw: command the nearest equivalent of ψ_d to the filter's current value.
         let psi_now = self.filters[2].state()[0];
@@ -201,11 +227,26 @@ impl Controller {
             rate: [fp.rate, ft.rate, fy.rate],
             acc: [fp.acc, ft.acc, fy.acc],
         };
-        let [u2, u3, u4] = self.attitude.control(
-            &cmd,
-            [meas.phi, meas.theta, meas.psi],
-            [meas.phi_dot, meas.theta_dot, meas.psi_dot],
-        );
+        let angle = [meas.phi, meas.theta, meas.psi];
+        let rate = [meas.phi_dot, meas.theta_dot, meas.psi_dot];
+        let [u1, u2, u3, u4] = match self.p.inner_loop {
+            InnerLoop::PaperPd => {
+                let [u2, u3, u4] = self.attitude.control(&cmd, angle, rate);
+                [a.u1, u2, u3, u4]
+            }
+            InnerLoop::Cascaded => {
+                let o = self.cascade.control(&cmd, angle, rate, a.u1);
+                let m = o.mix;
+                self.mixer_limited_samples +=
+                    u64::from(m.roll_pitch_limited || m.thrust_limited || m.yaw_limited);
+                // The thrust really commanded, along the measured attitude.
+                let applied = applied_forces(m.u[0], meas.phi, meas.theta, meas.psi);
+                for (law, &fa) in self.laws.iter_mut().zip(&applied) {
+                    law.applied(fa);
+                }
+                m.u
+            }
+        };
         let e = [
             self.laws[0].estimates(),
             self.laws[1].estimates(),
@@ -214,7 +255,7 @@ impl Controller {
         let wn =
             (e[0].weight_norm.powi(2) + e[1].weight_norm.powi(2) + e[2].weight_norm.powi(2)).sqrt();
         self.out = ControllerOutput {
-            u1: a.u1,
+            u1,
             u2,
             u3,
             u4,
@@ -264,6 +305,8 @@ impl Persist for Controller {
         self.samples.save(w);
         self.tilt_limited_samples.save(w);
         self.thrust_limited_samples.save(w);
+        self.mixer_limited_samples.save(w);
+        self.cascade.save(w);
     }
     fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
         for law in &mut self.laws {
@@ -276,6 +319,8 @@ impl Persist for Controller {
         self.samples.load(r)?;
         self.tilt_limited_samples.load(r)?;
         self.thrust_limited_samples.load(r)?;
+        self.mixer_limited_samples.load(r)?;
+        self.cascade.load(r)?;
         Ok(())
     }
 }

@@ -4,7 +4,9 @@
 
 use super::allocation::AllocationParams;
 use super::attitude::AttitudeParams;
+use super::cascade::{CascadeParams, InnerLoop};
 use super::law::{require, Axis, AxisContext};
+use super::mixer::RotorParams;
 use super::trajectory::Trajectory;
 use fmi2::variables::{Kind, Variable};
 
@@ -26,12 +28,18 @@ fmi2::block! {
         pub cmd_filter_zeta: f64 = 17 => Variable::real(P, 1.0, "", "Damping ratio of the attitude command filters.").min(0.0).max(10.0),
         /// Reference source. Default case1.
         pub trajectory: Trajectory = 1 => Variable::enumeration_of::<Trajectory>(P, 2, "The reference."),
+        /// The attitude loop and rotor allocation. Default paper_pd (as before).
+        pub inner_loop: InnerLoop = 10 => Variable::enumeration_of::<InnerLoop>(P, 1, "The attitude loop and rotor allocation: paper_pd (feedback-linearising PD, unlimited u2..u4) or cascaded (angle -> rate loop, prioritised mixer into the rotor envelope)."),
     }
     nested {
         /// Tilt and thrust limits.
         pub allocation: AllocationParams,
         /// Attitude loop (nominal inertias, arm length, bandwidth, torque limits).
         pub attitude: AttitudeParams,
+        /// The rotor envelope (inner_loop = cascaded).
+        pub rotor: RotorParams,
+        /// The cascaded angle -> rate loop (inner_loop = cascaded).
+        pub cascade: CascadeParams,
     }
 }
 impl ControllerParams {
@@ -78,6 +86,8 @@ impl ControllerParams {
         )?;
         self.allocation.validate()?;
         self.attitude.validate()?;
+        self.rotor.validate()?;
+        self.cascade.validate()?;
         let weight = self.mass * self.gravity;
         if self.allocation.u1_max <= weight {
             return Err(format!(

@@ -226,7 +226,7 @@ def retyped(tmp_path_factory, controller_fmu, plant_fmu):
     """(controller, plant): copies with their Enumerations declared as Integer."""
     d = tmp_path_factory.mktemp("retyped")
     c, p = str(d / "QuadrotorController.fmu"), str(d / "QuadrotorPlant.fmu")
-    assert enumerations_as_integers(controller_fmu, c) == ["algorithm", "trajectory", "adaptation"]
+    assert enumerations_as_integers(controller_fmu, c) == ["algorithm", "trajectory", "adaptation", "inner_loop"]
     assert enumerations_as_integers(plant_fmu, p) == ["payload_model", "wind_model", "rotor_model"]
     return c, p
 

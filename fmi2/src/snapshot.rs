@@ -23,8 +23,10 @@ use crate::variables::Values;
 
 pub const MAGIC: &[u8; 8] = b"QFMUSTAT";
 pub const FORMAT_VERSION: u32 = 1;
-const HEADER_LEN: usize = 8 + 4 + 8 + 8;
-const TRAILER_LEN: usize = 8;
+/// Bytes before the payload: magic, version, model tag, payload length.
+pub const HEADER_LEN: usize = 8 + 4 + 8 + 8;
+/// Bytes after the payload: the checksum.
+pub const TRAILER_LEN: usize = 8;
 
 /// A complete copy of an instance's state.
 #[derive(Debug, Clone)]
@@ -75,14 +77,19 @@ pub fn serialize<M: Model>(s: &Snapshot<M>) -> Vec<u8> {
         p.bool(*v);
     }
     p.put(&s.model);
-    let payload = p.into_bytes();
+    seal::<M>(&p.into_bytes())
+}
 
+/// Wraps a payload in the envelope of model `M` (magic, version, model tag, length, checksum),
+/// as [`serialize`] does. Public for the fuzz targets, which feed arbitrary payloads through
+/// a valid envelope so that the payload parser, not only the checksum check, is exercised.
+pub fn seal<M: Model>(payload: &[u8]) -> Vec<u8> {
     let mut out = Vec::with_capacity(HEADER_LEN + payload.len() + TRAILER_LEN);
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     out.extend_from_slice(&model_tag::<M>().to_le_bytes());
     out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&payload);
+    out.extend_from_slice(payload);
     let sum = fnv1a(&out);
     out.extend_from_slice(&sum.to_le_bytes());
     out

@@ -343,9 +343,9 @@ pub unsafe fn instantiate<M: Model>(
                 info.model_identifier
             ));
         }
-        let expected = crate::model::guid(info);
+        let expected = crate::model::guid_of(info);
         let given = c_str(guid).map(|s| s.into_owned());
-        if given.as_deref() != Some(expected.as_str()) {
+        if given.as_deref() != Some(expected) {
             return fail(format!(
                 "fmi2Instantiate: fmuGUID = {} but this binary of {} has GUID {expected}; the modelDescription.xml does not belong to this binary.",
                 given.as_deref().unwrap_or("NULL"),

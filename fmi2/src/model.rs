@@ -5,6 +5,7 @@ use crate::logging::{Category, Logger, Status};
 use crate::persist::{Persist, StateError, StateReader};
 use crate::variables::{check_table, enum_types_of, EnumType, Values, Variable};
 use std::path::Path;
+use std::sync::Mutex;
 
 /// `<DefaultExperiment>`.
 #[derive(Debug, Clone, Copy)]
@@ -126,6 +127,22 @@ pub trait Model: Persist + Clone + Send + 'static {
         h: f64,
         ctx: &Context<'_>,
     ) -> Result<(), String>;
+}
+
+/// [`guid`] of a model's `'static` info, computed once per process and model. The hash formats
+/// the whole declaration (over 20 kB of text, about 0.4 ms), which otherwise dominated
+/// `fmi2Instantiate` and every `fmi2SerializeFMUstate`, `fmi2SerializedFMUstateSize` and
+/// `fmi2DeSerializeFMUstate` (each checks the state's model tag).
+pub fn guid_of(info: &'static ModelInfo) -> &'static str {
+    static CACHE: Mutex<Vec<(usize, &'static str)>> = Mutex::new(Vec::new());
+    let key = info as *const ModelInfo as usize;
+    let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, g)) = cache.iter().find(|(k, _)| *k == key) {
+        return g;
+    }
+    let g: &'static str = Box::leak(guid(info).into_boxed_str());
+    cache.push((key, g));
+    g
 }
 
 /// The model's GUID: a 128-bit hash of everything the model declares (names, value references,

@@ -52,7 +52,7 @@ pub fn fnv1a(data: &[u8]) -> u64 {
 }
 
 fn model_tag<M: Model>() -> u64 {
-    fnv1a(crate::model::guid(M::info()).as_bytes())
+    fnv1a(crate::model::guid_of(M::info()).as_bytes())
 }
 
 pub fn serialize<M: Model>(s: &Snapshot<M>) -> Vec<u8> {
@@ -137,7 +137,7 @@ pub fn deserialize<M: Model>(b: &[u8]) -> Result<Snapshot<M>, String> {
         return Err(format!(
             "the serialized state belongs to another model or interface version (tag {tag:#018x}), not to {} with GUID {}.",
             info.model_identifier,
-            crate::model::guid(info)
+            crate::model::guid_of(info)
         ));
     }
     let payload = &b[HEADER_LEN..b.len() - TRAILER_LEN];

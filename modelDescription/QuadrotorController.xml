@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{aa0ad92e-ba81-cc6c-d411-dd08914a2233}"
+  guid="{b23a2344-861f-f895-28e8-86fbe447a75c}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   version="0.1.0"
@@ -509,7 +509,7 @@
     </ScalarVariable>
     <!-- index 104 -->
     <ScalarVariable name="adfoc_memory_length" valueReference="5" description="adfoc: Gruenwald-Letnikov memory in samples (5000 = 5 s at 1 kHz)." causality="parameter" variability="fixed" initial="exact">
-      <Integer min="1" max="1000000" start="5000"/>
+      <Integer min="1" max="600000" start="5000"/>
     </ScalarVariable>
     <!-- index 105 -->
     <ScalarVariable name="start_at_reference_velocity" valueReference="0" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact">

@@ -112,6 +112,13 @@ const P: Kind = Kind::FixedParameter;
 /// Largest accepted `λ h^{1−a}` (the sampled law's implicit loop gain through λ D^a e2).
 pub const MAX_FRACTIONAL_LOOP_GAIN: f64 = 0.5;
 
+/// Largest accepted `adfoc_memory_length` × samples per millisecond: the Grünwald–Letnikov sums
+/// cost `adfoc_memory_length` terms per sample and axis, so this bounds the work of a 1 ms
+/// `fmi2DoStep` (about 10 ms at the bound). At 1 kHz every memory up to
+/// [`MAX_MEMORY_LENGTH`](super::fractional::MAX_MEMORY_LENGTH) is accepted; at the shortest
+/// sample period (1 µs) up to 1000 samples.
+pub const MAX_MEMORY_TERMS_PER_MS: f64 = 1e6;
+
 fmi2::block! {
     /// Parameters of the ADFOC (see the module docs for units and the tuning procedure).
     #[derive(Copy)]
@@ -133,7 +140,7 @@ fmi2::block! {
         /// Initial switching gain ρ̂(0), m/s².
         pub adfoc_rho0: f64 = 51 => Variable::real(P, 0.0, "m/s2", "adfoc: initial switching gain.").min(0.0).max(10000.0),
         /// GL memory in samples.
-        pub adfoc_memory_length: usize = 5 => Variable::integer(P, 5000, "adfoc: Gruenwald-Letnikov memory in samples (5000 = 5 s at 1 kHz).").min(1.0).max(1000000.0),
+        pub adfoc_memory_length: usize = 5 => Variable::integer(P, 5000, "adfoc: Gruenwald-Letnikov memory in samples (5000 = 5 s at 1 kHz).").min(1.0).max(600000.0),
         /// Reset fills the GL memory with the initial e2 (a steady history) instead of leaving it
         /// empty (lower terminal at the reset).
         pub adfoc_steady_history: bool = 3 => Variable::boolean(P, false, "adfoc: fill the fractional memory with the initial error at reset."),
@@ -238,6 +245,13 @@ impl Adfoc {
             ));
         }
         let n = params.adfoc_memory_length;
+        let per_ms = n as f64 * (1e-3 / ctx.dt);
+        if per_ms > MAX_MEMORY_TERMS_PER_MS * (1.0 + 1e-9) {
+            return Err(format!(
+                "Parameter adfoc_memory_length = {n} is invalid at the sample period {} s: the fractional sums would add {per_ms:.3e} terms per millisecond of simulated time on each axis (more than {MAX_MEMORY_TERMS_PER_MS:e}), so one 1 ms step could take seconds; shorten the memory or lengthen sample_period.",
+                ctx.dt
+            ));
+        }
         let mut law = Self {
             params,
             ctx,
@@ -557,6 +571,29 @@ mod tests {
         assert!(p.validate().is_ok());
         let e = Adfoc::new(&p, &ctx(Axis::X)).unwrap_err();
         assert!(e.contains("adfoc_lambda = 5"), "{e}");
+    }
+
+    /// Issue 17 (the parameter fuzz target's step-cost bound): the longest memory at the
+    /// shortest sample period made one 1 ms step sum 6·10^8 terms per axis (seconds per step).
+    #[test]
+    fn memory_times_sample_rate_is_bounded() {
+        let fast = AxisContext {
+            dt: 1e-6,
+            ..ctx(Axis::X)
+        };
+        let p = |n| AdfocParams {
+            adfoc_memory_length: n,
+            ..Default::default()
+        };
+        if let Err(e) = Adfoc::new(&p(1000), &fast) {
+            panic!("{e}");
+        }
+        let e = Adfoc::new(&p(1001), &fast).unwrap_err();
+        assert!(
+            e.contains("adfoc_memory_length = 1001") && e.contains("sample period 0.000001 s"),
+            "{e}"
+        );
+        assert!(Adfoc::new(&p(600_000), &ctx(Axis::X)).is_ok());
     }
 
     #[test]

@@ -86,6 +86,18 @@ pub fn info() -> &'static ModelInfo {
     })
 }
 
+/// The Real outputs, in the order of the variable table.
+fn real_outputs() -> &'static [&'static Variable] {
+    static OUTPUTS: OnceLock<Vec<&'static Variable>> = OnceLock::new();
+    OUTPUTS.get_or_init(|| {
+        info()
+            .variables
+            .iter()
+            .filter(|v| v.kind.is_output() && v.base_type() == fmi2::variables::BaseType::Real)
+            .collect()
+    })
+}
+
 /// The controller FMU's model: the controller once initialized, and its sample grid.
 #[derive(Clone, Debug, Default)]
 pub struct ControllerModel {
@@ -206,6 +218,18 @@ impl Model for ControllerModel {
             ));
         }
         write_outputs(out, values);
+        // Every other output too: a state restored from arbitrary bytes (fmi2DeSerializeFMUstate
+        // checks the envelope and the layout, not the numbers) can hold weights or estimates
+        // that overflow. The values stay readable in state error, for diagnosis.
+        if let Some(var) = real_outputs()
+            .iter()
+            .find(|v| !values.real[v.vr as usize].is_finite())
+        {
+            return Err(format!(
+                "At t = {t} s the controller produced a non-finite output {} = {}.",
+                var.name, values.real[var.vr as usize]
+            ));
+        }
         Ok(())
     }
 

@@ -1,0 +1,82 @@
+//! Replays the fuzz corpus and every past crash input of the six fuzz targets (fuzz/, issue 17)
+//! on the stable toolchain: every file of `fuzz/corpus/<target>/` and `fuzz/regressions/<target>/`
+//! goes through the same target logic (`fuzz/src/harness.rs`) that the libFuzzer binaries run,
+//! so a fixed crash stays fixed without nightly or AddressSanitizer.
+
+#[path = "../../fuzz/src/harness.rs"]
+mod harness;
+
+use std::path::{Path, PathBuf};
+
+fn inputs(target: &str) -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fuzz");
+    let mut files = Vec::new();
+    for dir in ["corpus", "regressions"] {
+        let Ok(entries) = std::fs::read_dir(root.join(dir).join(target)) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            if e.path().is_file() {
+                files.push(e.path());
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+fn replay(target: &str) {
+    let files = inputs(target);
+    assert!(!files.is_empty(), "{target}: no corpus committed");
+    for f in &files {
+        let data = std::fs::read(f).unwrap();
+        let r = std::panic::catch_unwind(|| harness::run_target(target, &data));
+        if let Err(p) = r {
+            let msg = p
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_default();
+            panic!("{target}: {} fails: {msg}", f.display());
+        }
+    }
+}
+
+macro_rules! targets {
+    ($($name:ident),*) => {
+        $(
+            #[test]
+            fn $name() {
+                replay(stringify!($name));
+            }
+        )*
+        #[test]
+        fn every_target_is_replayed() {
+            assert_eq!(harness::TARGETS, [$(stringify!($name)),*]);
+        }
+    };
+}
+
+targets!(
+    deserialize_controller,
+    deserialize_plant,
+    calls_controller,
+    calls_plant,
+    params_controller,
+    params_plant
+);
+
+/// Writes the seed corpus (`cargo test -p closed_loop --test fuzz_replay -- --ignored`); the
+/// committed corpus is these seeds plus the minimized result of the campaign.
+#[test]
+#[ignore]
+fn write_seed_corpus() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fuzz/corpus");
+    for target in harness::TARGETS {
+        let dir = root.join(target);
+        std::fs::create_dir_all(&dir).unwrap();
+        for (i, seed) in harness::seed_corpus(target).iter().enumerate() {
+            std::fs::write(dir.join(format!("seed-{i:02}")), seed).unwrap();
+        }
+    }
+}

@@ -101,13 +101,17 @@ macro_rules! fmi2_export {
 // ---- instance and state boxes ------------------------------------------------------------
 
 /// What an `fmi2Component` points to. The tag identifies the model so that a pointer of another
-/// FMU (or a freed one whose tag was cleared) is refused instead of being used.
+/// FMU (or a freed one whose tag was cleared) is refused instead of being used. `repr(C)` puts
+/// the tag at offset 0 for every model: with Rust's layout it sat at a model-dependent offset, so
+/// checking another FMU's (smaller) component read past the end of its allocation.
+#[repr(C)]
 struct Component<M: Model> {
     tag: u64,
     inst: Instance<M>,
 }
 
-/// What an `fmi2FMUstate` points to.
+/// What an `fmi2FMUstate` points to; the tag at offset 0 like [`Component`]'s.
+#[repr(C)]
 struct StateBox<M: Model> {
     tag: u64,
     snap: Snapshot<M>,

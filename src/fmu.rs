@@ -141,6 +141,15 @@ impl Persist for ControllerModel {
         self.dt = r.f64()?;
         self.next_sample = r.u64()?;
         if let Some(c) = self.controller.as_mut() {
+            // The grid must be the one of the parameters (a step runs h / dt samples).
+            if !self.start_time.is_finite() || self.dt.to_bits() != c.params().dt.to_bits() {
+                return Err(StateError(format!(
+                    "The serialized controller samples from t = {} s every {} s, but its parameters say sample_period = {} s.",
+                    self.start_time,
+                    self.dt,
+                    c.params().dt
+                )));
+            }
             c.load(r)?;
         }
         Ok(())
@@ -199,6 +208,15 @@ impl Model for ControllerModel {
             .ok_or("the controller was not initialized (internal error).")?;
         let t_end = t + h;
         let tol = 1e-9 * t_end.abs().max(1.0);
+        // The next sample is never behind the step's start (steps continue where the last one
+        // ended); one far behind, from an inconsistent restored state, would make this step run
+        // every sample in between.
+        let next = self.start_time + self.next_sample as f64 * self.dt;
+        if next.is_nan() || next < t - self.dt - tol {
+            return Err(format!(
+                "At t = {t} s the controller's next sample is at t = {next} s, behind the communication point: its state (restored from a serialized FMU state?) does not belong to this time."
+            ));
+        }
         loop {
             let tk = self.start_time + self.next_sample as f64 * self.dt;
             if tk >= t_end - tol {

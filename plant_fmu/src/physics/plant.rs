@@ -460,8 +460,27 @@ impl Persist for Plant {
                 "The serialized plant state has an impossible time t = {t} s (start time {start_time} s)."
             )));
         }
+        // The grid indices must be those of t: a step integrates from k and advances the
+        // Dryden filter from its index, so an index far behind t would make one step run every
+        // substep or turbulence sample in between.
+        let model = Model::new(&params, start_time);
+        let kt = grid::floor_index(t, model.origin, model.step);
+        if k.abs_diff(kt) > 1 {
+            return Err(StateError(format!(
+                "The serialized plant state is at t = {t} s but on solver grid point {k} (t is in interval {kt} of solver_step = {} s): the state is inconsistent.",
+                model.step
+            )));
+        }
+        if model.dryden.is_some() {
+            let kd = grid::floor_index(t, model.origin, model.turbulence_period);
+            if index.abs_diff(kd) > 1 {
+                return Err(StateError(format!(
+                    "The serialized plant state is at t = {t} s but its Dryden turbulence is at sample {index} (t is in sample {kd}): the state is inconsistent."
+                )));
+            }
+        }
         *self = Plant {
-            model: Model::new(&params, start_time),
+            model,
             params,
             start_time,
             t,

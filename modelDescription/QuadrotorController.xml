@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{7cc1021d-e25b-f2bf-a37e-6425b8cec5da}"
+  guid="{55853106-00fe-b84a-8f80-37f9c4e88c9d}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   version="0.1.0"
@@ -598,7 +598,7 @@
     </ScalarVariable>
     <!-- index 122 -->
     <ScalarVariable name="adfoc_memory_length" valueReference="5" description="adfoc: Gruenwald-Letnikov memory in samples (5000 = 5 s at 1 kHz)." causality="parameter" variability="fixed" initial="exact">
-      <Integer min="1" max="1000000" start="5000"/>
+      <Integer min="1" max="600000" start="5000"/>
     </ScalarVariable>
     <!-- index 123 -->
     <ScalarVariable name="inner_loop" valueReference="10" description="The attitude loop and rotor allocation: paper_pd (feedback-linearising PD, unlimited u2..u4) or cascaded (angle -&gt; rate loop, prioritised mixer into the rotor envelope)." causality="parameter" variability="fixed" initial="exact">

@@ -88,6 +88,18 @@ pub fn info() -> &'static ModelInfo {
     })
 }
 
+/// The Real outputs, in the order of the variable table.
+fn real_outputs() -> &'static [&'static Variable] {
+    static OUTPUTS: OnceLock<Vec<&'static Variable>> = OnceLock::new();
+    OUTPUTS.get_or_init(|| {
+        info()
+            .variables
+            .iter()
+            .filter(|v| v.kind.is_output() && v.base_type() == fmi2::variables::BaseType::Real)
+            .collect()
+    })
+}
+
 /// The controller FMU's model: the controller once initialized, and its sample grid.
 #[derive(Clone, Debug, Default)]
 pub struct ControllerModel {
@@ -131,6 +143,15 @@ impl Persist for ControllerModel {
         self.dt = r.f64()?;
         self.next_sample = r.u64()?;
         if let Some(c) = self.controller.as_mut() {
+            // The grid must be the one of the parameters (a step runs h / dt samples).
+            if !self.start_time.is_finite() || self.dt.to_bits() != c.params().dt.to_bits() {
+                return Err(StateError(format!(
+                    "The serialized controller samples from t = {} s every {} s, but its parameters say sample_period = {} s.",
+                    self.start_time,
+                    self.dt,
+                    c.params().dt
+                )));
+            }
             c.load(r)?;
         }
         Ok(())
@@ -189,6 +210,15 @@ impl Model for ControllerModel {
             .ok_or("the controller was not initialized (internal error).")?;
         let t_end = t + h;
         let tol = 1e-9 * t_end.abs().max(1.0);
+        // The next sample is never behind the step's start (steps continue where the last one
+        // ended); one far behind, from an inconsistent restored state, would make this step run
+        // every sample in between.
+        let next = self.start_time + self.next_sample as f64 * self.dt;
+        if next.is_nan() || next < t - self.dt - tol {
+            return Err(format!(
+                "At t = {t} s the controller's next sample is at t = {next} s, behind the communication point: its state (restored from a serialized FMU state?) does not belong to this time."
+            ));
+        }
         loop {
             let tk = self.start_time + self.next_sample as f64 * self.dt;
             if tk >= t_end - tol {
@@ -208,6 +238,18 @@ impl Model for ControllerModel {
             ));
         }
         write_outputs(out, values);
+        // Every other output too: a state restored from arbitrary bytes (fmi2DeSerializeFMUstate
+        // checks the envelope and the layout, not the numbers) can hold weights or estimates
+        // that overflow. The values stay readable in state error, for diagnosis.
+        if let Some(var) = real_outputs()
+            .iter()
+            .find(|v| !values.real[v.vr as usize].is_finite())
+        {
+            return Err(format!(
+                "At t = {t} s the controller produced a non-finite output {} = {}.",
+                var.name, values.real[var.vr as usize]
+            ));
+        }
         Ok(())
     }
 

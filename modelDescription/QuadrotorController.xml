@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{3f8d648c-c13a-1642-b2e9-a9f9aed10571}"
+  guid="{c7e4c822-aede-39e4-dc08-425874746099}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   version="0.1.0"
@@ -83,6 +83,12 @@
       <Enumeration>
         <Item name="explicit" value="1" description="The paper&apos;s: control with the current weights, then a forward-Euler update (a ~30 Hz limit cycle in z at gamma = 1000)."/>
         <Item name="semi_implicit" value="2" description="Update the weights first, then control with the new weights."/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="FractionalMethod" description="Evaluation of the Gruenwald-Letnikov sums.">
+      <Enumeration>
+        <Item name="exact" value="1" description="The exact GL sums over the whole memory (cost linear in adfoc_memory_length)."/>
+        <Item name="sum_of_exponentials" value="2" description="Sum-of-exponentials compression of the GL weights (cost logarithmic in adfoc_memory_length; relative weight error below 1e-4)."/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -537,18 +543,22 @@
       <Integer min="1" max="1000000" start="5000"/>
     </ScalarVariable>
     <!-- index 111 -->
+    <ScalarVariable name="adfoc_fractional_method" valueReference="30" description="adfoc: evaluation of the Gruenwald-Letnikov sums: exact (linear in the memory) or sum_of_exponentials (logarithmic)." causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="FractionalMethod" start="1"/>
+    </ScalarVariable>
+    <!-- index 112 -->
     <ScalarVariable name="start_at_reference_velocity" valueReference="0" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 112 -->
+    <!-- index 113 -->
     <ScalarVariable name="ladrc_use_paper_gains" valueReference="1" description="ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 113 -->
+    <!-- index 114 -->
     <ScalarVariable name="ladrc_start_at_reference_velocity" valueReference="2" description="ladrc: start the ESO velocity at the reference velocity." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 114 -->
+    <!-- index 115 -->
     <ScalarVariable name="adfoc_steady_history" valueReference="3" description="adfoc: fill the fractional memory with the initial error at reset." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>

@@ -102,7 +102,7 @@
 //! The lead's closed-loop grid search refines c1, c2, γ, σ, ε around these values.
 
 use super::differentiator::{check_omega, Differentiator};
-use super::fractional::{check_config, GlMemory, GlWeights};
+use super::fractional::{check_config, GlMemory, GlWeights, SoeBasis, SoeState, SoeWeights};
 use super::law::{require, require_positive, AxisContext, AxisEstimates, AxisLaw, AxisReference};
 use super::smc::check_context;
 use fmi2::variables::{Kind, Variable};
@@ -111,6 +111,18 @@ const P: Kind = Kind::FixedParameter;
 
 /// Largest accepted `λ h^{1−a}` (the sampled law's implicit loop gain through λ D^a e2).
 pub const MAX_FRACTIONAL_LOOP_GAIN: f64 = 0.5;
+
+fmi2::enumeration! {
+    /// How the two Grünwald–Letnikov sums are evaluated (an FMI enumeration, 1-based).
+    #[derive(Default)]
+    FractionalMethod, "fractional_method", "FractionalMethod", "Evaluation of the Gruenwald-Letnikov sums." {
+        /// The exact sums over the whole memory: `adfoc_memory_length` multiply-adds per sample.
+        #[default]
+        Exact = 1, "exact", "The exact GL sums over the whole memory (cost linear in adfoc_memory_length).";
+        /// Sum-of-exponentials compression of the weights ([`SoeBasis`]): cost logarithmic in the memory.
+        SumOfExponentials = 2, "sum_of_exponentials", "Sum-of-exponentials compression of the GL weights (cost logarithmic in adfoc_memory_length; relative weight error below 1e-4).";
+    }
+}
 
 fmi2::block! {
     /// Parameters of the ADFOC (see the module docs for units and the tuning procedure).
@@ -139,6 +151,8 @@ fmi2::block! {
         pub adfoc_steady_history: bool = 3 => Variable::boolean(P, false, "adfoc: fill the fractional memory with the initial error at reset."),
         /// Velocity-observer bandwidth, rad/s.
         pub adfoc_observer_omega: f64 = 52 => Variable::real(P, 40.0, "rad/s", "adfoc: bandwidth of the velocity observer.").min(0.0).max(10000.0),
+        /// How the GL sums are evaluated.
+        pub adfoc_fractional_method: FractionalMethod = 30 => Variable::enumeration_of::<FractionalMethod>(P, 1, "adfoc: evaluation of the Gruenwald-Letnikov sums: exact (linear in the memory) or sum_of_exponentials (logarithmic)."),
     }
 }
 impl AdfocParams {
@@ -207,6 +221,8 @@ pub struct Adfoc {
     /// Weights of D^{a−1} and D^a.
     w_int: GlWeights,
     w_der: GlWeights,
+    /// The sum-of-exponentials form of both (`adfoc_fractional_method = sum_of_exponentials`).
+    soe: Option<Soe>,
     /// Exact ZOH factor e^{−γσh} of the ρ̂ update.
     rho_decay: f64,
     observer: Differentiator,
@@ -216,13 +232,43 @@ pub struct Adfoc {
     u: f64,
 }
 
-fmi2::persist_fields!(Adfoc {
-    observer,
-    memory,
-    rho_hat,
-    s,
-    u
-});
+/// The SOE evaluation of D^{a−1} and D^a: shared modes, two coefficient sets, one state.
+#[derive(Debug, Clone)]
+struct Soe {
+    basis: SoeBasis,
+    int: SoeWeights,
+    der: SoeWeights,
+    state: SoeState,
+}
+
+/// The exact method saves what it always saved; the SOE method adds its mode sums after the
+/// memory.
+impl fmi2::persist::Persist for Adfoc {
+    fn save(&self, w: &mut fmi2::persist::StateWriter) {
+        self.observer.save(w);
+        self.memory.save(w);
+        if let Some(soe) = &self.soe {
+            soe.state.save(w);
+        }
+        self.rho_hat.save(w);
+        self.s.save(w);
+        self.u.save(w);
+    }
+
+    fn load(
+        &mut self,
+        r: &mut fmi2::persist::StateReader<'_>,
+    ) -> Result<(), fmi2::persist::StateError> {
+        self.observer.load(r)?;
+        self.memory.load(r)?;
+        if let Some(soe) = &mut self.soe {
+            soe.state.load(r)?;
+        }
+        self.rho_hat.load(r)?;
+        self.s.load(r)?;
+        self.u.load(r)
+    }
+}
 
 impl Adfoc {
     pub fn new(params: &AdfocParams, ctx: &AxisContext) -> Result<Self, String> {
@@ -238,7 +284,26 @@ impl Adfoc {
             ));
         }
         let n = params.adfoc_memory_length;
+        let soe = match params.adfoc_fractional_method {
+            FractionalMethod::Exact => None,
+            FractionalMethod::SumOfExponentials => {
+                let basis = SoeBasis::new(n, &[a - 1.0, a]);
+                let int = SoeWeights::new(a - 1.0, ctx.dt, &basis).map_err(|e| {
+                    format!("Parameter adfoc_fractional_method = sum_of_exponentials: {e}")
+                })?;
+                let der = SoeWeights::new(a, ctx.dt, &basis).map_err(|e| {
+                    format!("Parameter adfoc_fractional_method = sum_of_exponentials: {e}")
+                })?;
+                Some(Soe {
+                    state: SoeState::new(&basis),
+                    basis,
+                    int,
+                    der,
+                })
+            }
+        };
         let mut law = Self {
+            soe,
             params,
             ctx,
             w_int: GlWeights::new(a - 1.0, ctx.dt, n),
@@ -286,8 +351,14 @@ impl AxisLaw for Adfoc {
         let e2_0 = self.params.adfoc_c1 * (pos - reference.pos);
         if self.params.adfoc_steady_history && e2_0.is_finite() {
             self.memory.fill(e2_0);
+            if let Some(soe) = &mut self.soe {
+                soe.state.fill(&soe.basis, e2_0);
+            }
         } else {
             self.memory.reset();
+            if let Some(soe) = &mut self.soe {
+                soe.state.reset();
+            }
         }
         self.rho_hat = self.params.adfoc_rho0;
         self.s = 0.0;
@@ -310,8 +381,19 @@ impl AxisLaw for Adfoc {
         let e2 = v - alpha1;
         let alpha1_dot = reference.acc - p.adfoc_c1 * (v - reference.vel);
         let e2 = if e2.is_finite() { e2 } else { 0.0 };
-        self.memory.push(e2);
-        let (frac_int, frac_der) = self.w_int.apply_pair(&self.w_der, &self.memory);
+        let (frac_int, frac_der) = match &mut self.soe {
+            None => {
+                self.memory.push(e2);
+                self.w_int.apply_pair(&self.w_der, &self.memory)
+            }
+            Some(soe) => {
+                // f_{k−N}, the sample this push drops (0 while the memory is not full).
+                let leaving = self.memory.get(self.memory.len() - 1).unwrap_or(0.0);
+                self.memory.push(e2);
+                soe.state.advance(&soe.basis, &self.memory, leaving);
+                soe.state.apply_pair(&soe.int, &soe.der, &self.memory)
+            }
+        };
         let s = e2 + p.adfoc_lambda * frac_int;
         let switching = self.rho_hat * (s / p.adfoc_epsilon).tanh();
         let a_cmd = alpha1_dot - e1 - p.adfoc_c2 * e2 - p.adfoc_lambda * frac_der - switching
@@ -474,6 +556,56 @@ mod tests {
         );
         assert!(kicks[0] < 20.0);
         assert!(kicks[1] > 0.9 * expected);
+    }
+
+    /// The SOE method against the exact one on the toy (sine reference, disturbance, 3 m
+    /// start, 20 s): the same control to a small fraction; the exact method is the default.
+    #[test]
+    fn sum_of_exponentials_follows_the_exact_sums() {
+        assert_eq!(
+            AdfocParams::default().adfoc_fractional_method,
+            FractionalMethod::Exact
+        );
+        let c = ctx(Axis::Z);
+        let reference = sine(1.0, 0.3, 0.0);
+        let mut runs = Vec::new();
+        for method in [FractionalMethod::Exact, FractionalMethod::SumOfExponentials] {
+            for steady in [false, true] {
+                let p = AdfocParams {
+                    adfoc_fractional_method: method,
+                    adfoc_steady_history: steady,
+                    ..Default::default()
+                };
+                let mut l = Adfoc::new(&p, &c).unwrap();
+                let out = simulate(
+                    &mut l,
+                    &c,
+                    3.0,
+                    0.0,
+                    &reference,
+                    &disturbance,
+                    20.0,
+                    |_, _| {},
+                );
+                runs.push(out);
+            }
+        }
+        for steady in 0..2 {
+            let (e, f) = (&runs[steady], &runs[2 + steady]);
+            let du = e
+                .iter()
+                .zip(f)
+                .map(|(a, b)| (a.u - b.u).abs())
+                .fold(0.0, f64::max);
+            let umax = e.iter().map(|a| a.u.abs()).fold(0.0, f64::max);
+            let de = e
+                .iter()
+                .zip(f)
+                .map(|(a, b)| (a.error() - b.error()).abs())
+                .fold(0.0, f64::max);
+            eprintln!("ADFOC SOE vs exact (steady history {steady}): max |Δu| {du:.2e} N of {umax:.1}, max |Δe| {de:.2e} m");
+            assert!(du <= 1e-5 * umax && de < 1e-7);
+        }
     }
 
     /// The law-specific checks (the conformance suite covers 0, negative and NaN gains): the

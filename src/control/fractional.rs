@@ -316,6 +316,384 @@ impl GrunwaldLetnikov {
 
 fmi2::persist_fields!(GrunwaldLetnikov { memory, value });
 
+/// First lag handled by the sum-of-exponentials modes; lags `0..SOE_NEAR` are summed exactly.
+pub const SOE_NEAR: usize = 16;
+/// Step of the trapezoidal rule in u = ln s (see [`SoeBasis`]).
+const SOE_STEP: f64 = 0.45;
+/// Slowest explicit mode: s_min = SOE_SLOWEST / N (slower ones are lumped into one mode).
+const SOE_SLOWEST: f64 = 1e-3;
+/// Fastest mode: s_max = SOE_FASTEST / (SOE_NEAR − 1), so e^{−s_max (j − a)} < 1e−17 for j ≥ SOE_NEAR.
+const SOE_FASTEST: f64 = 40.0;
+/// Largest relative error of the compressed weights that [`SoeWeights::new`] accepts
+/// (measured for N = 5000: 5.0e−8 for order 0.8, 2.9e−9 for −0.2; 9e−5 at the extreme −0.95).
+pub const SOE_MAX_WEIGHT_ERROR: f64 = 1e-4;
+
+/// The integrand of the weights' representation at node s, times the trapezoidal step.
+fn soe_density(order: f64, s: f64) -> f64 {
+    let k = -(std::f64::consts::PI * order).sin() / std::f64::consts::PI;
+    k * SOE_STEP * s * (s * order).exp() * (-(-s).exp_m1()).powf(order)
+}
+
+/// The decays of a sum-of-exponentials (SOE) compression of the GL weights for a memory of
+/// `len` samples (shared by every order: the nodes do not depend on it).
+///
+/// # The method
+///
+/// For a ∈ (−1, 1) and j ≥ 1 the GL weights have the Beta-integral representation
+/// (`Γ(j−a)/Γ(j+1) = B(j−a, 1+a)/Γ(1+a)`, `Γ(−a)Γ(1+a) = −π/sin(πa)`)
+///
+/// ```text
+///   w_j = −(sin πa / π) ∫_0^∞ e^{−s j} · e^{s a} (1 − e^{−s})^a ds
+///       = −(sin πa / π) ∫_ℝ e^{−e^u j} · e^{e^u a} (1 − e^{−e^u})^a e^u du        (s = e^u)
+/// ```
+///
+/// a continuous superposition of geometric sequences `r^j`, r = e^{−s}. The trapezoidal rule
+/// in u (step 0.45, exponentially convergent for such double-exponentially decaying
+/// integrands: Beylkin & Monzón, Appl. Comput. Harmon. Anal. 28 (2010) 131; McLean, ANZIAM J.
+/// 2018; Jiang, Zhang, Zhang & Zhang, Commun. Comput. Phys. 21 (2017) 650 for the Caputo/GL
+/// kernel) gives `w_j ≈ Σ_i c_i r_i^j` for `SOE_NEAR ≤ j < N` with nodes from s_max =
+/// 40/(SOE_NEAR−1) down to s_min = 1e−3/N; the nodes below s_min are summed as a series and
+/// lumped into one mode per order with their mean decay (first moment matched). About five
+/// modes per decade of N (38 shared + 1 per order for N = 5000, 43 + 1 for 60 000). The first `SOE_NEAR` weights stay exact. The windowed sum of one mode,
+/// `S_i(k) = Σ_{j=J}^{N−1} r_i^j f_{k−j}` (J = `SOE_NEAR`), obeys the exact recursion
+///
+/// ```text
+///   S_i(k) = r_i S_i(k−1) + r_i^J f_{k−J} − r_i^N f_{k−N}
+/// ```
+///
+/// (the sample entering the mode range and the one leaving the memory), so a sample costs
+/// `SOE_NEAR` + O(M) operations, M ≈ 5.1·log10(N) + 20, logarithmic in the memory length: the sliding
+/// window of the exact operator is reproduced, not only its kernel. The recursion is stable
+/// (|r_i| < 1); rounding adds ≈ 1e−16 relative per sample.
+///
+/// Error: the weights are checked at construction against the exact recursion over every lag
+/// (max relative error ≤ [`SOE_MAX_WEIGHT_ERROR`]); the operator's output then differs from
+/// the exact GL sum by at most `SOE_MAX_WEIGHT_ERROR · h^{−a} Σ_{j≥J} |w_j| |f_{k−j}|` — for
+/// the closed forms of the tests over 60 s the relative difference is below 1e−6.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SoeBasis {
+    len: usize,
+    near: usize,
+    /// Number of shared (explicit) modes; then one lumped mode per entry of `orders`.
+    explicit: usize,
+    orders: Vec<f64>,
+    /// s_i (the decay rates per sample).
+    rate: Vec<f64>,
+    /// r_i = e^{−s_i}.
+    decay: Vec<f64>,
+    /// r_i^J.
+    enter: Vec<f64>,
+    /// r_i^N.
+    leave: Vec<f64>,
+}
+
+impl SoeBasis {
+    /// The modes for a memory of `len ≥ 1` samples (none if `len ≤ SOE_NEAR`), for the
+    /// operators of the given `orders`: the explicit modes are shared, each order adds its
+    /// lumped slow mode.
+    pub fn new(len: usize, orders: &[f64]) -> Self {
+        assert!(
+            len >= 1,
+            "a fractional-operator memory needs at least one sample"
+        );
+        let near = SOE_NEAR.min(len);
+        let mut rate = Vec::new();
+        if len > near {
+            let (u_min, u_max) = (
+                (SOE_SLOWEST / len as f64).ln(),
+                (SOE_FASTEST / (SOE_NEAR - 1) as f64).ln(),
+            );
+            let m = ((u_max - u_min) / SOE_STEP).ceil() as usize + 1;
+            rate.extend((0..m).map(|i| (u_min + i as f64 * SOE_STEP).exp()));
+        }
+        let mut b = Self {
+            len,
+            near,
+            explicit: rate.len(),
+            orders: Vec::new(),
+            decay: rate.iter().map(|s| (-s).exp()).collect(),
+            enter: rate.iter().map(|s| (-s * near as f64).exp()).collect(),
+            leave: rate.iter().map(|s| (-s * len as f64).exp()).collect(),
+            rate,
+        };
+        if b.explicit > 0 {
+            for &a in orders {
+                // The nodes below s_min, lumped into one mode of their mean rate under this
+                // order's density (first moment matched).
+                let (mut c, mut cs) = (0.0, 0.0);
+                for s in b.tail() {
+                    let d = soe_density(a, s);
+                    c += d;
+                    cs += d * s;
+                }
+                b.orders.push(a);
+                b.push_mode(if c != 0.0 {
+                    cs / c
+                } else {
+                    SOE_SLOWEST / len as f64
+                });
+            }
+        }
+        b
+    }
+
+    fn push_mode(&mut self, s: f64) {
+        self.rate.push(s);
+        self.decay.push((-s).exp());
+        self.enter.push((-s * self.near as f64).exp());
+        self.leave.push((-s * self.len as f64).exp());
+    }
+
+    /// Nodes s_min e^{−m·step}, m ≥ 1 (below the explicit ones).
+    fn tail(&self) -> impl Iterator<Item = f64> {
+        let s_min = SOE_SLOWEST / self.len as f64;
+        (1..400).map(move |m| s_min * (-(m as f64) * SOE_STEP).exp())
+    }
+
+    /// Number of exponential modes.
+    pub fn modes(&self) -> usize {
+        self.rate.len()
+    }
+
+    /// Number of leading lags summed exactly.
+    pub fn near(&self) -> usize {
+        self.near
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
+/// The SOE form of the GL weights of one order on a [`SoeBasis`]: the first weights exact, a
+/// coefficient per mode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SoeWeights {
+    order: f64,
+    scale: f64,
+    near: Vec<f64>,
+    coef: Vec<f64>,
+    max_error: f64,
+}
+
+impl SoeWeights {
+    /// Compresses the weights of `order` ∈ (−1, 1) (one of the basis' orders) at period `dt`.
+    /// Fails if the compression misses [`SOE_MAX_WEIGHT_ERROR`] (checked over every lag, O(N·M)
+    /// once; it does not for the orders of ADFOC, see the tests).
+    pub fn new(order: f64, dt: f64, basis: &SoeBasis) -> Result<Self, String> {
+        if !(order > -1.0 && order < 1.0) {
+            return Err(format!(
+                "The sum-of-exponentials fractional operator needs an order in (-1, 1), not {order}."
+            ));
+        }
+        let exact = GlWeights::new(order, dt, basis.len);
+        let mut coef: Vec<f64> = basis.rate[..basis.explicit]
+            .iter()
+            .map(|&s| soe_density(order, s))
+            .collect();
+        if basis.explicit > 0 {
+            let own = basis
+                .orders
+                .iter()
+                .position(|o| o.to_bits() == order.to_bits());
+            let Some(own) = own else {
+                return Err(format!(
+                    "The sum-of-exponentials basis was not made for order {order}."
+                ));
+            };
+            for k in 0..basis.orders.len() {
+                coef.push(if k == own {
+                    basis.tail().map(|s| soe_density(order, s)).sum()
+                } else {
+                    0.0
+                });
+            }
+        }
+        let mut w = Self {
+            order,
+            scale: exact.scale,
+            near: exact.w[..basis.near].to_vec(),
+            coef,
+            max_error: 0.0,
+        };
+        w.max_error = w.weight_error(basis, &exact);
+        if !(w.max_error <= SOE_MAX_WEIGHT_ERROR) {
+            return Err(format!(
+                "The sum-of-exponentials compression of the order-{order} weights over {} samples has a relative weight error of {:.1e}, above {SOE_MAX_WEIGHT_ERROR:e}; use the exact method.",
+                basis.len, w.max_error
+            ));
+        }
+        Ok(w)
+    }
+
+    /// Max over the compressed lags of |Σ c_i r_i^j − w_j| / |w_j| (w_j ≠ 0).
+    fn weight_error(&self, basis: &SoeBasis, exact: &GlWeights) -> f64 {
+        let mut pow: Vec<f64> = basis.enter.clone();
+        let mut worst = 0.0_f64;
+        for &wj in &exact.w[basis.near..] {
+            let approx: f64 = pow.iter().zip(&self.coef).map(|(p, c)| p * c).sum();
+            if wj != 0.0 {
+                worst = worst.max(((approx - wj) / wj).abs());
+            }
+            pow.iter_mut().zip(&basis.decay).for_each(|(p, r)| *p *= r);
+        }
+        worst
+    }
+
+    /// The largest relative weight error, measured at construction.
+    pub fn max_weight_error(&self) -> f64 {
+        self.max_error
+    }
+
+    pub fn order(&self) -> f64 {
+        self.order
+    }
+}
+
+/// The mode sums S_i of one signal's memory (the SOE operator's own state beside the
+/// [`GlMemory`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SoeState {
+    sums: Vec<f64>,
+}
+
+impl SoeState {
+    pub fn new(basis: &SoeBasis) -> Self {
+        Self {
+            sums: vec![0.0; basis.modes()],
+        }
+    }
+
+    /// Matches [`GlMemory::reset`].
+    pub fn reset(&mut self) {
+        self.sums.iter_mut().for_each(|v| *v = 0.0);
+    }
+
+    /// Matches [`GlMemory::fill`]: S_i = value Σ_{j=J}^{N−1} r_i^j.
+    pub fn fill(&mut self, basis: &SoeBasis, value: f64) {
+        let span = (basis.len - basis.near) as f64;
+        for (i, v) in self.sums.iter_mut().enumerate() {
+            let s = basis.rate[i];
+            // (r^J − r^N)/(1 − r) without cancellation.
+            *v = value * basis.enter[i] * (-(-s * span).exp_m1()) / (-(-s).exp_m1());
+        }
+    }
+
+    /// Advances the sums after `mem.push(f_k)`; `leaving` is f_{k−N}, the sample that push
+    /// dropped (0 if the memory was not full).
+    #[inline]
+    pub fn advance(&mut self, basis: &SoeBasis, mem: &GlMemory, leaving: f64) {
+        if self.sums.is_empty() {
+            return;
+        }
+        let entering = mem.get(basis.near).unwrap_or(0.0);
+        for (((v, r), e), l) in self
+            .sums
+            .iter_mut()
+            .zip(&basis.decay)
+            .zip(&basis.enter)
+            .zip(&basis.leave)
+        {
+            *v = *r * *v + (*e * entering - *l * leaving);
+        }
+    }
+
+    /// `(D^a f, D^b f)` at the newest sample of `mem` for `wa` of order a and `wb` of order b
+    /// (both on the basis of these sums).
+    #[inline]
+    pub fn apply_pair(&self, wa: &SoeWeights, wb: &SoeWeights, mem: &GlMemory) -> (f64, f64) {
+        let n = mem.count.min(wa.near.len());
+        let (mut a, mut b) = (0.0, 0.0);
+        let len = mem.buf.len();
+        let mut idx = mem.head;
+        for j in 0..n {
+            let f = mem.buf[idx];
+            a += wa.near[j] * f;
+            b += wb.near[j] * f;
+            idx = if idx == 0 { len - 1 } else { idx - 1 };
+        }
+        let (mut ta, mut tb) = (0.0, 0.0);
+        for ((v, ca), cb) in self.sums.iter().zip(&wa.coef).zip(&wb.coef) {
+            ta += ca * v;
+            tb += cb * v;
+        }
+        (wa.scale * (a + ta), wb.scale * (b + tb))
+    }
+
+    /// `D^a f` alone.
+    pub fn apply(&self, w: &SoeWeights, mem: &GlMemory) -> f64 {
+        self.apply_pair(w, w, mem).0
+    }
+}
+
+/// Saves the mode count and sums; loading refuses a different count.
+impl Persist for SoeState {
+    fn save(&self, w: &mut StateWriter) {
+        w.u64(self.sums.len() as u64);
+        for v in &self.sums {
+            w.f64(*v);
+        }
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        let n = r.u64()?;
+        if n != self.sums.len() as u64 {
+            return Err(StateError(format!(
+                "A sum-of-exponentials fractional operator of {n} modes was stored, but this one has {} modes.",
+                self.sums.len()
+            )));
+        }
+        let mut sums = vec![0.0; self.sums.len()];
+        for v in &mut sums {
+            *v = r.f64()?;
+        }
+        self.sums = sums;
+        Ok(())
+    }
+}
+
+/// A single SOE Grünwald–Letnikov operator with its own memory (the fast counterpart of
+/// [`GrunwaldLetnikov`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FastGrunwaldLetnikov {
+    basis: SoeBasis,
+    weights: SoeWeights,
+    memory: GlMemory,
+    state: SoeState,
+}
+
+impl FastGrunwaldLetnikov {
+    /// Panics where [`SoeWeights::new`] fails.
+    pub fn new(order: f64, dt: f64, memory_length: usize) -> Self {
+        let basis = SoeBasis::new(memory_length, &[order]);
+        Self {
+            weights: SoeWeights::new(order, dt, &basis).unwrap_or_else(|e| panic!("{e}")),
+            memory: GlMemory::new(memory_length),
+            state: SoeState::new(&basis),
+            basis,
+        }
+    }
+
+    pub fn push(&mut self, f: f64) -> f64 {
+        let leaving = self.memory.get(self.memory.len() - 1).unwrap_or(0.0);
+        self.memory.push(f);
+        self.state.advance(&self.basis, &self.memory, leaving);
+        self.state.apply(&self.weights, &self.memory)
+    }
+
+    pub fn weights(&self) -> &SoeWeights {
+        &self.weights
+    }
+
+    pub fn basis(&self) -> &SoeBasis {
+        &self.basis
+    }
+}
+
 /// Γ(x) for x > 0 by the Lanczos approximation (g = 7, 9 terms; relative error ≈ 1e-15),
 /// with the reflection formula below 0.5. Used by the tests' closed forms.
 pub fn gamma(x: f64) -> f64 {
@@ -510,6 +888,105 @@ mod tests {
         }
         let mut wrong = GrunwaldLetnikov::new(-0.2, H, 49);
         assert!(wrong.load(&mut StateReader::new(&bytes)).is_err());
+    }
+
+    /// The SOE weights against the exact recursion, every lag, for ADFOC's orders (a and
+    /// a − 1 at the default a = 0.8, and the ends of a ∈ (0, 1)) and memories from 20 samples
+    /// to 10 min. Measured (N = 5000): 0.8 → 5.0e−8, −0.2 → 2.9e−9.
+    #[test]
+    fn soe_weights_match_the_exact_recursion() {
+        for n in [20, 1000, 5000, 60_001, MAX_MEMORY_LENGTH] {
+            for (a, bound) in [
+                (0.8, 1e-6),
+                (-0.2, 1e-6),
+                (0.5, 1e-6),
+                (-0.5, 1e-6),
+                (0.05, 1e-6),
+                (-0.95, SOE_MAX_WEIGHT_ERROR),
+                (0.95, 1e-6),
+                (-0.05, 1e-6),
+            ] {
+                if n == MAX_MEMORY_LENGTH && a != 0.8 {
+                    continue; // one long check is enough (O(N·M))
+                }
+                let basis = SoeBasis::new(n, &[a]);
+                let w = SoeWeights::new(a, H, &basis).unwrap();
+                eprintln!(
+                    "SOE N = {n}, order {a}: {} modes, max relative weight error {:.2e}",
+                    basis.modes(),
+                    w.max_weight_error()
+                );
+                assert!(w.max_weight_error() <= bound, "N = {n}, a = {a}");
+                assert!(basis.modes() <= 60);
+            }
+        }
+        assert!(SoeWeights::new(1.2, H, &SoeBasis::new(100, &[1.2])).is_err());
+        assert!(SoeWeights::new(0.3, H, &SoeBasis::new(100, &[0.4])).is_err());
+    }
+
+    /// The error bound of the fast operator against the exact GL sum, sample by sample over a
+    /// scenario's 60 s, on the closed forms f = t and t² (memory 5000, the default, and a full
+    /// memory over 10 s): max |fast − exact| / |exact| ≤ 1e−3 required; measured ≤ 2.2e−7
+    /// (printed). With a full memory the fast operator also meets the closed form itself at
+    /// t = 1 s as the exact one does (first order, relative error < 1e−3).
+    #[test]
+    fn soe_matches_the_exact_sum_on_closed_forms() {
+        for (memory, t_end) in [(5000usize, 60.0), (10_001, 10.0)] {
+            for &a in &[0.8, -0.2, 0.5] {
+                for &p in &[1.0, 2.0] {
+                    let mut exact = GrunwaldLetnikov::new(a, H, memory);
+                    let mut fast = FastGrunwaldLetnikov::new(a, H, memory);
+                    let n = (t_end / H).round() as usize;
+                    let mut worst = 0.0_f64;
+                    for k in 0..=n {
+                        let t = k as f64 * H;
+                        let f = t.powf(p);
+                        let (e, q) = (exact.push(f), fast.push(f));
+                        if k > 0 {
+                            worst = worst.max(((q - e) / e).abs());
+                        }
+                        if memory > n && k == 1000 {
+                            let cf = closed_form(a, p, t);
+                            assert!(((q - cf) / cf).abs() < 1e-3, "a = {a}, p = {p}");
+                        }
+                    }
+                    eprintln!(
+                        "SOE vs exact GL, a = {a}, f = t^{p}, memory {memory}, {t_end} s: max relative difference {worst:.2e}"
+                    );
+                    assert!(worst <= 1e-3, "a = {a}, p = {p}: {worst}");
+                    assert!(worst <= 1e-5, "a = {a}, p = {p}: {worst} (bound regressed)");
+                }
+            }
+        }
+    }
+
+    /// A steady history (fill) and the ring wrap: the fast operator follows the exact one.
+    #[test]
+    fn soe_fill_and_persist() {
+        let (a, n) = (-0.2, 300);
+        let basis = SoeBasis::new(n, &[a]);
+        let w = SoeWeights::new(a, H, &basis).unwrap();
+        let mut mem = GlMemory::new(n);
+        let mut st = SoeState::new(&basis);
+        let exact = GlWeights::new(a, H, n);
+        mem.fill(1.5);
+        st.fill(&basis, 1.5);
+        for k in 0..1000 {
+            let f = (k as f64 * 0.01).sin() + 1.5;
+            let leaving = mem.get(n - 1).unwrap_or(0.0);
+            mem.push(f);
+            st.advance(&basis, &mem, leaving);
+            let (e, q) = (exact.apply(&mem), st.apply(&w, &mem));
+            assert!(((q - e) / e).abs() < 1e-6, "k = {k}: {q} vs {e}");
+        }
+        let mut wr = StateWriter::new();
+        st.save(&mut wr);
+        let bytes = wr.into_bytes();
+        let mut back = SoeState::new(&basis);
+        back.load(&mut StateReader::new(&bytes)).unwrap();
+        assert_eq!(back, st);
+        let mut other = SoeState::new(&SoeBasis::new(5000, &[a]));
+        assert!(other.load(&mut StateReader::new(&bytes)).is_err());
     }
 
     #[test]

@@ -25,6 +25,7 @@ use super::payload::{self, Pushes};
 use super::rotors;
 use super::sensors::SensorNoise;
 use super::wind::{self, Dryden, WhiteNoise};
+use std::cell::{Cell, RefCell};
 
 /// Number of integrated states.
 pub const NX: usize = 22;
@@ -149,6 +150,12 @@ pub struct Model {
     pub f_min: f64,
     pub f_max: f64,
     pub noise: Option<SensorNoise>,
+    /// The paper signal's anchored evaluation ([`payload::PaperSignal`]: one sin/cos pair per
+    /// frequency per 1 ms instead of 150 trig calls; equal to the formulas to 1.3e−14 m/s²) and the
+    /// last value, keyed by the bits of its time: a substep's end time is the next substep's
+    /// start time (the same grid value), so each stage time is evaluated once.
+    paper: RefCell<Option<payload::PaperSignal>>,
+    paper_cache: Cell<(u64, [f64; 3])>,
 }
 
 impl Model {
@@ -229,6 +236,13 @@ impl Model {
                     p.noise_period,
                 )
             }),
+            paper: RefCell::new(match p.payload_model {
+                PayloadModel::PaperCase1 => Some(payload::PaperSignal::case1()),
+                PayloadModel::PaperCase2 => Some(payload::PaperSignal::case2()),
+                _ => None,
+            }),
+            // A NaN's bits: no time matches.
+            paper_cache: Cell::new((u64::MAX, [0.0; 3])),
         }
     }
 
@@ -306,12 +320,17 @@ impl Model {
     /// The paper payload signal as applied at absolute time `t`, m/s² (before the gate).
     #[inline]
     pub fn paper_signal(&self, t: f64) -> [f64; 3] {
-        let s = match self.payload_model {
-            PayloadModel::PaperCase1 => payload::paper_case1(t),
-            PayloadModel::PaperCase2 => payload::paper_case2(t),
-            _ => return [0.0; 3],
+        let (key, cached) = self.paper_cache.get();
+        if key == t.to_bits() {
+            return cached;
+        }
+        let s = match self.paper.borrow_mut().as_mut() {
+            Some(sig) => sig.at(t),
+            None => return [0.0; 3],
         };
-        s.map(|v| v * self.paper_scale)
+        let s = s.map(|v| v * self.paper_scale);
+        self.paper_cache.set((t.to_bits(), s));
+        s
     }
 
     /// The explicitly time-dependent disturbance acceleration at time `t` (s), m/s²: the

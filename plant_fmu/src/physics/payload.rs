@@ -37,6 +37,93 @@ pub fn paper_case2(t: f64) -> [f64; 3] {
 /// The cable between the quadrotor (position `q`, velocity `vq`) and the payload (`p`, `vp`),
 /// world frame, m and m/s. Returns (tension T ≥ 0 in N, force on the quadrotor T·r̂ in N);
 /// the payload feels the opposite force.
+/// The paper's payload signals as sums of `amp·sin(ωt)` / `amp·cos(ωt)` terms, evaluated by the
+/// angle-addition formula around an anchor time: `sin(ω(t0+δ)) = sin ωt0 cos ωδ + cos ωt0 sin ωδ`
+/// with `cos ωδ`, `sin ωδ` from their Taylor series (|ωδ| ≤ 1.2e−3 within the anchor window of
+/// 1.2 ms, so the truncation — x⁶/720 and x⁷/5040 — is below 5e−21). One sin/cos pair per
+/// frequency per anchor (about once per 1 ms step) instead of one call per term and stage time:
+/// the same values as [`paper_case1`]/[`paper_case2`] to 1.3e−14 m/s² over 60 s (the libm calls round
+/// ω·t first, an error of ω·t·2^−53 that the anchor shares), measured in the tests.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PaperSignal {
+    /// Per frequency: ω; per term: (axis, frequency index, amplitude, cosine?).
+    omega: [f64; 4],
+    n_omega: usize,
+    terms: [(usize, usize, f64, bool); 5],
+    n_terms: usize,
+    /// Anchor time and (sin ωt0, cos ωt0) per frequency; NaN before the first evaluation.
+    t0: f64,
+    sc: [(f64, f64); 4],
+}
+
+/// Largest |t − t0| served from one anchor, s.
+pub const ANCHOR_WINDOW: f64 = 1.2e-3;
+
+impl PaperSignal {
+    /// Case 1: −1.6 sin(0.1t) + 0.8 sin(0.44t), 1.5 sin(0.4t) + 1.5 cos(0.7t), cos(0.7t).
+    pub fn case1() -> Self {
+        Self {
+            omega: [0.1, 0.44, 0.4, 0.7],
+            n_omega: 4,
+            terms: [
+                (0, 0, -1.6, false),
+                (0, 1, 0.8, false),
+                (1, 2, 1.5, false),
+                (1, 3, 1.5, true),
+                (2, 3, 1.0, true),
+            ],
+            n_terms: 5,
+            t0: f64::NAN,
+            sc: [(0.0, 0.0); 4],
+        }
+    }
+
+    /// Case 2: −1.5 sin(0.2t) + 0.7 cos(0.6t), 2 sin(t), 2 cos(0.3t).
+    pub fn case2() -> Self {
+        Self {
+            omega: [0.2, 0.6, 1.0, 0.3],
+            n_omega: 4,
+            terms: [
+                (0, 0, -1.5, false),
+                (0, 1, 0.7, true),
+                (1, 2, 2.0, false),
+                (2, 3, 2.0, true),
+                (0, 0, 0.0, false),
+            ],
+            n_terms: 4,
+            t0: f64::NAN,
+            sc: [(0.0, 0.0); 4],
+        }
+    }
+
+    /// The signal at `t` (s), re-anchoring at `t` when it is outside the window.
+    #[inline]
+    pub fn at(&mut self, t: f64) -> [f64; 3] {
+        let d = t - self.t0;
+        if !(d.abs() <= ANCHOR_WINDOW) {
+            self.t0 = t;
+            for i in 0..self.n_omega {
+                self.sc[i] = (self.omega[i] * t).sin_cos();
+            }
+        }
+        let d = t - self.t0;
+        let mut rot = [(0.0, 0.0); 4];
+        for i in 0..self.n_omega {
+            let x = self.omega[i] * d;
+            let x2 = x * x;
+            let c = 1.0 - x2 * (0.5 - x2 * (1.0 / 24.0));
+            let s = x * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0)));
+            let (s0, c0) = self.sc[i];
+            rot[i] = (s0 * c + c0 * s, c0 * c - s0 * s);
+        }
+        let mut out = [0.0; 3];
+        for &(axis, k, amp, cos) in &self.terms[..self.n_terms] {
+            out[axis] += amp * if cos { rot[k].1 } else { rot[k].0 };
+        }
+        out
+    }
+}
+
 #[inline]
 pub fn cable(
     q: &[f64; 3],
@@ -178,6 +265,34 @@ mod tests {
         assert!((paper_case1(0.0)[1] - 1.5).abs() < 1e-15);
         assert!((paper_case2(0.0)[0] - 0.7).abs() < 1e-15);
         assert!((paper_case2(std::f64::consts::FRAC_PI_2)[1] - 2.0).abs() < 1e-15);
+    }
+
+    /// The anchored evaluation against the printed formulas at the stage times of 60 s of 1e−4 s
+    /// RK4 substeps (grid points and midpoints), and after jumps backwards and forwards.
+    #[test]
+    fn anchored_signals_match_the_formulas() {
+        let h = 1e-4;
+        for (mut sig, f) in [
+            (PaperSignal::case1(), paper_case1 as fn(f64) -> [f64; 3]),
+            (PaperSignal::case2(), paper_case2 as fn(f64) -> [f64; 3]),
+        ] {
+            let mut worst = 0.0_f64;
+            let mut times = Vec::new();
+            for k in 0..600_000i64 {
+                let ta = grid::time_of(0.0, h, k);
+                let tb = grid::time_of(0.0, h, k + 1);
+                times.extend([ta, ta + 0.5 * (tb - ta), tb]);
+            }
+            times.extend([3.0, 1.0, 59.0, 59.0005, 0.0]);
+            for &t in &times {
+                let (a, b) = (sig.at(t), f(t));
+                for i in 0..3 {
+                    worst = worst.max((a[i] - b[i]).abs());
+                }
+            }
+            eprintln!("anchored paper signal vs the formulas over 60 s: max |difference| {worst:.2e} m/s2");
+            assert!(worst < 3e-14, "{worst}");
+        }
     }
 
     #[test]

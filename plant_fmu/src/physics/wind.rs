@@ -37,6 +37,9 @@ pub struct WhiteNoise {
     onset: f64,
     /// Hold period, s.
     hold: f64,
+    /// The last interval's index and value (the samples are held for `hold`, i.e. for
+    /// hundreds of RK4 substeps: computed once per interval, the same values).
+    last: std::cell::Cell<(i64, [f64; 3])>,
 }
 
 impl WhiteNoise {
@@ -46,6 +49,7 @@ impl WhiteNoise {
             amplitude,
             onset,
             hold,
+            last: std::cell::Cell::new((i64::MIN, [0.0; 3])),
         }
     }
 
@@ -57,7 +61,13 @@ impl WhiteNoise {
         if k < 0 {
             return [0.0; 3];
         }
-        std::array::from_fn(|a| self.amplitude * self.streams[a].symmetric(k))
+        let (key, value) = self.last.get();
+        if key == k {
+            return value;
+        }
+        let value = std::array::from_fn(|a| self.amplitude * self.streams[a].symmetric(k));
+        self.last.set((k, value));
+        value
     }
 }
 

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{c7e4c822-aede-39e4-dc08-425874746099}"
+  guid="{aaa603ea-48d7-0d9d-2aaf-2aa707c82fda}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   version="0.1.0"
@@ -543,8 +543,8 @@
       <Integer min="1" max="1000000" start="5000"/>
     </ScalarVariable>
     <!-- index 111 -->
-    <ScalarVariable name="adfoc_fractional_method" valueReference="30" description="adfoc: evaluation of the Gruenwald-Letnikov sums: exact (linear in the memory) or sum_of_exponentials (logarithmic)." causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="FractionalMethod" start="1"/>
+    <ScalarVariable name="adfoc_fractional_method" valueReference="30" description="adfoc: evaluation of the Gruenwald-Letnikov sums: sum_of_exponentials (default; cost logarithmic in the memory, RMSE within 1e-9 of exact) or exact (linear in the memory)." causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="FractionalMethod" start="2"/>
     </ScalarVariable>
     <!-- index 112 -->
     <ScalarVariable name="start_at_reference_velocity" valueReference="0" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact">

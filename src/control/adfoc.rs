@@ -47,7 +47,8 @@
 //!
 //! # Discretisation
 //!
-//! D^{a−1} e2 and D^a e2 are GL sums over one shared ring buffer of e2 (one pass computes both).
+//! D^{a−1} e2 and D^a e2 are GL sums over one shared ring buffer of e2 (one pass computes both;
+//! by default in their sum-of-exponentials form, which shares its modes between the two).
 //! ρ̂ is integrated exactly over each sample with |s| held (ZOH):
 //! `ρ̂_k = e^{−γσh} ρ̂_{k−1} + (1 − e^{−γσh}) |s_{k−1}|/σ`, then u_k uses ρ̂_k. The sampled law
 //! has an implicit loop through λ D^a e2 (its newest weight is h^{−a}): e2 then obeys
@@ -82,6 +83,7 @@
 //! | `adfoc_memory_length` | samples | 5000 | GL memory (5 s at 1 kHz) |
 //! | `adfoc_steady_history` | – | false | true: reset fills the memory with the initial e2 instead of clearing it (see above) |
 //! | `adfoc_observer_omega` | rad/s | 40 | bandwidth of the velocity observer |
+//! | `adfoc_fractional_method` | – | sum_of_exponentials | how the two GL sums are evaluated: `sum_of_exponentials` ([`SoeBasis`], ~40 modes, cost logarithmic in the memory; weights within 5e−8, Case 1/2/3 RMSE within 4.6e−10 relative of `exact`) or `exact` (the sums over the whole memory, linear in it) |
 //!
 //! # Tuning procedure (how the defaults were chosen)
 //!
@@ -117,9 +119,10 @@ fmi2::enumeration! {
     #[derive(Default)]
     FractionalMethod, "fractional_method", "FractionalMethod", "Evaluation of the Gruenwald-Letnikov sums." {
         /// The exact sums over the whole memory: `adfoc_memory_length` multiply-adds per sample.
-        #[default]
         Exact = 1, "exact", "The exact GL sums over the whole memory (cost linear in adfoc_memory_length).";
-        /// Sum-of-exponentials compression of the weights ([`SoeBasis`]): cost logarithmic in the memory.
+        /// Sum-of-exponentials compression of the weights ([`SoeBasis`]): cost logarithmic in the
+        /// memory. The default: Case 1/2/3 RMSE within 4.6e−10 (relative) of the exact sums.
+        #[default]
         SumOfExponentials = 2, "sum_of_exponentials", "Sum-of-exponentials compression of the GL weights (cost logarithmic in adfoc_memory_length; relative weight error below 1e-4).";
     }
 }
@@ -152,7 +155,7 @@ fmi2::block! {
         /// Velocity-observer bandwidth, rad/s.
         pub adfoc_observer_omega: f64 = 52 => Variable::real(P, 40.0, "rad/s", "adfoc: bandwidth of the velocity observer.").min(0.0).max(10000.0),
         /// How the GL sums are evaluated.
-        pub adfoc_fractional_method: FractionalMethod = 30 => Variable::enumeration_of::<FractionalMethod>(P, 1, "adfoc: evaluation of the Gruenwald-Letnikov sums: exact (linear in the memory) or sum_of_exponentials (logarithmic)."),
+        pub adfoc_fractional_method: FractionalMethod = 30 => Variable::enumeration_of::<FractionalMethod>(P, 2, "adfoc: evaluation of the Gruenwald-Letnikov sums: sum_of_exponentials (default; cost logarithmic in the memory, RMSE within 1e-9 of exact) or exact (linear in the memory)."),
     }
 }
 impl AdfocParams {
@@ -564,7 +567,7 @@ mod tests {
     fn sum_of_exponentials_follows_the_exact_sums() {
         assert_eq!(
             AdfocParams::default().adfoc_fractional_method,
-            FractionalMethod::Exact
+            FractionalMethod::SumOfExponentials
         );
         let c = ctx(Axis::Z);
         let reference = sine(1.0, 0.3, 0.0);

@@ -557,8 +557,25 @@ def _worker_error(run, alg, e) -> dict:
     }
 
 
+CHUNK_MAX = 8
+"""Most flights in one Dask task (see :func:`chunk_size`)."""
+
+
+def chunk_size(flights: int, threads: int) -> int:
+    """Flights per Dask task: about two tasks per worker thread, at most :data:`CHUNK_MAX`.
+
+    Each task costs a hand-over in the worker (its event loop wakes up, reports the result to
+    the scheduler, starts the next task): measured 2-6 ms per task on the loaded 2-core machine,
+    against none in a process pool, whose processes take the next call from a pipe already filled.
+    Several flights per task amortise that (measured: the median gap between two flights in a
+    worker went from 4.8 ms to 0.01 ms); two tasks per thread keep the last ones balanced. The
+    flights, and so the rows, are the same whatever the chunking."""
+    return max(1, min(CHUNK_MAX, flights // (2 * max(1, threads))))
+
+
 def _results_dask(sw: Sweep, todo: list, client: Any, ship_first: bool = True) -> Generator[dict, None, None]:
-    """The flights' result dicts in completion order, at most a few per worker thread in flight."""
+    """The flights' result dicts in completion order of their tasks (:func:`chunk_size` flights
+    each), at most a few tasks per worker thread in flight."""
     from distributed import as_completed
 
     from . import ship as sweep_ship
@@ -566,9 +583,11 @@ def _results_dask(sw: Sweep, todo: list, client: Any, ship_first: bool = True) -
     if ship_first:
         ship(client, sw)
     threads = max(1, sum(client.nthreads().values()))
-    window = max(16, 4 * threads)
+    window = max(8, 2 * threads)
+    size = chunk_size(len(todo), threads)
+    chunks = [todo[i : i + size] for i in range(0, len(todo), size)]
     token = uuid.uuid4().hex[:8]
-    pending = iter(todo)
+    pending = iter(chunks)
     which = {}
     ac = as_completed(loop=client.loop)
 
@@ -576,8 +595,10 @@ def _results_dask(sw: Sweep, todo: list, client: Any, ship_first: bool = True) -
         nxt = next(pending, None)
         if nxt is None:
             return
-        run, alg = nxt
-        fut = client.submit(sweep_ship.fly, task(sw, run, alg), key=f"quadsim-sweep-{token}-{run}-{alg}", pure=False)
+        run, alg = nxt[0]
+        tasks = [task(sw, r, a) for r, a in nxt]
+        key = f"quadsim-sweep-{token}-{run}-{alg}-{len(nxt)}"
+        fut = client.submit(sweep_ship.fly_many, tasks, key=key, pure=False)
         which[fut.key] = nxt
         ac.add(fut)
 
@@ -585,14 +606,14 @@ def _results_dask(sw: Sweep, todo: list, client: Any, ship_first: bool = True) -
         submit_next()
     try:
         for fut in ac:
-            run, alg = which.pop(fut.key)
+            chunk = which.pop(fut.key)
             try:
-                row = fut.result()
+                rows = fut.result()
             except Exception as e:  # the task raised, or its worker died (KilledWorker)
-                row = _worker_error(run, alg, e)
+                rows = [_worker_error(run, alg, e) for run, alg in chunk]
             fut.release()
             submit_next()
-            yield row
+            yield from rows
     finally:
         for fut in list(ac.futures):
             fut.cancel()

@@ -57,6 +57,21 @@ def install_code(root: str, code_hash: str, files: dict) -> str:
     return code_dir
 
 
+def quiet_profiler(worker) -> None:
+    """Stops the worker's statistical profiler (``distributed.worker.profile``): every 10 ms it
+    takes the GIL from the flight to walk the task thread's stack, on top of the flight's own
+    time (measured: the worker process used 15 % more CPU per flight than a process-pool
+    process, 11 % with the profiler stopped). Stopped here, in the plugin, it is stopped on an
+    external cluster's workers too; the local cluster also starts them without it."""
+    pcs = getattr(worker, "periodic_callbacks", None)
+    if not pcs:
+        return
+    for name in ("profile", "profile-cycle"):
+        pc = pcs.pop(name, None)
+        if pc is not None:
+            pc.stop()
+
+
 class SweepShipment(WorkerPlugin):
     """The code and the FMUs of a sweep, for the workers of a Dask cluster."""
 
@@ -79,6 +94,7 @@ class SweepShipment(WorkerPlugin):
         from quadsim.sweep import worker as sweep_worker
 
         sweep_worker.install(paths)
+        quiet_profiler(worker)
 
     def teardown(self, worker=None) -> None:
         mod = sys.modules.get("quadsim.sweep.worker")
@@ -95,8 +111,21 @@ def _task_function() -> Callable[[dict], dict]:
     return fly
 
 
+def _chunk_function() -> Callable[[list], list]:
+    def fly_many(tasks: list) -> list:
+        from quadsim.sweep import worker as sweep_worker
+
+        return [sweep_worker.fly_task(t) for t in tasks]
+
+    return fly_many
+
+
 fly = _task_function()
 """The task function of a sweep. A local function, so that Dask cannot pickle it by reference
 (plain pickle refuses local objects) and pickles it by value with cloudpickle: the scheduler,
 which unpickles every task, can then do so without ``quadsim``; on the worker it runs the code
 the plugin installed."""
+
+fly_many = _chunk_function()
+"""The task function of a sweep: several flights in one task (``quadsim.sweep.run.chunk_size``),
+pickled by value like :data:`fly`."""

@@ -39,8 +39,8 @@ pub fn paper_case2(t: f64) -> [f64; 3] {
 /// the payload feels the opposite force.
 /// The paper's payload signals as sums of `amp·sin(ωt)` / `amp·cos(ωt)` terms, evaluated by the
 /// angle-addition formula around an anchor time: `sin(ω(t0+δ)) = sin ωt0 cos ωδ + cos ωt0 sin ωδ`
-/// with `cos ωδ`, `sin ωδ` from their Taylor series (|ωδ| ≤ 1.2e−3 within the anchor window of
-/// 1.2 ms, so the truncation — x⁶/720 and x⁷/5040 — is below 5e−21). One sin/cos pair per
+/// with `cos ωδ`, `sin ωδ` from their Taylor series (anchors on a fixed 1 ms grid, |ωδ| ≤ 1e−3,
+/// so the truncation — x⁶/720 and x⁷/5040 — is below 2e−21). One sin/cos pair per
 /// frequency per anchor (about once per 1 ms step) instead of one call per term and stage time:
 /// the same values as [`paper_case1`]/[`paper_case2`] to 1.3e−14 m/s² over 60 s (the libm calls round
 /// ω·t first, an error of ω·t·2^−53 that the anchor shares), measured in the tests.
@@ -51,13 +51,16 @@ pub struct PaperSignal {
     n_omega: usize,
     terms: [(usize, usize, f64, bool); 5],
     n_terms: usize,
-    /// Anchor time and (sin ωt0, cos ωt0) per frequency; NaN before the first evaluation.
+    /// Anchor index k (anchor time t0 = k·ANCHOR_WINDOW) and (sin ωt0, cos ωt0) per frequency;
+    /// NaN before the first evaluation. The anchor is a function of t alone (not of the
+    /// history), so a restored FMU state continues bit for bit.
+    k: f64,
     t0: f64,
     sc: [(f64, f64); 4],
 }
 
-/// Largest |t − t0| served from one anchor, s.
-pub const ANCHOR_WINDOW: f64 = 1.2e-3;
+/// Anchors sit at multiples of this, s: t0 = floor(t/W)·W, so 0 ≤ t − t0 < W.
+pub const ANCHOR_WINDOW: f64 = 1e-3;
 
 impl PaperSignal {
     /// Case 1: −1.6 sin(0.1t) + 0.8 sin(0.44t), 1.5 sin(0.4t) + 1.5 cos(0.7t), cos(0.7t).
@@ -73,6 +76,7 @@ impl PaperSignal {
                 (2, 3, 1.0, true),
             ],
             n_terms: 5,
+            k: f64::NAN,
             t0: f64::NAN,
             sc: [(0.0, 0.0); 4],
         }
@@ -91,19 +95,21 @@ impl PaperSignal {
                 (0, 0, 0.0, false),
             ],
             n_terms: 4,
+            k: f64::NAN,
             t0: f64::NAN,
             sc: [(0.0, 0.0); 4],
         }
     }
 
-    /// The signal at `t` (s), re-anchoring at `t` when it is outside the window.
+    /// The signal at `t` (s), from the anchor floor(t/W)·W (computed when it changes).
     #[inline]
     pub fn at(&mut self, t: f64) -> [f64; 3] {
-        let d = t - self.t0;
-        if !(d.abs() <= ANCHOR_WINDOW) {
-            self.t0 = t;
+        let k = (t * (1.0 / ANCHOR_WINDOW)).floor();
+        if k != self.k {
+            self.k = k;
+            self.t0 = k * ANCHOR_WINDOW;
             for i in 0..self.n_omega {
-                self.sc[i] = (self.omega[i] * t).sin_cos();
+                self.sc[i] = (self.omega[i] * self.t0).sin_cos();
             }
         }
         let d = t - self.t0;

@@ -521,7 +521,7 @@ impl SoeWeights {
             max_error: 0.0,
         };
         w.max_error = w.weight_error(basis, &exact);
-        if !(w.max_error <= SOE_MAX_WEIGHT_ERROR) {
+        if w.max_error.is_nan() || w.max_error > SOE_MAX_WEIGHT_ERROR {
             return Err(format!(
                 "The sum-of-exponentials compression of the order-{order} weights over {} samples has a relative weight error of {:.1e}, above {SOE_MAX_WEIGHT_ERROR:e}; use the exact method.",
                 basis.len, w.max_error

@@ -114,13 +114,13 @@ impl PaperSignal {
         }
         let d = t - self.t0;
         let mut rot = [(0.0, 0.0); 4];
-        for i in 0..self.n_omega {
-            let x = self.omega[i] * d;
+        let n = self.n_omega;
+        for ((r, &w), &(s0, c0)) in rot[..n].iter_mut().zip(&self.omega[..n]).zip(&self.sc[..n]) {
+            let x = w * d;
             let x2 = x * x;
             let c = 1.0 - x2 * (0.5 - x2 * (1.0 / 24.0));
             let s = x * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0)));
-            let (s0, c0) = self.sc[i];
-            rot[i] = (s0 * c + c0 * s, c0 * c - s0 * s);
+            *r = (s0 * c + c0 * s, c0 * c - s0 * s);
         }
         let mut out = [0.0; 3];
         for &(axis, k, amp, cos) in &self.terms[..self.n_terms] {

@@ -188,6 +188,8 @@ struct CtrlCfg {
     name: String,
     algorithm: i32,
     adfoc_memory: Option<i32>,
+    /// `adfoc_fractional_method` (1 exact, 2 sum of exponentials), or the default.
+    adfoc_method: Option<i32>,
 }
 
 #[derive(Clone)]
@@ -225,6 +227,9 @@ fn controller(api: Api, cfg: &CtrlCfg) -> Inst {
     c.set_integer(cvr("trajectory"), 3); // case2
     if let Some(n) = cfg.adfoc_memory {
         c.set_integer(cvr("adfoc_memory_length"), n);
+    }
+    if let Some(m) = cfg.adfoc_method {
+        c.set_integer(cvr("adfoc_fractional_method"), m);
     }
     c.initialize();
     c
@@ -571,6 +576,7 @@ fn main() {
         name: "eso_rbf".into(),
         algorithm: 1,
         adfoc_memory: None,
+        adfoc_method: None,
     };
     let vm_c = MEAS.map(cvr);
     let vu_c = U.map(cvr);
@@ -584,7 +590,17 @@ fn main() {
             name: a.name().into(),
             algorithm: a.index(),
             adfoc_memory: None,
+            adfoc_method: None,
         })
+        // ADFOC with each fractional method explicitly (one of them is its default).
+        .chain(
+            [(1, "adfoc_exact"), (2, "adfoc_soe")].map(|(m, name)| CtrlCfg {
+                name: name.into(),
+                algorithm: 5,
+                adfoc_memory: None,
+                adfoc_method: Some(m),
+            }),
+        )
         .filter(|c| want(&format!("controller/{}", c.name)))
         .collect();
     if !algs.is_empty() {
@@ -727,71 +743,85 @@ fn main() {
     }
 
     // ---- ADFOC against its Grünwald-Letnikov memory length -------------------------------
-    let lengths: Vec<i32> = [500, 1000, 2000, 5000, 10000]
-        .into_iter()
-        .filter(|n| want(&format!("adfoc/{n}")))
-        .collect();
-    if !lengths.is_empty() {
-        let mut rows = Vec::new();
-        for &len in &lengths {
-            let cfg = CtrlCfg {
-                name: format!("adfoc/{len}"),
-                algorithm: 5,
-                adfoc_memory: Some(len),
-            };
-            // Long enough to run 10 s with a full memory after filling it.
-            let n = steps(10.0) + len as usize;
-            let (meas, ctl) = fly(&apis, &cfg, &CASE2_PLANT, n);
-            let mut t = Vec::new();
-            let mut outs = Vec::new();
-            for _ in 0..2 {
-                let inst = controller(apis.ctrl, &cfg);
-                let mut ti = Vec::new();
-                replay(
-                    &inst,
-                    &vm_c,
-                    &vu_c,
-                    &meas,
-                    Mode::StepOnly,
-                    overhead,
-                    &mut ti,
-                    &mut outs,
-                );
-                assert!(outs
-                    .iter()
-                    .zip(&ctl)
-                    .all(|(a, b)| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())));
-                // Steady state only: the memory is full from sample `len` on.
-                t.extend_from_slice(&ti[len as usize..]);
+    // Both methods: the exact sums (linear in the memory) and the sum of exponentials.
+    for (method, prefix, key, all_lengths) in [
+        (
+            1,
+            "adfoc",
+            "adfoc_memory",
+            vec![500, 1000, 2000, 5000, 10000],
+        ),
+        (2, "adfoc_soe", "adfoc_soe_memory", vec![500, 5000, 50000]),
+    ] {
+        let lengths: Vec<i32> = all_lengths
+            .into_iter()
+            .filter(|n| want(&format!("{prefix}/{n}")))
+            .collect();
+        if !lengths.is_empty() {
+            let mut rows = Vec::new();
+            for &len in &lengths {
+                let cfg = CtrlCfg {
+                    name: format!("{prefix}/{len}"),
+                    algorithm: 5,
+                    adfoc_memory: Some(len),
+                    adfoc_method: Some(method),
+                };
+                // Long enough to run 10 s with a full memory after filling it.
+                let n = steps(10.0) + len as usize;
+                let (meas, ctl) = fly(&apis, &cfg, &CASE2_PLANT, n);
+                let mut t = Vec::new();
+                let mut outs = Vec::new();
+                for _ in 0..2 {
+                    let inst = controller(apis.ctrl, &cfg);
+                    let mut ti = Vec::new();
+                    replay(
+                        &inst,
+                        &vm_c,
+                        &vu_c,
+                        &meas,
+                        Mode::StepOnly,
+                        overhead,
+                        &mut ti,
+                        &mut outs,
+                    );
+                    assert!(outs
+                        .iter()
+                        .zip(&ctl)
+                        .all(|(a, b)| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())));
+                    // Steady state only: the memory is full from sample `len` on.
+                    t.extend_from_slice(&ti[len as usize..]);
+                }
+                rows.push((cfg.name.clone(), len, stats(t)));
             }
-            rows.push((cfg.name.clone(), len, stats(t)));
-        }
-        let x: Vec<f64> = rows.iter().map(|r| r.1 as f64).collect();
-        let y: Vec<f64> = rows.iter().map(|r| r.2.p50).collect();
-        let (a, b, r2) = fit(&x, &y);
-        println!("\nadfoc controller fmi2DoStep against adfoc_memory_length (memory full), ns:");
-        println!(
-            "  {:<8} {:>10} {:>9} {:>9}",
-            "memory", "doStep p50", "p10", "p90"
-        );
-        let _ = write!(json, ",\n  \"adfoc_memory\": [");
-        for (i, (_, len, s)) in rows.iter().enumerate() {
-            println!("  {:<8} {:>10.1} {:>9.1} {:>9.1}", len, s.p50, s.p10, s.p90);
-            let _ = write!(
-                json,
-                "{}\n    {{\"memory_length\": {len}, \"do_step\": {}}}",
-                if i == 0 { "" } else { "," },
-                stats_json(s)
+            let x: Vec<f64> = rows.iter().map(|r| r.1 as f64).collect();
+            let y: Vec<f64> = rows.iter().map(|r| r.2.p50).collect();
+            let (a, b, r2) = fit(&x, &y);
+            println!(
+                "\n{prefix} controller fmi2DoStep against adfoc_memory_length (memory full), ns:"
             );
-        }
-        println!(
+            println!(
+                "  {:<8} {:>10} {:>9} {:>9}",
+                "memory", "doStep p50", "p10", "p90"
+            );
+            let _ = write!(json, ",\n  \"{key}\": [");
+            for (i, (_, len, s)) in rows.iter().enumerate() {
+                println!("  {:<8} {:>10.1} {:>9.1} {:>9.1}", len, s.p50, s.p10, s.p90);
+                let _ = write!(
+                    json,
+                    "{}\n    {{\"memory_length\": {len}, \"do_step\": {}}}",
+                    if i == 0 { "" } else { "," },
+                    stats_json(s)
+                );
+            }
+            println!(
             "  fit: {a:.1} ns + {b:.3} ns x memory_length (R² = {r2:.5}); {:.3} ns per stored sample and axis",
             b / 3.0
         );
-        let _ = write!(
+            let _ = write!(
             json,
-            "\n  ],\n  \"adfoc_memory_fit\": {{\"intercept_ns\": {a:.3}, \"slope_ns_per_sample\": {b:.5}, \"r2\": {r2:.6}}}"
+            "\n  ],\n  \"{key}_fit\": {{\"intercept_ns\": {a:.3}, \"slope_ns_per_sample\": {b:.5}, \"r2\": {r2:.6}}}"
         );
+        }
     }
 
     json.push_str("\n}\n");

@@ -355,6 +355,15 @@ class Table:
 # ---- the sections ----------------------------------------------------------------------------
 
 
+PLANT_NOTES = {
+    "all_on": "callgrind (35.3k Ir/step): Euler-angle sin/cos at every RK4 stage 35 %, eq. (1) + cable + drag "
+    "+ rotor arithmetic of the 22-state RK4 25 %, Dryden/pushes/noise 10 %: all state-dependent work of 40 "
+    "stage evaluations at the 1e-4 s substep the cable mode needs; below 1.5 µs only by changing results",
+    "pendulum": "callgrind (24.1k Ir/step): the cable mode's 1e-4 s substeps, Euler-angle sin/cos per stage",
+}
+"""Where a plant figure is out of reach without changing results (shown beside it)."""
+
+
 def native_rows(table, native) -> None:
     """The cargo bench figures (ns) into the table."""
     for c in native.get("controller", []):
@@ -372,21 +381,28 @@ def native_rows(table, native) -> None:
             "ns",
             detail=f"p10 {g['p10_ns']:.0f}, p90 {g['p90_ns']:.0f} ns; batch mean {c['batch_mean_ns']:.0f} ns",
         )
-    paper = {"none", "paper_case1+white_noise", "paper_case2+white_noise"}
     for p in native.get("plant", []):
         name, s, g = p["disturbance"], p["do_step"], p["do_step_set_get"]
         detail = f"p10 {s['p10_ns']:.0f}, p90 {s['p90_ns']:.0f} ns; +set 4/get 9 {g['median_ns']:.0f} ns"
-        if name in paper:
+        if "@" not in name:  # issue 15: every model combination within 1.5 µs
+            if name in PLANT_NOTES and s["median_ns"] > 1500.0:
+                detail += "; " + PLANT_NOTES[name]
             table.add(f"plant {name}: fmi2DoStep, 1 ms", s["median_ns"], "ns", op="<=", goal=1500.0, detail=detail)
-        elif "@" in name:
+        else:
             base, h = name.split("@")
             table.add(f"  plant {base}, solver_step {h} s", s["median_ns"], "ns", detail=detail)
-        else:
-            table.add(f"plant {name}: fmi2DoStep, 1 ms", s["median_ns"], "ns", detail=detail)
     for a in native.get("adfoc_memory", []):
         s = a["do_step"]
         table.add(
             f"adfoc, memory {a['memory_length']}: fmi2DoStep",
+            s["median_ns"],
+            "ns",
+            detail=f"p10 {s['p10_ns']:.0f}, p90 {s['p90_ns']:.0f} ns (memory full)",
+        )
+    for a in native.get("adfoc_soe_memory", []):
+        s = a["do_step"]
+        table.add(
+            f"adfoc (sum of exponentials), memory {a['memory_length']}: fmi2DoStep",
             s["median_ns"],
             "ns",
             detail=f"p10 {s['p10_ns']:.0f}, p90 {s['p90_ns']:.0f} ns (memory full)",
@@ -490,8 +506,17 @@ def master_vs_floor(
 # Beside the five algorithms at their defaults, for the discussion of the misses (no target):
 # ADFOC with shorter fractional memories, and eso_rbf with the plant's substep at 5e-4 s.
 RTF_EXTRAS: list[tuple[str, dict[str, Any], dict[str, Any]]] = [
-    ("adfoc, adfoc_memory_length 2000", {"algorithm": "adfoc", "adfoc_memory_length": 2000}, {}),
-    ("adfoc, adfoc_memory_length 1000", {"algorithm": "adfoc", "adfoc_memory_length": 1000}, {}),
+    ("adfoc, exact GL sums (memory 5000)", {"algorithm": "adfoc", "adfoc_fractional_method": "exact"}, {}),
+    (
+        "adfoc, sum of exponentials (memory 5000)",
+        {"algorithm": "adfoc", "adfoc_fractional_method": "sum_of_exponentials"},
+        {},
+    ),
+    (
+        "adfoc, exact GL sums, adfoc_memory_length 2000",
+        {"algorithm": "adfoc", "adfoc_fractional_method": "exact", "adfoc_memory_length": 2000},
+        {},
+    ),
     ("eso_rbf, plant solver_step 5e-4 s", {"algorithm": "eso_rbf"}, {"solver_step": 5e-4}),
 ]
 
@@ -515,7 +540,7 @@ def real_time_factors(table, raw, sim, duration, reps) -> None:
         w = statistics.median(walls[name])
         detail = f"{duration:g} s in {w:.3f} s ({w / duration * 1e3:.2f} µs/step)"
         if targeted:
-            table.add(f"Case 2 real-time factor, {name}", duration / w, "x", op=">=", goal=100.0, detail=detail)
+            table.add(f"Case 2 real-time factor, {name}", duration / w, "x", op=">=", goal=200.0, detail=detail)
         else:
             table.add(f"  Case 2 real-time factor, {name}", duration / w, "x", detail=detail)
 
@@ -558,11 +583,25 @@ class _CpuWatch:
 
 class _PoolRunner:
     """Batches of runs on a concurrent.futures process pool of 1 and 2 processes, each process
-    keeping one CoSimulation."""
+    keeping one CoSimulation. With the sweep present (``same_flights``) the pool flies the very
+    tasks of the Dask batches (``quadsim.sweep.bench.pool_batch``: the same task dicts through
+    ``quadsim.sweep.worker.fly_task``), so that the two are compared on the same flights."""
 
     name = "process pool"
 
-    def __init__(self) -> None:
+    def __init__(self, same_flights: bool = False) -> None:
+        self.same = same_flights
+        if same_flights:
+            from . import scenarios as S
+            from . import sweep as SW
+            from .sweep import bench as SB
+
+            self.SW, self.SB, self.sc = SW, SB, S.load("case2")
+            warm = SW.Sweep(self.sc, ["eso_rbf"], 2, 0.05, 1e-3, 999, [], CONTROLLER_FMU, PLANT_FMU)
+            self.pools = {w: SB.pool(w, warm) for w in (1, 2)}
+            for pool in self.pools.values():
+                SB.pool_batch(warm, pool)
+            return
         ctx = multiprocessing.get_context("spawn")
         self.pools = {
             w: concurrent.futures.ProcessPoolExecutor(
@@ -576,6 +615,11 @@ class _PoolRunner:
     def batch(self, w: int, n_runs: int, duration: float, seed: int) -> tuple[float, float, float]:
         """Returns (runs/s of the flights, runs/s of the whole call, mean loop time of one flight
         inside its worker, s)."""
+        if self.same:
+            sw = self.SW.Sweep(self.sc, ["eso_rbf"], n_runs, duration, 1e-3, seed, [], CONTROLLER_FMU, PLANT_FMU)
+            rows: list = []
+            rps = self.SB.pool_batch(sw, self.pools[w], rows)
+            return rps, rps, statistics.fmean(r["wall_seconds"] for r in rows)
         tasks = [(duration, seed + i) for i in range(n_runs)]
         t0 = time.perf_counter()
         out = list(self.pools[w].map(_worker_run, tasks, chunksize=1))
@@ -685,7 +729,7 @@ def scaling(table, raw, n_runs, duration, reps) -> None:
             log(f"the Dask sweep could not be started ({dask_error}); measuring the process pool only")
     else:
         dask_error = "scripts/quadsim/sweep/ absent"
-    runners.append(_PoolRunner())
+    runners.append(_PoolRunner(same_flights=dask_error is None))
     res: dict[str, dict[int, dict[str, list[float]]]] = {
         r.name: {w: {"rps": [], "whole": [], "flight_s": [], "others": [], "main": []} for w in (1, 2)} for r in runners
     }
@@ -721,6 +765,21 @@ def scaling(table, raw, n_runs, duration, reps) -> None:
         for r in runners:
             r.close()
     raw["scaling"].update({"dask_error": dask_error, "results": res})
+    if "Dask sweep" in res and "process pool" in res:
+        # Issue 15: the Dask path against a plain process pool on the same flights, batch by batch
+        # (each Dask batch and the pool batch right after it).
+        for w in (1, 2):
+            dr, pr = res["Dask sweep"][w]["rps"], res["process pool"][w]["rps"]
+            vs = [a / b for a, b in zip(dr, pr)]
+            table.add(
+                f"Dask sweep / process pool flights/s, {w} worker{'s' if w > 1 else ''}",
+                statistics.median(vs),
+                "x",
+                op=">=",
+                goal=0.95,
+                detail=", ".join(f"{x:.2f}" for x in vs)
+                + f" per round; the same {n_runs} flights of {duration:g} s through both",
+            )
     for name, v in res.items():
         dask = name == "Dask sweep"
         unit, units = ("Dask worker", "Dask workers") if dask else ("pool process", "pool processes")
@@ -901,7 +960,7 @@ def main() -> int:
             step_duration=4.0 if q else 20.0,
             reps=1 if q else 5,
         )
-    scaling(table, raw, n_runs=4 if q else 8, duration=5.0 if q else 60.0, reps=1 if q else 5)
+    scaling(table, raw, n_runs=8 if q else 20, duration=5.0 if q else 20.0, reps=1 if q else 5)
     python_baseline(table, raw, duration=0.5 if q else 2.0, reps=1 if q else 3, master_us=med["master"], native=native)
 
     machine["load_average_end"] = list(os.getloadavg())

@@ -599,8 +599,9 @@ class _PoolRunner:
             self.SW, self.SB, self.sc = SW, SB, S.load("case2")
             warm = SW.Sweep(self.sc, ["eso_rbf"], 2, 0.05, 1e-3, 999, [], CONTROLLER_FMU, PLANT_FMU)
             self.pools = {w: SB.pool(w, warm) for w in (1, 2)}
-            for pool in self.pools.values():
-                SB.pool_batch(warm, pool)
+            tasks = [SW.task(warm, r, a) for r, a in SW.pairs(warm)]
+            for pool in self.pools.values():  # start the processes (a 0.05 s flight "diverges": unchecked)
+                list(pool.map(SB._pool_fly, tasks))
             return
         ctx = multiprocessing.get_context("spawn")
         self.pools = {

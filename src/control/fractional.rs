@@ -15,6 +15,9 @@
 //! with the signal taken as zero before its first sample (lower terminal at the first sample
 //! after [`GlMemory::reset`]). This is a first-order method: for smooth f with f(0) = 0 the
 //! error is O(h). The weights are precomputed once; each sample costs `N` multiply–adds.
+//! [`SoeBasis`] / [`SoeWeights`] / [`SoeState`] evaluate the same sliding-window sum in
+//! O(log N) per sample (a sum-of-exponentials compression of the weights, relative weight
+//! error ≤ 5e−8 for ADFOC's orders; ADFOC's default).
 //!
 //! # Finite memory (short-memory principle, Podlubny 1999 §7.3)
 //!

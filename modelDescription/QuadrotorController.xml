@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{55853106-00fe-b84a-8f80-37f9c4e88c9d}"
+  guid="{fedbb484-d5b7-8f65-fefd-57bd944eb1a6}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   version="0.1.0"
@@ -99,6 +99,12 @@
         <Item name="paper" value="1" description="Eq. (22) with the projection of G-hat onto [g_hat_min, g_hat_max] (errata item 9)."/>
         <Item name="e_modification" value="2" description="Eq. (22) plus the leakage -gamma*nu*|s|*(W - W0) (Narendra &amp; Annaswamy 1987), backward Euler."/>
         <Item name="normalized" value="3" description="Eq. (22) divided by m^2 = 1 + |h|^2 u^2 / u_ref^2 (Ioannou &amp; Sun 1996, ch. 8)."/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="FractionalMethod" description="Evaluation of the Gruenwald-Letnikov sums.">
+      <Enumeration>
+        <Item name="exact" value="1" description="The exact GL sums over the whole memory (cost linear in adfoc_memory_length)."/>
+        <Item name="sum_of_exponentials" value="2" description="Sum-of-exponentials compression of the GL weights (cost logarithmic in adfoc_memory_length; relative weight error below 1e-4)."/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -609,26 +615,30 @@
       <Enumeration declaredType="AdaptiveLaw" start="1"/>
     </ScalarVariable>
     <!-- index 125 -->
+    <ScalarVariable name="adfoc_fractional_method" valueReference="30" description="adfoc: evaluation of the Gruenwald-Letnikov sums: sum_of_exponentials (default; cost logarithmic in the memory, RMSE within 1e-9 of exact) or exact (linear in the memory)." causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="FractionalMethod" start="2"/>
+    </ScalarVariable>
+    <!-- index 126 -->
     <ScalarVariable name="start_at_reference_velocity" valueReference="0" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 126 -->
+    <!-- index 127 -->
     <ScalarVariable name="ladrc_use_paper_gains" valueReference="1" description="ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 127 -->
+    <!-- index 128 -->
     <ScalarVariable name="ladrc_start_at_reference_velocity" valueReference="2" description="ladrc: start the ESO velocity at the reference velocity." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 128 -->
+    <!-- index 129 -->
     <ScalarVariable name="adfoc_steady_history" valueReference="3" description="adfoc: fill the fractional memory with the initial error at reset." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 129 -->
+    <!-- index 130 -->
     <ScalarVariable name="airmode" valueReference="10" description="Airmode: at low thrust the collective rises so roll/pitch are kept; off: only lowered at high thrust, roll/pitch scaled at low thrust (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 130 -->
+    <!-- index 131 -->
     <ScalarVariable name="weight_projection" valueReference="20" description="eso_rbf: project the weights onto the ball |W - W0| &lt;= weight_projection_radius after every update (Ioannou &amp; Sun 1996), with any adaptive_law." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>

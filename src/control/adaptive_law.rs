@@ -201,18 +201,11 @@ pub fn step(
 #[cfg(test)]
 mod tests {
     use super::super::eso_rbf::{Adaptation, EsoRbf, EsoRbfParams};
-    use super::super::law::{Axis, AxisContext, AxisLaw, AxisReference};
+    use super::super::law::{Axis, AxisLaw, AxisReference};
     use super::super::rbf::H_NORM2_MIN;
     use super::AdaptiveLaw;
 
-    fn ctx(axis: Axis) -> AxisContext {
-        AxisContext {
-            axis,
-            dt: 1e-3,
-            nominal_gain: 1.0 / 1.2,
-            gravity: if axis == Axis::Z { 9.8 } else { 0.0 },
-        }
-    }
+    use crate::control::differentiator::testkit::ctx;
 
     /// A 64-bit LCG (Knuth's MMIX constants): reproducible pseudo-random numbers in [−1, 1).
     struct Lcg(u64);

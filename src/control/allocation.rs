@@ -189,19 +189,7 @@ pub fn allocate(f: [f64; 3], psi_d: f64, p: &AllocationParams) -> Allocation {
 mod tests {
     use super::*;
 
-    /// A small deterministic generator (xorshift64*), uniform in [0, 1).
-    struct Rng(u64);
-    impl Rng {
-        fn next(&mut self) -> f64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn range(&mut self, a: f64, b: f64) -> f64 {
-            a + (b - a) * self.next()
-        }
-    }
+    use crate::control::differentiator::testkit::Rng;
 
     #[test]
     fn exact_inversion_round_trip_inside_the_limits() {

@@ -404,18 +404,11 @@ mod tests {
 
     #[test]
     fn never_nan_from_finite_inputs() {
-        struct Rng(u64);
-        impl Rng {
-            fn next(&mut self) -> f64 {
-                self.0 ^= self.0 >> 12;
-                self.0 ^= self.0 << 25;
-                self.0 ^= self.0 >> 27;
-                (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-            }
-            fn wide(&mut self, scale: f64) -> f64 {
-                let m = [0.0, 1e-3, 1.0, 10.0, 1e3, 1e6][(self.next() * 6.0) as usize];
-                (2.0 * self.next() - 1.0) * m * scale
-            }
+        use crate::control::differentiator::testkit::Rng;
+        /// A value spanning decades: 0, 1e-3 … 1e6 times `scale`, either sign.
+        fn wide(rng: &mut Rng, scale: f64) -> f64 {
+            let m = [0.0, 1e-3, 1.0, 10.0, 1e3, 1e6][(rng.next() * 6.0) as usize];
+            (2.0 * rng.next() - 1.0) * m * scale
         }
         let mut rng = Rng(7);
         for adaptation in Adaptation::ALL {
@@ -443,27 +436,27 @@ mod tests {
             for c in &mut laws {
                 for k in 0..5000 {
                     let m = Measurement {
-                        x: rng.wide(1.0),
-                        y: rng.wide(1.0),
-                        z: rng.wide(1.0),
-                        phi: rng.wide(1e-2),
-                        theta: rng.wide(1e-2),
-                        psi: rng.wide(1e-2),
-                        phi_dot: rng.wide(1.0),
-                        theta_dot: rng.wide(1.0),
-                        psi_dot: rng.wide(1.0),
+                        x: wide(&mut rng, 1.0),
+                        y: wide(&mut rng, 1.0),
+                        z: wide(&mut rng, 1.0),
+                        phi: wide(&mut rng, 1e-2),
+                        theta: wide(&mut rng, 1e-2),
+                        psi: wide(&mut rng, 1e-2),
+                        phi_dot: wide(&mut rng, 1.0),
+                        theta_dot: wide(&mut rng, 1.0),
+                        psi_dot: wide(&mut rng, 1.0),
                     };
                     let e = ExternalReference {
-                        x_ref: rng.wide(1.0),
-                        y_ref: rng.wide(1.0),
-                        z_ref: rng.wide(1.0),
-                        vx_ref: rng.wide(1.0),
-                        vy_ref: rng.wide(1.0),
-                        vz_ref: rng.wide(1.0),
-                        ax_ref: rng.wide(1.0),
-                        ay_ref: rng.wide(1.0),
-                        az_ref: rng.wide(1.0),
-                        psi_ref: rng.wide(1e-2),
+                        x_ref: wide(&mut rng, 1.0),
+                        y_ref: wide(&mut rng, 1.0),
+                        z_ref: wide(&mut rng, 1.0),
+                        vx_ref: wide(&mut rng, 1.0),
+                        vy_ref: wide(&mut rng, 1.0),
+                        vz_ref: wide(&mut rng, 1.0),
+                        ax_ref: wide(&mut rng, 1.0),
+                        ay_ref: wide(&mut rng, 1.0),
+                        az_ref: wide(&mut rng, 1.0),
+                        psi_ref: wide(&mut rng, 1e-2),
                     };
                     let o = *c.sample(k as f64 * 1e-3, &m, &e);
                     let mut w = StateWriter::new();

@@ -629,14 +629,7 @@ mod tests {
     use super::*;
     use crate::control::law::Axis;
 
-    fn ctx(axis: Axis) -> AxisContext {
-        AxisContext {
-            axis,
-            dt: 1e-3,
-            nominal_gain: 1.0 / 1.2,
-            gravity: if axis == Axis::Z { 9.8 } else { 0.0 },
-        }
-    }
+    use crate::control::differentiator::testkit::ctx;
 
     #[test]
     fn zero_error_at_hover_gives_exactly_the_weight() {

@@ -186,18 +186,7 @@ pub fn desaturate(u: [f64; 4], p: &RotorParams) -> Mix {
 mod tests {
     use super::*;
 
-    struct Rng(u64);
-    impl Rng {
-        fn next(&mut self) -> f64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn range(&mut self, a: f64, b: f64) -> f64 {
-            a + (b - a) * self.next()
-        }
-    }
+    use crate::control::differentiator::testkit::Rng;
 
     /// The plant's unmix (rotors.rs), to check the plant gets exactly our rotor thrusts.
     fn unmix(u: &[f64; 4], k: f64) -> [f64; 4] {

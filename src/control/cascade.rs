@@ -149,6 +149,18 @@ pub fn lead_coefficients(tau: f64, dt: f64) -> [f64; 3] {
     ]
 }
 
+/// Shares `[c_mean, c_end]` of a command step held over one sample `dt` that a first-order
+/// lag of time constant `tau` passes on average over the sample and at its end:
+/// `c_end = 1 − e^(−dt/τ)`, `c_mean = 1 − (τ/dt)·c_end` (both 1 for τ = 0).
+pub fn lag_shares(tau: f64, dt: f64) -> [f64; 2] {
+    if tau <= 0.0 || dt <= 0.0 {
+        return [1.0, 1.0];
+    }
+    let r = dt / tau;
+    let c_end = -(-r).exp_m1();
+    [1.0 - c_end / r, c_end]
+}
+
 /// The cascaded attitude controller with its mixer. State: the rate integrators and the lead
 /// filters.
 #[derive(Debug, Clone, PartialEq)]
@@ -163,12 +175,19 @@ pub struct CascadedAttitude {
     /// Lead filter input and output of the last sample.
     lead_x: [f64; 3],
     lead_y: [f64; 3],
+    /// The collective thrust the rotors deliver now by the first-order rotor model, N (NaN
+    /// until the first sample).
+    u1_realised: f64,
+    /// Over one sample: the share of a command step that reaches the rotors' mean thrust
+    /// (`c_mean`) and their thrust at its end (`c_end`); see [`Self::realised_collective`].
+    lag: [f64; 2],
 }
 
 persist_fields!(CascadedAttitude {
     integ,
     lead_x,
-    lead_y
+    lead_y,
+    u1_realised
 });
 
 /// What one sample of the cascaded loop commands.
@@ -193,14 +212,41 @@ impl CascadedAttitude {
             integ: [0.0; 3],
             lead_x: [0.0; 3],
             lead_y: [0.0; 3],
+            u1_realised: f64::NAN,
+            lag: lag_shares(p.motor_time_constant, dt),
         }
     }
 
-    /// Zeroes the integrators and filters.
+    /// Zeroes the integrators and filters; the rotor model starts at the first command.
     pub fn reset(&mut self) {
         self.integ = [0.0; 3];
         self.lead_x = [0.0; 3];
         self.lead_y = [0.0; 3];
+        self.u1_realised = f64::NAN;
+    }
+
+    /// The collective thrust (N) the rotors deliver on average over the coming sample when
+    /// `u1_cmd` (the mixer's collective, inside the rotor envelope) is held over it, by the
+    /// first-order rotor model `ḟ = (f_cmd − f)/τ` with τ = `motor_time_constant`; advances
+    /// the model to the end of the sample. The lag is linear and the mixer keeps every rotor
+    /// inside its limits, so the four rotors' lags add up to this one lag of their sum.
+    ///
+    /// Why: the position laws' observers (and MFTSMC's time-delay estimate) integrate the
+    /// force they are told was applied. Telling them the *command* while the rotors are still
+    /// 20 ms behind puts the lag's dynamics into their disturbance estimate, which they then
+    /// feed back — the loop the rotor lag destabilises. τ = 0 gives the command itself.
+    pub fn realised_collective(&mut self, u1_cmd: f64) -> f64 {
+        if !u1_cmd.is_finite() {
+            return u1_cmd;
+        }
+        if !self.u1_realised.is_finite() {
+            self.u1_realised = u1_cmd;
+        }
+        let [c_mean, c_end] = self.lag;
+        let step = u1_cmd - self.u1_realised;
+        let mean = self.u1_realised + c_mean * step;
+        self.u1_realised += c_end * step;
+        mean
     }
 
     /// The rate integrators' outputs, rad/s².
@@ -617,5 +663,45 @@ mod tests {
             "{s:?}"
         );
         assert!((s[2] - 0.2).abs() < 2e-2, "{s:?}");
+    }
+
+    #[test]
+    fn realised_collective_follows_the_first_order_rotor_lag() {
+        let (tau, dt) = (0.02, 1e-3);
+        let mut c = CascadedAttitude::new(
+            AttitudeParams::default(),
+            RotorParams::default(),
+            CascadeParams::default(),
+            dt,
+        );
+        // The first command initialises the model: no step yet.
+        assert_eq!(c.realised_collective(12.0), 12.0);
+        // A step to 20 N: the mean over sample k (k = 0, 1, ...) is the integral of the lag's
+        // response 12 + 8 (1 − e^(−t/τ)) over [k dt, (k+1) dt], divided by dt.
+        for k in 0..200 {
+            let got = c.realised_collective(20.0);
+            let (t0, t1) = (k as f64 * dt, (k + 1) as f64 * dt);
+            let exact = 12.0 + 8.0 * (1.0 - tau * ((-t0 / tau).exp() - (-t1 / tau).exp()) / dt);
+            assert!(
+                (got - exact).abs() < 1e-12,
+                "sample {k}: {got} against {exact}"
+            );
+        }
+        // After 10 τ the rotors have arrived.
+        assert!((c.realised_collective(20.0) - 20.0).abs() < 1e-3);
+        // Reset forgets the rotors; τ = 0 passes the command through.
+        c.reset();
+        assert_eq!(c.realised_collective(5.0), 5.0);
+        let p = CascadeParams {
+            motor_time_constant: 0.0,
+            ..CascadeParams::default()
+        };
+        let mut c0 =
+            CascadedAttitude::new(AttitudeParams::default(), RotorParams::default(), p, dt);
+        assert_eq!(c0.realised_collective(5.0), 5.0);
+        assert_eq!(c0.realised_collective(9.0), 9.0);
+        // Non-finite commands do not poison the model.
+        assert!(c.realised_collective(f64::NAN).is_nan());
+        assert_eq!(c.realised_collective(5.0), 5.0);
     }
 }

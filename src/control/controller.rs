@@ -239,8 +239,10 @@ impl Controller {
                 let m = o.mix;
                 self.mixer_limited_samples +=
                     u64::from(m.roll_pitch_limited || m.thrust_limited || m.yaw_limited);
-                // The thrust really commanded, along the measured attitude.
-                let applied = applied_forces(m.u[0], meas.phi, meas.theta, meas.psi);
+                // The thrust the rotors deliver over the coming sample (the commanded one
+                // through the rotor lag), along the measured attitude.
+                let u1_realised = self.cascade.realised_collective(m.u[0]);
+                let applied = applied_forces(u1_realised, meas.phi, meas.theta, meas.psi);
                 for (law, &fa) in self.laws.iter_mut().zip(&applied) {
                     law.applied(fa);
                 }

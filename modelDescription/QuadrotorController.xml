@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{fedbb484-d5b7-8f65-fefd-57bd944eb1a6}"
+  guid="{e18437f9-77b7-3b3f-f8bb-aeb88af88d3e}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   version="0.1.0"
@@ -119,8 +119,8 @@
   <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.001"/>
   <ModelVariables>
     <!-- index 1 -->
-    <ScalarVariable name="sample_period" valueReference="0" description="Controller sample period." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="1e-6" max="1.0" start="0.001"/>
+    <ScalarVariable name="sample_period" valueReference="0" description="Controller sample period (at least 1e-5 s: each communication step costs one sample per period)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="1e-5" max="1.0" start="0.001"/>
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="m" valueReference="1" description="Nominal mass (Table 1): the nominal gain 1/m of every law and the hover trim." causality="parameter" variability="fixed" initial="exact">

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorPlant"
-  guid="{02c89064-6156-388f-1a4c-029db9ab55a0}"
+  guid="{66bfdcfb-c798-ee23-f508-3fd618257dc6}"
   description="Quadrotor dynamics of eq. (1) of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos;, with the paper&apos;s wind and payload disturbances, a cable-suspended payload, Dryden wind with drag, rotor lag and saturation, and sensor noise."
   generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   version="0.1.0"
@@ -167,8 +167,8 @@
       <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
     <!-- index 19 -->
-    <ScalarVariable name="solver_step" valueReference="18" description="Internal fixed RK4 step on the absolute grid start + k*solver_step (1e-4 s: omega*h &lt;= 0.015 for the attitude loop and the cable mode; a 1 ms step is 10 substeps)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="1e-7" max="0.1" start="0.0001"/>
+    <ScalarVariable name="solver_step" valueReference="18" description="Internal fixed RK4 step on the absolute grid start + k*solver_step (1e-4 s: omega*h &lt;= 0.015 for the attitude loop and the cable mode; a 1 ms step is 10 substeps; at least 1e-6 s)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="1e-6" max="0.1" start="0.0001"/>
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable name="disturbance_onset" valueReference="19" description="Start of the paper&apos;s disturbance signals and of the payload pushes (paper: 20 s in Case 1, 25 s in Case 2)." causality="parameter" variability="fixed" initial="exact">

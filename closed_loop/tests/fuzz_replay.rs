@@ -80,3 +80,16 @@ fn write_seed_corpus() {
         }
     }
 }
+
+/// Replays one input: `FUZZ_TARGET=params_plant FUZZ_INPUT=path [FUZZ_TRACE=1] cargo test -p
+/// closed_loop --test fuzz_replay one_input -- --ignored --nocapture` (triage of a new finding).
+#[test]
+#[ignore]
+fn one_input() {
+    let target = std::env::var("FUZZ_TARGET").expect("FUZZ_TARGET names the target");
+    let path = std::env::var("FUZZ_INPUT").expect("FUZZ_INPUT is the input file");
+    let data = std::fs::read(&path).unwrap_or_else(|e| panic!("cannot read {path}: {e}"));
+    let t0 = std::time::Instant::now();
+    harness::run_target(&target, &data);
+    println!("{target} {path}: {:.3} s", t0.elapsed().as_secs_f64());
+}

@@ -1707,6 +1707,8 @@ pub fn params(fmu: &Fmu, data: &[u8]) {
     };
     let settings = b.u8() as usize % 16;
     let mut ok = true;
+    // `FUZZ_TRACE=1` prints what an input sets (to triage a slow or failing input).
+    let trace = std::env::var_os("FUZZ_TRACE").is_some();
     for _ in 0..settings {
         let var = fmu.params[b.u16() as usize % fmu.params.len()];
         let n = message_count();
@@ -1718,14 +1720,23 @@ pub fn params(fmu: &Fmu, data: &[u8]) {
                     } else {
                         real_inside(&mut b, var)
                     };
+                    if trace {
+                        eprintln!("set {} = {v:e}", var.name);
+                    }
                     (a.set_real.unwrap())(c, &var.vr, 1, &v)
                 }
                 Type::Integer { .. } | Type::Enumeration { .. } => {
                     let v = integer_for(&mut b, Some(var));
+                    if trace {
+                        eprintln!("set {} = {v}", var.name);
+                    }
                     (a.set_integer.unwrap())(c, &var.vr, 1, &v)
                 }
                 Type::Boolean { .. } => {
                     let v = i32::from(b.bool());
+                    if trace {
+                        eprintln!("set {} = {v}", var.name);
+                    }
                     (a.set_boolean.unwrap())(c, &var.vr, 1, &v)
                 }
             }
@@ -1750,6 +1761,9 @@ pub fn params(fmu: &Fmu, data: &[u8]) {
         }
     }
     let h = b.pick(&PARAM_STEP_SIZES);
+    if trace {
+        eprintln!("ok = {ok}, step size {h:e}");
+    }
     if ok {
         unsafe {
             assert_eq!((a.setup_experiment.unwrap())(c, 0, 0.0, 0.0, 0, 0.0), OK);

@@ -168,21 +168,48 @@ class Slave:
     def names(self, causality: str) -> list[str]:
         return [v.name for v in self.md.modelVariables if v.causality == causality]
 
-    def set_values(self, values: dict) -> None:
-        """Sets parameters or inputs by name; enumerations accept item names."""
+    def check_settable(self, values: dict, what: str) -> None:
+        """ValueError (one line) for a name this FMU does not have, or an enumeration item name
+        it does not know -- before anything is set."""
         for name, value in values.items():
-            if name not in self.variables:
-                raise KeyError(f"{self.md.modelName} has no variable named {name!r}")
+            v = self.variables.get(name)
+            if v is None:
+                settable = [x.name for x in self.md.modelVariables if x.causality in ("parameter", "input")]
+                raise ValueError(
+                    f"{what}: the {self.name} FMU ({self.md.modelName}) has no variable {name!r}; "
+                    f"its parameters and inputs are: {', '.join(settable)}"
+                )
+            if v.type == "Enumeration" and isinstance(value, str):
+                items = [i.name for i in v.declaredType.items]
+                if value not in items:
+                    raise ValueError(f"{what}: {name} = {value!r} is not one of {', '.join(items)}")
+
+    def check_recordable(self, names: list[str], what: str) -> None:
+        """ValueError (one line) for a name that cannot be recorded: unknown, or not a Real (the
+        recording reads fmi2GetReal, and FMI 2.0 value references are per type, so an Integer's
+        reference would read some other Real)."""
+        for name in names:
+            v = self.variables.get(name)
+            if v is None or v.type != "Real":
+                outputs = [x.name for x in self.md.modelVariables if x.causality == "output" and x.type == "Real"]
+                why = "has no variable" if v is None else f"can record Real variables only, not the {v.type}"
+                raise ValueError(
+                    f"{what}: the {self.name} FMU ({self.md.modelName}) {why} {name!r}; its Real outputs are: "
+                    f"{', '.join(outputs)} (any other Real variable can be recorded too)"
+                )
+
+    def set_values(self, values: dict) -> None:
+        """Sets parameters or inputs by name; enumerations accept item names. ValueError for an
+        unknown name or item (nothing is set then)."""
+        self.check_settable(values, "set_values")
+        for name, value in values.items():
             v = self.variables[name]
             vr = [v.valueReference]
             if v.type == "Real":
                 self._call("fmi2SetReal", partial(self.fmu.setReal, vr, [float(value)]), self.time)
             elif v.type in ("Integer", "Enumeration"):
                 if isinstance(value, str):
-                    items = {i.name: i.value for i in v.declaredType.items}
-                    if value not in items:
-                        raise KeyError(f"{name}: {value!r} is not one of {sorted(items)}")
-                    value = items[value]
+                    value = {i.name: i.value for i in v.declaredType.items}[value]
                 self._call("fmi2SetInteger", partial(self.fmu.setInteger, vr, [int(value)]), self.time)
             elif v.type == "Boolean":
                 self._call("fmi2SetBoolean", partial(self.fmu.setBoolean, vr, [bool(value)]), self.time)
@@ -408,6 +435,11 @@ class CoSimulation:
         if coupling not in COUPLINGS:
             raise ValueError(f"coupling must be one of {', '.join(COUPLINGS)}, not {coupling!r}")
         c, p = self.controller, self.plant
+        # every name checked before anything is reset, set or initialised
+        p.check_recordable(list(record_plant or []), "record_plant")
+        c.check_recordable(list(record_controller or []), "record_controller")
+        c.check_settable(controller_params or {}, "controller_params")
+        p.check_settable(plant_params or {}, "plant_params")
         claim_logger_proxy()
         if self._initialized:
             c.reset()
@@ -513,7 +545,73 @@ class CoSimulation:
         self.close()
 
 
-def fly(controller_path, plant_path, duration, step=1e-3, **kwargs) -> Result:
-    """One co-simulation run with fresh instances."""
+def fly(
+    controller_path: str,
+    plant_path: str,
+    duration: float,
+    step: float = 1e-3,
+    *,
+    controller_params: dict | None = None,
+    plant_params: dict | None = None,
+    record_plant: list[str] | None = None,
+    record_controller: list[str] | None = None,
+    start: float = 0.0,
+    coupling: str = "gauss-seidel",
+) -> Result:
+    """Flies the controller and plant FMUs coupled by equal names for ``duration`` seconds, with
+    fresh instances (freed again before returning), and returns the time series.
+
+    Arguments:
+
+    * ``controller_path``, ``plant_path``: the ``.fmu`` files (``build/fmu/QuadrotorController.fmu``,
+      ``build/fmu/QuadrotorPlant.fmu``).
+    * ``duration`` (s) and ``step`` (s, the communication step, default 1 ms): ``round(duration /
+      step)`` macro steps are flown.
+    * ``controller_params``, ``plant_params``: ``{name: value}`` set before initialisation.
+      Enumerations take the item name (``"eso_rbf"``, ``"paper_white_noise"``) or its integer,
+      Booleans ``True``/``False``. Each FMU checks its declared ranges itself: a value out of
+      range is an FMU error (see ``error`` below).
+    * ``record_plant``, ``record_controller``: names of further Real variables to record
+      (outputs such as ``x_true``, ``d_x``, ``wind_x``; ``x_d``, ``d_hat_x``, ``g_hat_x``). The
+      connected variables are always recorded: the plant's ``x y z phi theta psi phi_dot
+      theta_dot psi_dot`` and the controller's ``u1 u2 u3 u4``.
+    * ``start`` (s): the start time. ``coupling``: ``"gauss-seidel"`` (default),
+      ``"jacobi"`` or ``"fmpy-jacobi"`` (see :meth:`CoSimulation.run`).
+
+    The result (:class:`Result`):
+
+    * ``result.time``: numpy array of the n + 1 communication points t_0 .. t_n (s).
+    * ``result["x_true"]`` (or ``result.series["x_true"]``): one numpy array per recorded variable,
+      aligned with ``result.time``. Row k < n holds the plant's outputs at t_k and the outputs of
+      the controller's sample at t_k (the control u_k applied over [t_k, t_k + h), the reference
+      ``x_d`` it used); the last row holds the plant at t_n beside the controller's last sample,
+      held. A name both FMUs have is the plant's; the controller's is ``"controller." + name``.
+    * ``result.wall_seconds``: the wall time of the stepping loop (s).
+    * ``result.error``: ``None``, or the :class:`FmuError` of a failed FMU call (``unit``,
+      ``function``, ``time`` and the FMU's own ``messages``); the series then stop before the
+      failed step. An error while setting parameters or initialising is raised as
+      :class:`FmuError` instead.
+
+    Raises ``ValueError`` (one line, before any FMU call) for a name either FMU does not have, an
+    enumeration item it does not know, a recorded variable that is not a Real, a non-positive
+    ``duration`` or ``step`` or an unknown ``coupling``.
+
+    Example (the tracking error of a Case 2 flight)::
+
+        r = fly(c, p, 60.0, controller_params={"trajectory": "case2"},
+                plant_params={"payload_model": "paper_case2", "disturbance_onset": 25},
+                record_plant=["x_true"], record_controller=["x_d"])
+        assert r.error is None
+        e = r["x_true"][:-1] - r["x_d"][:-1]      # m, at each controller sample
+    """
     with CoSimulation(controller_path, plant_path) as sim:
-        return sim.run(duration, step, **kwargs)
+        return sim.run(
+            duration,
+            step,
+            controller_params=controller_params,
+            plant_params=plant_params,
+            record_plant=record_plant,
+            record_controller=record_controller,
+            start=start,
+            coupling=coupling,
+        )

@@ -7,7 +7,8 @@ Engines:
   error);
 * ``ssp`` -- ``build/fmu/QuadrotorSystem.ssp`` through ``fmpy.ssp.simulate_ssp`` (Jacobi; see
   :mod:`quadsim.ssp`). Its ``wall_seconds`` is the whole ``simulate_ssp`` call (fmpy loads and
-  initialises the FMUs inside it) and its time series start at t = h.
+  initialises the FMUs inside it); its time series are those of ``master`` with ``coupling =
+  fmpy-jacobi``, bit for bit (the same metrics).
 """
 
 from __future__ import annotations

@@ -12,19 +12,30 @@ entries, fixed timestamps and permissions, so the same FMUs and scenarios give t
     resources/<scenario>.ssv   one parameter set per scenario (controller.* and plant.* names,
                                hierarchical as SSP 1.0 defines them for a system-level binding)
 
-What ``fmpy.ssp.simulate_ssp`` (fmpy 0.3.32) does with it -- read from its source:
+Each component declares connectors for the connected inputs and outputs, for the outputs we
+record, and one of kind ``parameter`` for every FMU parameter that a parameter set of the package
+binds (:func:`bound_parameters`; typed as the FMU variable: Real with its unit, Integer, Boolean,
+or Enumeration naming a type of the SSD's ``Enumerations``).
+
+What ``fmpy.ssp.simulate_ssp`` (fmpy 0.3.32, ``fmpy/ssp/simulation.py``) does with it -- read
+from its source and measured (tests/python/test_scenarios.py):
 
 * It reads ``SystemStructure.ssd`` only (variants are ignored), and it *parses* the
-  ParameterBindings (``read_ssd`` loads the .ssv) but **never applies them**: parameters reach
-  the FMUs only through its ``parameter_set=`` argument, whose names must be
-  ``<component>.<variable>``. We therefore read the scenario's .ssv back from the package and
-  pass it as ``parameter_set`` -- the values the FMUs get are the ones in the package.
+  ParameterBindings (``read_ssd`` loads the .ssv) but **never applies them**: without its
+  ``parameter_set=`` argument the FMUs fly on their own start values (the controller's case1
+  reference, a plant with no wind and no payload: d = 0 throughout). ``parameter_set`` must be a
+  ``fmpy.ssp.ssd.ParameterSet`` whose names are ``<component>.<variable>``: a name such as
+  ``parameter_set="case2"`` raises ``AttributeError: 'str' object has no attribute
+  'parameters'`` in fmpy's ``set_parameters``.
 * Its ``set_value`` converts with ``int(value)`` for enumerations and ``value != 0.0`` for
-  Booleans, so the standard SSV spellings (an enumeration item *name*, ``"true"``/``"false"``)
-  would fail or always read true. :func:`fmpy_parameter_set` converts them (item name -> its
-  integer, Boolean -> 1.0/0.0) before handing the set over.
-* It records every connector declared in the SSD, so the SSD declares, besides the connected
-  variables, the outputs we record (true position, disturbances, estimates, ...).
+  Booleans, so the package's own .ssv read with ``fmpy.ssp.ssd.read_ssv`` (values as strings in
+  the standard spelling: an enumeration item *name*, ``"true"``/``"false"``) raises
+  ``ValueError: invalid literal for int() with base 10: 'case2'``, and would set every Boolean
+  true. :func:`fmpy_parameter_set` converts them (item name -> its integer, Boolean -> 1.0/0.0):
+  ``simulate_ssp(path, parameter_set=fmpy_parameter_set(path, "case2"))`` flies Case 2.
+* It records every connector declared in the SSD: the outputs, the inputs (copies of the outputs
+  connected to them) and the parameter connectors, which it neither sets nor reads (always 0.0
+  in its result: read the parameters from the .ssv, not from there).
 * Its master is **Jacobi**: each macro step it steps every component on the connector values of
   the previous step, then copies all connections. The controller still sees y(t_k) at its
   sample t_k (the plant outputs after the previous step), but the plant integrates
@@ -33,7 +44,9 @@ What ``fmpy.ssp.simulate_ssp`` (fmpy 0.3.32) does with it -- read from its sourc
   (:mod:`quadsim.master`), plus a first step with zero inputs on both sides (u = 0 instead of
   the hover trim for 1 ms; the controller's first sample sees y = 0 instead of the initial
   outputs). Each recorded row holds the values *after* its step, labelled with the step's start
-  time: :func:`fly_ssp` realigns them (plant outputs to t_{k+1}, controller outputs to t_k).
+  time, and there is no row for t = 0: :func:`fly_ssp` realigns them (plant outputs to t_{k+1},
+  controller outputs to t_k) and adds the t = 0 row, so its result equals
+  ``quadsim.master`` with ``coupling="fmpy-jacobi"`` bit for bit.
 """
 
 from __future__ import annotations
@@ -127,26 +140,46 @@ def _connector_xml(models, comp, name, kind) -> str:
         t = "<ssc:Integer/>"
     elif v.type == "Boolean":
         t = "<ssc:Boolean/>"
+    elif v.type == "Enumeration":
+        t = f"<ssc:Enumeration name={_a(v.declaredType.name)}/>"  # declared in the SSD's Enumerations
     else:
         raise TypeError(f"{comp}.{name}: connectors of type {v.type} are not written")
     return f'        <ssd:Connector name={_a(name)} kind="{kind}">{t}</ssd:Connector>'
 
 
-def ssd_xml(models: _Models, record: dict, scenario: str, stop_time: float) -> str:
-    """SystemStructure.ssd text, bound to resources/<scenario>.ssv."""
+def bound_parameters(scenarios: list) -> dict[str, list[str]]:
+    """component -> the names of its parameters that some parameter set of the package binds
+    (every scenario's, in order of first appearance): each gets a connector of kind
+    ``parameter`` (SSP 1.0: for an FMU variable of causality parameter)."""
+    out: dict[str, list[str]] = {comp: [] for comp, _ in COMPONENTS}
+    for sc in scenarios:
+        for comp, name, _ in scenario_parameters(sc):
+            if name not in out[comp]:
+                out[comp].append(name)
+    return out
+
+
+def ssd_xml(models: _Models, record: dict, scenario: str, stop_time: float, parameters: dict | None = None) -> str:
+    """SystemStructure.ssd text, bound to resources/<scenario>.ssv; ``parameters``: component ->
+    the parameters that get a connector of kind parameter (:func:`bound_parameters`)."""
     conns = connections(models)
     used_units = set()
+    used_enums: dict[str, Any] = {}
     comp_xml = []
     for comp, fmu in COMPONENTS:
         ins = [e for (_, _, ee, e) in conns if ee == comp]
         outs = [s for (se, s, _, _) in conns if se == comp]
         outs += [n for n in record.get(comp, []) if n not in outs]
+        pars = list((parameters or {}).get(comp, []))
         lines = [_connector_xml(models, comp, n, "input") for n in ins]
         lines += [_connector_xml(models, comp, n, "output") for n in outs]
-        for n in ins + outs:
-            u = models.variable(comp, n).unit
-            if u:
-                used_units.add(u)
+        lines += [_connector_xml(models, comp, n, "parameter") for n in pars]
+        for n in ins + outs + pars:
+            v = models.variable(comp, n)
+            if v.type == "Real" and v.unit:
+                used_units.add(v.unit)
+            if v.type == "Enumeration":
+                used_enums[v.declaredType.name] = v.declaredType
         comp_xml.append(
             f'      <ssd:Component name="{comp}" type="application/x-fmu-sharedlibrary" '
             f'source="resources/{fmu}">\n'
@@ -163,6 +196,14 @@ def ssd_xml(models: _Models, record: dict, scenario: str, stop_time: float) -> s
     for u in sorted(used_units):
         attrs = " ".join(f"{k}={_a(v)}" for k, v in units.get(u, {}).items())
         unit_xml.append(f"    <ssc:Unit name={_a(u)}><ssc:BaseUnit {attrs}/></ssc:Unit>")
+    enum_xml = ""
+    if used_enums:
+        parts = []
+        for ename in sorted(used_enums):
+            items = sorted(used_enums[ename].items, key=lambda i: int(i.value))
+            item_xml = "".join(f"<ssc:Item name={_a(i.name)} value={_a(int(i.value))}/>" for i in items)
+            parts.append(f"    <ssc:Enumeration name={_a(ename)}>{item_xml}</ssc:Enumeration>")
+        enum_xml = "  <ssd:Enumerations>\n" + "\n".join(parts) + "\n  </ssd:Enumerations>\n"
     return (
         '<?xml version="1.0" encoding="UTF-8"?>\n'
         f'<ssd:SystemStructureDescription {NS} version="1.0" name="QuadrotorSystem" '
@@ -176,8 +217,7 @@ def ssd_xml(models: _Models, record: dict, scenario: str, stop_time: float) -> s
         "    </ssd:ParameterBindings>\n"
         "    <ssd:Elements>\n" + "\n".join(comp_xml) + "\n    </ssd:Elements>\n"
         "    <ssd:Connections>\n" + "\n".join(conn_xml) + "\n    </ssd:Connections>\n"
-        "  </ssd:System>\n"
-        "  <ssd:Units>\n" + "\n".join(unit_xml) + "\n  </ssd:Units>\n"
+        "  </ssd:System>\n" + enum_xml + "  <ssd:Units>\n" + "\n".join(unit_xml) + "\n  </ssd:Units>\n"
         f'  <ssd:DefaultExperiment startTime="0.0" stopTime={_a(_fmt_real(stop_time))}/>\n'
         "</ssd:SystemStructureDescription>\n"
     )
@@ -232,9 +272,10 @@ def write_ssp(path: str, controller_fmu: str, plant_fmu: str, scenarios: list, r
     models = _Models(controller_fmu, plant_fmu)
     entries = {}
     first = scenarios[0]
-    entries["SystemStructure.ssd"] = ssd_xml(models, record, first.name, first.duration).encode()
+    pars = bound_parameters(scenarios)
+    entries["SystemStructure.ssd"] = ssd_xml(models, record, first.name, first.duration, pars).encode()
     for sc in scenarios[1:]:
-        entries[f"{sc.name}.ssd"] = ssd_xml(models, record, sc.name, sc.duration).encode()
+        entries[f"{sc.name}.ssd"] = ssd_xml(models, record, sc.name, sc.duration, pars).encode()
     for sc in scenarios:
         entries[f"resources/{sc.name}.ssv"] = ssv_xml(models, sc.name, scenario_parameters(sc)).encode()
     for comp, fmu in COMPONENTS:
@@ -300,8 +341,11 @@ def fly_ssp(
     ssp_path: str, scenario, algorithm: str, duration: float, step: float, seed: int | None, extra: list | None = None
 ) -> Result:
     """Flies one algorithm of a scenario with ``fmpy.ssp.simulate_ssp`` and returns a
-    :class:`quadsim.master.Result` on the master's time grid (see the module doc for the
-    realignment); it starts at t_1 since fmpy records no row for the initial outputs."""
+    :class:`quadsim.master.Result` on the master's time grid t_0 .. t_n (see the module doc for
+    the realignment). fmpy records no row before its first step: the plant's outputs at t_0 are
+    read from an instance of the package's own plant FMU given the same parameter set and
+    initialised (they depend on the parameters only), so the result has the master's n + 1 rows
+    and equals ``quadsim.master`` with ``coupling="fmpy-jacobi"`` bit for bit."""
     from fmpy.ssp.simulation import simulate_ssp
 
     # The scenario's parameters come from the package's .ssv; on top of them only what is
@@ -349,22 +393,44 @@ def fly_ssp(
         for conn in comp.connectors:
             kinds[f"{comp.name}.{conn.name}"] = conn.kind
     plant_out = {full.split(".", 1)[1] for full, k in kinds.items() if k == "output" and full.startswith("plant.")}
+    initial = _initial_plant_outputs(ssp_path, pset, sorted(plant_out))
     series = {}
     # Row k (labelled t_k) holds the values after step k: plant outputs y(t_{k+1}), controller
-    # outputs of sample k. On the master's grid t_1 .. t_n: plant from row k-1, controller from
-    # row k (the last row's controller outputs are those of sample n-1, held, as the master's).
+    # outputs of sample k. On the master's grid t_0 .. t_n: plant y(t_0) (read above), then row
+    # k-1; controller row k (the last row's controller outputs are those of sample n-1, held, as
+    # the master's).
     for full in rows.dtype.names[1:]:
         if kinds.get(full) != "output":
-            continue  # inputs are copies of the outputs they are connected to
+            continue  # inputs are copies of the outputs they are connected to; parameters are never read
         comp, var = full.split(".", 1)
         col = np.asarray(rows[full], dtype=np.float64)
         if comp == "plant":
-            series[var] = col
+            series[var] = np.concatenate([[initial[var]], col])
         else:
             key = "controller." + var if var in plant_out else var
-            series[key] = np.concatenate([col[1:n], col[n - 1 : n]])
-    times = (np.arange(n) + 1) * step
+            series[key] = np.concatenate([col[:n], col[n - 1 : n]])
+    times = np.arange(n + 1) * step
     return Result(time=times, series=series, wall_seconds=wall)
+
+
+def _initial_plant_outputs(ssp_path: str, pset: Any, names: list[str]) -> dict[str, float]:
+    """The package's plant FMU's outputs ``names`` after initialisation with the plant's part of
+    ``pset`` (fmpy's ParameterSet, as :func:`fly_ssp` hands it to ``simulate_ssp``)."""
+    prefix = "plant."
+    params = {p.name[len(prefix) :]: p.value for p in pset.parameters if p.name.startswith(prefix)}
+    tmp = tempfile.mkdtemp(prefix="quadsim-ssp-plant-")
+    slave = None
+    try:
+        with zipfile.ZipFile(ssp_path) as zf:
+            zf.extract("resources/QuadrotorPlant.fmu", tmp)
+        slave = master.Slave(os.path.join(tmp, "resources", "QuadrotorPlant.fmu"), "plant")
+        slave.set_values(params)
+        slave.initialize(0.0, None)
+        return {name: float(slave.get(name)) for name in names}
+    finally:
+        if slave is not None:
+            slave.close()
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def default_path() -> str:

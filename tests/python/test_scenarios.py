@@ -370,7 +370,7 @@ def test_ssp_through_fmpy_matches_the_master(ssp_file, controller_fmu, plant_fmu
     T, h = 2.0, 1e-3
     # scenario parameters as packaged, except the onset moved to 0.5 s for a short run
     r = ssp.fly_ssp(ssp_file, sc, "eso_rbf", T, h, None, [("plant", "disturbance_onset", 0.5)])
-    assert r.error is None and len(r.time) == 2000
+    assert r.error is None and len(r.time) == 2001  # t_0 .. t_n, as the master's
     cp, pp = sc.parameters("eso_rbf")
     sim = CoSimulation(controller_fmu, plant_fmu)
     try:
@@ -388,11 +388,16 @@ def test_ssp_through_fmpy_matches_the_master(ssp_file, controller_fmu, plant_fmu
     finally:
         sim.close()
     # fmpy's master is Jacobi with every connection starting at 0: our master in that mode
-    # gives the same numbers bit for bit, so the packaged parameters reached the FMUs.
-    for v in ("x_true", "y_true", "z_true", "u1", "u2", "d_hat_x", "d_x", "wind_x"):
-        assert np.array_equal(exact[v][1:], r[v]), v
+    # gives the same numbers bit for bit, so the packaged parameters reached the FMUs -- every
+    # recorded series, the t = 0 row (which fly_ssp adds: fmpy records none) included.
+    assert np.array_equal(exact.time, r.time)
+    assert set(r.series) == set(exact.series)
+    for v in r.series:
+        assert np.array_equal(exact[v], r[v]), v
+    me = metrics.compute(exact, "eso_rbf", T, h, 0.5)
+    assert metrics.compute(r, "eso_rbf", T, h, 0.5)["rmse"] == me["rmse"]
     # Against the default Gauss-Seidel coupling: one sample (1 ms) of extra actuation delay.
-    dpos = max(float(np.max(np.abs(gs[f"{a}_true"][1:] - r[f"{a}_true"]))) for a in AXES)
+    dpos = max(float(np.max(np.abs(gs[f"{a}_true"] - r[f"{a}_true"]))) for a in AXES)
     assert dpos < SSP_POSITION_TOL
     mg = metrics.compute(gs, "eso_rbf", T, h, 0.5)
     ms = metrics.compute(r, "eso_rbf", T, h, 0.5)
@@ -450,3 +455,96 @@ def test_cli_engine_ssp(tmp_path, monkeypatch, ssp_file) -> None:
     doc = _load(out)
     assert doc["engine"] == "ssp" and "jacobi" in doc["coupling"]
     _check_schema(doc, "case1", ["ladrc"], 1.0, 0.001, 1)
+    # --coupling fmpy-jacobi is fmpy's SSP master: the same series and metrics, bit for bit (it
+    # was not: the SSP engine dropped the t = 0 sample, 999 samples instead of 1000 here)
+    same = str(tmp_path / "fmpy-jacobi")
+    args = ["run", "case1", "--coupling", "fmpy-jacobi", "--algorithms", "ladrc", "--duration", "1", "--onset", "0.2"]
+    assert cli.main([*args, "--out", same, "--no-figures", "--quiet"]) == 0
+    ref = _load(same)
+    m, mr = doc["algorithms"]["ladrc"], ref["algorithms"]["ladrc"]
+    for key in ("rmse", "rmse_after_onset", "max_abs_error", "mean_abs_error", "disturbance_estimate_rmse"):
+        assert m[key] == mr[key], key
+    assert m["samples"] == mr["samples"] == 1000
+    assert open(os.path.join(out, "ladrc.csv"), "rb").read() == open(os.path.join(same, "ladrc.csv"), "rb").read()
+
+
+@pytest.fixture(scope="module")
+def early_onset_ssp(tmp_path_factory, controller_fmu, plant_fmu):
+    """An SSP like the shipped one, with every scenario's onset moved to 0.01 s so that a short
+    flight shows whether the bound disturbances act."""
+    order = scenarios.load_all()
+    for sc in order:
+        sc.onset = 0.01
+    return ssp.write_ssp(
+        str(tmp_path_factory.mktemp("early") / "early.ssp"), controller_fmu, plant_fmu, order, runner.RECORD
+    )
+
+
+def test_what_fmpy_simulate_ssp_applies(early_onset_ssp) -> None:
+    """The README's account of fmpy 0.3.32's SSP runner, measured. (If this starts failing,
+    fmpy changed: update the README's SSP section and quadsim/ssp.py's notes.)"""
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import read_ssv
+
+    path = early_onset_ssp
+    # the binding (resources/case1.ssv: paper payload and white-noise wind) is not applied: no
+    # disturbance ever acts, and the parameter connectors read 0.0 (fmpy neither sets nor reads them)
+    rows = simulate_ssp(path, stop_time=0.05, step_size=1e-3)
+    for v in ("plant.d_x", "plant.d_y", "plant.d_z", "plant.wind_x", "plant.wind_y", "plant.wind_z"):
+        assert np.all(rows[v] == 0.0), v
+    for v in ("controller.kp", "controller.gamma", "plant.wind_amplitude", "plant.disturbance_onset"):
+        assert np.all(rows[v] == 0.0), v
+    # parameter_set takes a ParameterSet, not a name ...
+    with pytest.raises(AttributeError, match="'str' object has no attribute 'parameters'"):
+        simulate_ssp(path, stop_time=0.01, step_size=1e-3, parameter_set="case2")
+    # ... and the package's .ssv as fmpy reads it fails on the enumerations (item names)
+    with pytest.raises(ValueError, match="invalid literal for int"):
+        simulate_ssp(path, stop_time=0.01, step_size=1e-3, parameter_set=read_ssv(path, resource="resources/case2.ssv"))
+    # converted by quadsim.ssp.fmpy_parameter_set it flies the bound scenario
+    rows = simulate_ssp(path, stop_time=0.05, step_size=1e-3, parameter_set=ssp.fmpy_parameter_set(path, "case2"))
+    after = rows["time"] >= 0.011
+    assert np.all(rows["plant.d_x"][after] != 0.0) and np.any(rows["plant.wind_x"][after] != 0.0)
+    # (fmpy labels each row with its step's start: the row of 0.009 s holds the outputs at 0.010 s)
+    assert np.all(rows["plant.d_x"][rows["time"] < 0.0085] == 0.0)
+
+
+def test_ssp_parameter_connectors(ssp_file, controller_fmu, plant_fmu) -> None:
+    """Every parameter a parameter set of the package binds has a connector of kind parameter
+    (SSP 1.0: an FMU variable of causality parameter) of its type, in every variant."""
+    from fmpy.ssp.ssd import read_ssv
+    from lxml import etree
+
+    mds = {"controller": modeldesc.model_description(controller_fmu), "plant": modeldesc.model_description(plant_fmu)}
+    variables = {c: {v.name: v for v in md.modelVariables} for c, md in mds.items()}
+    ns = {
+        "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+        "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+    }
+    bound = set()
+    with zipfile.ZipFile(ssp_file) as zf:
+        for name in zf.namelist():
+            if name.endswith(".ssv"):
+                bound |= {p.name for p in read_ssv(ssp_file, resource=name).parameters}
+        assert {"controller.algorithm", "plant.seed", "plant.disturbance_onset", "plant.wind_model"} <= bound
+        for variant in [n for n in zf.namelist() if n.endswith(".ssd")]:
+            root = etree.fromstring(zf.read(variant))
+            enums = {
+                e.get("name"): {i.get("name"): int(i.get("value")) for i in e.findall("ssc:Item", ns)}
+                for e in root.findall("ssd:Enumerations/ssc:Enumeration", ns)
+            }
+            found = set()
+            for comp in root.findall("ssd:System/ssd:Elements/ssd:Component", ns):
+                for c in comp.findall("ssd:Connectors/ssd:Connector", ns):
+                    if c.get("kind") != "parameter":
+                        continue
+                    full = f"{comp.get('name')}.{c.get('name')}"
+                    v = variables[comp.get("name")][c.get("name")]
+                    assert v.causality == "parameter", full
+                    (t,) = list(c)
+                    assert etree.QName(t).localname == v.type, full
+                    if v.type == "Real" and v.unit:
+                        assert t.get("unit") == v.unit, full
+                    if v.type == "Enumeration":
+                        assert enums[t.get("name")] == {i.name: int(i.value) for i in v.declaredType.items}, full
+                    found.add(full)
+            assert found == bound, variant

@@ -1,9 +1,20 @@
 """Command line: ``scripts/fly list``, ``scripts/fly run SCENARIO ...``, ``scripts/fly summary``,
 ``scripts/fly ssp`` (and ``sweep`` when ``quadsim/sweep/`` is present).
 
-Exit status: 0 when every algorithm flew; 1 when at least one algorithm hit an FMU error (the
-others are still flown and written, and the error is reported with the FMU's message, the
-algorithm and the time) or the FMU build failed; 2 for bad arguments (one line on stderr).
+``run`` checks everything it can before flying (one line on stderr, exit status 2): the
+arguments, every parameter value -- the scenario's and ``--set``'s -- against the FMUs' model
+descriptions (name, type, enumeration items, declared min/max), that ``--out`` can be replaced,
+and that the flight reaches the disturbance onset (``--allow-undisturbed`` to fly anyway; such
+a flight is not compared with the paper). It then writes everything (metrics.json, report.md,
+the CSVs, the figures and run.log, the progress lines) into a fresh folder beside ``--out``,
+``DIR.incomplete-XXXXXXXX``, and replaces ``--out`` with it only when every algorithm flew: a
+failed or interrupted run leaves the previous results as they were and says where its own
+files are.
+
+Exit status: 0 when every algorithm flew (``--out`` replaced); 1 when at least one algorithm hit
+an FMU error (the others are still flown, and every file is written, in the ``.incomplete-``
+folder named on stderr, with the FMU's message, the algorithm and the time) or the FMU build
+failed; 2 for bad arguments (one line on stderr); 130 when interrupted.
 """
 
 from __future__ import annotations
@@ -14,7 +25,9 @@ import json
 import math
 import os
 import shlex
+import shutil
 import sys
+import tempfile
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, NoReturn
 
@@ -117,6 +130,78 @@ def check_algorithms_syntax(text: str | None) -> None:
         raise UsageError("--algorithms needs at least one algorithm (or 'all')")
 
 
+RUN_FILES = ("metrics.json", "report.md", "run.log")
+RUN_SUFFIXES = (".csv", ".png")
+"""What ``run`` writes into its folder: the only entries an existing ``--out`` may hold, since a
+successful run replaces the whole folder."""
+
+
+def check_run_out(out: str) -> str:
+    """Checks ``--out`` of ``run`` before anything flies and returns its absolute path: its
+    parent can be created and written (the run writes into a sibling temporary folder, renamed
+    to ``out`` on success), and an existing ``out`` is a folder that holds only what a run writes
+    (so replacing it loses nothing else). UsageError (one line) otherwise."""
+    out = os.path.abspath(out)
+    parent = os.path.dirname(out)
+    if out == parent:
+        raise UsageError(f"--out {out}: a run replaces its folder, so it cannot be the root folder")
+    try:
+        check_writable(parent)
+    except UsageError as e:
+        why = str(e).split(": ", 1)[-1]
+        raise UsageError(f"cannot write the run's folders beside --out {out} (in {parent}): {why}") from None
+    if os.path.lexists(out):
+        if os.path.islink(out) or not os.path.isdir(out):
+            raise UsageError(f"--out {out} exists and is not a folder (a run writes a folder there)")
+        try:
+            entries = sorted(os.listdir(out))
+        except OSError as e:
+            raise UsageError(f"cannot read --out {out}: {e.strerror or e}") from None
+        for name in entries:
+            full = os.path.join(out, name)
+            if not os.path.isfile(full) or not (name in RUN_FILES or name.endswith(RUN_SUFFIXES)):
+                raise UsageError(
+                    f"--out {out} holds {name!r}, which scripts/fly run does not write: a successful run replaces "
+                    "the whole folder, so give a new folder, an empty one, or one an earlier run wrote"
+                )
+    return out
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def new_run_dir(out: str) -> str:
+    """A fresh temporary folder beside ``out`` (same file system, so the final rename is one
+    system call), named ``<out>.incomplete-XXXXXXXX``, with the permissions of an ordinary
+    new folder."""
+    parent, base = os.path.split(out)
+    tmp = tempfile.mkdtemp(prefix=f"{base}.incomplete-", dir=parent)
+    os.chmod(tmp, 0o777 & ~_umask())
+    return tmp
+
+
+def replace_dir(tmp: str, out: str) -> None:
+    """Puts the finished run ``tmp`` at ``out``: the previous ``out`` (if any) is moved aside,
+    ``tmp`` renamed to ``out``, then the previous one removed; if the rename fails the previous
+    ``out`` is put back."""
+    old = None
+    if os.path.lexists(out):
+        old = tempfile.mkdtemp(prefix=f"{os.path.basename(out)}.previous-", dir=os.path.dirname(out))
+        os.rmdir(old)
+        os.rename(out, old)
+    try:
+        os.rename(tmp, out)
+    except OSError:
+        if old is not None:
+            os.rename(old, out)
+        raise
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
 def check_writable(path: str) -> None:
     try:
         os.makedirs(path, exist_ok=True)
@@ -146,7 +231,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--step", type=_positive("--step"), metavar="S", help="communication step, s (default: the scenario's, 0.001)"
     )
-    r.add_argument("--out", metavar="DIR", help="output folder (default: results/SCENARIO)")
+    r.add_argument(
+        "--out",
+        metavar="DIR",
+        help="output folder (default: results/SCENARIO); replaced only when every algorithm flew: the run writes "
+        "into DIR.incomplete-XXXXXXXX beside it, which a failed run leaves there with its run.log",
+    )
     r.add_argument(
         "--seed", type=_seed, metavar="N", help="seed of the plant's random processes (default: the scenario's, 1)"
     )
@@ -166,7 +256,15 @@ def build_parser() -> argparse.ArgumentParser:
         "--coupling",
         choices=("gauss-seidel", "jacobi", "fmpy-jacobi"),
         default="gauss-seidel",
-        help="master engine: coupling order (default gauss-seidel; fmpy-jacobi reproduces fmpy.ssp.simulate_ssp exactly)",
+        help="master engine: coupling order (default gauss-seidel; jacobi: both FMUs step on the previous "
+        "point's values; fmpy-jacobi: fmpy.ssp.simulate_ssp's order, with every connection 0 before the first "
+        "step: the same time series and metrics as --engine ssp, bit for bit)",
+    )
+    r.add_argument(
+        "--allow-undisturbed",
+        action="store_true",
+        help="fly even when the flight ends at or before the disturbance onset (refused otherwise); "
+        "the flight is then not compared with the paper",
     )
     r.add_argument(
         "--set",
@@ -186,8 +284,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     s = sub.add_parser(
         "summary",
-        help="print the tables of finished runs (DIR/metrics.json); a realistic scenario's RMSE ratio "
-        "to its ideal one when both are given",
+        help="print the tables of finished runs (DIR/metrics.json) and sweeps (DIR/summary.json); a realistic "
+        "scenario's RMSE ratio to its ideal one when both are given",
     )
     s.add_argument("dirs", nargs="+", metavar="DIR")
     w = sub.add_parser("ssp", help="(re)write build/fmu/QuadrotorSystem.ssp")
@@ -225,6 +323,14 @@ def _fmu_models(controller_fmu: str, plant_fmu: str) -> tuple[ModelDescription, 
     return modeldesc.model_description(controller_fmu), modeldesc.model_description(plant_fmu)
 
 
+def undisturbed_error(sc: S.Scenario, duration: float, option: str = "--allow-undisturbed") -> str:
+    return (
+        f"{sc.name}: the flight ends at {duration:g} s, at or before the disturbance onset at {sc.onset:g} s, so no "
+        f"disturbance would act (and nothing after the onset could be measured or compared with the paper); "
+        f"give a --duration above {sc.onset:g}, an --onset below {duration:g}, or {option}"
+    )
+
+
 def cmd_run(args, parser, argv) -> int:
     try:
         sc = S.load(args.scenario)
@@ -239,12 +345,11 @@ def cmd_run(args, parser, argv) -> int:
     if n < 1 or abs(n * step - duration) > 1e-9 * max(1.0, duration):
         raise UsageError(f"--duration {duration:g} s must be a whole number (>= 1) of --step {step:g} s")
     sets = parse_sets(args.sets)
-    out = args.out or os.path.join(ROOT, "results", sc.name)
-    check_writable(out)
+    out = check_run_out(args.out or os.path.join(ROOT, "results", sc.name))
     if args.engine == "ssp" and args.coupling != "gauss-seidel":
         raise UsageError("--coupling applies to --engine master (the SSP engine is fmpy's Jacobi master)")
     if args.engine == "ssp" and (sc.path != os.path.join(S.SCENARIO_DIR, sc.name + ".json")):
-        raise UsageError("--engine ssp flies the scenarios packaged in the SSP only (case1, case2, case3, experiment)")
+        raise UsageError(f"--engine ssp flies the scenarios packaged in the SSP only ({', '.join(S.ordered_names())})")
 
     from . import build, report, runner
 
@@ -257,47 +362,89 @@ def cmd_run(args, parser, argv) -> int:
     algorithms = parse_algorithms(args.algorithms, modeldesc.algorithm_names(controller_fmu))
     cmd, pmd = _fmu_models(controller_fmu, plant_fmu)
     try:
-        runner.check_parameters(cmd, pmd, sc, algorithms, sets)
+        runner.check_parameters(cmd, pmd, sc, algorithms, sets, args.seed)
     except ValueError as e:
         raise UsageError(str(e)) from None
+    undisturbed = sc.undisturbed(duration)
+    if undisturbed and not args.allow_undisturbed:
+        raise UsageError(undisturbed_error(sc, duration))
     ssp_path = None
     if args.engine == "ssp":
         from .ssp import ensure_ssp
 
         ssp_path = ensure_ssp(controller_fmu, plant_fmu)
-    log = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
-    log(
-        f"{sc.name}: {', '.join(algorithms)}; {duration:g} s at {step:g} s, seed {args.seed if args.seed is not None else sc.seed}, engine {args.engine}"
-    )
-    sr = runner.run_scenario(
-        sc,
-        algorithms,
-        controller_fmu,
-        plant_fmu,
-        out,
-        duration=duration,
-        step=step,
-        seed=args.seed,
-        engine=args.engine,
-        sets=sets,
-        csv_step=args.csv_step,
-        ssp_path=ssp_path,
-        log=log,
-        coupling=args.coupling,
-    )
-    figures = [] if args.no_figures else report.make_figures(sr)
+    coupling = "fmpy-jacobi (fmpy.ssp.simulate_ssp)" if args.engine == "ssp" else args.coupling
+    seed = args.seed if args.seed is not None else sc.seed
+
+    # Everything goes into a fresh folder beside --out; --out is replaced by it only when every
+    # algorithm flew, so a failed or interrupted run never mixes with (or clobbers) the last good one.
+    tmp = new_run_dir(out)
+    log_file = open(os.path.join(tmp, "run.log"), "w")
+
+    def log(msg: str) -> None:
+        log_file.write(msg + "\n")
+        log_file.flush()
+        if not args.quiet:
+            print(msg, file=sys.stderr, flush=True)
+
+    def left_in_tmp(why: str) -> None:
+        print(
+            f"quadsim: {why}; {out} is left as it was; this run's files and its log are in {tmp} (run.log)",
+            file=sys.stderr,
+        )
+
     command = "scripts/fly " + " ".join(shlex.quote(a) for a in argv)
-    report.write_report(sr, figures, command)
-    print(report.table_text(sr.metrics, controller_fmu))
-    log(f"wrote {out}/metrics.json, report.md, {len(sr.runs)} CSV file(s), {len(figures)} figure(s)")
-    if sr.errors:
+    try:
+        log_file.write(f"$ {command}\n")
+        log(
+            f"{sc.name}: {', '.join(algorithms)}; {report.run_settings_text(duration, step, seed, sc, args.engine, coupling, sets)}"
+            + (" -- undisturbed (--allow-undisturbed): no comparison with the paper" if undisturbed else "")
+        )
+        sr = runner.run_scenario(
+            sc,
+            algorithms,
+            controller_fmu,
+            plant_fmu,
+            tmp,
+            duration=duration,
+            step=step,
+            seed=args.seed,
+            engine=args.engine,
+            sets=sets,
+            csv_step=args.csv_step,
+            ssp_path=ssp_path,
+            log=log,
+            coupling=args.coupling,
+        )
+        figures = [] if args.no_figures else report.make_figures(sr)
+        report.write_report(sr, figures, command)
+        table = report.table_text(sr.metrics, controller_fmu)
+        log_file.write(table + "\n")
+        errors = []
         for alg, err in sr.metrics["errors"].items():
             t = "?" if err["time"] is None else f"{err['time']:.6g}"
-            print(
-                f"quadsim: FMU error: {alg} at t = {t} s in {err['unit']}.{err['function']}: {err['message']}",
-                file=sys.stderr,
+            errors.append(
+                f"quadsim: FMU error: {alg} at t = {t} s in {err['unit']}.{err['function']}: {err['message']}"
             )
+            log_file.write(errors[-1] + "\n")
+    except BaseException as e:
+        log_file.write(f"stopped: {type(e).__name__}: {e}\n")
+        log_file.close()
+        left_in_tmp("interrupted" if isinstance(e, KeyboardInterrupt) else f"the run stopped ({type(e).__name__}: {e})")
+        raise
+    log_file.close()
+    print(table)
+    for msg in errors:
+        print(msg, file=sys.stderr)
+    if sr.errors:
+        left_in_tmp(f"{len(sr.errors)} of {len(algorithms)} algorithm(s) hit an FMU error")
         return 1
+    replace_dir(tmp, out)
+    if not args.quiet:
+        print(
+            f"wrote {out}/: metrics.json, report.md, run.log, {len(sr.runs)} CSV file(s), {len(figures)} figure(s)",
+            file=sys.stderr,
+        )
     return 0
 
 
@@ -314,18 +461,45 @@ def cmd_summary(args) -> int:
 
     status = 0
     docs = []
+    sweeps = []
     for d in args.dirs:
-        path = os.path.join(d, "metrics.json")
+        # a run's folder has metrics.json, a sweep's summary.json (and sweep.json, runs.csv)
+        is_sweep = not os.path.exists(os.path.join(d, "metrics.json")) and (
+            os.path.exists(os.path.join(d, "summary.json")) or os.path.exists(os.path.join(d, "sweep.json"))
+        )
+        path = os.path.join(d, "summary.json" if is_sweep else "metrics.json")
         try:
             with open(path) as f:
                 doc = json.load(f)
+        except FileNotFoundError:
+            what = "a sweep folder without summary.json (interrupted before its end? --resume completes it)"
+            print(
+                f"quadsim: cannot read {path}: "
+                + (what if is_sweep else "no such file (neither a run's folder nor a sweep's: no summary.json either)"),
+                file=sys.stderr,
+            )
+            status = 1
+            continue
         except (OSError, json.JSONDecodeError) as e:
             print(f"quadsim: cannot read {path}: {e}", file=sys.stderr)
             status = 1
             continue
+        if is_sweep:
+            sweeps.append(doc)
+            # as the sweep's own exit status: failed flights are results, missing ones are not
+            lost = sum(f.get("worker_error", 0) for f in (doc.get("failed") or {}).values())
+            if doc.get("flights_missing") or lost:
+                status = 1
+            continue
         docs.append(doc)
         if doc.get("errors"):
             status = 1
+    if sweeps:
+        from .sweep import report as sweep_report
+
+        for summary in sweeps:
+            print(sweep_report.table_text(summary))
+            print()
     by_name = {doc["scenario"]: doc for doc in docs}
     for doc in docs:
         print(report.table_text(doc))
@@ -371,5 +545,7 @@ def main(argv=None) -> int:
             return sweep.main(args) or 0
     except UsageError as e:
         parser.error(str(e))
+    except KeyboardInterrupt:
+        return 130
     parser.error(f"unknown command {args.command!r}")
     return 2

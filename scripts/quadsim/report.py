@@ -78,6 +78,49 @@ def effort_lines(doc: dict, controller_fmu: str | None = None) -> list[str]:
     return lines
 
 
+def overrides_text(sets: dict | None) -> str:
+    """The ``--set`` overrides as ``controller.gamma=100, plant.measurement_noise=false`` (JSON
+    values), or ``none``."""
+    import json
+
+    items = [
+        f"{unit}.{k}={json.dumps(v)}" for unit in ("controller", "plant") for k, v in (sets or {}).get(unit, {}).items()
+    ]
+    return ", ".join(items) if items else "none"
+
+
+def onset_text(onset: float, file_onset: float | None) -> str:
+    """``onset 20 s``, or ``onset 1 s (moved by --onset from the scenario's 20 s)``."""
+    if file_onset is None or float(file_onset) == float(onset):
+        return f"onset {onset:g} s"
+    return f"onset {onset:g} s (moved by --onset from the scenario's {file_onset:g} s)"
+
+
+def run_settings_text(duration, step, seed, sc, engine: str, coupling: str, sets: dict | None) -> str:
+    """The settings of a run in one line, as every header shows them."""
+    return (
+        f"{duration:g} s at {step:g} s, seed {seed}, {onset_text(sc.onset, sc.file_onset)}, engine {engine}, "
+        f"coupling {coupling}, overrides (--set): {overrides_text(sets)}"
+    )
+
+
+def _doc_settings(doc: dict) -> str:
+    """:func:`run_settings_text` of a metrics.json (one written before the coupling, the
+    scenario's onset or the overrides were recorded shows what it has)."""
+    return (
+        f"{doc['duration']:g} s, step {doc['step']:g} s, seed {doc['seed']}, "
+        f"{onset_text(doc['onset'], doc.get('scenario_onset'))}, engine {doc['engine']}, "
+        f"coupling {doc.get('coupling', 'gauss-seidel')}, overrides (--set): {overrides_text(doc.get('overrides'))}"
+    )
+
+
+def _undisturbed_note(doc: dict) -> str:
+    return (
+        f"undisturbed flight (it ends at {doc['duration']:g} s, at or before the onset at {doc['onset']:g} s; "
+        "--allow-undisturbed): not compared with the paper"
+    )
+
+
 def _secondary(metric: str) -> list[str]:
     if metric == "rmse":
         return ["rmse_after_onset"]
@@ -99,17 +142,20 @@ def table_text(doc: dict, controller_fmu: str | None = None) -> str:
     paper = doc["paper"]
     moved = _moved(doc)
     sec = _secondary(metric)
+    compare = not doc.get("undisturbed")
     lines = []
     lines.append(f"{doc['scenario']}: {doc['title']}")
-    lines.append(
-        f"  {doc['duration']:g} s, step {doc['step']:g} s, seed {doc['seed']}, onset {doc['onset']:g} s, "
-        f"engine {doc['engine']}; paper: {doc['paper_source'] or '-'}"
-    )
+    lines.append(f"  {_doc_settings(doc)}")
+    lines.append(f"  paper: {doc['paper_source'] or '-'}" if compare else f"  {_undisturbed_note(doc)}")
     mlabel = METRIC_LABEL.get(metric, metric)
     w = 8
-    group1 = 3 * (2 * (w + 1) + 1)
-    top = f"  {'':<10}|{(' ' + mlabel + ', m: ours / paper'):<{group1}}"
-    sub = f"  {'algorithm':<10}|" + "".join(f"{a + ' ours':>{w + 1}}{a + ' paper':>{w + 1}} " for a in AXES)
+    if compare:
+        group1 = 3 * (2 * (w + 1) + 1)
+        top = f"  {'':<10}|{(' ' + mlabel + ', m: ours / paper'):<{group1}}"
+        sub = f"  {'algorithm':<10}|" + "".join(f"{a + ' ours':>{w + 1}}{a + ' paper':>{w + 1}} " for a in AXES)
+    else:
+        top = f"  {'':<10}|{(' ' + mlabel + ', m'):<{3 * w + 1}}"
+        sub = f"  {'algorithm':<10}|" + "".join(f"{a:>{w}}" for a in AXES) + " "
     for s_ in sec:
         title = f" {METRIC_LABEL.get(s_, s_)}, m"
         top += f"|{title:<{3 * w + 1}}"
@@ -127,16 +173,23 @@ def table_text(doc: dict, controller_fmu: str | None = None) -> str:
         m = algs[alg]
         row = f"  {alg:<10}|"
         for a in AXES:
+            if not compare:
+                row += _f(m[metric][a], w)
+                continue
             mark = "*" if alg in moved[a] else " "
             pv = paper.get(alg, {}).get(a)
             row += f"{_f(m[metric][a], w)}{mark}{_f(pv, w)}  "
+        if not compare:
+            row += " "
         for s_ in sec:
             row += "|" + "".join(_f(m[s_][a], w) for a in AXES) + " "
         row += f"|{m['wall_seconds']:5.2f}"
         if m.get("lost"):
             row += f"  LOST (error > {doc.get('lost_threshold_m', 2.0):g} m at the end)"
         lines.append(row)
-    if any(doc["ordering"][a].get("paper") for a in AXES):
+    if not compare:
+        lines.append(f"  {mlabel} in m; {_undisturbed_note(doc)}.")
+    elif any(doc["ordering"][a].get("paper") for a in AXES):
         lines.append(f"  {mlabel} in m. * = this controller's rank on that axis differs from the paper's.")
     elif paper:
         lines.append(f"  {mlabel} in m; the paper gives values for {', '.join(paper)} only: compared, not ranked.")
@@ -175,9 +228,10 @@ def _md_table(doc: dict, controller_fmu: str | None = None) -> list[str]:
     moved = _moved(doc)
     sec = _secondary(metric)
     mlabel = _md_label(metric)
+    compare = not doc.get("undisturbed")
     head = ["algorithm"]
     for a in AXES:
-        head += [f"{a}: {mlabel}", f"{a}: paper"]
+        head += [f"{a}: {mlabel}", f"{a}: paper"] if compare else [f"{a}: {mlabel}"]
     for s in sec:
         head += [f"{a}: {_md_label(s)}" for a in AXES]
     head += ["loop s", "real-time factor"]
@@ -197,7 +251,7 @@ def _md_table(doc: dict, controller_fmu: str | None = None) -> list[str]:
         cells = [f"**{alg}**" if alg == "eso_rbf" else alg]
         for a in AXES:
             v = _f(m[metric][a]).strip() + (" \\*" if alg in moved[a] else "")
-            cells += [v, _f(paper.get(alg, {}).get(a)).strip()]
+            cells += [v, _f(paper.get(alg, {}).get(a)).strip()] if compare else [v]
         for s in sec:
             cells += [_f(m[s][a]).strip() for a in AXES]
         rtf = m.get("real_time_factor")
@@ -218,14 +272,28 @@ def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
         L += [f"Paper: {sc.paper_reference}.", ""]
     if sc.description:
         L += [sc.description, ""]
+    onset = f"disturbance onset {doc['onset']:g} s"
+    if sc.onset_moved:
+        onset += (
+            f" (moved by `--onset` from the scenario's {sc.file_onset:g} s: where the title, the description and "
+            f"the choices below say {sc.file_onset:g} s, this run used {doc['onset']:g} s)"
+        )
+    undisturbed = bool(doc.get("undisturbed"))
     L += [
         f"Run: {doc['duration']:g} s at a {doc['step']:g} s communication step, seed {doc['seed']}, "
-        f"disturbance onset {doc['onset']:g} s, engine `{doc['engine']}`. Reproduce with `{command}`.",
+        f"{onset}, engine `{doc['engine']}`, coupling `{doc['coupling']}`, overrides (`--set`): "
+        f"{'`' + overrides_text(doc.get('overrides')) + '`' if doc.get('overrides') else 'none'}. "
+        f"Reproduce with `{command}`.",
         "",
-        "## Results beside the paper",
-        "",
-        f"{sc.table.get('title', mlabel)}. Paper: {doc['paper_source'] or 'no printed values'}. "
-        f"Our errors are the true position (no sensor noise) minus the reference the controller used, "
+    ]
+    if undisturbed:
+        L += [f"**{_undisturbed_note(doc)[0].upper() + _undisturbed_note(doc)[1:]}.**", "", "## Results", ""]
+    else:
+        L += ["## Results beside the paper", ""]
+    L += [
+        f"{sc.table.get('title', mlabel)}. "
+        + (f"Paper: {doc['paper_source'] or 'no printed values'}. " if not undisturbed else "")
+        + "Our errors are the true position (no sensor noise) minus the reference the controller used, "
         f'at every controller sample; "after onset" is t >= {doc["onset"]:g} s.',
         "",
     ]

@@ -244,11 +244,63 @@ def _zoom(result, duration, step, onset) -> dict:
     return {c: np.array(result[c] if c != "time" else result.time)[keep] for c in CSV_COLUMNS}
 
 
-def check_parameters(controller_md, plant_md, scenario: Scenario, algorithms, sets) -> None:
-    """Raises ValueError (one line) for an algorithm the scenario names (paper values,
-    algorithm_params) that the controller FMU does not have, a parameter either FMU does not
-    have, an enumeration item it does not know or a value of the wrong type -- before anything
-    flies."""
+def _bound(v: Any, key: str) -> float | None:
+    """The variable's declared ``min``/``max`` (its own, else its declared type's), or None."""
+    b = getattr(v, key, None)
+    if b is None and v.declaredType is not None:
+        b = getattr(v.declaredType, key, None)
+    return None if b is None else float(b)
+
+
+INT32 = (-(2**31), 2**31 - 1)
+
+
+def check_value(unit: str, v: Any, value: Any) -> str | None:
+    """Why ``value`` cannot be set to the FMU variable ``v`` (fmpy's ModelVariable) of ``unit``
+    (one clause, no subject), or None when it can: its type (Real: a finite number, Integer: an
+    integer, Boolean: true/false, Enumeration: an item name or an item's value) and its declared
+    range ``[min, max]``, as the FMU itself would check it at ``fmi2Set*``."""
+    name = f"{unit}.{v.name}"
+    if v.type == "Enumeration":
+        items = {i.name: int(i.value) for i in v.declaredType.items}
+        listed = ", ".join(items)
+        if isinstance(value, str):
+            return None if value in items else f"{value!r} is not one of {listed}"
+        if isinstance(value, int) and not isinstance(value, bool):
+            if value in items.values():
+                return None
+            return f"{value} is not the value of any item ({', '.join(f'{k} = {i}' for k, i in items.items())})"
+        return f"{name} takes one of {listed}, not {value!r}"
+    if v.type == "Boolean":
+        return None if isinstance(value, bool) else f"{name} takes true or false, not {value!r}"
+    if v.type == "Integer":
+        if not isinstance(value, int) or isinstance(value, bool):
+            return f"{name} takes an integer, not {value!r}"
+        lo, hi = _bound(v, "min"), _bound(v, "max")
+        lo_ = INT32[0] if lo is None else lo
+        hi_ = INT32[1] if hi is None else hi
+        if not lo_ <= value <= hi_:
+            return f"{value} is outside the FMU's declared range [{int(lo_)}, {int(hi_)}]"
+        return None
+    if v.type == "Real":
+        if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
+            return f"{name} takes a finite number, not {value!r}"
+        lo, hi = _bound(v, "min"), _bound(v, "max")
+        unit_text = f" {v.unit}" if getattr(v, "unit", None) else ""
+        if (lo is not None and value < lo) or (hi is not None and value > hi):
+            rng = f"[{'-inf' if lo is None else f'{lo:g}'}, {'inf' if hi is None else f'{hi:g}'}]{unit_text}"
+            return f"{value:g} is outside the FMU's declared range {rng}"
+        return None
+    return f"{name}: variables of type {v.type} cannot be set from here"
+
+
+def check_parameters(controller_md, plant_md, scenario: Scenario, algorithms, sets, seed: int | None = None) -> None:
+    """Raises ValueError (one line) before anything flies for: an algorithm the scenario names
+    (paper values, algorithm_params) that the controller FMU does not have; a parameter either
+    FMU does not have; a value of the wrong type, an enumeration item the FMU does not know, or a
+    value outside the variable's declared ``min``/``max`` (see :func:`check_value`). The message
+    says where the value came from: ``--set UNIT.NAME=VALUE``, ``--seed``/``--onset``, or the
+    scenario file."""
     known = [i.name for v in controller_md.modelVariables if v.name == "algorithm" for i in v.declaredType.items]
     where = os.path.basename(scenario.path) if scenario.path else scenario.name
     for what, named in (("paper values", scenario.paper), ("algorithm_params", scenario.algorithm_params)):
@@ -257,29 +309,29 @@ def check_parameters(controller_md, plant_md, scenario: Scenario, algorithms, se
                 raise ValueError(
                     f"{where}: {what} for unknown algorithm {alg!r} (the controller FMU has {', '.join(known)})"
                 )
+    sets = sets or {}
     for alg in algorithms:
-        cp, pp = scenario.parameters(alg, None, sets)
+        cp, pp = scenario.parameters(alg, seed, sets)
         for md, params, unit in ((controller_md, cp, "controller"), (plant_md, pp, "plant")):
             variables = {v.name: v for v in md.modelVariables}
             for name, value in params.items():
+                if name in sets.get(unit, {}):
+                    source = f"--set {unit}.{name}={json.dumps(value)}"
+                elif (unit, name) == ("plant", "seed"):
+                    source = f"--seed {value}" if seed is not None else f"{where}: seed {value}"
+                elif (unit, name) == ("plant", "disturbance_onset"):
+                    source = f"onset {value:g} s (--onset, else {where})"
+                else:
+                    per_alg = name in scenario.algorithm_params.get(alg, {}).get(unit, {})
+                    source = f"{where}: {unit}.{name} = {json.dumps(value)}" + (
+                        f" (algorithm_params of {alg})" if per_alg else ""
+                    )
                 v = variables.get(name)
                 if v is None or v.causality != "parameter":
-                    raise ValueError(f"the {unit} FMU has no parameter {name!r}")
-                if v.type == "Enumeration":
-                    items = [i.name for i in v.declaredType.items]
-                    if isinstance(value, str) and value not in items:
-                        raise ValueError(f"{unit}.{name}: {value!r} is not one of {', '.join(items)}")
-                    if not isinstance(value, (str, int)) or isinstance(value, bool):
-                        raise ValueError(f"{unit}.{name} takes one of {', '.join(items)}")
-                elif v.type == "Boolean":
-                    if not isinstance(value, bool):
-                        raise ValueError(f"{unit}.{name} takes true or false, not {value!r}")
-                elif v.type == "Integer":
-                    if not isinstance(value, int) or isinstance(value, bool):
-                        raise ValueError(f"{unit}.{name} takes an integer, not {value!r}")
-                elif v.type == "Real":
-                    if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
-                        raise ValueError(f"{unit}.{name} takes a finite number, not {value!r}")
+                    raise ValueError(f"{source}: the {unit} FMU has no parameter {name!r}")
+                why = check_value(unit, v, value)
+                if why is not None:
+                    raise ValueError(f"{source}: {why}")
 
 
 def controller_limits(controller_md, controller_params: dict) -> dict:
@@ -413,6 +465,9 @@ def metrics_document(sr: ScenarioRun, sets: dict | None) -> dict:
     algs = {a: r.metrics for a, r in sr.runs.items() if r.metrics is not None}
     metric = sc.metric
     ours = {a: m[metric] for a, m in algs.items()}
+    # A flight that ends at or before the onset (--allow-undisturbed) is not compared with the paper.
+    undisturbed = sc.undisturbed(sr.duration)
+    paper = {} if undisturbed else sc.paper
     cp = dict(sc.controller, **(sets or {}).get("controller", {}))
     pp = dict(sc.plant, disturbance_onset=sc.onset, seed=int(sr.seed), **(sets or {}).get("plant", {}))
     doc = {
@@ -421,18 +476,20 @@ def metrics_document(sr: ScenarioRun, sets: dict | None) -> dict:
         "step": float(sr.step),
         "seed": int(sr.seed),
         "algorithms": algs,
-        "paper": sc.paper,
+        "paper": paper,
         "paper_metric": metric,
         "paper_source": sc.table.get("source", ""),
         "title": sc.title,
         "engine": sr.engine,
         "coupling": sr.coupling,
         "onset": float(sc.onset),
-        "ordering": M.compare_ordering(ours, sc.paper),
+        "scenario_onset": float(sc.file_onset if sc.file_onset is not None else sc.onset),
+        "undisturbed": undisturbed,
+        "ordering": M.compare_ordering(ours, paper),
         # the same ranking on the after-onset window (free of the start transient), against the
         # paper's whole-run numbers, which are all the paper gives
         "ordering_after_onset": M.compare_ordering(
-            {a: m["rmse_after_onset" if metric == "rmse" else metric] for a, m in algs.items()}, sc.paper
+            {a: m["rmse_after_onset" if metric == "rmse" else metric] for a, m in algs.items()}, paper
         ),
         "errors": {a: _fmu_error_dict(r.error, a) for a, r in sr.runs.items() if r.error is not None},
         "csv_step": float(sr.step * sr.csv_stride),

@@ -21,6 +21,7 @@ A scenario file holds (see ``scenarios/case1.json``):
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -41,6 +42,10 @@ ESTIMATORS = ("eso_rbf", "ladrc", "mftsmc")
 they reject the disturbance by robustness only; so does any algorithm not named here)."""
 
 AXES = ("x", "y", "z")
+
+
+ONSET_TOL = 1e-9
+"""s: a duration within this of the onset counts as ending at the onset."""
 
 
 class ScenarioError(ValueError):
@@ -66,6 +71,24 @@ class Scenario:
     description: str = ""
     path: str = ""
     ideal: str = ""
+    file_onset: float | None = None
+    """The onset the scenario file gives (``onset`` may be moved, e.g. by ``--onset``)."""
+    sha256: str = ""
+    """SHA-256 of the scenario file's bytes (a sweep's ``--resume`` compares it)."""
+
+    def __post_init__(self) -> None:
+        if self.file_onset is None:
+            self.file_onset = self.onset
+
+    @property
+    def onset_moved(self) -> bool:
+        return self.file_onset is not None and self.onset != self.file_onset
+
+    def undisturbed(self, duration: float) -> bool:
+        """True when a flight of ``duration`` s ends at or before the disturbance onset: no
+        disturbed sample (the metrics' samples are t_k < duration), so nothing after the onset
+        to measure or to compare with the paper."""
+        return duration <= self.onset + ONSET_TOL
 
     @property
     def ssp_default_algorithm(self) -> str:
@@ -131,9 +154,10 @@ def load(name_or_path: str) -> Scenario:
     if not os.path.isfile(path):
         raise ScenarioError(f"unknown scenario {name_or_path!r} (known: {', '.join(ordered_names())}, or a .json file)")
     try:
-        with open(path) as f:
-            d = json.load(f)
-    except (OSError, json.JSONDecodeError) as e:
+        with open(path, "rb") as fb:
+            raw = fb.read()
+        d = json.loads(raw)
+    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as e:
         raise ScenarioError(f"{path}: cannot read the scenario: {e}") from None
     where = os.path.basename(path)
     if not isinstance(d, dict):
@@ -180,6 +204,7 @@ def load(name_or_path: str) -> Scenario:
         algorithm_params=algp,
         path=os.path.abspath(path),
         ideal=ideal,
+        sha256=hashlib.sha256(raw).hexdigest(),
     )
 
 

@@ -304,10 +304,16 @@ def test_fmu_error_in_one_algorithm_is_reported_and_the_others_still_written(tmp
     path = tmp_path / "broken.json"
     path.write_text(json.dumps(sc))
     out = str(tmp_path / "out")
-    code = cli.main(["run", str(path), "--algorithms", "eso_rbf,smc,ladrc", "--duration", "1", "--out", out, "--quiet"])
+    args = ["run", str(path), "--algorithms", "eso_rbf,smc,ladrc", "--duration", "1", "--onset", "0.5", "--out", out]
+    code = cli.main([*args, "--quiet"])
     assert code == 1
     err = capsys.readouterr().err
     assert "smc" in err and "roll angle" in err
+    # the run is a failed one: --out is not written, its files are in the folder it names
+    assert not os.path.exists(out)
+    (partial,) = [str(p) for p in tmp_path.iterdir() if p.name.startswith("out.incomplete-")]
+    assert partial in err
+    out = partial
     doc = _load(out)
     assert set(doc["algorithms"]) == {"eso_rbf", "ladrc"}
     e = doc["errors"]["smc"]

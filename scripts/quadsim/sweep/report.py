@@ -16,13 +16,16 @@ smallest median summed RMSE (ties by the FMU's order).
 
 from __future__ import annotations
 
+import json
 import math
 import os
+import shlex
 from typing import Any
 
 import numpy as np
 
 from .. import modeldesc
+from .. import scenarios as S
 from ..scenarios import AXES, PAPER_METHOD
 
 CRITERION = (
@@ -122,6 +125,11 @@ def summarize(doc: dict, columns: list, rows: list) -> dict:
         "duration": doc["duration"],
         "step": doc["step"],
         "seed": doc["seed"],
+        "onset": doc.get("onset"),
+        "scenario_onset": doc.get("scenario_onset"),
+        "coupling": doc.get("coupling", "gauss-seidel"),
+        "overrides": doc.get("overrides", {}),
+        "undisturbed": doc.get("onset") is not None and doc["duration"] <= doc["onset"] + S.ONSET_TOL,
         "vary": doc["vary"],
         "flights": len(flights),
         "flights_missing": expected - len(flights),
@@ -144,16 +152,33 @@ def _f(v: float | None, width: int = 8) -> str:
     return f"{v:{width}.4f}"
 
 
+def settings_text(summary: dict) -> str:
+    """The sweep's settings in one line (as the header of the table and of report.md)."""
+    from ..report import onset_text, overrides_text
+
+    onset = "" if summary.get("onset") is None else onset_text(summary["onset"], summary.get("scenario_onset")) + ", "
+    return (
+        f"{summary['duration']:g} s at {summary['step']:g} s, base seed {summary['seed']}, {onset}"
+        f"coupling {summary.get('coupling', 'gauss-seidel')}, overrides (--set): {overrides_text(summary.get('overrides'))}; "
+        "varied (--vary): "
+        + (
+            ", ".join(f"{v['name']} in [{v['low']:g}, {v['high']:g}]" for v in summary["vary"])
+            if summary["vary"]
+            else "none"
+        )
+        + (
+            "; undisturbed (the flights end at or before the onset; --allow-undisturbed)"
+            if summary.get("undisturbed")
+            else ""
+        )
+    )
+
+
 def table_text(summary: dict) -> str:
     """The terminal table: per algorithm, ok / failed, and median, mean, p95, worst RMSE per axis."""
     lines = [
-        f"{summary['scenario']} sweep: {summary['runs']} runs x {len(summary['algorithms'])} algorithm(s), "
-        f"{summary['duration']:g} s at {summary['step']:g} s, base seed {summary['seed']}"
-        + (
-            "; varied " + ", ".join(f"{v['name']} in [{v['low']:g}, {v['high']:g}]" for v in summary["vary"])
-            if summary["vary"]
-            else ""
-        ),
+        f"{summary['scenario']} sweep: {summary['runs']} runs x {len(summary['algorithms'])} algorithm(s)",
+        f"  {settings_text(summary)}",
         "  RMSE, m, over the ok flights: median / mean / p95 / worst",
         f"  {'algorithm':<10} {'ok':>4} {'fail':>4} | " + " | ".join(f"{'axis ' + a:^35}" for a in AXES),
     ]
@@ -299,12 +324,18 @@ def command(doc: dict) -> str:
     ]
     parts += [f"--vary {v['name']}={v['low']!r}:{v['high']!r}" for v in doc["vary"]]
     parts += [f"--duration {doc['duration']!r}", f"--step {doc['step']!r}", f"--seed {doc['seed']}"]
+    if doc.get("scenario_onset") is not None and doc.get("onset") != doc["scenario_onset"]:
+        parts.append(f"--onset {doc['onset']!r}")
+    if doc.get("coupling", "gauss-seidel") != "gauss-seidel":
+        parts.append(f"--coupling {doc['coupling']}")
+    for unit, values in (doc.get("overrides") or {}).items():
+        parts += [f"--set {unit}.{k}={shlex.quote(json.dumps(v))}" for k, v in values.items()]
+    if doc.get("onset") is not None and doc["duration"] <= doc["onset"] + S.ONSET_TOL:
+        parts.append("--allow-undisturbed")
     return " ".join(parts)
 
 
 def write(out: str, doc: dict, columns: list, rows: list, summary: dict) -> None:
-    import json
-
     with open(os.path.join(out, "summary.json"), "w") as f:
         json.dump(summary, f, indent=2)
         f.write("\n")
@@ -329,9 +360,8 @@ def write(out: str, doc: dict, columns: list, rows: list, summary: dict) -> None
     L.append("")
     L.append(
         f"{summary['runs']} runs x {len(summary['algorithms'])} algorithm(s) ({', '.join(summary['algorithms'])}) = "
-        f"{summary['runs'] * len(summary['algorithms'])} flights of {summary['duration']:g} s at a {summary['step']:g} s step; "
-        f"base seed {summary['seed']}; run i's plant seed and drawn parameters are derived from the base seed and i "
-        f"(sweep.json: seed_rule, draw_rule)."
+        f"{summary['runs'] * len(summary['algorithms'])} flights; {settings_text(summary)}. Run i's plant seed and "
+        "drawn parameters are derived from the base seed and i (sweep.json: seed_rule, draw_rule)."
     )
     if summary["vary"]:
         L.append("")

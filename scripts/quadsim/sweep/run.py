@@ -1,7 +1,9 @@
 """Monte Carlo robustness campaigns (issue 7): many seeded flights per controller, on Dask.
 
     scripts/fly sweep SCENARIO --runs N [--algorithms A,B|all] [--vary UNIT.NAME=LOW:HIGH ...]
-                     [--duration S] [--step S] [--seed N] [--workers K | --scheduler ADDRESS]
+                     [--set UNIT.NAME=VALUE ...] [--duration S] [--step S] [--seed N]
+                     [--onset S] [--coupling gauss-seidel|jacobi|fmpy-jacobi]
+                     [--allow-undisturbed] [--workers K | --scheduler ADDRESS]
                      [--out DIR] [--resume]
 
 A *run* is one run index i in 0 .. N-1: one plant seed and one draw of every ``--vary``
@@ -21,7 +23,10 @@ Seeds and draws (independent of the number of workers, of their order and of ``-
 Only parameters of the named FMU (causality ``parameter``, type Real or Integer; not
 ``controller.algorithm`` nor ``plant.seed``, which the sweep sets itself), with LOW <= HIGH
 inside the FMU's declared range, are accepted: anything else is refused before anything runs
-(one line, exit status 2). ``plant.m=1.0:1.4`` varies the vehicle while the controller keeps
+(one line, exit status 2). ``--set`` values (the same for every flight) and the scenario's are
+checked as ``scripts/fly run`` checks them (name, type, enumeration item, declared range); a
+flight that would end at or before the disturbance onset is refused unless
+``--allow-undisturbed``. ``plant.m=1.0:1.4`` varies the vehicle while the controller keeps
 its nominal model (``controller.m``), which is the point.
 
 Where the flights run: by default a ``LocalCluster`` with one worker process per core
@@ -34,8 +39,10 @@ content hash; each worker process keeps its FMU instances between flights
 
 What a sweep writes in DIR (default ``results/sweep-SCENARIO``):
 
-* ``sweep.json`` -- the sweep's definition (scenario parameters, algorithms, runs, duration, step,
-  seed, varied parameters, the FMUs' SHA-256), written first; ``--resume`` checks it;
+* ``sweep.json`` -- the sweep's definition (format, scenario name and the SHA-256 of the scenario
+  file, algorithms, runs, duration, step, seed, onset (and the scenario file's), coupling,
+  ``--set`` overrides, varied parameters, the FMUs' SHA-256, every flight's parameters), written
+  first; ``--resume`` checks it;
 * ``runs.csv`` -- one row per flight, appended and flushed as each finishes (an interrupted sweep
   loses nothing), sorted by run index and algorithm (the FMU's order) at the end. Columns: run,
   seed, one column per varied parameter (``plant.m``: the value set, read back from the FMU after
@@ -50,7 +57,10 @@ What a sweep writes in DIR (default ``results/sweep-SCENARIO``):
 
 ``--resume`` flies only the (run, algorithm) pairs missing from DIR/runs.csv (a row with status
 worker_error -- a worker that died or a task that raised, not a property of the flight -- counts
-as missing); the sweep must be the same (same sweep.json but for ``--runs``, which may grow).
+as missing); the sweep must be the same (same sweep.json but for ``--runs``, which may grow):
+any other difference -- the scenario file's content, duration, step, seed, algorithms, varied
+parameters, overrides, onset, coupling, the FMUs -- is refused before anything flies (exit status
+2, the message names the field and both values).
 The final files are then the same as an uninterrupted sweep's, wall_seconds apart. Without
 ``--resume``, a DIR that already holds a runs.csv is refused.
 
@@ -77,11 +87,13 @@ from typing import Any, Never
 
 from .. import modeldesc
 from .. import scenarios as S
+from ..master import COUPLINGS
 from ..scenarios import AXES
 
 STATUSES = ("ok", "fmu_error", "diverged", "worker_error")
 RESERVED = {("controller", "algorithm"), ("plant", "seed")}
-FORMAT = 1
+FORMAT = 2
+"""sweep.json's format: 2 added the scenario file's SHA-256, the scenario's own onset and the coupling."""
 
 
 class SweepError(Exception):
@@ -123,6 +135,10 @@ class Sweep:
     plant_fmu: str
     fmu_hashes: tuple = ()
     columns: list = field(default_factory=list)
+    coupling: str = "gauss-seidel"
+    """The master's coupling order for every flight (quadsim.master.COUPLINGS)."""
+    sets: dict = field(default_factory=dict)
+    """``--set`` overrides for every flight: ``{"controller": {...}, "plant": {...}}``."""
 
     def __post_init__(self) -> None:
         if not self.fmu_hashes:
@@ -173,7 +189,7 @@ def run_values(sw: Sweep, run: int) -> dict:
 def task(sw: Sweep, run: int, algorithm: str) -> dict:
     """What a worker needs to fly one pair (quadsim.sweep.worker.fly_task)."""
     values = run_values(sw, run)
-    sets: dict[str, dict[str, Any]] = {"controller": {}, "plant": {}}
+    sets: dict[str, dict[str, Any]] = {u: dict(sw.sets.get(u, {})) for u in ("controller", "plant")}
     for v in sw.vary:
         sets[v.unit][v.name] = values[v.column]
     seed = run_seed(sw.seed, run)
@@ -189,6 +205,7 @@ def task(sw: Sweep, run: int, algorithm: str) -> dict:
         "plant_params": pp,
         "fmus": list(sw.fmu_hashes),
         "varied": [[v.unit, v.name, v.type, values[v.column]] for v in sw.vary],
+        "coupling": sw.coupling,
     }
 
 
@@ -206,18 +223,22 @@ def pairs(sw: Sweep) -> list:
 def definition(sw: Sweep) -> dict:
     """The content of sweep.json: everything a flight's outcome depends on, and the rules."""
     sc = sw.scenario
-    params = {a: dict(zip(("controller", "plant"), sc.parameters(a, 0))) for a in sw.algorithms}
+    params = {a: dict(zip(("controller", "plant"), sc.parameters(a, 0, sw.sets))) for a in sw.algorithms}
     for p in params.values():
         p["plant"].pop("seed", None)
     return {
         "format": FORMAT,
         "scenario": sc.name,
+        "scenario_sha256": sc.sha256,
         "algorithms": ordered(sw.algorithms, sw.controller_fmu),
         "runs": sw.runs,
         "duration": sw.duration,
         "step": sw.step,
         "seed": sw.seed,
         "onset": sc.onset,
+        "scenario_onset": sc.file_onset,
+        "coupling": sw.coupling,
+        "overrides": {u: dict(v) for u, v in sw.sets.items() if v},
         "vary": [{"name": v.column, "low": v.low, "high": v.high, "type": v.type} for v in sw.vary],
         "fmu_sha256": {"controller": sw.fmu_hashes[0], "plant": sw.fmu_hashes[1]},
         "parameters": params,
@@ -305,7 +326,7 @@ def _count(kind: str) -> Callable[[str], int]:
 
 def register(sub) -> None:
     """The ``sweep`` subcommand of ``quadsim.cli``."""
-    from ..cli import _positive, _seed
+    from ..cli import _nonnegative, _positive, _seed
 
     p = sub.add_parser("sweep", help="Monte Carlo campaign: many seeded flights per algorithm on Dask, resumable")
     p.add_argument("scenario", metavar="SCENARIO", help="case1, case2, case3, experiment (or a scenario .json file)")
@@ -335,6 +356,30 @@ def register(sub) -> None:
         metavar="N",
         help="base seed; run i's seed is derived from it and i (default: the scenario's)",
     )
+    p.add_argument(
+        "--onset",
+        type=_nonnegative("--onset"),
+        metavar="S",
+        help="move the disturbance onset (and the after-onset window), s (default: the scenario's)",
+    )
+    p.add_argument(
+        "--coupling",
+        choices=COUPLINGS,
+        default="gauss-seidel",
+        help="coupling order of the master for every flight (default gauss-seidel; see scripts/fly run --help)",
+    )
+    p.add_argument(
+        "--allow-undisturbed",
+        action="store_true",
+        help="fly even when the flights end at or before the disturbance onset (refused otherwise)",
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="UNIT.NAME=VALUE",
+        dest="sets",
+        help="override a parameter for every flight, e.g. controller.gamma=0 (repeatable; see scripts/fly run --help)",
+    )
     where = p.add_mutually_exclusive_group()
     where.add_argument(
         "--workers", type=_count("--workers"), metavar="K", help="LocalCluster worker processes (default: one per core)"
@@ -356,12 +401,18 @@ def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
     except S.ScenarioError as e:
         raise _usage(str(e)) from None
     cli.check_algorithms_syntax(args.algorithms)
+    if getattr(args, "onset", None) is not None:
+        sc.onset = args.onset
     duration = sc.duration if args.duration is None else args.duration
     step = sc.step if args.step is None else args.step
     n = round(duration / step)
     if n < 1 or abs(n * step - duration) > 1e-9 * max(1.0, duration):
         raise _usage(f"--duration {duration:g} s must be a whole number (>= 1) of --step {step:g} s")
     vary = parse_vary(args.vary)
+    sets = cli.parse_sets(getattr(args, "sets", None))
+    for v in vary:
+        if v.name in sets.get(v.unit, {}):
+            raise _usage(f"--vary {v.column} and --set {v.column} both set it: give one")
     if args.scheduler is not None and not args.scheduler.strip():
         raise _usage("--scheduler needs an address, e.g. tcp://host:8786")
     if controller_fmu is None:
@@ -378,11 +429,25 @@ def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
     from .. import runner
 
     try:
-        runner.check_parameters(cmd, pmd, sc, algorithms, None)
+        runner.check_parameters(cmd, pmd, sc, algorithms, sets, args.seed)
     except ValueError as e:
         raise _usage(str(e)) from None
+    if sc.undisturbed(duration) and not getattr(args, "allow_undisturbed", False):
+        raise _usage(cli.undisturbed_error(sc, duration))
     seed = sc.seed if args.seed is None else args.seed
-    return Sweep(sc, algorithms, args.runs, float(duration), float(step), int(seed), vary, controller_fmu, plant_fmu)
+    return Sweep(
+        sc,
+        algorithms,
+        args.runs,
+        float(duration),
+        float(step),
+        int(seed),
+        vary,
+        controller_fmu,
+        plant_fmu,
+        coupling=getattr(args, "coupling", None) or "gauss-seidel",
+        sets=sets,
+    )
 
 
 # --- runs.csv -----------------------------------------------------------------------------------
@@ -619,6 +684,50 @@ def _results_dask(sw: Sweep, todo: list, client: Any, ship_first: bool = True) -
             fut.cancel()
 
 
+FIELD_NAMES = {
+    "scenario": "scenario name",
+    "scenario_sha256": "scenario file content (SHA-256)",
+    "scenario_onset": "onset in the scenario file",
+    "algorithms": "algorithms (--algorithms)",
+    "duration": "duration (--duration)",
+    "step": "step (--step)",
+    "seed": "base seed (--seed)",
+    "onset": "disturbance onset (--onset)",
+    "coupling": "coupling (--coupling)",
+    "overrides": "overrides (--set)",
+    "vary": "varied parameters (--vary)",
+    "fmu_sha256": "FMUs (SHA-256; rebuilt since?)",
+    "parameters": "flight parameters",
+    "seed_rule": "seed rule",
+    "draw_rule": "draw rule",
+}
+"""sweep.json's keys as the --resume refusal names them ("different ...")."""
+
+
+def _first_difference(a: Any, b: Any, path: str = "") -> tuple[str, Any, Any]:
+    """(path, a's value, b's value) of the first place where two JSON values differ."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in list(a) + [k for k in b if k not in a]:
+            if a.get(k) != b.get(k):
+                return _first_difference(a.get(k), b.get(k), f"{path}.{k}" if path else str(k))
+    return path, a, b
+
+
+def _short(v: Any) -> str:
+    if isinstance(v, str) and len(v) == 64:
+        return v[:12] + "..."  # a SHA-256
+    text = json.dumps(v) if not isinstance(v, str) else v
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def difference(key: str, old: Any, new: Any) -> str:
+    """'different duration (--duration): 20.0 in sweep.json, 10.0 now' (one clause)."""
+    where, a, b = _first_difference(old, new)
+    label = FIELD_NAMES.get(key, repr(key))
+    at = f", at {where}" if where and isinstance(old, dict) else ""
+    return f"different {label}{at}: {_short(a) if a is not None else 'absent'} in sweep.json, {_short(b)} now"
+
+
 def prepare(sw: Sweep, out: str, resume: bool = False) -> dict:
     """Checks DIR against the sweep before anything flies; returns the (run, algorithm) pairs
     already in DIR/runs.csv (with ``resume``), their rows as lists of strings. UsageError for a
@@ -636,12 +745,17 @@ def prepare(sw: Sweep, out: str, resume: bool = False) -> dict:
             old = json.load(f)
     except (OSError, json.JSONDecodeError):
         raise _usage(f"{out} has a runs.csv but no readable sweep.json: not a sweep this command can resume") from None
+    if old.get("format") != doc["format"]:
+        raise _usage(
+            f"--resume: {out}/sweep.json has format {old.get('format')!r}, not {doc['format']} (written by another "
+            "version, which did not record everything a flight depends on): it cannot be resumed; use another --out"
+        )
     diff = [k for k in doc if k != "runs" and old.get(k) != doc[k]]
     if diff:
-        what = {"fmu_sha256": "the FMUs differ from the sweep's (rebuilt since?)"}.get(
-            diff[0], f"its {diff[0]!r} differs"
+        raise _usage(
+            f"--resume: {out} holds another sweep: {difference(diff[0], old.get(diff[0]), doc[diff[0]])}; "
+            "use the same arguments or another --out"
         )
-        raise _usage(f"--resume: {out} holds another sweep: {what}; use the same arguments or another --out")
     if doc["runs"] < old.get("runs", 0):
         raise _usage(f"--resume: {out} has {old['runs']} runs; --runs cannot shrink")
     cols = sw.columns

@@ -87,7 +87,8 @@ def fly_task(task: dict) -> dict:
     """Flies one (run, algorithm) pair; returns its row as plain values (the client formats it).
 
     ``task``: ``run``, ``algorithm``, ``duration``, ``step``, ``onset``, ``controller_params``,
-    ``plant_params``, ``fmus`` (controller and plant content hashes) and ``varied``: a list of
+    ``plant_params``, ``fmus`` (controller and plant content hashes), ``coupling`` (the master's
+    coupling order; default gauss-seidel) and ``varied``: a list of
     ``[unit, name, type, value]`` read back from the FMU after the flight and compared with the
     value set (a mismatch is an FMU error: the FMU did not fly with the value recorded).
 
@@ -117,6 +118,7 @@ def fly_task(task: dict) -> dict:
             plant_params=task["plant_params"],
             record_plant=RECORD_PLANT,
             record_controller=RECORD_CONTROLLER,
+            coupling=task.get("coupling", "gauss-seidel"),
         )
     except FmuError as e:  # raised while instantiating, setting parameters or initialising
         _drop(key)

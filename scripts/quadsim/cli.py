@@ -280,6 +280,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="S",
         help="sample interval of the CSV time series and figures, s (default 0.01; metrics always use every step)",
     )
+    add_params_option(r)
     r.add_argument("--no-figures", action="store_true", help="skip the PNG figures (report.md still written)")
     r.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     s = sub.add_parser(
@@ -331,11 +332,30 @@ def undisturbed_error(sc: S.Scenario, duration: float, option: str = "--allow-un
     )
 
 
-def cmd_run(args, parser, argv) -> int:
+def load_scenario(name: str, params: str | None) -> S.Scenario:
+    """The scenario, with the parameter set ``--params`` applied (UsageError if either is bad)."""
+    from . import parameter_sets as PS
+
     try:
-        sc = S.load(args.scenario)
+        sc = S.load(name)
+        return PS.apply(sc, PS.load(params)) if params else sc
     except S.ScenarioError as e:
         raise UsageError(str(e)) from None
+
+
+def add_params_option(p) -> None:
+    from . import parameter_sets as PS
+
+    p.add_argument(
+        "--params",
+        metavar="NAME|FILE",
+        help="fly with a parameter set on top of the scenario's parameters (before --set): "
+        f"{', '.join(PS.names())}, or a .json file (scripts/quadsim/parameter_sets/)",
+    )
+
+
+def cmd_run(args, parser, argv) -> int:
+    sc = load_scenario(args.scenario, args.params)
     check_algorithms_syntax(args.algorithms)
     if args.onset is not None:
         sc.onset = args.onset
@@ -345,7 +365,8 @@ def cmd_run(args, parser, argv) -> int:
     if n < 1 or abs(n * step - duration) > 1e-9 * max(1.0, duration):
         raise UsageError(f"--duration {duration:g} s must be a whole number (>= 1) of --step {step:g} s")
     sets = parse_sets(args.sets)
-    out = check_run_out(args.out or os.path.join(ROOT, "results", sc.name))
+    default_out = sc.name + (f"-{sc.parameter_set}" if sc.parameter_set else "")
+    out = check_run_out(args.out or os.path.join(ROOT, "results", default_out))
     if args.engine == "ssp" and args.coupling != "gauss-seidel":
         raise UsageError("--coupling applies to --engine master (the SSP engine is fmpy's Jacobi master)")
     if args.engine == "ssp" and (sc.path != os.path.join(S.SCENARIO_DIR, sc.name + ".json")):

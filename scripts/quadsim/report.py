@@ -100,7 +100,8 @@ def run_settings_text(duration, step, seed, sc, engine: str, coupling: str, sets
     """The settings of a run in one line, as every header shows them."""
     return (
         f"{duration:g} s at {step:g} s, seed {seed}, {onset_text(sc.onset, sc.file_onset)}, engine {engine}, "
-        f"coupling {coupling}, overrides (--set): {overrides_text(sets)}"
+        f"coupling {coupling}, parameter set (--params): {sc.parameter_set or 'none'}, "
+        f"overrides (--set): {overrides_text(sets)}"
     )
 
 
@@ -110,7 +111,8 @@ def _doc_settings(doc: dict) -> str:
     return (
         f"{doc['duration']:g} s, step {doc['step']:g} s, seed {doc['seed']}, "
         f"{onset_text(doc['onset'], doc.get('scenario_onset'))}, engine {doc['engine']}, "
-        f"coupling {doc.get('coupling', 'gauss-seidel')}, overrides (--set): {overrides_text(doc.get('overrides'))}"
+        f"coupling {doc.get('coupling', 'gauss-seidel')}, parameter set (--params): {doc.get('parameter_set') or 'none'}, "
+        f"overrides (--set): {overrides_text(doc.get('overrides'))}"
     )
 
 

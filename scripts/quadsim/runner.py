@@ -303,6 +303,8 @@ def check_parameters(controller_md, plant_md, scenario: Scenario, algorithms, se
     scenario file."""
     known = [i.name for v in controller_md.modelVariables if v.name == "algorithm" for i in v.declaredType.items]
     where = os.path.basename(scenario.path) if scenario.path else scenario.name
+    if scenario.parameter_set:
+        where += f" with parameter set {scenario.parameter_set}"
     for what, named in (("paper values", scenario.paper), ("algorithm_params", scenario.algorithm_params)):
         for alg in named:
             if alg not in known:
@@ -472,6 +474,7 @@ def metrics_document(sr: ScenarioRun, sets: dict | None) -> dict:
     pp = dict(sc.plant, disturbance_onset=sc.onset, seed=int(sr.seed), **(sets or {}).get("plant", {}))
     doc = {
         "scenario": sc.name,
+        "parameter_set": sc.parameter_set,
         "duration": float(sr.duration),
         "step": float(sr.step),
         "seed": int(sr.seed),

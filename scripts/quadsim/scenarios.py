@@ -75,6 +75,8 @@ class Scenario:
     """The onset the scenario file gives (``onset`` may be moved, e.g. by ``--onset``)."""
     sha256: str = ""
     """SHA-256 of the scenario file's bytes (a sweep's ``--resume`` compares it)."""
+    parameter_set: str = ""
+    """The parameter set flown on top of the scenario's own parameters (quadsim.parameter_sets), or ""."""
 
     def __post_init__(self) -> None:
         if self.file_onset is None:

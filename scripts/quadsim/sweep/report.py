@@ -128,6 +128,7 @@ def summarize(doc: dict, columns: list, rows: list) -> dict:
         "onset": doc.get("onset"),
         "scenario_onset": doc.get("scenario_onset"),
         "coupling": doc.get("coupling", "gauss-seidel"),
+        "parameter_set": doc.get("parameter_set", ""),
         "overrides": doc.get("overrides", {}),
         "undisturbed": doc.get("onset") is not None and doc["duration"] <= doc["onset"] + S.ONSET_TOL,
         "vary": doc["vary"],
@@ -159,7 +160,8 @@ def settings_text(summary: dict) -> str:
     onset = "" if summary.get("onset") is None else onset_text(summary["onset"], summary.get("scenario_onset")) + ", "
     return (
         f"{summary['duration']:g} s at {summary['step']:g} s, base seed {summary['seed']}, {onset}"
-        f"coupling {summary.get('coupling', 'gauss-seidel')}, overrides (--set): {overrides_text(summary.get('overrides'))}; "
+        f"coupling {summary.get('coupling', 'gauss-seidel')}, parameter set (--params): "
+        f"{summary.get('parameter_set') or 'none'}, overrides (--set): {overrides_text(summary.get('overrides'))}; "
         "varied (--vary): "
         + (
             ", ".join(f"{v['name']} in [{v['low']:g}, {v['high']:g}]" for v in summary["vary"])
@@ -328,6 +330,8 @@ def command(doc: dict) -> str:
         parts.append(f"--onset {doc['onset']!r}")
     if doc.get("coupling", "gauss-seidel") != "gauss-seidel":
         parts.append(f"--coupling {doc['coupling']}")
+    if doc.get("parameter_set"):
+        parts.append(f"--params {shlex.quote(doc['parameter_set'])}")
     for unit, values in (doc.get("overrides") or {}).items():
         parts += [f"--set {unit}.{k}={shlex.quote(json.dumps(v))}" for k, v in values.items()]
     if doc.get("onset") is not None and doc["duration"] <= doc["onset"] + S.ONSET_TOL:

@@ -93,7 +93,7 @@ from ..scenarios import AXES
 STATUSES = ("ok", "fmu_error", "diverged", "worker_error")
 RESERVED = {("controller", "algorithm"), ("plant", "seed")}
 FORMAT = 2
-"""sweep.json's format: 2 added the scenario file's SHA-256, the scenario's own onset and the coupling."""
+"""sweep.json's format: 2 added the scenario file's SHA-256, the scenario's own onset, the coupling and the parameter set."""
 
 
 class SweepError(Exception):
@@ -230,6 +230,7 @@ def definition(sw: Sweep) -> dict:
         "format": FORMAT,
         "scenario": sc.name,
         "scenario_sha256": sc.sha256,
+        "parameter_set": sc.parameter_set,
         "algorithms": ordered(sw.algorithms, sw.controller_fmu),
         "runs": sw.runs,
         "duration": sw.duration,
@@ -326,7 +327,7 @@ def _count(kind: str) -> Callable[[str], int]:
 
 def register(sub) -> None:
     """The ``sweep`` subcommand of ``quadsim.cli``."""
-    from ..cli import _nonnegative, _positive, _seed
+    from ..cli import _nonnegative, _positive, _seed, add_params_option
 
     p = sub.add_parser("sweep", help="Monte Carlo campaign: many seeded flights per algorithm on Dask, resumable")
     p.add_argument("scenario", metavar="SCENARIO", help="case1, case2, case3, experiment (or a scenario .json file)")
@@ -380,6 +381,7 @@ def register(sub) -> None:
         dest="sets",
         help="override a parameter for every flight, e.g. controller.gamma=0 (repeatable; see scripts/fly run --help)",
     )
+    add_params_option(p)
     where = p.add_mutually_exclusive_group()
     where.add_argument(
         "--workers", type=_count("--workers"), metavar="K", help="LocalCluster worker processes (default: one per core)"
@@ -396,10 +398,7 @@ def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
     when they are missing or stale, unless their paths are given."""
     from .. import cli
 
-    try:
-        sc = S.load(args.scenario)
-    except S.ScenarioError as e:
-        raise _usage(str(e)) from None
+    sc = cli.load_scenario(args.scenario, getattr(args, "params", None))
     cli.check_algorithms_syntax(args.algorithms)
     if getattr(args, "onset", None) is not None:
         sc.onset = args.onset
@@ -688,6 +687,7 @@ FIELD_NAMES = {
     "scenario": "scenario name",
     "scenario_sha256": "scenario file content (SHA-256)",
     "scenario_onset": "onset in the scenario file",
+    "parameter_set": "parameter set (--params)",
     "algorithms": "algorithms (--algorithms)",
     "duration": "duration (--duration)",
     "step": "step (--step)",
@@ -887,7 +887,8 @@ def main(args) -> int:
     except SweepError as e:
         print(f"quadsim: {e}", file=sys.stderr)
         return 1
-    out = args.out or os.path.join(ROOT, "results", f"sweep-{sw.scenario.name}")
+    ps = f"-{sw.scenario.parameter_set}" if sw.scenario.parameter_set else ""
+    out = args.out or os.path.join(ROOT, "results", f"sweep-{sw.scenario.name}{ps}")
     from ..cli import check_writable
 
     check_writable(out)

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{fedbb484-d5b7-8f65-fefd-57bd944eb1a6}"
+  guid="{a670e2ba-8b3b-f563-402c-f4c6fdceac6e}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   version="0.1.0"
@@ -20,6 +20,9 @@
     canSerializeFMUstate="true"
     providesDirectionalDerivative="false"/>
   <UnitDefinitions>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
     <Unit name="1/kg">
       <BaseUnit kg="-1"/>
     </Unit>
@@ -31,6 +34,9 @@
     </Unit>
     <Unit name="N">
       <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="N.kg">
+      <BaseUnit kg="2" m="1" s="-2"/>
     </Unit>
     <Unit name="N.m">
       <BaseUnit kg="1" m="2" s="-2"/>
@@ -168,7 +174,7 @@
     </ScalarVariable>
     <!-- index 13 -->
     <ScalarVariable name="att_zeta" valueReference="12" description="Attitude-loop damping ratio (1: critical)." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="10.0" start="1.0"/>
+      <Real unit="1" min="0.0" max="10.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 14 -->
     <ScalarVariable name="u2_max" valueReference="13" description="Limit on |u2| (1000 N: effectively none)." causality="parameter" variability="fixed" initial="exact">
@@ -188,7 +194,7 @@
     </ScalarVariable>
     <!-- index 18 -->
     <ScalarVariable name="cmd_filter_zeta" valueReference="17" description="Damping ratio of the attitude command filters." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="10.0" start="1.0"/>
+      <Real unit="1" min="0.0" max="10.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 19 -->
     <ScalarVariable name="omega_o" valueReference="18" description="eso_rbf: ESO bandwidth; beta = 3w, 3w^2, w^3 (20: the paper&apos;s 60, 1200, 8000)." causality="parameter" variability="fixed" initial="exact">
@@ -203,16 +209,16 @@
       <Real unit="1/s" min="0.0" max="10000.0" start="8.0"/>
     </ScalarVariable>
     <!-- index 22 -->
-    <ScalarVariable name="gamma" valueReference="21" description="eso_rbf: adaptation gain of eq. (22) (0 freezes the weights)." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="1000000000.0" start="1000.0"/>
+    <ScalarVariable name="gamma" valueReference="21" description="eso_rbf: adaptation gain of eq. (22) (0 freezes the weights). Declared dimensionless: eq. (22) is not dimensionally homogeneous (its Xi solves eq. 29 with the identity, mixing m and m/s), so gamma is the paper&apos;s number applied to SI values." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="1000000000.0" start="1000.0"/>
     </ScalarVariable>
     <!-- index 23 -->
-    <ScalarVariable name="rbf_center_span" valueReference="22" description="eso_rbf: RBF centres evenly on [-span, span], the same on both inputs (1: the paper&apos;s c = -1, -0.5, 0, 0.5, 1)." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="1000.0" start="1.0"/>
+    <ScalarVariable name="rbf_center_span" valueReference="22" description="eso_rbf: RBF centres evenly on [-span, span], the same on both inputs (1: the paper&apos;s c = -1, -0.5, 0, 0.5, 1). Declared dimensionless: it applies to q in m and to q-dot in m/s alike, as in the paper." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="1000.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 24 -->
-    <ScalarVariable name="rbf_width" valueReference="23" description="eso_rbf: Gaussian width b of eq. (20)." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="1000.0" start="3.0"/>
+    <ScalarVariable name="rbf_width" valueReference="23" description="eso_rbf: Gaussian width b of eq. (20). Declared dimensionless: it applies to q in m and to q-dot in m/s alike, as in the paper." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="1000.0" start="3.0"/>
     </ScalarVariable>
     <!-- index 25 -->
     <ScalarVariable name="g_hat_min" valueReference="24" description="eso_rbf: lower bound of the projection of G-hat (0.5/m)." causality="parameter" variability="fixed" initial="exact">
@@ -264,23 +270,23 @@
     </ScalarVariable>
     <!-- index 37 -->
     <ScalarVariable name="mftsmc_alpha_ratio" valueReference="36" description="mftsmc: alpha of the ultra-local model as a multiple of 1/m." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="1000.0" start="1.0"/>
+      <Real unit="1" min="0.0" max="1000.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 38 -->
     <ScalarVariable name="mftsmc_filter_omega" valueReference="37" description="mftsmc: low-pass cut-off of the time-delay estimate of F." causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0.0" max="10000.0" start="30.0"/>
     </ScalarVariable>
     <!-- index 39 -->
-    <ScalarVariable name="mftsmc_beta" valueReference="38" description="mftsmc: terminal-surface gain beta." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="10000.0" start="1.5"/>
+    <ScalarVariable name="mftsmc_beta" valueReference="38" description="mftsmc: terminal-surface gain beta of s = e + |e-dot|^r sgn(e-dot)/beta. Its SI unit, (m/s)^r/m with r = mftsmc_p/mftsmc_q, depends on those parameters and has no fixed FMI unit: declared dimensionless, applied to SI values." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="10000.0" start="1.5"/>
     </ScalarVariable>
     <!-- index 40 -->
     <ScalarVariable name="mftsmc_p" valueReference="39" description="mftsmc: exponent numerator p (1 &lt; p/q &lt; 2)." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="1000.0" start="5.0"/>
+      <Real unit="1" min="0.0" max="1000.0" start="5.0"/>
     </ScalarVariable>
     <!-- index 41 -->
     <ScalarVariable name="mftsmc_q" valueReference="40" description="mftsmc: exponent denominator q." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="1000.0" start="3.0"/>
+      <Real unit="1" min="0.0" max="1000.0" start="3.0"/>
     </ScalarVariable>
     <!-- index 42 -->
     <ScalarVariable name="mftsmc_k" valueReference="41" description="mftsmc: reaching gain." causality="parameter" variability="fixed" initial="exact">
@@ -303,16 +309,16 @@
       <Real unit="1/s" min="0.0" max="10000.0" start="3.0"/>
     </ScalarVariable>
     <!-- index 47 -->
-    <ScalarVariable name="adfoc_lambda" valueReference="46" description="adfoc: weight of the fractional integral in the surface." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="1000.0" start="1.0"/>
+    <ScalarVariable name="adfoc_lambda" valueReference="46" description="adfoc: weight of the fractional integral in the surface s = e2 + lambda D^(a-1) e2. Its SI unit, s^(a-1) with a = adfoc_order, depends on that parameter and has no fixed FMI unit: declared dimensionless, applied to SI values." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="1000.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 48 -->
     <ScalarVariable name="adfoc_order" valueReference="47" description="adfoc: fractional order a in (0, 1); the surface uses D^(a-1)." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="1.0" start="0.8"/>
+      <Real unit="1" min="0.0" max="1.0" start="0.8"/>
     </ScalarVariable>
     <!-- index 49 -->
-    <ScalarVariable name="adfoc_gamma" valueReference="48" description="adfoc: adaptation rate of the switching gain." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="1000000.0" start="5.0"/>
+    <ScalarVariable name="adfoc_gamma" valueReference="48" description="adfoc: adaptation rate gamma of the switching gain, d(rho)/dt = gamma (|s| - sigma rho)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s2" min="0.0" max="1000000.0" start="5.0"/>
     </ScalarVariable>
     <!-- index 50 -->
     <ScalarVariable name="adfoc_sigma" valueReference="49" description="adfoc: sigma-modification of the adaptive gain." causality="parameter" variability="fixed" initial="exact">
@@ -483,7 +489,7 @@
       <Real unit="1/kg"/>
     </ScalarVariable>
     <!-- index 92 -->
-    <ScalarVariable name="weight_norm" valueReference="91" description="Norm of all adaptive weights (network weights; adfoc: switching gains)." causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="weight_norm" valueReference="91" description="Norm of the RBF network weights of the three axes together (eso_rbf; 0 for the other laws)." causality="output" variability="discrete" initial="calculated">
       <Real unit="1/kg"/>
     </ScalarVariable>
     <!-- index 93 -->
@@ -571,8 +577,8 @@
       <Real unit="rad/s2" min="0.0" start="20.0"/>
     </ScalarVariable>
     <!-- index 114 -->
-    <ScalarVariable name="e_modification_nu" valueReference="160" description="eso_rbf: e-modification leakage weight nu, unit N.kg: W&apos; = -gamma*(s*u*h + nu*|s|*(W - W0)) (adaptive_law = e_modification)." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="1000000000.0" start="100.0"/>
+    <ScalarVariable name="e_modification_nu" valueReference="160" description="eso_rbf: e-modification leakage weight nu: W&apos; = -gamma*(s*u*h + nu*|s|*(W - W0)) (adaptive_law = e_modification)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.kg" min="0.0" max="1000000000.0" start="100.0"/>
     </ScalarVariable>
     <!-- index 115 -->
     <ScalarVariable name="normalization_force" valueReference="161" description="eso_rbf: reference force u_ref of the normalised gradient, m^2 = 1 + |h|^2 u^2/u_ref^2 (adaptive_law = normalized)." causality="parameter" variability="fixed" initial="exact">
@@ -583,62 +589,66 @@
       <Real unit="1/kg" min="0.0" max="1000.0" start="0.25"/>
     </ScalarVariable>
     <!-- index 117 -->
+    <ScalarVariable name="switching_gain_norm" valueReference="184" description="Norm of the adaptive switching gains rho-hat of the three axes together (adfoc; 0 for the other laws)." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 118 -->
     <ScalarVariable name="algorithm" valueReference="0" description="The position-control law." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Algorithm" start="1"/>
     </ScalarVariable>
-    <!-- index 118 -->
+    <!-- index 119 -->
     <ScalarVariable name="trajectory" valueReference="1" description="The reference." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Trajectory" start="2"/>
     </ScalarVariable>
-    <!-- index 119 -->
+    <!-- index 120 -->
     <ScalarVariable name="adaptation" valueReference="2" description="eso_rbf: discretisation of the weight update (22); semi_implicit by default (see the documentation for the measured figures)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Adaptation" start="2"/>
     </ScalarVariable>
-    <!-- index 120 -->
+    <!-- index 121 -->
     <ScalarVariable name="rbf_nodes" valueReference="3" description="eso_rbf: number of Gaussian nodes (eq. 20)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="64" start="5"/>
     </ScalarVariable>
-    <!-- index 121 -->
+    <!-- index 122 -->
     <ScalarVariable name="mftsmc_filter_order" valueReference="4" description="mftsmc: order of the low-pass filter on the estimate of F (1 or 2)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <!-- index 122 -->
+    <!-- index 123 -->
     <ScalarVariable name="adfoc_memory_length" valueReference="5" description="adfoc: Gruenwald-Letnikov memory in samples (5000 = 5 s at 1 kHz)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="600000" start="5000"/>
     </ScalarVariable>
-    <!-- index 123 -->
+    <!-- index 124 -->
     <ScalarVariable name="inner_loop" valueReference="10" description="The attitude loop and rotor allocation: paper_pd (feedback-linearising PD, unlimited u2..u4) or cascaded (angle -&gt; rate loop, prioritised mixer into the rotor envelope)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="InnerLoop" start="1"/>
     </ScalarVariable>
-    <!-- index 124 -->
+    <!-- index 125 -->
     <ScalarVariable name="adaptive_law" valueReference="20" description="eso_rbf: weight update: paper (eq. 22), e_modification (Narendra &amp; Annaswamy 1987) or normalized (Ioannou &amp; Sun 1996, ch. 8)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="AdaptiveLaw" start="1"/>
     </ScalarVariable>
-    <!-- index 125 -->
+    <!-- index 126 -->
     <ScalarVariable name="adfoc_fractional_method" valueReference="30" description="adfoc: evaluation of the Gruenwald-Letnikov sums: sum_of_exponentials (default; cost logarithmic in the memory, RMSE within 1e-9 of exact) or exact (linear in the memory)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="FractionalMethod" start="2"/>
     </ScalarVariable>
-    <!-- index 126 -->
+    <!-- index 127 -->
     <ScalarVariable name="start_at_reference_velocity" valueReference="0" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 127 -->
+    <!-- index 128 -->
     <ScalarVariable name="ladrc_use_paper_gains" valueReference="1" description="ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 128 -->
+    <!-- index 129 -->
     <ScalarVariable name="ladrc_start_at_reference_velocity" valueReference="2" description="ladrc: start the ESO velocity at the reference velocity." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 129 -->
+    <!-- index 130 -->
     <ScalarVariable name="adfoc_steady_history" valueReference="3" description="adfoc: fill the fractional memory with the initial error at reset." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 130 -->
+    <!-- index 131 -->
     <ScalarVariable name="airmode" valueReference="10" description="Airmode: at low thrust the collective rises so roll/pitch are kept; off: only lowered at high thrust, roll/pitch scaled at low thrust (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 131 -->
+    <!-- index 132 -->
     <ScalarVariable name="weight_projection" valueReference="20" description="eso_rbf: project the weights onto the ball |W - W0| &lt;= weight_projection_radius after every update (Ioannou &amp; Sun 1996), with any adaptive_law." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
@@ -671,6 +681,7 @@
       <Unknown index="96" dependencies=""/>
       <Unknown index="97" dependencies=""/>
       <Unknown index="98" dependencies=""/>
+      <Unknown index="117" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="73"/>
@@ -699,6 +710,7 @@
       <Unknown index="96"/>
       <Unknown index="97"/>
       <Unknown index="98"/>
+      <Unknown index="117"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorPlant"
-  guid="{02c89064-6156-388f-1a4c-029db9ab55a0}"
+  guid="{2941aa99-53aa-6995-a391-4c3ce4fb0584}"
   description="Quadrotor dynamics of eq. (1) of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos;, with the paper&apos;s wind and payload disturbances, a cable-suspended payload, Dryden wind with drag, rotor lag and saturation, and sensor noise."
   generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   version="0.1.0"
@@ -20,6 +20,9 @@
     canSerializeFMUstate="true"
     providesDirectionalDerivative="false"/>
   <UnitDefinitions>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
     <Unit name="N">
       <BaseUnit kg="1" m="1" s="-2"/>
     </Unit>
@@ -207,7 +210,7 @@
       <Real unit="s" min="0.0" start="30.0"/>
     </ScalarVariable>
     <!-- index 29 -->
-    <ScalarVariable name="wind_amplitude" valueReference="28" description="Peak of the paper&apos;s white-noise wind (uniform in +-amplitude)." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="wind_amplitude" valueReference="28" description="Peak of the paper&apos;s white-noise wind (uniform in +-amplitude), an acceleration; with disturbance_as_force = true the paper&apos;s signals are read as forces, and this is then a force in N divided by m. The applied wind is the output wind_acc_x/y/z (m/s2)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0.0" start="5.0"/>
     </ScalarVariable>
     <!-- index 30 -->
@@ -411,36 +414,36 @@
       <Real unit="N.m"/>
     </ScalarVariable>
     <!-- index 80 -->
-    <ScalarVariable name="wind_x" valueReference="79" description="Wind velocity x (dryden, constant); for paper_white_noise the applied wind acceleration in m/s2." causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wind_x" valueReference="79" description="Wind velocity x, world frame (wind_model = dryden, constant; it acts through drag); 0 for none and paper_white_noise (whose wind is the acceleration wind_acc_x)." causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 81 -->
-    <ScalarVariable name="wind_y" valueReference="80" description="Wind velocity y (see wind_x)." causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wind_y" valueReference="80" description="Wind velocity y (as wind_x)." causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 82 -->
-    <ScalarVariable name="wind_z" valueReference="81" description="Wind velocity z (see wind_x)." causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="wind_z" valueReference="81" description="Wind velocity z, up (as wind_x)." causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 83 -->
     <ScalarVariable name="rotor_efficiency_1" valueReference="82" description="Thrust efficiency of rotor 1 (+x): its thrust is this times its motor&apos;s lagged thrust (limits bound the motor command). first_order rotors only; ignored by ideal rotors." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="1.5" start="1.0"/>
+      <Real unit="1" min="0.0" max="1.5" start="1.0"/>
     </ScalarVariable>
     <!-- index 84 -->
     <ScalarVariable name="rotor_efficiency_2" valueReference="83" description="Thrust efficiency of rotor 2 (-y), as rotor_efficiency_1." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="1.5" start="1.0"/>
+      <Real unit="1" min="0.0" max="1.5" start="1.0"/>
     </ScalarVariable>
     <!-- index 85 -->
     <ScalarVariable name="rotor_efficiency_3" valueReference="84" description="Thrust efficiency of rotor 3 (-x), as rotor_efficiency_1." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="1.5" start="1.0"/>
+      <Real unit="1" min="0.0" max="1.5" start="1.0"/>
     </ScalarVariable>
     <!-- index 86 -->
     <ScalarVariable name="rotor_efficiency_4" valueReference="85" description="Thrust efficiency of rotor 4 (+y), as rotor_efficiency_1." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="1.5" start="1.0"/>
+      <Real unit="1" min="0.0" max="1.5" start="1.0"/>
     </ScalarVariable>
     <!-- index 87 -->
     <ScalarVariable name="fault_efficiency" valueReference="86" description="Factor on the failing rotor&apos;s efficiency from fault_onset on (0.7: 30 % thrust loss)." causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="1.0" start="0.7"/>
+      <Real unit="1" min="0.0" max="1.0" start="0.7"/>
     </ScalarVariable>
     <!-- index 88 -->
     <ScalarVariable name="fault_onset" valueReference="87" description="Time of the rotor fault: it switches at the first solver grid point at or after this time." causality="parameter" variability="fixed" initial="exact">
@@ -464,37 +467,49 @@
     </ScalarVariable>
     <!-- index 93 -->
     <ScalarVariable name="rotors_at_limit" valueReference="92" description="Number of rotors (0-4) whose unmixed thrust request (the held u1..u4) is at or beyond [rotor_thrust_min, rotor_thrust_max]: clamped there by first_order rotors; with ideal rotors the rotors real limits would clip." causality="output" variability="continuous" initial="calculated">
-      <Real/>
+      <Real unit="1"/>
     </ScalarVariable>
     <!-- index 94 -->
+    <ScalarVariable name="wind_acc_x" valueReference="100" description="White-noise wind acceleration x as applied (wind_model = paper_white_noise: uniform in +-wind_amplitude, held wind_hold_period, divided by m with disturbance_as_force); 0 for the other wind models. Part of d_x." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 95 -->
+    <ScalarVariable name="wind_acc_y" valueReference="101" description="White-noise wind acceleration y (as wind_acc_x)." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 96 -->
+    <ScalarVariable name="wind_acc_z" valueReference="102" description="White-noise wind acceleration z (as wind_acc_x)." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 97 -->
     <ScalarVariable name="seed" valueReference="0" description="Seed of every random process (each process and axis has its own stream)." causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>
     </ScalarVariable>
-    <!-- index 95 -->
+    <!-- index 98 -->
     <ScalarVariable name="push_count" valueReference="1" description="Number of random pushes on the payload (the experiment&apos;s manual adjustments)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="10000" start="0"/>
     </ScalarVariable>
-    <!-- index 96 -->
+    <!-- index 99 -->
     <ScalarVariable name="payload_model" valueReference="2" description="Payload disturbance model." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="PayloadModel" start="1"/>
     </ScalarVariable>
-    <!-- index 97 -->
+    <!-- index 100 -->
     <ScalarVariable name="wind_model" valueReference="3" description="Wind disturbance model." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="WindModel" start="1"/>
     </ScalarVariable>
-    <!-- index 98 -->
+    <!-- index 101 -->
     <ScalarVariable name="rotor_model" valueReference="4" description="Actuator model." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="RotorModel" start="1"/>
     </ScalarVariable>
-    <!-- index 99 -->
+    <!-- index 102 -->
     <ScalarVariable name="fault_rotor" valueReference="5" description="Rotor that fails: 0 = none (default), 1..4. From fault_onset on its efficiency is multiplied by fault_efficiency. first_order rotors only." causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="4" start="0"/>
     </ScalarVariable>
-    <!-- index 100 -->
+    <!-- index 103 -->
     <ScalarVariable name="disturbance_as_force" valueReference="0" description="Erratum 2: false (default) reads the paper&apos;s disturbance signals as accelerations (m/s2, the unit the paper gives); true reads them as forces divided by m, as eq. 1 writes." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 101 -->
+    <!-- index 104 -->
     <ScalarVariable name="measurement_noise" valueReference="1" description="Adds seeded Gaussian noise to the measured position, attitude and rate outputs." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
@@ -535,6 +550,9 @@
       <Unknown index="91" dependencies=""/>
       <Unknown index="92" dependencies=""/>
       <Unknown index="93" dependencies=""/>
+      <Unknown index="94" dependencies=""/>
+      <Unknown index="95" dependencies=""/>
+      <Unknown index="96" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="54"/>
@@ -571,6 +589,9 @@
       <Unknown index="91"/>
       <Unknown index="92"/>
       <Unknown index="93"/>
+      <Unknown index="94"/>
+      <Unknown index="95"/>
+      <Unknown index="96"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -36,6 +36,7 @@ fn profile(configure: fn(&Fmu)) -> Profile {
             vr("d_hat_x"),
             vr("g_hat_z"),
             vr("weight_norm"),
+            vr("switching_gain_norm"),
         ],
         configure,
         // A wobbling measured position, so every filter and the network are busy.

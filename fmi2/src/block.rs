@@ -189,7 +189,11 @@ pub fn check_range(var: &Variable, value: Option<f64>) -> Result<(), String> {
         Type::Integer { min, max, .. } => (min.map(f64::from), max.map(f64::from)),
         _ => (None, None),
     };
-    let unit = var.unit().map(|u| format!(" {u}")).unwrap_or_default();
+    let unit = var
+        .unit()
+        .filter(|_| !var.is_dimensionless())
+        .map(|u| format!(" {u}"))
+        .unwrap_or_default();
     if x.is_nan() || min.is_some_and(|lo| x < lo) || max.is_some_and(|hi| x > hi) {
         return Err(format!(
             "Parameter {} = {x}{unit} is outside its declared range [{}, {}].",

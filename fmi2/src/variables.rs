@@ -131,11 +131,19 @@ impl EnumType {
     }
 }
 
+/// The unit of a dimensionless Real (a ratio, a damping ratio, an exponent, a count): the FMI
+/// and Modelica convention `"1"`, declared in `<UnitDefinitions>` with every base-unit exponent
+/// zero. Every Real declares a unit — a physical one (`"m/s2"`) or this one — so that "no unit"
+/// can never mean "forgotten" ([`check_table`] refuses an empty unit).
+pub const DIMENSIONLESS: &str = "1";
+
 /// The base type of a variable, with its start value and range.
 #[derive(Debug, Clone, Copy)]
 pub enum Type {
     Real {
         start: f64,
+        /// The unit (a name of the model description's `<UnitDefinitions>`), or
+        /// [`DIMENSIONLESS`]; never empty in a valid table.
         unit: &'static str,
         min: Option<f64>,
         max: Option<f64>,
@@ -286,6 +294,10 @@ impl Variable {
             _ => None,
         }
     }
+    /// Whether the variable is a Real declared [`DIMENSIONLESS`].
+    pub fn is_dimensionless(&self) -> bool {
+        self.unit() == Some(DIMENSIONLESS)
+    }
 }
 
 /// The current values of every variable, indexed by value reference per base type.
@@ -375,7 +387,9 @@ impl VariableIndex {
 }
 
 /// Checks the table for what the standard requires of a variable list: unique names, unique
-/// value references per base type, start values within range and among the enumeration items.
+/// value references per base type, start values within range and among the enumeration items;
+/// and this layer's own rule that every Real declares a unit ([`DIMENSIONLESS`] for a pure
+/// number).
 pub fn check_table(vars: &[Variable]) -> Result<(), String> {
     let mut names = std::collections::HashSet::new();
     let mut refs = std::collections::HashMap::new();
@@ -393,8 +407,17 @@ pub fn check_table(vars: &[Variable]) -> Result<(), String> {
         }
         match v.ty {
             Type::Real {
-                start, min, max, ..
+                start,
+                unit,
+                min,
+                max,
             } => {
+                if unit.is_empty() {
+                    return Err(format!(
+                        "The Real variable {} declares no unit: give its unit, or DIMENSIONLESS (\"1\") for a pure number.",
+                        v.name
+                    ));
+                }
                 if !start.is_finite() {
                     return Err(format!("The start value of {} is not finite.", v.name));
                 }
@@ -447,4 +470,23 @@ pub fn enum_types_of(vars: &[Variable]) -> Vec<&'static EnumType> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_real_without_a_unit_is_refused_and_dimensionless_is_a_unit() {
+        let named = |unit| Variable::real(Kind::Output, 0.0, unit, "A ratio.").named("r", 0);
+        let e = check_table(&[named("")]).unwrap_err();
+        assert!(e.contains("r declares no unit"), "{e}");
+        assert!(check_table(&[named(DIMENSIONLESS)]).is_ok());
+        assert!(named(DIMENSIONLESS).is_dimensionless());
+        assert_eq!(named(DIMENSIONLESS).unit(), Some("1"));
+        assert!(!named("m").is_dimensionless());
+        // Integer, enumeration and Boolean variables have no unit in FMI 2.0.
+        let i = Variable::integer(Kind::FixedParameter, 3, "A count.").named("n", 0);
+        assert!(check_table(&[i]).is_ok() && i.unit().is_none());
+    }
 }

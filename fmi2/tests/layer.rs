@@ -28,7 +28,7 @@ mod counter {
         /// Parameters.
         pub struct Setup {
             pub k: f64 = 0 => Variable::real(Kind::FixedParameter, 2.0, "1/s", "Integrator gain.").min(0.0).max(10.0),
-            pub gain: f64 = 1 => Variable::real(Kind::TunableParameter, 1.0, "", "Tunable extra gain."),
+            pub gain: f64 = 1 => Variable::real(Kind::TunableParameter, 1.0, fmi2::variables::DIMENSIONLESS, "Tunable extra gain."),
             pub mode: Mode = 0 => Variable::enumeration_of::<Mode>(Kind::FixedParameter, 2, "Speed."),
             pub frozen: bool = 0 => Variable::boolean(Kind::FixedParameter, false, "Hold y."),
         }
@@ -37,14 +37,14 @@ mod counter {
     fmi2::block! {
         /// Inputs.
         pub struct Inputs {
-            pub u: f64 = 2 => Variable::real(Kind::Input, 0.0, "", "Input; 13 makes the model panic, 66 makes it fail."),
+            pub u: f64 = 2 => Variable::real(Kind::Input, 0.0, fmi2::variables::DIMENSIONLESS, "Input; 13 makes the model panic, 66 makes it fail."),
         }
     }
 
     fmi2::block! {
         /// Outputs.
         pub struct Outputs {
-            pub y: f64 = 3 => Variable::real(Kind::Output, 0.0, "", "Integral of k*gain*u."),
+            pub y: f64 = 3 => Variable::real(Kind::Output, 0.0, fmi2::variables::DIMENSIONLESS, "Integral of k*gain*u."),
             pub steps: i32 = 1 => Variable::integer(Kind::Output, 0, "Steps taken."),
         }
     }

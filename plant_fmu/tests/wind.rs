@@ -47,13 +47,15 @@ fn paper_white_noise_through_the_plant() {
             out_bits(&b[i].1),
             "not reproducible at t={t}"
         );
-        let w = [oa.wind_x, oa.wind_y, oa.wind_z];
+        let w = [oa.wind_acc_x, oa.wind_acc_y, oa.wind_acc_z];
         assert_eq!(
             w,
             [oa.d_x, oa.d_y, oa.d_z],
             "the wind is the only disturbance"
         );
-        let wf = [f[i].1.wind_x, f[i].1.wind_y, f[i].1.wind_z];
+        // One quantity per variable: this wind is an acceleration, there is no wind velocity.
+        assert_eq!([oa.wind_x, oa.wind_y, oa.wind_z], [0.0; 3]);
+        let wf = [f[i].1.wind_acc_x, f[i].1.wind_acc_y, f[i].1.wind_acc_z];
         for ax in 0..3 {
             assert!((wf[ax] - w[ax] / m).abs() <= 1e-15 * w[ax].abs());
         }
@@ -62,7 +64,11 @@ fn paper_white_noise_through_the_plant() {
             continue;
         }
         let oc = c[i].1;
-        assert!(oc.wind_x != oa.wind_x && oc.wind_y != oa.wind_y && oc.wind_z != oa.wind_z);
+        assert!(
+            oc.wind_acc_x != oa.wind_acc_x
+                && oc.wind_acc_y != oa.wind_acc_y
+                && oc.wind_acc_z != oa.wind_acc_z
+        );
         assert!(w.iter().all(|v| v.abs() <= amp));
         let k = ((t - onset) / hold + 1e-9).floor() as i64;
         match groups.last() {
@@ -105,6 +111,7 @@ fn dryden_wind_through_the_plant() {
         gen.advance_to(&mut st, i / 10);
         let w = [o.wind_x, o.wind_y, o.wind_z];
         assert_eq!(w, [4.0 + st.value[0], st.value[1], st.value[2]], "step {i}");
+        assert_eq!([o.wind_acc_x, o.wind_acc_y, o.wind_acc_z], [0.0; 3]);
         let f = drag(&[o.vx, o.vy, o.vz], &w, p.drag_linear, p.drag_quadratic);
         for (d, f) in [o.d_x, o.d_y, o.d_z].iter().zip(f) {
             assert!((d - f / p.m).abs() < 1e-15, "drag/m");

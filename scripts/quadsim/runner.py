@@ -44,6 +44,9 @@ RECORD_PLANT = [
     "wind_x",
     "wind_y",
     "wind_z",
+    "wind_acc_x",
+    "wind_acc_y",
+    "wind_acc_z",
     "payload_x",
     "payload_y",
     "payload_z",
@@ -74,6 +77,7 @@ RECORD_CONTROLLER = [
     "g_hat_y",
     "g_hat_z",
     "weight_norm",
+    "switching_gain_norm",
 ]
 RECORD = {
     "plant": RECORD_PLANT + ["x", "y", "z", "phi", "theta", "psi", "phi_dot", "theta_dot", "psi_dot"],
@@ -154,7 +158,7 @@ CSV_UNITS = {
     "u3_actual": "N",
     "u4_actual": "N.m",
     "cable_tension": "N",
-    "weight_norm": "1/kg",
+    "weight_norm": "1/kg (eso_rbf: network weights) or m/s2 (adfoc: switching gains)",
     "rotor_thrust_1": "N",
     "rotor_thrust_2": "N",
     "rotor_thrust_3": "N",
@@ -218,12 +222,37 @@ def csv_text(data: dict, n: int) -> str:
     return "\n".join(lines) + "\n"
 
 
+CSV_MERGED = {
+    "wind_x": "wind_acc_x",
+    "wind_y": "wind_acc_y",
+    "wind_z": "wind_acc_z",
+    "weight_norm": "switching_gain_norm",
+}
+"""CSV columns filled from two FMU variables, one quantity each, of which a flight uses one
+(they are never both non-zero): the plant's wind velocity ``wind_x`` (dryden, constant) or its
+white-noise wind acceleration ``wind_acc_x`` (paper_white_noise); the controller's network
+weights ``weight_norm`` (eso_rbf) or switching gains ``switching_gain_norm`` (adfoc). The CSV
+keeps its one column (and its bytes) from before the FMUs separated them; :func:`unit_of` says
+which unit a row has."""
+
+
+def csv_column(result, col: str) -> np.ndarray:
+    """The CSV column ``col`` of a recording: the variable of that name, or for the columns of
+    :data:`CSV_MERGED` whichever of its two variables is non-zero."""
+    a = np.asarray(result[col])
+    other = CSV_MERGED.get(col)
+    if other is None:
+        return a
+    b = np.asarray(result[other])
+    return np.where(b != 0.0, b, a)
+
+
 def _columns(result, stride: int, duration: float, step: float) -> tuple[dict, int]:
     keep = M.sample_mask(result.time, duration, step)
     idx = np.nonzero(keep)[0][::stride]
     data = {"time": result.time[idx]}
     for c in CSV_COLUMNS[1:]:
-        data[c] = np.asarray(result[c])[idx]
+        data[c] = csv_column(result, c)[idx]
     return data, len(idx)
 
 
@@ -240,7 +269,7 @@ def zoom_window(duration: float, onset: float) -> tuple[float, float]:
 def _zoom(result, duration, step, onset) -> dict:
     t0, t1 = zoom_window(duration, onset)
     keep = M.sample_mask(result.time, duration, step) & (result.time >= t0 - 1e-9) & (result.time <= t1 + 1e-9)
-    return {c: np.array(result[c] if c != "time" else result.time)[keep] for c in CSV_COLUMNS}
+    return {c: np.array(csv_column(result, c) if c != "time" else result.time)[keep] for c in CSV_COLUMNS}
 
 
 def check_parameters(controller_md, plant_md, scenario: Scenario, algorithms, sets) -> None:

@@ -24,9 +24,10 @@
 //! `e = s`, is centred on `Ŵ0` instead of 0 (Ioannou & Sun 1996, §8.4.1, allow any prior
 //! estimate as the centre of the leakage): leaking towards 0 would pull `Ĝ` towards 0, whereas
 //! here the gain that cancels the lumped disturbance is the ESO's own nominal `b0 = G_nom`
-//! ([`super::eso_rbf`]'s measured caveat). `ν` (unit N·kg, declared dimensionless like `γ`)
-//! weighs the leakage against the gradient `s·u·h`. The leakage is discretised by backward
-//! Euler (the division above), so it contracts `Ŵ − Ŵ0` for any `|s|`, however large; forward
+//! ([`super::eso_rbf`]'s measured caveat). `ν` (N·kg: `ν·|s|·Ŵ` has the unit of `s·u·h`
+//! whatever the unit of `s`, since Ŵ is in 1/kg and u in N) weighs the leakage against the
+//! gradient `s·u·h`. The leakage is discretised by backward Euler (the division above), so it
+//! contracts `Ŵ − Ŵ0` for any `|s|`, however large; forward
 //! Euler would overshoot and diverge once `dt·γ·ν·|s| > 2` (with `γ = 1000`, `ν = 100` that is
 //! `|s| > 0.02 m·s`, an ordinary transient). The leakage vanishes with the error, so unlike
 //! σ-modification it does not bias the estimate at zero error.
@@ -55,7 +56,7 @@
 //! | parameter | unit | default | range | used by |
 //! |---|---|---|---|---|
 //! | `adaptive_law` | – | `paper` | `paper`, `e_modification`, `normalized` | – |
-//! | `e_modification_nu` | N·kg (declared without unit, like `gamma`) | 100 | ≥ 0 | `e_modification` |
+//! | `e_modification_nu` | N·kg | 100 | ≥ 0 | `e_modification` |
 //! | `normalization_force` | N | 1 | > 0 (declared ≤ 1e6) | `normalized` |
 //! | `weight_projection` | Boolean | false | – | every law |
 //! | `weight_projection_radius` | 1/kg | 0.25 | > 0 (declared ≤ 1000) | `weight_projection` |

@@ -107,7 +107,7 @@ use super::differentiator::{check_omega, Differentiator};
 use super::fractional::{check_config, GlMemory, GlWeights, SoeBasis, SoeState, SoeWeights};
 use super::law::{require, require_positive, AxisContext, AxisEstimates, AxisLaw, AxisReference};
 use super::smc::check_context;
-use fmi2::variables::{Kind, Variable};
+use fmi2::variables::{Kind, Variable, DIMENSIONLESS};
 
 const P: Kind = Kind::FixedParameter;
 
@@ -142,11 +142,11 @@ fmi2::block! {
         /// Backstepping gain on e2, 1/s.
         pub adfoc_c2: f64 = 45 => Variable::real(P, 3.0, "1/s", "adfoc: backstepping gain on e2.").min(0.0).max(10000.0),
         /// Weight of the fractional integral in s, s^{a−1}.
-        pub adfoc_lambda: f64 = 46 => Variable::real(P, 1.0, "", "adfoc: weight of the fractional integral in the surface.").min(0.0).max(1000.0),
+        pub adfoc_lambda: f64 = 46 => Variable::real(P, 1.0, DIMENSIONLESS, "adfoc: weight of the fractional integral in the surface s = e2 + lambda D^(a-1) e2. Its SI unit, s^(a-1) with a = adfoc_order, depends on that parameter and has no fixed FMI unit: declared dimensionless, applied to SI values.").min(0.0).max(1000.0),
         /// Fractional order a ∈ (0, 1).
-        pub adfoc_order: f64 = 47 => Variable::real(P, 0.8, "", "adfoc: fractional order a in (0, 1); the surface uses D^(a-1).").min(0.0).max(1.0),
+        pub adfoc_order: f64 = 47 => Variable::real(P, 0.8, DIMENSIONLESS, "adfoc: fractional order a in (0, 1); the surface uses D^(a-1).").min(0.0).max(1.0),
         /// Adaptation rate γ, 1/s².
-        pub adfoc_gamma: f64 = 48 => Variable::real(P, 5.0, "", "adfoc: adaptation rate of the switching gain.").min(0.0).max(1000000.0),
+        pub adfoc_gamma: f64 = 48 => Variable::real(P, 5.0, "1/s2", "adfoc: adaptation rate gamma of the switching gain, d(rho)/dt = gamma (|s| - sigma rho).").min(0.0).max(1000000.0),
         /// σ-modification, s.
         pub adfoc_sigma: f64 = 49 => Variable::real(P, 0.05, "s", "adfoc: sigma-modification of the adaptive gain.").min(0.0).max(1000.0),
         /// Width of tanh(s/ε), m/s.
@@ -438,7 +438,8 @@ impl AxisLaw for Adfoc {
             vel: self.observer.vel(),
             disturbance: 0.0,
             gain: self.ctx.nominal_gain,
-            weight_norm: self.rho_hat,
+            weight_norm: 0.0,
+            switching_gain: self.rho_hat,
         }
     }
 
@@ -477,7 +478,7 @@ mod tests {
             let t = k as f64 * c.dt;
             let u = l.update(toy.pos, &reference(t));
             l.applied(u);
-            let rho = l.estimates().weight_norm;
+            let rho = l.estimates().switching_gain;
             let s = l.sliding_variable().abs();
             s_sup = s_sup.max(s);
             rho_sup = rho_sup.max(rho);

@@ -22,7 +22,7 @@
 //!
 //! Angles are the Euler angles of eq. (1) (rad), rates their time derivatives (rad/s). The yaw
 //! error is wrapped to `[−π, π)` so a desired yaw near ±π does not make the vehicle spin round.
-use fmi2::variables::{Kind, Variable};
+use fmi2::variables::{Kind, Variable, DIMENSIONLESS};
 
 const P: Kind = Kind::FixedParameter;
 
@@ -41,7 +41,7 @@ fmi2::block! {
         /// Attitude bandwidth ω, rad/s: `kp = ω²`, `kd = 2ζω`. Default 20.
         pub att_omega: f64 = 11 => Variable::real(P, 20.0, "rad/s", "Attitude-loop bandwidth: kp = omega^2, kd = 2 zeta omega.").min(0.0).max(10000.0),
         /// Attitude damping ratio ζ. Default 1 (critical).
-        pub att_zeta: f64 = 12 => Variable::real(P, 1.0, "", "Attitude-loop damping ratio (1: critical).").min(0.0).max(10.0),
+        pub att_zeta: f64 = 12 => Variable::real(P, 1.0, DIMENSIONLESS, "Attitude-loop damping ratio (1: critical).").min(0.0).max(10.0),
         /// Limit on |u2|, N. Default +∞ (no limit).
         pub u2_max: f64 = 13 => Variable::real(P, 1e3, "N", "Limit on |u2| (1000 N: effectively none).").min(0.0),
         /// Limit on |u3|, N. Default +∞ (no limit).

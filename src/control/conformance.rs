@@ -38,9 +38,16 @@ fn law(alg: Algorithm, axis: Axis) -> Box<dyn AxisLaw> {
 fn is_finite(u: f64, law: &dyn AxisLaw) -> bool {
     let e = law.estimates();
     u.is_finite()
-        && [e.pos, e.vel, e.disturbance, e.gain, e.weight_norm]
-            .iter()
-            .all(|v| v.is_finite())
+        && [
+            e.pos,
+            e.vel,
+            e.disturbance,
+            e.gain,
+            e.weight_norm,
+            e.switching_gain,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
 }
 
 /// Reset at rest on the reference, measurement on the reference: u is the weight on z and 0 on

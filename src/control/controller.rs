@@ -252,8 +252,8 @@ impl Controller {
             self.laws[1].estimates(),
             self.laws[2].estimates(),
         ];
-        let wn =
-            (e[0].weight_norm.powi(2) + e[1].weight_norm.powi(2) + e[2].weight_norm.powi(2)).sqrt();
+        let norm = |v: [f64; 3]| (v[0].powi(2) + v[1].powi(2) + v[2].powi(2)).sqrt();
+        let wn = norm(e.map(|e| e.weight_norm));
         self.out = ControllerOutput {
             u1,
             u2,
@@ -275,6 +275,7 @@ impl Controller {
             g_hat_y: e[1].gain,
             g_hat_z: e[2].gain,
             weight_norm: wn,
+            switching_gain_norm: norm(e.map(|e| e.switching_gain)),
             e_x: r.axes[0].pos - meas.x,
             e_y: r.axes[1].pos - meas.y,
             e_z: r.axes[2].pos - meas.z,

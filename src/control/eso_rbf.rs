@@ -110,7 +110,7 @@ use super::law::{AxisContext, AxisEstimates, AxisLaw, AxisReference};
 use super::lyapunov::xi_for_gains;
 use super::rbf::{RbfNetwork, H_NORM2_MIN};
 use fmi2::persist_fields;
-use fmi2::variables::{Kind, Variable};
+use fmi2::variables::{Kind, Variable, DIMENSIONLESS};
 
 const P: Kind = Kind::FixedParameter;
 
@@ -137,14 +137,14 @@ fmi2::block! {
         /// Velocity gain kd, 1/s. Default 8.
         pub kd: f64 = 20 => Variable::real(P, 8.0, "1/s", "eso_rbf: velocity gain kd of eq. (21).").min(0.0).max(10000.0),
         /// Adaptation gain γ of eq. (22) (≥ 0; 0 freezes the weights). Default 1000.
-        pub gamma: f64 = 21 => Variable::real(P, 1000.0, "", "eso_rbf: adaptation gain of eq. (22) (0 freezes the weights).").min(0.0).max(1000000000.0),
+        pub gamma: f64 = 21 => Variable::real(P, 1000.0, DIMENSIONLESS, "eso_rbf: adaptation gain of eq. (22) (0 freezes the weights). Declared dimensionless: eq. (22) is not dimensionally homogeneous (its Xi solves eq. 29 with the identity, mixing m and m/s), so gamma is the paper's number applied to SI values.").min(0.0).max(1000000000.0),
         /// Number of Gaussian nodes (1 … 64). Default 5.
         pub rbf_nodes: usize = 3 => Variable::integer(P, 5, "eso_rbf: number of Gaussian nodes (eq. 20).").min(1.0).max(64.0),
         /// Centres evenly on `[−span, span]` (same value on both inputs). Default 1 (the paper's
         /// `c = [−1, −0.5, 0, 0.5, 1]`).
-        pub rbf_centre_span: f64 = 22 as "rbf_center_span" => Variable::real(P, 1.0, "", "eso_rbf: RBF centres evenly on [-span, span], the same on both inputs (1: the paper's c = -1, -0.5, 0, 0.5, 1).").min(0.0).max(1000.0),
+        pub rbf_centre_span: f64 = 22 as "rbf_center_span" => Variable::real(P, 1.0, DIMENSIONLESS, "eso_rbf: RBF centres evenly on [-span, span], the same on both inputs (1: the paper's c = -1, -0.5, 0, 0.5, 1). Declared dimensionless: it applies to q in m and to q-dot in m/s alike, as in the paper.").min(0.0).max(1000.0),
         /// Gaussian width b (> 0). Default 3.
-        pub rbf_width: f64 = 23 => Variable::real(P, 3.0, "", "eso_rbf: Gaussian width b of eq. (20).").min(0.0).max(1000.0),
+        pub rbf_width: f64 = 23 => Variable::real(P, 3.0, DIMENSIONLESS, "eso_rbf: Gaussian width b of eq. (20). Declared dimensionless: it applies to q in m and to q-dot in m/s alike, as in the paper.").min(0.0).max(1000.0),
         /// Lower bound of Ĝ, 1/kg. Default 0.5/1.2 = 0.41667.
         pub g_hat_min: f64 = 24 => Variable::real(P, 0.5 / 1.2, "1/kg", "eso_rbf: lower bound of the projection of G-hat (0.5/m).").min(0.0),
         /// Upper bound of Ĝ, 1/kg. Default 2/1.2 = 1.66667.
@@ -158,7 +158,7 @@ fmi2::block! {
         pub adaptive_law: AdaptiveLaw = 20 => Variable::enumeration_of::<AdaptiveLaw>(P, 1, "eso_rbf: weight update: paper (eq. 22), e_modification (Narendra & Annaswamy 1987) or normalized (Ioannou & Sun 1996, ch. 8)."),
         /// e-modification leakage weight ν (unit N·kg; used with `adaptive_law =
         /// e_modification`). Default 100.
-        pub e_modification_nu: f64 = 160 => Variable::real(P, 100.0, "", "eso_rbf: e-modification leakage weight nu, unit N.kg: W' = -gamma*(s*u*h + nu*|s|*(W - W0)) (adaptive_law = e_modification).").min(0.0).max(1000000000.0),
+        pub e_modification_nu: f64 = 160 => Variable::real(P, 100.0, "N.kg", "eso_rbf: e-modification leakage weight nu: W' = -gamma*(s*u*h + nu*|s|*(W - W0)) (adaptive_law = e_modification).").min(0.0).max(1000000000.0),
         /// Reference force ū of the normalisation `m² = 1 + ‖h‖²u²/ū²`, N (used with
         /// `adaptive_law = normalized`). Default 1.
         pub normalization_force: f64 = 161 => Variable::real(P, 1.0, "N", "eso_rbf: reference force u_ref of the normalised gradient, m^2 = 1 + |h|^2 u^2/u_ref^2 (adaptive_law = normalized).").min(0.0).max(1000000.0),
@@ -596,6 +596,7 @@ impl AxisLaw for EsoRbf {
             disturbance: self.z_used[2] + self.ctx.gravity,
             gain: self.g_hat,
             weight_norm: self.rbf.weight_norm(),
+            switching_gain: 0.0,
         }
     }
 

@@ -173,6 +173,7 @@ impl AxisLaw for Ladrc {
             disturbance: self.z_used[2] + self.ctx.gravity,
             gain: self.ctx.nominal_gain,
             weight_norm: 0.0,
+            switching_gain: 0.0,
         }
     }
 

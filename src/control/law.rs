@@ -65,8 +65,10 @@ pub struct AxisEstimates {
     pub disturbance: f64,
     /// Estimated input gain Ĝ, 1/kg (the nominal gain for laws that do not learn it).
     pub gain: f64,
-    /// Euclidean norm of the adaptive weights (network weights, adaptive switching gain), or 0.
+    /// Euclidean norm of the adaptive network weights (eso_rbf's Ŵ), 1/kg, or 0.
     pub weight_norm: f64,
+    /// Adaptive switching gain (adfoc's ρ̂), m/s², or 0.
+    pub switching_gain: f64,
 }
 
 /// One position-control algorithm on one axis.

@@ -90,7 +90,7 @@
 use super::differentiator::{check_omega, Differentiator};
 use super::law::{require, require_positive, AxisContext, AxisEstimates, AxisLaw, AxisReference};
 use super::smc::{check_context, sat};
-use fmi2::variables::{Kind, Variable};
+use fmi2::variables::{Kind, Variable, DIMENSIONLESS};
 
 const P: Kind = Kind::FixedParameter;
 
@@ -102,18 +102,18 @@ fmi2::block! {
     #[derive(Copy)]
     pub struct MftsmcParams {
         /// α / b0, dimensionless.
-        pub mftsmc_alpha_ratio: f64 = 36 => Variable::real(P, 1.0, "", "mftsmc: alpha of the ultra-local model as a multiple of 1/m.").min(0.0).max(1000.0),
+        pub mftsmc_alpha_ratio: f64 = 36 => Variable::real(P, 1.0, DIMENSIONLESS, "mftsmc: alpha of the ultra-local model as a multiple of 1/m.").min(0.0).max(1000.0),
         /// Low-pass cut-off on F̂, rad/s.
         pub mftsmc_filter_omega: f64 = 37 => Variable::real(P, 30.0, "rad/s", "mftsmc: low-pass cut-off of the time-delay estimate of F.").min(0.0).max(10000.0),
         /// Order of the low-pass filter on F̂: 1 (the published first-order filter) or 2 (two
         /// identical first-order stages, for noisy position measurements).
         pub mftsmc_filter_order: u32 = 4 => Variable::integer(P, 1, "mftsmc: order of the low-pass filter on the estimate of F (1 or 2).").min(1.0).max(2.0),
         /// Terminal-surface gain β, (m/s)^{p/q}/m.
-        pub mftsmc_beta: f64 = 38 => Variable::real(P, 1.5, "", "mftsmc: terminal-surface gain beta.").min(0.0).max(10000.0),
+        pub mftsmc_beta: f64 = 38 => Variable::real(P, 1.5, DIMENSIONLESS, "mftsmc: terminal-surface gain beta of s = e + |e-dot|^r sgn(e-dot)/beta. Its SI unit, (m/s)^r/m with r = mftsmc_p/mftsmc_q, depends on those parameters and has no fixed FMI unit: declared dimensionless, applied to SI values.").min(0.0).max(10000.0),
         /// Exponent numerator p.
-        pub mftsmc_p: f64 = 39 => Variable::real(P, 5.0, "", "mftsmc: exponent numerator p (1 < p/q < 2).").min(0.0).max(1000.0),
+        pub mftsmc_p: f64 = 39 => Variable::real(P, 5.0, DIMENSIONLESS, "mftsmc: exponent numerator p (1 < p/q < 2).").min(0.0).max(1000.0),
         /// Exponent denominator q.
-        pub mftsmc_q: f64 = 40 => Variable::real(P, 3.0, "", "mftsmc: exponent denominator q.").min(0.0).max(1000.0),
+        pub mftsmc_q: f64 = 40 => Variable::real(P, 3.0, DIMENSIONLESS, "mftsmc: exponent denominator q.").min(0.0).max(1000.0),
         /// Reaching gain k, m/s².
         pub mftsmc_k: f64 = 41 => Variable::real(P, 5.0, "m/s2", "mftsmc: reaching gain.").min(0.0).max(10000.0),
         /// Boundary layer Φ on s, m.
@@ -357,6 +357,7 @@ impl AxisLaw for Mftsmc {
             disturbance: self.f_hat + self.ctx.gravity,
             gain: self.alpha,
             weight_norm: 0.0,
+            switching_gain: 0.0,
         }
     }
 

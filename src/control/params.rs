@@ -8,7 +8,7 @@ use super::cascade::{CascadeParams, InnerLoop};
 use super::law::{require, Axis, AxisContext};
 use super::mixer::RotorParams;
 use super::trajectory::Trajectory;
-use fmi2::variables::{Kind, Variable};
+use fmi2::variables::{Kind, Variable, DIMENSIONLESS};
 
 const P: Kind = Kind::FixedParameter;
 
@@ -25,7 +25,7 @@ fmi2::block! {
         /// Natural frequency of the attitude command filters, rad/s. Default 40.
         pub cmd_filter_omega: f64 = 16 => Variable::real(P, 40.0, "rad/s", "Natural frequency of the attitude command filters (desired rates come from them).").min(0.0).max(10000.0),
         /// Damping ratio of the attitude command filters. Default 1.
-        pub cmd_filter_zeta: f64 = 17 => Variable::real(P, 1.0, "", "Damping ratio of the attitude command filters.").min(0.0).max(10.0),
+        pub cmd_filter_zeta: f64 = 17 => Variable::real(P, 1.0, DIMENSIONLESS, "Damping ratio of the attitude command filters.").min(0.0).max(10.0),
         /// Reference source. Default case1.
         pub trajectory: Trajectory = 1 => Variable::enumeration_of::<Trajectory>(P, 2, "The reference."),
         /// The attitude loop and rotor allocation. Default paper_pd (as before).

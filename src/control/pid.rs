@@ -248,6 +248,7 @@ impl AxisLaw for Pid {
             disturbance: 0.0,
             gain: self.ctx.nominal_gain,
             weight_norm: 0.0,
+            switching_gain: 0.0,
         }
     }
 

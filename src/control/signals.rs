@@ -98,8 +98,9 @@ fmi2::block! {
         pub g_hat_x: f64 = 88 => Variable::real(OUT, 0.0, "1/kg", "Network estimate G-hat of the input gain, x (eq. 19)."),
         pub g_hat_y: f64 = 89 => Variable::real(OUT, 0.0, "1/kg", "G-hat, y."),
         pub g_hat_z: f64 = 90 => Variable::real(OUT, 0.0, "1/kg", "G-hat, z."),
-        /// Norm of all adaptive weights of the three axes together.
-        pub weight_norm: f64 = 91 => Variable::real(OUT, 0.0, "1/kg", "Norm of all adaptive weights (network weights; adfoc: switching gains)."),
+        /// Norm of the adaptive network weights Ŵ of the three axes together, 1/kg (eso_rbf;
+        /// 0 for the other laws).
+        pub weight_norm: f64 = 91 => Variable::real(OUT, 0.0, "1/kg", "Norm of the RBF network weights of the three axes together (eso_rbf; 0 for the other laws)."),
         /// Tracking error reference − measured, m.
         pub e_x: f64 = 92 => Variable::real(OUT, 0.0, "m", "Tracking error x_d - x."),
         pub e_y: f64 = 93 => Variable::real(OUT, 0.0, "m", "Tracking error y_d - y."),
@@ -108,6 +109,9 @@ fmi2::block! {
         pub x_ref_used: f64 = 95 as "x_d" => Variable::real(OUT, 0.0, "m", "Reference position x in use."),
         pub y_ref_used: f64 = 96 as "y_d" => Variable::real(OUT, 0.0, "m", "Reference position y in use."),
         pub z_ref_used: f64 = 97 as "z_d" => Variable::real(OUT, 0.0, "m", "Reference position z in use."),
+        /// Norm of the adaptive switching gains ρ̂ of the three axes together, m/s² (adfoc; 0
+        /// for the other laws).
+        pub switching_gain_norm: f64 = 184 => Variable::real(OUT, 0.0, "m/s2", "Norm of the adaptive switching gains rho-hat of the three axes together (adfoc; 0 for the other laws)."),
     }
 }
 

@@ -216,6 +216,7 @@ impl AxisLaw for Smc {
             disturbance: 0.0,
             gain: self.ctx.nominal_gain,
             weight_norm: 0.0,
+            switching_gain: 0.0,
         }
     }
 

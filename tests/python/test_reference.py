@@ -67,7 +67,7 @@ def fmu_runs(controller_fmu, plant_fmu):
                 1e-3,
                 controller_params={"algorithm": "eso_rbf", "trajectory": "case2"},
                 plant_params=plant_params,
-                record_plant=["wind_x", "wind_y", "wind_z"],
+                record_plant=["wind_acc_x", "wind_acc_y", "wind_acc_z", "wind_x", "wind_y", "wind_z"],
             )
             assert res.error is None, res.error
             out[name] = res
@@ -103,9 +103,11 @@ def test_white_noise_wind_is_reproduced_exactly(fmu_runs) -> None:
     fmu = fmu_runs["payload+wind"]
     wind = ref.WhiteNoiseWind(seed=1, onset=ONSET)
     expected = np.array([wind.at(t) for t in fmu.time])
-    got = np.column_stack([fmu["wind_x"], fmu["wind_y"], fmu["wind_z"]])
+    got = np.column_stack([fmu["wind_acc_x"], fmu["wind_acc_y"], fmu["wind_acc_z"]])
     assert np.any(expected != 0.0) and np.all(np.abs(expected) <= 5.0)
     assert np.array_equal(got, expected)
+    # An acceleration, not a velocity: the wind velocity outputs stay 0 with this model.
+    assert not np.any([fmu["wind_x"], fmu["wind_y"], fmu["wind_z"]])
 
 
 def test_the_loop_does_not_amplify_small_differences(reference_runs) -> None:

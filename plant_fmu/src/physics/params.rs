@@ -6,7 +6,7 @@
 //!
 //! Frames and units: world frame, z up, SI units throughout (m, s, kg, N, rad).
 
-use fmi2::variables::{Kind, Variable};
+use fmi2::variables::{Kind, Variable, DIMENSIONLESS};
 
 const P: Kind = Kind::FixedParameter;
 
@@ -155,7 +155,7 @@ pub struct PlantParams {
     pub wind_model: WindModel = 3 => Variable::enumeration_of::<WindModel>(P, 1, "Wind disturbance model."),
     /// Peak value of the paper's white-noise wind, m/s² (default 5: "white noise with a peak
     /// value of 5").
-    pub wind_amplitude: f64 = 28 => Variable::real(P, 5.0, "m/s2", "Peak of the paper's white-noise wind (uniform in +-amplitude).").min(0.0),
+    pub wind_amplitude: f64 = 28 => Variable::real(P, 5.0, "m/s2", "Peak of the paper's white-noise wind (uniform in +-amplitude), an acceleration; with disturbance_as_force = true the paper's signals are read as forces, and this is then a force in N divided by m. The applied wind is the output wind_acc_x/y/z (m/s2).").min(0.0),
     /// Sample-and-hold period of the paper's white-noise wind, s (default 0.1: the default
     /// sample time of Simulink's Band-Limited White Noise block, which the paper's
     /// MATLAB/Simulink study most likely used; the paper does not state it, erratum 11).
@@ -216,19 +216,19 @@ pub struct PlantParams {
     /// command, so at η1 = 0.7 rotor 1 gives at most 0.7 rotor_thrust_max. Acts only with
     /// rotor_model = first_order: ideal rotors achieve the request exactly, whatever η says.
     /// At exactly 1 the multiplication is exact, so the default changes no bit.
-    pub rotor_efficiency_1: f64 = 82 => Variable::real(P, 1.0, "", "Thrust efficiency of rotor 1 (+x): its thrust is this times its motor's lagged thrust (limits bound the motor command). first_order rotors only; ignored by ideal rotors.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
+    pub rotor_efficiency_1: f64 = 82 => Variable::real(P, 1.0, DIMENSIONLESS, "Thrust efficiency of rotor 1 (+x): its thrust is this times its motor's lagged thrust (limits bound the motor command). first_order rotors only; ignored by ideal rotors.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
     /// Thrust efficiency η2 of rotor 2 (on −y), as rotor_efficiency_1.
-    pub rotor_efficiency_2: f64 = 83 => Variable::real(P, 1.0, "", "Thrust efficiency of rotor 2 (-y), as rotor_efficiency_1.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
+    pub rotor_efficiency_2: f64 = 83 => Variable::real(P, 1.0, DIMENSIONLESS, "Thrust efficiency of rotor 2 (-y), as rotor_efficiency_1.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
     /// Thrust efficiency η3 of rotor 3 (on −x), as rotor_efficiency_1.
-    pub rotor_efficiency_3: f64 = 84 => Variable::real(P, 1.0, "", "Thrust efficiency of rotor 3 (-x), as rotor_efficiency_1.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
+    pub rotor_efficiency_3: f64 = 84 => Variable::real(P, 1.0, DIMENSIONLESS, "Thrust efficiency of rotor 3 (-x), as rotor_efficiency_1.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
     /// Thrust efficiency η4 of rotor 4 (on +y), as rotor_efficiency_1.
-    pub rotor_efficiency_4: f64 = 85 => Variable::real(P, 1.0, "", "Thrust efficiency of rotor 4 (+y), as rotor_efficiency_1.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
+    pub rotor_efficiency_4: f64 = 85 => Variable::real(P, 1.0, DIMENSIONLESS, "Thrust efficiency of rotor 4 (+y), as rotor_efficiency_1.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
     /// The rotor that fails (0 = none, default; 1..4). From `fault_onset` on, its efficiency
     /// is multiplied by `fault_efficiency`. first_order rotors only.
     pub fault_rotor: i32 = 5 => Variable::integer(P, 0, "Rotor that fails: 0 = none (default), 1..4. From fault_onset on its efficiency is multiplied by fault_efficiency. first_order rotors only.").min(0.0).max(4.0),
     /// Factor on the failing rotor's efficiency after the onset, dimensionless (default 0.7:
     /// a rotor that loses 30 % of its thrust, e.g. a damaged propeller).
-    pub fault_efficiency: f64 = 86 => Variable::real(P, 0.7, "", "Factor on the failing rotor's efficiency from fault_onset on (0.7: 30 % thrust loss).").min(0.0).max(1.0),
+    pub fault_efficiency: f64 = 86 => Variable::real(P, 0.7, DIMENSIONLESS, "Factor on the failing rotor's efficiency from fault_onset on (0.7: 30 % thrust loss).").min(0.0).max(1.0),
     /// Time of the rotor fault, s (default 0). The fault switches at the first solver grid
     /// point start_time + k·solver_step at or after it (within the grid tolerance), so it
     /// does not depend on how the importer splits time; it acts from there to the end.

@@ -6,7 +6,7 @@ use super::dynamics::{Model, State, NX, PHI, PSI, PX, STATE_NAMES, THETA, VX, X}
 use super::grid;
 use super::params::PlantParams;
 use super::wind::DrydenState;
-use fmi2::variables::{Kind, Variable};
+use fmi2::variables::{Kind, Variable, DIMENSIONLESS};
 
 const OUT: Kind = Kind::Output;
 
@@ -106,13 +106,22 @@ outputs_struct! {
     u3_actual = 77 => Variable::real(OUT, 0.0, "N", "Achieved pitch input."),
     /// Achieved yaw torque u4, N·m.
     u4_actual = 78 => Variable::real(OUT, 0.0, "N.m", "Achieved yaw torque."),
-    /// Wind velocity x, m/s (dryden, constant); for paper_white_noise the applied wind
-    /// disturbance acceleration, m/s²; 0 without wind.
-    wind_x = 79 => Variable::real(OUT, 0.0, "m/s", "Wind velocity x (dryden, constant); for paper_white_noise the applied wind acceleration in m/s2."),
-    /// Wind y (as wind_x).
-    wind_y = 80 => Variable::real(OUT, 0.0, "m/s", "Wind velocity y (see wind_x)."),
-    /// Wind z (as wind_x).
-    wind_z = 81 => Variable::real(OUT, 0.0, "m/s", "Wind velocity z (see wind_x)."),
+    /// Wind velocity x, m/s, world frame: mean plus Dryden turbulence (wind_model = dryden,
+    /// constant), acting through the drag model; 0 for the other wind models (the paper's wind
+    /// is an acceleration: [`PlantOutputs::wind_acc_x`]).
+    wind_x = 79 => Variable::real(OUT, 0.0, "m/s", "Wind velocity x, world frame (wind_model = dryden, constant; it acts through drag); 0 for none and paper_white_noise (whose wind is the acceleration wind_acc_x)."),
+    /// Wind velocity y, m/s (as wind_x).
+    wind_y = 80 => Variable::real(OUT, 0.0, "m/s", "Wind velocity y (as wind_x)."),
+    /// Wind velocity z, m/s (as wind_x).
+    wind_z = 81 => Variable::real(OUT, 0.0, "m/s", "Wind velocity z, up (as wind_x)."),
+    /// The paper's white-noise wind as applied to ẍ, m/s², world frame (wind_model =
+    /// paper_white_noise; divided by m with disturbance_as_force); 0 for the other wind models.
+    /// Part of d_x.
+    wind_acc_x = 100 => Variable::real(OUT, 0.0, "m/s2", "White-noise wind acceleration x as applied (wind_model = paper_white_noise: uniform in +-wind_amplitude, held wind_hold_period, divided by m with disturbance_as_force); 0 for the other wind models. Part of d_x."),
+    /// White-noise wind acceleration on ÿ, m/s² (as wind_acc_x).
+    wind_acc_y = 101 => Variable::real(OUT, 0.0, "m/s2", "White-noise wind acceleration y (as wind_acc_x)."),
+    /// White-noise wind acceleration on z̈, m/s² (as wind_acc_x).
+    wind_acc_z = 102 => Variable::real(OUT, 0.0, "m/s2", "White-noise wind acceleration z (as wind_acc_x)."),
     /// Thrust of rotor 1 (on +x), N: with first-order rotors the achieved one (efficiency ×
     /// the lagged motor thrust); with ideal rotors the request unmixed onto the four rotors
     /// (no limits: it may be negative).
@@ -126,7 +135,7 @@ outputs_struct! {
     /// Number of rotors (0..4) whose thrust request (u1..u4 held over the step just taken,
     /// unmixed) is at or beyond [rotor_thrust_min, rotor_thrust_max]: first-order rotors clamp
     /// it there; ideal rotors do not, and this counts the rotors a real vehicle would clip.
-    rotors_at_limit = 92 => Variable::real(OUT, 0.0, "", "Number of rotors (0-4) whose unmixed thrust request (the held u1..u4) is at or beyond [rotor_thrust_min, rotor_thrust_max]: clamped there by first_order rotors; with ideal rotors the rotors real limits would clip."),
+    rotors_at_limit = 92 => Variable::real(OUT, 0.0, DIMENSIONLESS, "Number of rotors (0-4) whose unmixed thrust request (the held u1..u4) is at or beyond [rotor_thrust_min, rotor_thrust_max]: clamped there by first_order rotors; with ideal rotors the rotors real limits would clip."),
 }
 
 /// Tag and version of the serialized plant state.
@@ -371,12 +380,10 @@ impl Plant {
         let mut dy = [0.0; NX];
         let aux = m.derivative(&c, &m.timed(&c, t), &self.y, &mut dy);
         let noise = m.noise.as_ref().map_or([0.0; 9], |n| n.at(t));
-        let wind = if m.drag {
-            c.wind
-        } else if let Some(w) = &m.white {
-            w.at(t).map(|v| v * m.paper_scale)
-        } else {
-            [0.0; 3]
+        let wind = if m.drag { c.wind } else { [0.0; 3] };
+        let wind_acc = match &m.white {
+            Some(w) => w.at(t).map(|v| v * m.paper_scale),
+            None => [0.0; 3],
         };
         let request = super::rotors::unmix(&self.u, m.k_yaw);
         let rotor = if m.first_order { aux.f } else { request };
@@ -420,6 +427,9 @@ impl Plant {
             wind_x: wind[0],
             wind_y: wind[1],
             wind_z: wind[2],
+            wind_acc_x: wind_acc[0],
+            wind_acc_y: wind_acc[1],
+            wind_acc_z: wind_acc[2],
             rotor_thrust_1: rotor[0],
             rotor_thrust_2: rotor[1],
             rotor_thrust_3: rotor[2],

@@ -41,11 +41,15 @@ pub fn real(v: f64) -> String {
 
 /// SI base-unit exponents (kg, m, s, rad) of every unit the models use. A unit not in this
 /// table fails the model-description test, so no variable can carry an undeclared unit.
+/// `"1"` ([`fmi2::variables::DIMENSIONLESS`]) is the unit of a pure number: its `<BaseUnit/>`
+/// has every exponent zero (the schema's default for each).
 pub const UNITS: &[(&str, [i32; 4])] = &[
+    ("1", [0, 0, 0, 0]),
     ("1/kg", [-1, 0, 0, 0]),
     ("1/s", [0, 0, -1, 0]),
     ("1/s2", [0, 0, -2, 0]),
     ("N", [1, 1, -2, 0]),
+    ("N.kg", [2, 1, -2, 0]),
     ("N.m", [1, 2, -2, 0]),
     ("N.s/m", [1, 0, -1, 0]),
     ("N.s2/m2", [1, -1, 0, 0]),

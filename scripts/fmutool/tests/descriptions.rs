@@ -50,3 +50,66 @@ fn committed_controller_description_is_the_generated_one() {
 fn committed_plant_description_is_the_generated_one() {
     check(quadrotor_plant::fmu::info());
 }
+
+/// Every Real carries a unit, a physical one or `"1"` (dimensionless, by declaration), and the
+/// committed XML defines every unit it references (FMI 2.0: a `unit` attribute names a
+/// `<Unit>` of `<UnitDefinitions>`), each once and each used.
+fn check_units(info: &ModelInfo) {
+    use fmi2::variables::{BaseType, DIMENSIONLESS};
+    let reals: Vec<_> = info
+        .variables
+        .iter()
+        .filter(|v| v.base_type() == BaseType::Real)
+        .collect();
+    for v in &reals {
+        assert!(
+            v.unit().is_some(),
+            "{}: the Real {} has no unit; declare it, or DIMENSIONLESS",
+            info.model_identifier,
+            v.name
+        );
+    }
+    assert!(reals.iter().any(|v| v.unit() == Some(DIMENSIONLESS)));
+    let xml = fmutool::xml::model_description(info);
+    let attr = |line: &str, name: &str| -> Option<String> {
+        let key = format!(" {name}=\"");
+        let at = line.find(&key)? + key.len();
+        Some(line[at..at + line[at..].find('"')?].to_string())
+    };
+    let defined: Vec<String> = xml
+        .lines()
+        .filter(|l| l.trim_start().starts_with("<Unit "))
+        .filter_map(|l| attr(l, "name"))
+        .collect();
+    let mut sorted = defined.clone();
+    sorted.dedup();
+    assert_eq!(sorted, defined, "a unit is defined twice");
+    let referenced: Vec<String> = xml
+        .lines()
+        .filter(|l| l.trim_start().starts_with("<Real"))
+        .map(|l| {
+            attr(l, "unit").unwrap_or_else(|| {
+                panic!("{}: a <Real> without a unit: {l}", info.model_identifier)
+            })
+        })
+        .collect();
+    assert_eq!(referenced.len(), reals.len());
+    for u in &referenced {
+        assert!(defined.contains(u), "the unit {u} is not defined");
+    }
+    for u in &defined {
+        assert!(referenced.contains(u), "the unit {u} is defined but unused");
+    }
+    // The dimensionless unit has every base-unit exponent zero.
+    assert!(xml.contains("<Unit name=\"1\">\n      <BaseUnit/>\n    </Unit>"));
+}
+
+#[test]
+fn every_controller_real_has_a_declared_unit() {
+    check_units(quadrotor_controller::fmu::info());
+}
+
+#[test]
+fn every_plant_real_has_a_declared_unit() {
+    check_units(quadrotor_plant::fmu::info());
+}

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{a670e2ba-8b3b-f563-402c-f4c6fdceac6e}"
+  guid="{11c48af5-f8b9-7651-716a-e0415a30d6ca}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   version="0.1.0"
@@ -82,7 +82,7 @@
     </SimpleType>
     <SimpleType name="Trajectory" description="The reference the controller follows.">
       <Enumeration>
-        <Item name="external" value="1" description="The reference inputs x_ref ... psi_ref."/>
+        <Item name="external" value="1" description="The reference inputs x_ref ... psi_ref, through reference_filter (default third_order: positions only, velocity and acceleration derived)."/>
         <Item name="case1" value="2" description="Paper Case 1, eq. (35): x = 5 sin(t/3), y = -5 sin(t/3) cos(t/3), z = 0.7 t."/>
         <Item name="case2" value="3" description="Paper Case 2 helix: x = 5 sin(t/3), y = 5 cos(t/3), z = 0.8 t."/>
         <Item name="hover" value="4" description="The flight experiment: hover at [0, 0, 1] m."/>
@@ -111,6 +111,12 @@
       <Enumeration>
         <Item name="exact" value="1" description="The exact GL sums over the whole memory (cost linear in adfoc_memory_length)."/>
         <Item name="sum_of_exponentials" value="2" description="Sum-of-exponentials compression of the GL weights (cost logarithmic in adfoc_memory_length; relative weight error below 1e-4)."/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="ReferenceFilter" description="How the external reference inputs become the reference (trajectory = external only).">
+      <Enumeration>
+        <Item name="none" value="1" description="The inputs x_ref..az_ref as given (connect the velocities and accelerations, or they are taken as 0)."/>
+        <Item name="third_order" value="2" description="Positions x_ref, y_ref, z_ref through a type-3 tracking loop (poles at -reference_filter_bandwidth) that derives velocity and acceleration; vx_ref..az_ref are ignored."/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -373,43 +379,43 @@
       <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
     <!-- index 63 -->
-    <ScalarVariable name="x_ref" valueReference="62" description="Reference position x (trajectory = external)." causality="input" variability="continuous">
+    <ScalarVariable name="x_ref" valueReference="62" description="Reference position x, world frame (z up); used with trajectory = external (ignored, and logged once, otherwise)." causality="input" variability="continuous">
       <Real unit="m" start="0.0"/>
     </ScalarVariable>
     <!-- index 64 -->
-    <ScalarVariable name="y_ref" valueReference="63" description="Reference position y." causality="input" variability="continuous">
+    <ScalarVariable name="y_ref" valueReference="63" description="Reference position y (as x_ref)." causality="input" variability="continuous">
       <Real unit="m" start="0.0"/>
     </ScalarVariable>
     <!-- index 65 -->
-    <ScalarVariable name="z_ref" valueReference="64" description="Reference position z." causality="input" variability="continuous">
+    <ScalarVariable name="z_ref" valueReference="64" description="Reference position z, up (as x_ref)." causality="input" variability="continuous">
       <Real unit="m" start="0.0"/>
     </ScalarVariable>
     <!-- index 66 -->
-    <ScalarVariable name="vx_ref" valueReference="65" description="Reference velocity x." causality="input" variability="continuous">
+    <ScalarVariable name="vx_ref" valueReference="65" description="Reference velocity x: used with trajectory = external and reference_filter = none; ignored (and logged once) with third_order, which derives it from x_ref." causality="input" variability="continuous">
       <Real unit="m/s" start="0.0"/>
     </ScalarVariable>
     <!-- index 67 -->
-    <ScalarVariable name="vy_ref" valueReference="66" description="Reference velocity y." causality="input" variability="continuous">
+    <ScalarVariable name="vy_ref" valueReference="66" description="Reference velocity y (as vx_ref)." causality="input" variability="continuous">
       <Real unit="m/s" start="0.0"/>
     </ScalarVariable>
     <!-- index 68 -->
-    <ScalarVariable name="vz_ref" valueReference="67" description="Reference velocity z." causality="input" variability="continuous">
+    <ScalarVariable name="vz_ref" valueReference="67" description="Reference velocity z (as vx_ref)." causality="input" variability="continuous">
       <Real unit="m/s" start="0.0"/>
     </ScalarVariable>
     <!-- index 69 -->
-    <ScalarVariable name="ax_ref" valueReference="68" description="Reference acceleration x (feed-forward)." causality="input" variability="continuous">
+    <ScalarVariable name="ax_ref" valueReference="68" description="Reference acceleration x (feed-forward): used with trajectory = external and reference_filter = none; ignored (and logged once) with third_order, which derives it from x_ref." causality="input" variability="continuous">
       <Real unit="m/s2" start="0.0"/>
     </ScalarVariable>
     <!-- index 70 -->
-    <ScalarVariable name="ay_ref" valueReference="69" description="Reference acceleration y." causality="input" variability="continuous">
+    <ScalarVariable name="ay_ref" valueReference="69" description="Reference acceleration y (as ax_ref)." causality="input" variability="continuous">
       <Real unit="m/s2" start="0.0"/>
     </ScalarVariable>
     <!-- index 71 -->
-    <ScalarVariable name="az_ref" valueReference="70" description="Reference acceleration z." causality="input" variability="continuous">
+    <ScalarVariable name="az_ref" valueReference="70" description="Reference acceleration z (as ax_ref)." causality="input" variability="continuous">
       <Real unit="m/s2" start="0.0"/>
     </ScalarVariable>
     <!-- index 72 -->
-    <ScalarVariable name="psi_ref" valueReference="71" description="Reference yaw angle." causality="input" variability="continuous">
+    <ScalarVariable name="psi_ref" valueReference="71" description="Reference yaw angle; used with trajectory = external (never filtered: the attitude command filter smooths it)." causality="input" variability="continuous">
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
     <!-- index 73 -->
@@ -589,66 +595,86 @@
       <Real unit="1/kg" min="0.0" max="1000.0" start="0.25"/>
     </ScalarVariable>
     <!-- index 117 -->
+    <ScalarVariable name="reference_filter_bandwidth" valueReference="180" description="reference_filter = third_order: the tracking loop&apos;s three poles at -bandwidth. Constant-acceleration motion is followed without steady lag; otherwise the derived acceleration is off by about 3*jerk/bandwidth and the velocity by 3*jerk/bandwidth^2 (the 2 m circle at 0.5 rad/s: 0.075 m/s2 and 7.5 mm/s at 10 rad/s). A position step overshoots by 21 %, with peak velocity 0.80*bandwidth and acceleration 0.23*bandwidth^2 per metre of step." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="10000.0" start="10.0"/>
+    </ScalarVariable>
+    <!-- index 118 -->
+    <ScalarVariable name="a_cmd_x" valueReference="181" description="Commanded acceleration x of the position law, world frame: u1*b3(phi_d, theta_d, psi_d)/m - g*e_z with the allocation&apos;s thrust and unfiltered desired angles (after the tilt and thrust limits), gravity excluded (0 at hover); drives a point-mass plant x&apos;&apos; = a_cmd." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 119 -->
+    <ScalarVariable name="a_cmd_y" valueReference="182" description="Commanded acceleration y (as a_cmd_x)." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 120 -->
+    <ScalarVariable name="a_cmd_z" valueReference="183" description="Commanded acceleration z, up, gravity excluded (as a_cmd_x: 0 at hover)." causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 121 -->
     <ScalarVariable name="switching_gain_norm" valueReference="184" description="Norm of the adaptive switching gains rho-hat of the three axes together (adfoc; 0 for the other laws)." causality="output" variability="discrete" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <!-- index 118 -->
+    <!-- index 122 -->
     <ScalarVariable name="algorithm" valueReference="0" description="The position-control law." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Algorithm" start="1"/>
     </ScalarVariable>
-    <!-- index 119 -->
-    <ScalarVariable name="trajectory" valueReference="1" description="The reference." causality="parameter" variability="fixed" initial="exact">
+    <!-- index 123 -->
+    <ScalarVariable name="trajectory" valueReference="1" description="The reference: a built-in trajectory of the paper (case1, case2, hover), or external (the inputs x_ref ... psi_ref, through reference_filter)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Trajectory" start="2"/>
     </ScalarVariable>
-    <!-- index 120 -->
+    <!-- index 124 -->
     <ScalarVariable name="adaptation" valueReference="2" description="eso_rbf: discretisation of the weight update (22); semi_implicit by default (see the documentation for the measured figures)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Adaptation" start="2"/>
     </ScalarVariable>
-    <!-- index 121 -->
+    <!-- index 125 -->
     <ScalarVariable name="rbf_nodes" valueReference="3" description="eso_rbf: number of Gaussian nodes (eq. 20)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="64" start="5"/>
     </ScalarVariable>
-    <!-- index 122 -->
+    <!-- index 126 -->
     <ScalarVariable name="mftsmc_filter_order" valueReference="4" description="mftsmc: order of the low-pass filter on the estimate of F (1 or 2)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <!-- index 123 -->
+    <!-- index 127 -->
     <ScalarVariable name="adfoc_memory_length" valueReference="5" description="adfoc: Gruenwald-Letnikov memory in samples (5000 = 5 s at 1 kHz)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="600000" start="5000"/>
     </ScalarVariable>
-    <!-- index 124 -->
+    <!-- index 128 -->
     <ScalarVariable name="inner_loop" valueReference="10" description="The attitude loop and rotor allocation: paper_pd (feedback-linearising PD, unlimited u2..u4) or cascaded (angle -&gt; rate loop, prioritised mixer into the rotor envelope)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="InnerLoop" start="1"/>
     </ScalarVariable>
-    <!-- index 125 -->
+    <!-- index 129 -->
     <ScalarVariable name="adaptive_law" valueReference="20" description="eso_rbf: weight update: paper (eq. 22), e_modification (Narendra &amp; Annaswamy 1987) or normalized (Ioannou &amp; Sun 1996, ch. 8)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="AdaptiveLaw" start="1"/>
     </ScalarVariable>
-    <!-- index 126 -->
+    <!-- index 130 -->
     <ScalarVariable name="adfoc_fractional_method" valueReference="30" description="adfoc: evaluation of the Gruenwald-Letnikov sums: sum_of_exponentials (default; cost logarithmic in the memory, RMSE within 1e-9 of exact) or exact (linear in the memory)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="FractionalMethod" start="2"/>
     </ScalarVariable>
-    <!-- index 127 -->
+    <!-- index 131 -->
+    <ScalarVariable name="reference_filter" valueReference="40" description="trajectory = external only (no effect on case1, case2, hover): third_order (default) takes the positions x_ref, y_ref, z_ref and derives velocity and acceleration with a type-3 tracking loop, ignoring vx_ref..az_ref; none uses x_ref..az_ref as given." causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="ReferenceFilter" start="2"/>
+    </ScalarVariable>
+    <!-- index 132 -->
     <ScalarVariable name="start_at_reference_velocity" valueReference="0" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 128 -->
+    <!-- index 133 -->
     <ScalarVariable name="ladrc_use_paper_gains" valueReference="1" description="ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 129 -->
+    <!-- index 134 -->
     <ScalarVariable name="ladrc_start_at_reference_velocity" valueReference="2" description="ladrc: start the ESO velocity at the reference velocity." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 130 -->
+    <!-- index 135 -->
     <ScalarVariable name="adfoc_steady_history" valueReference="3" description="adfoc: fill the fractional memory with the initial error at reset." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 131 -->
+    <!-- index 136 -->
     <ScalarVariable name="airmode" valueReference="10" description="Airmode: at low thrust the collective rises so roll/pitch are kept; off: only lowered at high thrust, roll/pitch scaled at low thrust (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 132 -->
+    <!-- index 137 -->
     <ScalarVariable name="weight_projection" valueReference="20" description="eso_rbf: project the weights onto the ball |W - W0| &lt;= weight_projection_radius after every update (Ioannou &amp; Sun 1996), with any adaptive_law." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
@@ -681,7 +707,10 @@
       <Unknown index="96" dependencies=""/>
       <Unknown index="97" dependencies=""/>
       <Unknown index="98" dependencies=""/>
-      <Unknown index="117" dependencies=""/>
+      <Unknown index="118" dependencies=""/>
+      <Unknown index="119" dependencies=""/>
+      <Unknown index="120" dependencies=""/>
+      <Unknown index="121" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="73"/>
@@ -710,7 +739,10 @@
       <Unknown index="96"/>
       <Unknown index="97"/>
       <Unknown index="98"/>
-      <Unknown index="117"/>
+      <Unknown index="118"/>
+      <Unknown index="119"/>
+      <Unknown index="120"/>
+      <Unknown index="121"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

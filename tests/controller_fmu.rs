@@ -37,6 +37,8 @@ fn profile(configure: fn(&Fmu)) -> Profile {
             vr("g_hat_z"),
             vr("weight_norm"),
             vr("switching_gain_norm"),
+            vr("a_cmd_x"),
+            vr("a_cmd_z"),
         ],
         configure,
         // A wobbling measured position, so every filter and the network are busy.
@@ -229,4 +231,39 @@ fn reset_restores_the_start_state_for_every_algorithm() {
         assert_eq!(f.reset(), OK);
         assert_eq!(fly(&f), first);
     }
+}
+
+/// With a built-in trajectory (the default case1) a reference input set to a non-zero value is
+/// ignored, and the importer is told so once, in the category logEvents.
+#[test]
+fn an_ignored_reference_input_is_logged_once_as_an_event() {
+    let a = api();
+    let p = profile(first_algorithm);
+    let fly = |events: bool| {
+        let f = Fmu::new(&a, &p.guid);
+        if !events {
+            assert_eq!(f.set_debug_logging(false, &["logEvents"]), OK);
+        }
+        f.initialize();
+        assert_eq!(f.set_real(vr("x_ref"), 1.5), OK);
+        let mut t = 0.0;
+        for _ in 0..50 {
+            assert_eq!(f.do_step(t, 1e-3), OK);
+            t += 1e-3;
+        }
+        let said: Vec<String> = f
+            .messages()
+            .into_iter()
+            .filter(|m| m.contains("reference input"))
+            .collect();
+        said
+    };
+    let said = fly(true);
+    assert_eq!(said.len(), 1, "{said:?}");
+    assert!(
+        said[0].contains("x_ref = 1.5 is ignored: trajectory = case1"),
+        "{}",
+        said[0]
+    );
+    assert!(fly(false).is_empty(), "logEvents off: nothing said");
 }

@@ -5,7 +5,10 @@
 //! # One sample ([`Controller::sample`] at time `t`)
 //!
 //! 1. Reference: the analytic [`Trajectory`](super::trajectory::Trajectory) at `t`, or the
-//!    external reference inputs.
+//!    external reference inputs — as given (`reference_filter = none`) or their positions
+//!    through the type-3 tracking loop of [`reference_filter`](super::reference_filter), which
+//!    derives velocity and acceleration (`third_order`, the default). With a built-in trajectory
+//!    a non-zero reference input is ignored, and said once (a `logEvents` notice).
 //! 2. Each axis law ([`AxisLaw::update`]) turns its measured position and reference into a
 //!    virtual force `u_i` (N, world frame; `u_z` includes the weight support).
 //! 3. [`allocate`]: `(u_x, u_y, u_z)` and `ψ_d` → total thrust `u1` and raw `φ_d`, `θ_d`, by exact
@@ -17,6 +20,13 @@
 //!    first and second derivatives.
 //! 6. The attitude loop ([`AttitudeController`]) gives `u2`, `u3` (N) and `u4` (N·m), eq. (1)'s
 //!    units (errata item 12).
+//!
+//! The output `a_cmd` is step 3's force as an acceleration: `u1·b3(φ_d, θ_d, ψ_d)/m − g·e_z`
+//! (m/s², world frame, z up, gravity excluded, so 0 at hover) with the allocation's thrust and
+//! unfiltered desired angles — what the position loop asks of the vehicle after the tilt and
+//! thrust limits. A user with a point-mass plant `ẍ = a_cmd (+ disturbances)` feeds back the
+//! attitude that realises it; the controller's `phi_d`, `theta_d`, `psi_d` (command-filtered,
+//! ≈ 50 ms behind) serve (`point_mass_plant_driven_by_a_cmd_tracks_a_circle` below).
 //!
 //! With `inner_loop = cascaded` steps 4–6 become: command filters → the cascaded angle → rate
 //! loop ([`CascadedAttitude`]) → the prioritised mixer into the rotor envelope → the outputs
@@ -37,7 +47,8 @@ use super::attitude::{wrap_pi, AttitudeCommand, AttitudeController};
 use super::cascade::{CascadedAttitude, InnerLoop};
 use super::command_filter::CommandFilter;
 use super::law::AxisLaw;
-use super::trajectory::ReferencePoint;
+use super::reference_filter::{AxisTracker, ReferenceFilter};
+use super::trajectory::{ReferencePoint, Trajectory};
 use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
 use fmi2::persist_fields;
 
@@ -69,6 +80,16 @@ pub struct Controller {
     thrust_limited_samples: u64,
     /// Samples in which the mixer cut roll/pitch, thrust or yaw (cascaded only).
     mixer_limited_samples: u64,
+    /// The reference filter's tracking loops, x, y, z (trajectory = external, reference_filter
+    /// = third_order).
+    trackers: [AxisTracker; 3],
+    /// Whether the notice "a reference input is ignored (built-in trajectory)" was given.
+    ignored_input_noticed: bool,
+    /// Whether the notice "vx_ref..az_ref are ignored (third_order)" was given.
+    ignored_derivative_noticed: bool,
+    /// A notice of the controller itself waiting for [`Controller::take_notice`] (taken at the
+    /// end of every step, so never part of a saved state).
+    notice: Option<String>,
 }
 
 impl Controller {
@@ -95,6 +116,12 @@ impl Controller {
             tilt_limited_samples: 0,
             thrust_limited_samples: 0,
             mixer_limited_samples: 0,
+            trackers: std::array::from_fn(|_| {
+                AxisTracker::new(params.reference_filter_bandwidth, params.dt)
+            }),
+            ignored_input_noticed: false,
+            ignored_derivative_noticed: false,
+            notice: None,
         })
     }
 
@@ -134,17 +161,20 @@ impl Controller {
     /// the measured positions (with the trajectory's reference; with the external reference the
     /// measured position and zero velocity), the command filters at the measured attitude with
     /// zero rates. The output becomes the hover trim.
+    ///
+    /// With `reference_filter = third_order` the tracking loops start at rest at the measured
+    /// position, so the reference moves smoothly from there to the external one.
     pub fn reset(&mut self, meas: &Measurement, t0: f64) {
-        let r = self.p.trajectory.evaluate(t0).unwrap_or_else(|| {
-            ExternalReference {
+        let r = match self.p.trajectory.evaluate(t0) {
+            Some(r) => r,
+            None => self.restart_external(&ExternalReference {
                 x_ref: meas.x,
                 y_ref: meas.y,
                 z_ref: meas.z,
                 psi_ref: meas.psi,
                 ..Default::default()
-            }
-            .point()
-        });
+            }),
+        };
         self.reset_with(meas, &r);
     }
 
@@ -156,12 +186,68 @@ impl Controller {
         t0: f64,
         ext_ref: &ExternalReference,
     ) {
-        let r = self
-            .p
-            .trajectory
-            .evaluate(t0)
-            .unwrap_or_else(|| ext_ref.point());
+        let r = match self.p.trajectory.evaluate(t0) {
+            Some(r) => r,
+            None => self.restart_external(ext_ref),
+        };
         self.reset_with(meas, &r);
+    }
+
+    /// Whether the external reference goes through the tracking loops.
+    fn filters_reference(&self) -> bool {
+        self.p.trajectory == Trajectory::External
+            && self.p.reference_filter == ReferenceFilter::ThirdOrder
+    }
+
+    /// The external reference at a reset: the inputs as given, or, with the filter, their
+    /// positions at rest (where the tracking loops restart).
+    fn restart_external(&mut self, ext_ref: &ExternalReference) -> ReferencePoint {
+        let mut r = ext_ref.point();
+        if self.filters_reference() {
+            for (axis, tracker) in r.axes.iter_mut().zip(&mut self.trackers) {
+                tracker.reset(axis.pos);
+                *axis = tracker.reference();
+            }
+        }
+        r
+    }
+
+    /// The reference of the sample at `t` (s): the trajectory's, or the external one (through
+    /// the tracking loops with `third_order`). Notes, once, inputs that are set but ignored.
+    fn reference(&mut self, t: f64, ext_ref: &ExternalReference) -> ReferencePoint {
+        if let Some(r) = self.p.trajectory.evaluate(t) {
+            if !self.ignored_input_noticed {
+                let values = ext_ref.values();
+                if let Some(i) = values.iter().position(|&v| v != 0.0) {
+                    self.ignored_input_noticed = true;
+                    self.notice = Some(format!(
+                        "At t = {t} s the reference input {} = {} is ignored: trajectory = {} follows its built-in reference, and the inputs x_ref ... psi_ref act only with trajectory = external. (Said once.)",
+                        ExternalReference::NAMES[i],
+                        values[i],
+                        self.p.trajectory.name()
+                    ));
+                }
+            }
+            return r;
+        }
+        let mut r = ext_ref.point();
+        if self.filters_reference() {
+            for (axis, tracker) in r.axes.iter_mut().zip(&mut self.trackers) {
+                *axis = tracker.update(axis.pos);
+            }
+            if !self.ignored_derivative_noticed {
+                let values = ext_ref.values();
+                if let Some(i) = (3..9).find(|&i| values[i] != 0.0) {
+                    self.ignored_derivative_noticed = true;
+                    self.notice = Some(format!(
+                        "At t = {t} s the reference input {} = {} is ignored: reference_filter = third_order derives velocity and acceleration from x_ref, y_ref, z_ref; set reference_filter = none to use vx_ref ... az_ref as given. (Said once.)",
+                        ExternalReference::NAMES[i],
+                        values[i]
+                    ));
+                }
+            }
+        }
+        r
     }
 
     fn reset_with(&mut self, meas: &Measurement, r: &ReferencePoint) {
@@ -182,9 +268,12 @@ impl Controller {
         self.cascade.reset();
     }
 
-    /// A notice one of the laws wants logged (e.g. the first projection of Ĝ), or `None`.
+    /// A notice the controller or one of the laws wants logged (e.g. an ignored reference
+    /// input, the first projection of Ĝ), or `None`.
     pub fn take_notice(&mut self) -> Option<String> {
-        self.laws.iter_mut().find_map(|l| l.take_notice())
+        self.notice
+            .take()
+            .or_else(|| self.laws.iter_mut().find_map(|l| l.take_notice()))
     }
 
     /// One controller sample at time `t` (s) with the measured state and the external reference
@@ -199,11 +288,7 @@ impl Controller {
         if !self.initialized {
             self.reset_with_reference(meas, t, ext_ref);
         }
-        let r = self
-            .p
-            .trajectory
-            .evaluate(t)
-            .unwrap_or_else(|| ext_ref.point());
+        let r = self.reference(t, ext_ref);
         let pos = [meas.x, meas.y, meas.z];
         let mut f = [0.0; 3];
         for i in 0..3 {
@@ -254,6 +339,7 @@ impl Controller {
         ];
         let norm = |v: [f64; 3]| (v[0].powi(2) + v[1].powi(2) + v[2].powi(2)).sqrt();
         let wn = norm(e.map(|e| e.weight_norm));
+        let m = self.p.mass;
         self.out = ControllerOutput {
             u1,
             u2,
@@ -282,6 +368,9 @@ impl Controller {
             x_ref_used: r.axes[0].pos,
             y_ref_used: r.axes[1].pos,
             z_ref_used: r.axes[2].pos,
+            a_cmd_x: a.force[0] / m,
+            a_cmd_y: a.force[1] / m,
+            a_cmd_z: a.force[2] / m - self.p.gravity,
         };
         self.alloc = a;
         self.samples += 1;
@@ -308,6 +397,9 @@ impl Persist for Controller {
         self.thrust_limited_samples.save(w);
         self.mixer_limited_samples.save(w);
         self.cascade.save(w);
+        self.trackers.save(w);
+        self.ignored_input_noticed.save(w);
+        self.ignored_derivative_noticed.save(w);
     }
     fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
         for law in &mut self.laws {
@@ -322,6 +414,9 @@ impl Persist for Controller {
         self.thrust_limited_samples.load(r)?;
         self.mixer_limited_samples.load(r)?;
         self.cascade.load(r)?;
+        self.trackers.load(r)?;
+        self.ignored_input_noticed.load(r)?;
+        self.ignored_derivative_noticed.load(r)?;
         Ok(())
     }
 }
@@ -335,7 +430,6 @@ mod tests {
     use crate::control::algorithms::{build_laws, Algorithm, AlgorithmParams};
     use crate::control::eso_rbf::{Adaptation, EsoRbfParams};
     use crate::control::law::AxisContext;
-    use crate::control::trajectory::Trajectory;
 
     /// The laws of `algorithm` with the given gains, for the contexts' sample period and model.
     fn laws_of(
@@ -474,6 +568,223 @@ mod tests {
         }
     }
 
+    /// A controller of `algorithm` with default gains and these parameters.
+    fn controller(algorithm: Algorithm, p: ControllerParams) -> Controller {
+        let laws = laws_of(algorithm, AlgorithmParams::default(), &axis_contexts(&p)).unwrap();
+        Controller::new(p, laws).unwrap()
+    }
+
+    fn out_bits(o: &ControllerOutput) -> Vec<u8> {
+        let mut w = StateWriter::new();
+        o.save(&mut w);
+        w.into_bytes()
+    }
+
+    /// A wobbling measurement, so every estimate is busy.
+    fn wobble(k: usize) -> Measurement {
+        let t = k as f64 * 1e-3;
+        Measurement {
+            x: 0.3 * (2.0 * t).sin(),
+            y: -0.2 * t,
+            z: 1.0 + 0.1 * t,
+            phi: 0.01,
+            theta: -0.02,
+            ..Default::default()
+        }
+    }
+
+    /// With a built-in trajectory the reference inputs change nothing, and the first non-zero
+    /// one is said once.
+    #[test]
+    fn built_in_trajectories_ignore_the_reference_inputs_and_say_so_once() {
+        let p = ControllerParams::default();
+        assert_eq!(p.trajectory, Trajectory::Case1);
+        let mut quiet = controller(Algorithm::EsoRbf, p);
+        let mut set = controller(Algorithm::EsoRbf, p);
+        let ext = ExternalReference {
+            vy_ref: -0.25,
+            z_ref: 2.0,
+            ..Default::default()
+        };
+        let mut notices = Vec::new();
+        for k in 0..2000 {
+            let t = k as f64 * 1e-3;
+            let a = out_bits(quiet.sample(t, &wobble(k), &ExternalReference::default()));
+            let b = out_bits(set.sample(t, &wobble(k), &ext));
+            assert_eq!(a, b, "sample {k}");
+            let about_inputs = |n: &String| n.contains("reference input");
+            assert!(!std::iter::from_fn(|| quiet.take_notice()).any(|n| about_inputs(&n)));
+            notices.extend(std::iter::from_fn(|| set.take_notice()).filter(about_inputs));
+        }
+        assert_eq!(notices.len(), 1, "{notices:?}");
+        assert!(
+            notices[0].starts_with(
+                "At t = 0 s the reference input z_ref = 2 is ignored: trajectory = case1"
+            ),
+            "{}",
+            notices[0]
+        );
+        // The flag is part of the state: a restored controller does not say it again.
+        let mut w = StateWriter::new();
+        set.save(&mut w);
+        let mut again = controller(Algorithm::EsoRbf, p);
+        again.load(&mut StateReader::new(&w.into_bytes())).unwrap();
+        again.sample(2.0, &wobble(2000), &ext);
+        assert!(!std::iter::from_fn(|| again.take_notice()).any(|n| n.contains("reference input")));
+    }
+
+    /// third_order reads positions only: velocity and acceleration inputs change nothing and
+    /// are said once; none uses them.
+    #[test]
+    fn third_order_ignores_the_derivative_inputs_and_none_uses_them() {
+        let external = |filter| ControllerParams {
+            trajectory: Trajectory::External,
+            reference_filter: filter,
+            ..Default::default()
+        };
+        let p = external(ReferenceFilter::ThirdOrder);
+        let positions = |k: usize| {
+            let t = k as f64 * 1e-3;
+            ExternalReference {
+                x_ref: 2.0 * (0.5 * t).cos(),
+                y_ref: 2.0 * (0.5 * t).sin(),
+                z_ref: 1.0,
+                ..Default::default()
+            }
+        };
+        let with_derivatives = |k: usize| {
+            let t = k as f64 * 1e-3;
+            ExternalReference {
+                vx_ref: -(0.5 * t).sin(),
+                vy_ref: (0.5 * t).cos(),
+                ax_ref: -0.5 * (0.5 * t).cos(),
+                ..positions(k)
+            }
+        };
+        let mut a = controller(Algorithm::Ladrc, p);
+        let mut b = controller(Algorithm::Ladrc, p);
+        let mut c = controller(Algorithm::Ladrc, external(ReferenceFilter::None));
+        let mut notices = Vec::new();
+        let mut differs = false;
+        for k in 0..3000 {
+            let t = k as f64 * 1e-3;
+            let oa = *a.sample(t, &wobble(k), &positions(k));
+            let ob = *b.sample(t, &wobble(k), &with_derivatives(k));
+            let oc = *c.sample(t, &wobble(k), &with_derivatives(k));
+            assert_eq!(out_bits(&oa), out_bits(&ob), "sample {k}");
+            differs |= out_bits(&oa) != out_bits(&oc);
+            assert!(a.take_notice().is_none() && c.take_notice().is_none());
+            notices.extend(std::iter::from_fn(|| b.take_notice()));
+            // The filtered reference starts at the input's position and stays close to it.
+            let r = positions(k);
+            assert!(
+                (oa.x_ref_used - r.x_ref).abs() < 0.02 && (oa.y_ref_used - r.y_ref).abs() < 0.1
+            );
+            assert_eq!(oa.z_ref_used, 1.0);
+            assert_eq!(oc.x_ref_used, r.x_ref);
+        }
+        assert!(
+            differs,
+            "reference_filter = none must use the velocity inputs"
+        );
+        assert_eq!(notices.len(), 1, "{notices:?}");
+        assert!(
+            notices[0].starts_with("At t = 0 s the reference input vy_ref = 1 is ignored: reference_filter = third_order"),
+            "{}",
+            notices[0]
+        );
+    }
+
+    /// a_cmd is the allocation's force as an acceleration, gravity excluded: 0 at hover.
+    #[test]
+    fn a_cmd_is_the_allocated_force_over_the_mass_minus_gravity() {
+        let mut c = eso_rbf_controller(Trajectory::Hover, Adaptation::SemiImplicit);
+        let m = Measurement {
+            z: 1.0,
+            ..Default::default()
+        };
+        c.reset(&m, 0.0);
+        let o = *c.sample(0.0, &m, &ExternalReference::default());
+        assert!(o.a_cmd_x.abs() < 1e-12 && o.a_cmd_y.abs() < 1e-12 && o.a_cmd_z.abs() < 1e-12);
+        let p = *c.params();
+        let mut c = eso_rbf_controller(Trajectory::Case2, Adaptation::SemiImplicit);
+        for k in 0..3000 {
+            let o = *c.sample(k as f64 * 1e-3, &wobble(k), &ExternalReference::default());
+            let f = c.allocation().force;
+            assert_eq!(
+                [o.a_cmd_x, o.a_cmd_y, o.a_cmd_z],
+                [f[0] / p.mass, f[1] / p.mass, f[2] / p.mass - p.gravity]
+            );
+            // Its direction is the desired attitude's body z axis (before the command filters).
+            let a = c.allocation();
+            let b = super::super::allocation::body_z(a.phi_d, a.theta_d, 0.0);
+            let g = [o.a_cmd_x, o.a_cmd_y, o.a_cmd_z + p.gravity];
+            for i in 0..3 {
+                assert!((g[i] - a.u1 / p.mass * b[i]).abs() < 1e-9, "sample {k}");
+            }
+        }
+    }
+
+    /// A point-mass plant ẍ = a_cmd, fed back the command-filtered desired attitude, flies the
+    /// position-only circle (2 m, 0.5 rad/s) with the default reference filter: a_cmd's sign
+    /// and frame are the ones the laws assume. Measured: max error over 10–30 s 0.019 m
+    /// (eso_rbf) and 0.024 m (ladrc), as on the plant FMU.
+    #[test]
+    fn point_mass_plant_driven_by_a_cmd_tracks_a_circle() {
+        let p = ControllerParams {
+            trajectory: Trajectory::External,
+            ..Default::default()
+        };
+        for alg in [Algorithm::EsoRbf, Algorithm::Ladrc] {
+            let mut c = controller(alg, p);
+            let (mut pos, mut vel) = ([2.0, 0.0, 1.0], [0.0; 3]);
+            let mut meas = Measurement {
+                x: 2.0,
+                z: 1.0,
+                ..Default::default()
+            };
+            let h = 1e-3;
+            let mut worst = 0.0f64;
+            for k in 0..30_000 {
+                let t = k as f64 * h;
+                let r = [2.0 * (0.5 * t).cos(), 2.0 * (0.5 * t).sin(), 1.0];
+                if t >= 10.0 {
+                    let e = ((pos[0] - r[0]).powi(2)
+                        + (pos[1] - r[1]).powi(2)
+                        + (pos[2] - r[2]).powi(2))
+                    .sqrt();
+                    worst = worst.max(e);
+                }
+                let ext = ExternalReference {
+                    x_ref: r[0],
+                    y_ref: r[1],
+                    z_ref: r[2],
+                    ..Default::default()
+                };
+                let o = *c.sample(t, &meas, &ext);
+                let acc = [o.a_cmd_x, o.a_cmd_y, o.a_cmd_z];
+                for i in 0..3 {
+                    pos[i] += vel[i] * h + 0.5 * acc[i] * h * h;
+                    vel[i] += acc[i] * h;
+                }
+                meas = Measurement {
+                    x: pos[0],
+                    y: pos[1],
+                    z: pos[2],
+                    phi: o.phi_d,
+                    theta: o.theta_d,
+                    psi: o.psi_d,
+                    ..Default::default()
+                };
+            }
+            println!(
+                "point mass, {}: max error over 10-30 s {worst:.4} m",
+                alg.name()
+            );
+            assert!(worst < 0.05, "{}: {worst} m", alg.name());
+        }
+    }
+
     #[test]
     fn validation_messages() {
         let d = ControllerParams::default();
@@ -482,6 +793,13 @@ mod tests {
         assert!(e.contains("sample_period = 0"), "{e}");
         let e = ControllerParams { mass: -1.0, ..d }.validate().unwrap_err();
         assert!(e.contains("m = -1"), "{e}");
+        let e = ControllerParams {
+            reference_filter_bandwidth: 0.0,
+            ..d
+        }
+        .validate()
+        .unwrap_err();
+        assert!(e.contains("reference_filter_bandwidth = 0"), "{e}");
         let e = ControllerParams {
             cmd_filter_omega: f64::NAN,
             ..d

@@ -29,6 +29,7 @@ pub mod command_filter;
 pub mod controller;
 pub mod mixer;
 pub mod params;
+pub mod reference_filter;
 pub mod signals;
 pub mod trajectory;
 

@@ -7,6 +7,7 @@ use super::attitude::AttitudeParams;
 use super::cascade::{CascadeParams, InnerLoop};
 use super::law::{require, Axis, AxisContext};
 use super::mixer::RotorParams;
+use super::reference_filter::{check_bandwidth, ReferenceFilter};
 use super::trajectory::Trajectory;
 use fmi2::variables::{Kind, Variable, DIMENSIONLESS};
 
@@ -27,7 +28,15 @@ fmi2::block! {
         /// Damping ratio of the attitude command filters. Default 1.
         pub cmd_filter_zeta: f64 = 17 => Variable::real(P, 1.0, DIMENSIONLESS, "Damping ratio of the attitude command filters.").min(0.0).max(10.0),
         /// Reference source. Default case1.
-        pub trajectory: Trajectory = 1 => Variable::enumeration_of::<Trajectory>(P, 2, "The reference."),
+        pub trajectory: Trajectory = 1 => Variable::enumeration_of::<Trajectory>(P, 2, "The reference: a built-in trajectory of the paper (case1, case2, hover), or external (the inputs x_ref ... psi_ref, through reference_filter)."),
+        /// How the external reference inputs become the reference (trajectory = external
+        /// only; the built-in trajectories are analytic in position, velocity and acceleration
+        /// and never filtered). Default third_order: positions only, velocity and acceleration
+        /// derived ([`super::reference_filter`]).
+        pub reference_filter: ReferenceFilter = 40 => Variable::enumeration_of::<ReferenceFilter>(P, 2, "trajectory = external only (no effect on case1, case2, hover): third_order (default) takes the positions x_ref, y_ref, z_ref and derives velocity and acceleration with a type-3 tracking loop, ignoring vx_ref..az_ref; none uses x_ref..az_ref as given."),
+        /// Bandwidth ω of the reference filter, rad/s: all three poles at −ω. Default 10
+        /// (the measurements behind it are in [`super::reference_filter`]).
+        pub reference_filter_bandwidth: f64 = 180 => Variable::real(P, 10.0, "rad/s", "reference_filter = third_order: the tracking loop's three poles at -bandwidth. Constant-acceleration motion is followed without steady lag; otherwise the derived acceleration is off by about 3*jerk/bandwidth and the velocity by 3*jerk/bandwidth^2 (the 2 m circle at 0.5 rad/s: 0.075 m/s2 and 7.5 mm/s at 10 rad/s). A position step overshoots by 21 %, with peak velocity 0.80*bandwidth and acceleration 0.23*bandwidth^2 per metre of step.").min(0.0).max(10000.0),
         /// The attitude loop and rotor allocation. Default paper_pd (as before).
         pub inner_loop: InnerLoop = 10 => Variable::enumeration_of::<InnerLoop>(P, 1, "The attitude loop and rotor allocation: paper_pd (feedback-linearising PD, unlimited u2..u4) or cascaded (angle -> rate loop, prioritised mixer into the rotor envelope)."),
     }
@@ -51,6 +60,10 @@ impl ControllerParams {
             ("g", self.gravity),
             ("cmd_filter_omega", self.cmd_filter_omega),
             ("cmd_filter_zeta", self.cmd_filter_zeta),
+            (
+                "reference_filter_bandwidth",
+                self.reference_filter_bandwidth,
+            ),
         ] {
             require(v.is_finite(), n, v, "it must be a finite number.")?;
         }
@@ -84,6 +97,7 @@ impl ControllerParams {
             self.cmd_filter_zeta,
             "the command-filter damping must be positive.",
         )?;
+        check_bandwidth(self.reference_filter_bandwidth)?;
         self.allocation.validate()?;
         self.attitude.validate()?;
         self.rotor.validate()?;

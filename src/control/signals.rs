@@ -31,28 +31,54 @@ fmi2::block! {
 }
 
 fmi2::block! {
-    /// The reference inputs used with
-    /// [`Trajectory::External`](super::trajectory::Trajectory::External), world frame.
+    /// The reference inputs, world frame (z up), used only with
+    /// [`Trajectory::External`](super::trajectory::Trajectory::External). With
+    /// `reference_filter = third_order` (the default) only the positions and the yaw are read:
+    /// velocity and acceleration come from the [tracking loop](super::reference_filter); with
+    /// `reference_filter = none` every input is used as given (an unconnected one is 0).
     #[derive(Copy)]
     pub struct ExternalReference {
         /// Desired position, m.
-        pub x_ref: f64 = 62 => Variable::real(IN, 0.0, "m", "Reference position x (trajectory = external)."),
-        pub y_ref: f64 = 63 => Variable::real(IN, 0.0, "m", "Reference position y."),
-        pub z_ref: f64 = 64 => Variable::real(IN, 0.0, "m", "Reference position z."),
+        pub x_ref: f64 = 62 => Variable::real(IN, 0.0, "m", "Reference position x, world frame (z up); used with trajectory = external (ignored, and logged once, otherwise)."),
+        pub y_ref: f64 = 63 => Variable::real(IN, 0.0, "m", "Reference position y (as x_ref)."),
+        pub z_ref: f64 = 64 => Variable::real(IN, 0.0, "m", "Reference position z, up (as x_ref)."),
         /// Desired velocity, m/s.
-        pub vx_ref: f64 = 65 => Variable::real(IN, 0.0, "m/s", "Reference velocity x."),
-        pub vy_ref: f64 = 66 => Variable::real(IN, 0.0, "m/s", "Reference velocity y."),
-        pub vz_ref: f64 = 67 => Variable::real(IN, 0.0, "m/s", "Reference velocity z."),
+        pub vx_ref: f64 = 65 => Variable::real(IN, 0.0, "m/s", "Reference velocity x: used with trajectory = external and reference_filter = none; ignored (and logged once) with third_order, which derives it from x_ref."),
+        pub vy_ref: f64 = 66 => Variable::real(IN, 0.0, "m/s", "Reference velocity y (as vx_ref)."),
+        pub vz_ref: f64 = 67 => Variable::real(IN, 0.0, "m/s", "Reference velocity z (as vx_ref)."),
         /// Desired acceleration (feed-forward), m/s².
-        pub ax_ref: f64 = 68 => Variable::real(IN, 0.0, "m/s2", "Reference acceleration x (feed-forward)."),
-        pub ay_ref: f64 = 69 => Variable::real(IN, 0.0, "m/s2", "Reference acceleration y."),
-        pub az_ref: f64 = 70 => Variable::real(IN, 0.0, "m/s2", "Reference acceleration z."),
+        pub ax_ref: f64 = 68 => Variable::real(IN, 0.0, "m/s2", "Reference acceleration x (feed-forward): used with trajectory = external and reference_filter = none; ignored (and logged once) with third_order, which derives it from x_ref."),
+        pub ay_ref: f64 = 69 => Variable::real(IN, 0.0, "m/s2", "Reference acceleration y (as ax_ref)."),
+        pub az_ref: f64 = 70 => Variable::real(IN, 0.0, "m/s2", "Reference acceleration z (as ax_ref)."),
         /// Desired yaw, rad.
-        pub psi_ref: f64 = 71 => Variable::real(IN, 0.0, "rad", "Reference yaw angle."),
+        pub psi_ref: f64 = 71 => Variable::real(IN, 0.0, "rad", "Reference yaw angle; used with trajectory = external (never filtered: the attitude command filter smooths it)."),
     }
 }
 
 impl ExternalReference {
+    /// The names of the inputs, in [`ExternalReference::values`] order.
+    pub const NAMES: [&'static str; 10] = [
+        "x_ref", "y_ref", "z_ref", "vx_ref", "vy_ref", "vz_ref", "ax_ref", "ay_ref", "az_ref",
+        "psi_ref",
+    ];
+
+    /// Every input, in [`ExternalReference::NAMES`] order.
+    pub fn values(&self) -> [f64; 10] {
+        [
+            self.x_ref,
+            self.y_ref,
+            self.z_ref,
+            self.vx_ref,
+            self.vy_ref,
+            self.vz_ref,
+            self.ax_ref,
+            self.ay_ref,
+            self.az_ref,
+            self.psi_ref,
+        ]
+    }
+
+    /// The inputs as given, as a reference point.
     pub fn point(&self) -> ReferencePoint {
         let ax = |pos, vel, acc| AxisReference { pos, vel, acc };
         ReferencePoint {
@@ -112,6 +138,13 @@ fmi2::block! {
         /// Norm of the adaptive switching gains ρ̂ of the three axes together, m/s² (adfoc; 0
         /// for the other laws).
         pub switching_gain_norm: f64 = 184 => Variable::real(OUT, 0.0, "m/s2", "Norm of the adaptive switching gains rho-hat of the three axes together (adfoc; 0 for the other laws)."),
+        /// The commanded acceleration of the position law, m/s², world frame (z up), gravity
+        /// excluded: `u1·b3(φ_d, θ_d, ψ_d)/m − g·e_z` with the allocation's thrust and
+        /// unfiltered desired angles, i.e. after the tilt and thrust limits (0 at hover). A
+        /// point-mass plant `ẍ = a_cmd (+ its disturbances)` flies it.
+        pub a_cmd_x: f64 = 181 => Variable::real(OUT, 0.0, "m/s2", "Commanded acceleration x of the position law, world frame: u1*b3(phi_d, theta_d, psi_d)/m - g*e_z with the allocation's thrust and unfiltered desired angles (after the tilt and thrust limits), gravity excluded (0 at hover); drives a point-mass plant x'' = a_cmd."),
+        pub a_cmd_y: f64 = 182 => Variable::real(OUT, 0.0, "m/s2", "Commanded acceleration y (as a_cmd_x)."),
+        pub a_cmd_z: f64 = 183 => Variable::real(OUT, 0.0, "m/s2", "Commanded acceleration z, up, gravity excluded (as a_cmd_x: 0 at hover)."),
     }
 }
 

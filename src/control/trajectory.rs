@@ -3,7 +3,7 @@
 //!
 //! | index | name     | reference                                                            |
 //! |-------|----------|----------------------------------------------------------------------|
-//! | 1     | external | taken from the controller's reference inputs                         |
+//! | 1     | external | the controller's reference inputs, through `reference_filter`        |
 //! | 2     | case1    | eq. (35): `x_d = 5 sin(t/3)`, `y_d = −5 sin(t/3) cos(t/3)`, `z_d = 0.7 t` |
 //! | 3     | case2    | helix: `x_d = 5 sin(t/3)`, `y_d = 5 cos(t/3)`, `z_d = 0.8 t`          |
 //! | 4     | hover    | `[0, 0, 1]` m, the flight experiment                                 |
@@ -34,8 +34,9 @@ fmi2::enumeration! {
     /// Which reference the controller follows (an FMI enumeration, 1-based).
     #[derive(Default)]
     Trajectory, "trajectory", "Trajectory", "The reference the controller follows." {
-        /// The reference inputs of the controller (position, velocity, acceleration, yaw).
-        External = 1, "external", "The reference inputs x_ref ... psi_ref.";
+        /// The reference inputs of the controller, through the
+        /// [reference filter](super::reference_filter) (default: positions only).
+        External = 1, "external", "The reference inputs x_ref ... psi_ref, through reference_filter (default third_order: positions only, velocity and acceleration derived).";
         /// Eq. (35), the paper's Case 1 "spiral" (a figure-eight climbing at 0.7 m/s).
         #[default]
         Case1 = 2, "case1", "Paper Case 1, eq. (35): x = 5 sin(t/3), y = -5 sin(t/3) cos(t/3), z = 0.7 t.";

@@ -695,6 +695,38 @@ mod tests {
         );
     }
 
+    /// The tracking loops are part of the saved state: a restored controller continues bit
+    /// for bit.
+    #[test]
+    fn the_reference_filter_state_round_trips() {
+        let p = ControllerParams {
+            trajectory: Trajectory::External,
+            ..Default::default()
+        };
+        let ext = |k: usize| ExternalReference {
+            x_ref: (0.5 * k as f64 * 1e-3).sin(),
+            z_ref: 1.0 + 1e-4 * k as f64,
+            ..Default::default()
+        };
+        let mut a = controller(Algorithm::EsoRbf, p);
+        for k in 0..500 {
+            a.sample(k as f64 * 1e-3, &wobble(k), &ext(k));
+        }
+        let mut w = StateWriter::new();
+        a.save(&mut w);
+        let mut b = controller(Algorithm::EsoRbf, p);
+        b.load(&mut StateReader::new(&w.into_bytes())).unwrap();
+        let mut moved = false;
+        for k in 500..1000 {
+            let t = k as f64 * 1e-3;
+            let oa = *a.sample(t, &wobble(k), &ext(k));
+            let ob = *b.sample(t, &wobble(k), &ext(k));
+            assert_eq!(out_bits(&oa), out_bits(&ob), "sample {k}");
+            moved |= oa.x_ref_used != ext(k).x_ref;
+        }
+        assert!(moved, "the reference went through the filter");
+    }
+
     /// a_cmd is the allocation's force as an acceleration, gravity excluded: 0 at hover.
     #[test]
     fn a_cmd_is_the_allocated_force_over_the_mass_minus_gravity() {

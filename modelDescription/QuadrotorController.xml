@@ -4,8 +4,11 @@
   modelName="QuadrotorController"
   guid="{fedbb484-d5b7-8f65-fefd-57bd944eb1a6}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
-  generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
+  author="The quadrotor-fmu authors"
   version="0.1.0"
+  copyright="Copyright (c) 2026 The quadrotor-fmu authors"
+  license="MIT OR Apache-2.0 (either licence at your option; the texts are in documentation/licenses/)"
+  generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   variableNamingConvention="flat"
   numberOfEventIndicators="0">
   <CoSimulation

@@ -4,8 +4,11 @@
   modelName="QuadrotorPlant"
   guid="{02c89064-6156-388f-1a4c-029db9ab55a0}"
   description="Quadrotor dynamics of eq. (1) of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos;, with the paper&apos;s wind and payload disturbances, a cable-suspended payload, Dryden wind with drag, rotor lag and saturation, and sensor noise."
-  generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
+  author="The quadrotor-fmu authors"
   version="0.1.0"
+  copyright="Copyright (c) 2026 The quadrotor-fmu authors"
+  license="MIT OR Apache-2.0 (either licence at your option; the texts are in documentation/licenses/)"
+  generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
   variableNamingConvention="flat"
   numberOfEventIndicators="0">
   <CoSimulation

@@ -22,7 +22,14 @@ CRATES = (
     os.path.join("scripts", "fmutool"),
 )
 SOURCE_TREES = ("src", *(os.path.join(c, "src") for c in CRATES))
-SOURCE_FILES = ("Cargo.toml", "Cargo.lock", *(os.path.join(c, "Cargo.toml") for c in CRATES))
+# The documentation and the licence texts are packaged into every FMU (scripts/fmutool).
+PACKAGED_FILES = (
+    *(os.path.join("docs", f"{name}.md") for name in ("controller", "plant", "paper", "errata")),
+    "LICENSE-MIT",
+    "LICENSE-APACHE",
+    os.path.join("scripts", "fmutool", "licenses", "llvm-libunwind-LICENSE.TXT"),
+)
+SOURCE_FILES = ("Cargo.toml", "Cargo.lock", *(os.path.join(c, "Cargo.toml") for c in CRATES), *PACKAGED_FILES)
 
 
 class BuildError(RuntimeError):

@@ -2,11 +2,14 @@
 //! none of it is in the FMUs' shared libraries.
 //!
 //! - [`xml`]: `modelDescription.xml` from a model's declarations.
-//! - [`docs`]: `documentation/index.html`, the variable table as HTML.
+//! - [`docs`]: `documentation/index.html`: the model's equations and conventions, the variable
+//!   table, the paper's equations and the decisions on its misprints (from `docs/*.md`).
+//! - [`licenses`]: `documentation/licenses/`, the licence texts and the third-party components.
 //! - [`package`]: the deterministic `.fmu` archive.
 //! - [`vrs`]: the released value references, a list that may only grow.
 
 pub mod docs;
+pub mod licenses;
 pub mod package;
 pub mod vrs;
 pub mod xml;

@@ -1,5 +1,5 @@
-//! Writes a `.fmu` archive: `modelDescription.xml`, `binaries/linux64/<id>.so` and
-//! `documentation/index.html`. Archives are deterministic — entries in sorted order, every
+//! Writes a `.fmu` archive: `modelDescription.xml`, `binaries/linux64/<id>.so`,
+//! `documentation/index.html` and `documentation/licenses/` (FMI 2.0.4, section 2.3). Archives are deterministic — entries in sorted order, every
 //! timestamp 1980-01-01 00:00:00, fixed permissions — so two builds give byte-identical files.
 
 use crate::docs::index_html;
@@ -35,6 +35,9 @@ pub fn write_fmu(info: &ModelInfo, shared_library: &Path, out: &Path) -> Result<
             0o644,
         ),
     ];
+    for (name, data) in crate::licenses::files(info.model_identifier) {
+        entries.push((name, data, 0o644));
+    }
     entries.sort_by(|a, b| a.0.cmp(&b.0));
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir)
@@ -89,6 +92,10 @@ mod tests {
             [
                 "binaries/linux64/QuadrotorController.so",
                 "documentation/index.html",
+                "documentation/licenses/LICENSE-APACHE",
+                "documentation/licenses/LICENSE-MIT",
+                "documentation/licenses/LLVM-LICENSE.TXT",
+                "documentation/licenses/license.txt",
                 "modelDescription.xml"
             ]
         );

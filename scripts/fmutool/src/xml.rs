@@ -18,6 +18,18 @@ pub const GENERATION_TOOL: &str = concat!(
     " (Rust FMI 2.0 co-simulation layer)"
 );
 
+/// `author` attribute of both models.
+pub const AUTHOR: &str = "The quadrotor-fmu authors";
+/// `copyright` attribute of both models.
+pub const COPYRIGHT: &str = "Copyright (c) 2026 The quadrotor-fmu authors";
+/// The licence as an SPDX expression: the workspace's `license` (Cargo.toml).
+pub const LICENSE_SPDX: &str = env!("CARGO_PKG_LICENSE");
+/// `license` attribute of both models: the SPDX expression and where the texts are.
+pub const LICENSE: &str = concat!(
+    env!("CARGO_PKG_LICENSE"),
+    " (either licence at your option; the texts are in documentation/licenses/)"
+);
+
 /// Escapes text for an XML attribute value.
 pub fn escape(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
@@ -148,12 +160,15 @@ fn render(info: &ModelInfo, guid: &str) -> String {
     o.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     let _ = write!(
         o,
-        "<fmiModelDescription\n  fmiVersion=\"2.0\"\n  modelName=\"{}\"\n  guid=\"{}\"\n  description=\"{}\"\n  generationTool=\"{}\"\n  version=\"{}\"\n  variableNamingConvention=\"flat\"\n  numberOfEventIndicators=\"0\">\n",
+        "<fmiModelDescription\n  fmiVersion=\"2.0\"\n  modelName=\"{}\"\n  guid=\"{}\"\n  description=\"{}\"\n  author=\"{}\"\n  version=\"{}\"\n  copyright=\"{}\"\n  license=\"{}\"\n  generationTool=\"{}\"\n  variableNamingConvention=\"flat\"\n  numberOfEventIndicators=\"0\">\n",
         escape(info.model_name),
         guid,
         escape(info.description),
+        escape(AUTHOR),
+        escape(info.version),
+        escape(COPYRIGHT),
+        escape(LICENSE),
         escape(GENERATION_TOOL),
-        escape(info.version)
     );
     let _ = writeln!(
         o,

@@ -24,6 +24,10 @@ def test_archive_layout(which, request) -> None:
     assert set(names) == {
         f"binaries/linux64/{ident}.so",
         "documentation/index.html",
+        "documentation/licenses/license.txt",
+        "documentation/licenses/LICENSE-APACHE",
+        "documentation/licenses/LICENSE-MIT",
+        "documentation/licenses/LLVM-LICENSE.TXT",
         "modelDescription.xml",
     }
 

@@ -89,15 +89,29 @@ pub fn info() -> &'static ModelInfo {
 }
 
 /// The Real outputs, in the order of the variable table.
-fn real_outputs() -> &'static [&'static Variable] {
-    static OUTPUTS: OnceLock<Vec<&'static Variable>> = OnceLock::new();
-    OUTPUTS.get_or_init(|| {
-        info()
-            .variables
-            .iter()
-            .filter(|v| v.kind.is_output() && v.base_type() == fmi2::variables::BaseType::Real)
-            .collect()
-    })
+fn real_outputs() -> impl Iterator<Item = &'static Variable> {
+    /// Their indices in the variable table, stored inline (no heap memory that would outlive
+    /// the library after `dlclose`).
+    struct Indices {
+        at: [usize; fmi2::model::MAX_VARIABLES],
+        len: usize,
+    }
+    static OUTPUTS: OnceLock<Indices> = OnceLock::new();
+    let vars = info().variables;
+    let o = OUTPUTS.get_or_init(|| {
+        let mut o = Indices {
+            at: [0; fmi2::model::MAX_VARIABLES],
+            len: 0,
+        };
+        for (i, v) in vars.iter().enumerate() {
+            if v.kind.is_output() && v.base_type() == fmi2::variables::BaseType::Real {
+                o.at[o.len] = i;
+                o.len += 1;
+            }
+        }
+        o
+    });
+    o.at[..o.len].iter().map(move |&i| &vars[i])
 }
 
 /// The controller FMU's model: the controller once initialized, and its sample grid.
@@ -241,10 +255,7 @@ impl Model for ControllerModel {
         // Every other output too: a state restored from arbitrary bytes (fmi2DeSerializeFMUstate
         // checks the envelope and the layout, not the numbers) can hold weights or estimates
         // that overflow. The values stay readable in state error, for diagnosis.
-        if let Some(var) = real_outputs()
-            .iter()
-            .find(|v| !values.real[v.vr as usize].is_finite())
-        {
+        if let Some(var) = real_outputs().find(|v| !values.real[v.vr as usize].is_finite()) {
             return Err(format!(
                 "At t = {t} s the controller produced a non-finite output {} = {}.",
                 var.name, values.real[var.vr as usize]
@@ -319,5 +330,30 @@ mod tests {
             }
         }
         assert!(refused > 30, "only {refused} refusals checked");
+    }
+
+    /// The outputs checked for finiteness after each step are every Real output, in table
+    /// order, each once.
+    #[test]
+    fn real_outputs_are_every_real_output_once() {
+        let names: Vec<&str> = real_outputs().map(|v| v.name).collect();
+        let want: Vec<&str> = info()
+            .variables
+            .iter()
+            .filter(|v| v.kind.is_output() && matches!(v.ty, fmi2::variables::Type::Real { .. }))
+            .map(|v| v.name)
+            .collect();
+        assert_eq!(names, want);
+        for n in [
+            "u1",
+            "u4",
+            "weight_norm",
+            "switching_gain_norm",
+            "a_cmd_z",
+            "x_d",
+        ] {
+            assert!(names.contains(&n), "{n} missing from {names:?}");
+        }
+        assert_eq!(names, real_outputs().map(|v| v.name).collect::<Vec<_>>());
     }
 }

@@ -349,7 +349,7 @@ pub unsafe fn instantiate<M: Model>(
         }
         let expected = crate::model::guid_of(info);
         let given = c_str(guid).map(|s| s.into_owned());
-        if given.as_deref() != Some(expected) {
+        if given.as_deref() != Some(expected.as_str()) {
             return fail(format!(
                 "fmi2Instantiate: fmuGUID = {} but this binary of {} has GUID {expected}; the modelDescription.xml does not belong to this binary.",
                 given.as_deref().unwrap_or("NULL"),

@@ -189,19 +189,106 @@ pub trait Model: Persist + Clone + Send + 'static {
     ) -> Result<(), String>;
 }
 
+/// The length of a GUID in the `{8-4-4-4-12}` form, braces included.
+pub const GUID_LEN: usize = 38;
+
+/// A model's GUID ([`guid`]) held by value, in fixed inline storage: nothing of it lives on
+/// the heap, so a cache of it in a `static` leaves nothing behind when a shared library is
+/// unloaded (`dlclose`, as importers and valgrind's memcheck do).
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub struct Guid([u8; GUID_LEN]);
+
+impl Guid {
+    /// The GUID of `info`: see [`guid`]. Hashes the declaration as it is formatted, without
+    /// building the text.
+    pub fn of(info: &ModelInfo) -> Guid {
+        /// Two 64-bit FNV-1a hashes of the same text with different offset bases.
+        struct Fnv2([u64; 2]);
+        impl std::fmt::Write for Fnv2 {
+            fn write_str(&mut self, s: &str) -> std::fmt::Result {
+                for b in s.bytes() {
+                    for h in &mut self.0 {
+                        *h = (*h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+                    }
+                }
+                Ok(())
+            }
+        }
+        let mut h = Fnv2([0xcbf2_9ce4_8422_2325, 0x6c62_272e_07bb_0142]);
+        // Fnv2 never fails, so neither does the formatting.
+        let _ =
+            std::fmt::Write::write_fmt(&mut h, format_args!("fmi2 model interface v1\n{info:?}"));
+        let [a, b] = h.0;
+        // `{:08x}-{:04x}-{:04x}-{:04x}-{:012x}` in braces: every field is masked to its width,
+        // so each has exactly that many digits.
+        let mut g = *b"{00000000-0000-0000-0000-000000000000}";
+        for (range, value) in [
+            (1..9, a >> 32),
+            (10..14, (a >> 16) & 0xffff),
+            (15..19, a & 0xffff),
+            (20..24, b >> 48),
+            (25..37, b & 0xffff_ffff_ffff),
+        ] {
+            for (k, digit) in g[range].iter_mut().rev().enumerate() {
+                *digit = b"0123456789abcdef"[((value >> (4 * k)) & 0xf) as usize];
+            }
+        }
+        Guid(g)
+    }
+
+    /// The GUID as text, `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`.
+    pub fn as_str(&self) -> &str {
+        // Only ASCII hex digits, dashes and braces are ever stored.
+        std::str::from_utf8(&self.0).unwrap_or("")
+    }
+}
+
+impl std::fmt::Display for Guid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::fmt::Debug for Guid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Guid({})", self.as_str())
+    }
+}
+
+/// How many models' GUIDs [`guid_of`] keeps (a shared library holds one model; a test process
+/// a few). Beyond that it computes them each time.
+const GUID_CACHE_LEN: usize = 8;
+
+/// The GUIDs computed so far, keyed by the address of the model's `'static` info; inline.
+struct GuidCache {
+    keys: [usize; GUID_CACHE_LEN],
+    guids: [Guid; GUID_CACHE_LEN],
+    len: usize,
+}
+
 /// [`guid`] of a model's `'static` info, computed once per process and model. The hash formats
 /// the whole declaration (over 20 kB of text, about 0.4 ms), which otherwise dominated
 /// `fmi2Instantiate` and every `fmi2SerializeFMUstate`, `fmi2SerializedFMUstateSize` and
-/// `fmi2DeSerializeFMUstate` (each checks the state's model tag).
-pub fn guid_of(info: &'static ModelInfo) -> &'static str {
-    static CACHE: Mutex<Vec<(usize, &'static str)>> = Mutex::new(Vec::new());
+/// `fmi2DeSerializeFMUstate` (each checks the state's model tag). The cache is a fixed-size
+/// `static` with no heap memory, so unloading the library leaks nothing.
+pub fn guid_of(info: &'static ModelInfo) -> Guid {
+    static CACHE: Mutex<GuidCache> = Mutex::new(GuidCache {
+        keys: [0; GUID_CACHE_LEN],
+        guids: [Guid([0; GUID_LEN]); GUID_CACHE_LEN],
+        len: 0,
+    });
     let key = info as *const ModelInfo as usize;
     let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some((_, g)) = cache.iter().find(|(k, _)| *k == key) {
-        return g;
+    let len = cache.len;
+    if let Some(i) = cache.keys[..len].iter().position(|&k| k == key) {
+        return cache.guids[i];
     }
-    let g: &'static str = Box::leak(guid(info).into_boxed_str());
-    cache.push((key, g));
+    let g = Guid::of(info);
+    if len < GUID_CACHE_LEN {
+        cache.keys[len] = key;
+        cache.guids[len] = g;
+        cache.len = len + 1;
+    }
     g
 }
 
@@ -212,19 +299,69 @@ pub fn guid_of(info: &'static ModelInfo) -> &'static str {
 /// `fmi2Instantiate`. Computed from the declarations, not from the XML, so the XML writer can
 /// live in the packager and not in the runtime library.
 pub fn guid(info: &ModelInfo) -> String {
-    let body = format!("fmi2 model interface v1\n{info:?}");
-    let fnv = |basis: u64| {
-        body.bytes().fold(basis, |h, b| {
-            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
-        })
-    };
-    let (a, b) = (fnv(0xcbf2_9ce4_8422_2325), fnv(0x6c62_272e_07bb_0142));
-    format!(
-        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
-        a >> 32,
-        (a >> 16) & 0xffff,
-        a & 0xffff,
-        b >> 48,
-        b & 0xffff_ffff_ffff
-    )
+    Guid::of(info).as_str().to_owned()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variables::Kind;
+
+    /// The GUID as it was first defined: the declaration formatted into a String, hashed, and
+    /// the hashes formatted. [`Guid::of`] must give exactly this.
+    fn guid_by_definition(info: &ModelInfo) -> String {
+        let body = format!("fmi2 model interface v1\n{info:?}");
+        let fnv = |basis: u64| {
+            body.bytes().fold(basis, |h, b| {
+                (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+            })
+        };
+        let (a, b) = (fnv(0xcbf2_9ce4_8422_2325), fnv(0x6c62_272e_07bb_0142));
+        format!(
+            "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+            a >> 32,
+            (a >> 16) & 0xffff,
+            a & 0xffff,
+            b >> 48,
+            b & 0xffff_ffff_ffff
+        )
+    }
+
+    static VARS: [Variable; 2] = [
+        Variable::real(Kind::Output, 0.0, "m", "A position."),
+        Variable::real(Kind::Output, 1.5, "1", "A ratio."),
+    ];
+
+    fn info_named(model_name: &'static str, stop_time: f64) -> ModelInfo {
+        ModelInfo {
+            model_name,
+            model_identifier: model_name,
+            description: "A test model.",
+            version: "1",
+            variables: &VARS,
+            enum_types: &[],
+            default_experiment: DefaultExperiment {
+                start_time: 0.0,
+                stop_time,
+                step_size: 1e-3,
+            },
+            documentation: "",
+        }
+    }
+
+    #[test]
+    fn guid_is_the_defined_hash_and_the_cache_keeps_it() {
+        let mut seen = std::collections::BTreeSet::new();
+        // More models than the cache holds: the ones beyond it are computed each time.
+        for k in 0..2 * GUID_CACHE_LEN {
+            let info: &'static ModelInfo = Box::leak(Box::new(info_named("m", 10.0 + k as f64)));
+            let want = guid_by_definition(info);
+            assert_eq!(Guid::of(info).as_str(), want);
+            assert_eq!(guid(info), want);
+            assert_eq!(guid_of(info).as_str(), want);
+            assert_eq!(guid_of(info).as_str(), want, "second lookup");
+            assert_eq!(want.len(), GUID_LEN);
+            assert!(seen.insert(want), "distinct declarations, distinct GUIDs");
+        }
+    }
 }

@@ -52,7 +52,7 @@ pub fn fnv1a(data: &[u8]) -> u64 {
 }
 
 fn model_tag<M: Model>() -> u64 {
-    fnv1a(crate::model::guid_of(M::info()).as_bytes())
+    fnv1a(crate::model::guid_of(M::info()).as_str().as_bytes())
 }
 
 pub fn serialize<M: Model>(s: &Snapshot<M>) -> Vec<u8> {

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{2da013c2-4166-f35b-123c-ab2b7e8f50a2}"
+  guid="{55816322-89dc-5af9-7f5a-f79c86fdab2e}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   author="The quadrotor-fmu authors"
   version="0.1.0"
@@ -626,7 +626,7 @@
       <Enumeration declaredType="Trajectory" start="2"/>
     </ScalarVariable>
     <!-- index 124 -->
-    <ScalarVariable name="adaptation" valueReference="2" description="eso_rbf: discretisation of the weight update (22); semi_implicit by default (see the documentation for the measured figures)." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="adaptation" valueReference="2" description="eso_rbf: discretisation of the weight update (22); semi_implicit by default; erratum 10 gives the reason and the measured figures." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Adaptation" start="2"/>
     </ScalarVariable>
     <!-- index 125 -->

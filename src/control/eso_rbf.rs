@@ -152,7 +152,7 @@ fmi2::block! {
         /// Cap on ‖Ŵ‖, 1/kg. Default 100.
         pub weight_norm_max: f64 = 26 => Variable::real(P, 100.0, "1/kg", "eso_rbf: cap on the norm of the network weights.").min(0.0),
         /// Discretisation of the weight update. Default semi-implicit.
-        pub adaptation: Adaptation = 2 => Variable::enumeration_of::<Adaptation>(P, 2, "eso_rbf: discretisation of the weight update (22); semi_implicit by default (see the documentation for the measured figures)."),
+        pub adaptation: Adaptation = 2 => Variable::enumeration_of::<Adaptation>(P, 2, "eso_rbf: discretisation of the weight update (22); semi_implicit by default; erratum 10 gives the reason and the measured figures."),
         /// The weight update: eq. (22) or a robust version ([`super::adaptive_law`]). Default
         /// `paper`.
         pub adaptive_law: AdaptiveLaw = 20 => Variable::enumeration_of::<AdaptiveLaw>(P, 1, "eso_rbf: weight update: paper (eq. 22), e_modification (Narendra & Annaswamy 1987) or normalized (Ioannou & Sun 1996, ch. 8)."),

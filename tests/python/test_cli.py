@@ -260,7 +260,10 @@ def test_overrides_coupling_and_onset_are_in_every_header_and_report(tmp_path, c
     args = ["run", "case1", "--algorithms", "eso_rbf", "--duration", "20.1", "--out", str(tmp_path / "o2")]
     assert cli.main([*args, "--no-figures", "--quiet"]) == 0
     cap = capsys.readouterr()
-    assert "onset 20 s, engine master, coupling gauss-seidel, overrides (--set): none" in cap.out.splitlines()[1]
+    assert (
+        "onset 20 s, engine master, coupling gauss-seidel, parameter set (--params): none, overrides (--set): none"
+        in cap.out.splitlines()[1]
+    )
     assert "moved" not in (tmp_path / "o2" / "report.md").read_text().split("## Results")[0]
 
 

@@ -496,7 +496,7 @@ def test_what_fmpy_simulate_ssp_applies(early_onset_ssp) -> None:
     # the binding (resources/case1.ssv: paper payload and white-noise wind) is not applied: no
     # disturbance ever acts, and the parameter connectors read 0.0 (fmpy neither sets nor reads them)
     rows = simulate_ssp(path, stop_time=0.05, step_size=1e-3)
-    for v in ("plant.d_x", "plant.d_y", "plant.d_z", "plant.wind_x", "plant.wind_y", "plant.wind_z"):
+    for v in ("plant.d_x", "plant.d_y", "plant.d_z", "plant.wind_acc_x", "plant.wind_acc_y", "plant.wind_acc_z"):
         assert np.all(rows[v] == 0.0), v
     for v in ("controller.kp", "controller.gamma", "plant.wind_amplitude", "plant.disturbance_onset"):
         assert np.all(rows[v] == 0.0), v
@@ -509,7 +509,7 @@ def test_what_fmpy_simulate_ssp_applies(early_onset_ssp) -> None:
     # converted by quadsim.ssp.fmpy_parameter_set it flies the bound scenario
     rows = simulate_ssp(path, stop_time=0.05, step_size=1e-3, parameter_set=ssp.fmpy_parameter_set(path, "case2"))
     after = rows["time"] >= 0.011
-    assert np.all(rows["plant.d_x"][after] != 0.0) and np.any(rows["plant.wind_x"][after] != 0.0)
+    assert np.all(rows["plant.d_x"][after] != 0.0) and np.any(rows["plant.wind_acc_x"][after] != 0.0)
     # (fmpy labels each row with its step's start: the row of 0.009 s holds the outputs at 0.010 s)
     assert np.all(rows["plant.d_x"][rows["time"] < 0.0085] == 0.0)
 

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{55816322-89dc-5af9-7f5a-f79c86fdab2e}"
+  guid="{2da895bc-a32f-5f8c-dfeb-3983358652d5}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   author="The quadrotor-fmu authors"
   version="0.1.0"
@@ -134,8 +134,8 @@
   <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.001"/>
   <ModelVariables>
     <!-- index 1 -->
-    <ScalarVariable name="sample_period" valueReference="0" description="Controller sample period (at least 1e-5 s: each communication step costs one sample per period)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="1e-5" max="1.0" start="0.001"/>
+    <ScalarVariable name="sample_period" valueReference="0" description="Controller sample period, 1e-5 to 0.1 s (at least 1e-5 s: each communication step costs one sample per period)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="1e-5" max="0.1" start="0.001"/>
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="m" valueReference="1" description="Nominal mass (Table 1): the nominal gain 1/m of every law and the hover trim." causality="parameter" variability="fixed" initial="exact">

@@ -22,11 +22,55 @@ pub fn time_of(origin: f64, period: f64, k: i64) -> f64 {
     origin + (k as f64) * period
 }
 
+/// 2⁵²: from here on every f64 is an integer.
+const TWO_POW_52: f64 = 4_503_599_627_370_496.0;
+
+/// `x.round()` (half away from zero), the same bits for every `x`, without the call to the
+/// software `round` that baseline x86-64 (no SSE4.1 `roundsd`) compiles it to: truncation by
+/// the integer conversion, then the exact fraction `x − trunc(x)` decides. Below 2⁵² the
+/// conversion and the fraction are exact; from there on `x` is integral (or not finite) and
+/// `x.round()` itself is used.
+#[inline]
+pub fn round(x: f64) -> f64 {
+    if x.abs() < TWO_POW_52 {
+        let t = (x as i64) as f64;
+        let f = x - t;
+        let n = if f >= 0.5 {
+            t + 1.0
+        } else if f <= -0.5 {
+            t - 1.0
+        } else {
+            t
+        };
+        // round(−0.3) is −0.0, and the truncation gives +0.0.
+        n.copysign(x)
+    } else {
+        x.round()
+    }
+}
+
+/// `x.floor()`, the same bits for every `x`, without the software `floor` call (as [`round`]).
+#[inline]
+pub fn floor(x: f64) -> f64 {
+    if x.abs() < TWO_POW_52 {
+        let t = (x as i64) as f64;
+        if t == x {
+            x // integral, ±0 included (floor(−0.0) is −0.0)
+        } else if x < 0.0 {
+            t - 1.0
+        } else {
+            t
+        }
+    } else {
+        x.floor()
+    }
+}
+
 /// `Some(k)` when `t` is within tolerance of grid point `k`.
 #[inline]
 pub fn snap(t: f64, origin: f64, period: f64) -> Option<i64> {
     let r = (t - origin) / period;
-    let n = r.round();
+    let n = round(r);
     let tol = (REL_TOL * r.abs().max(1.0)).min(MAX_TOL);
     if (r - n).abs() <= tol {
         Some(n as i64)
@@ -41,7 +85,7 @@ pub fn snap(t: f64, origin: f64, period: f64) -> Option<i64> {
 pub fn floor_index(t: f64, origin: f64, period: f64) -> i64 {
     match snap(t, origin, period) {
         Some(k) => k,
-        None => ((t - origin) / period).floor() as i64,
+        None => floor((t - origin) / period) as i64,
     }
 }
 
@@ -54,6 +98,61 @@ pub fn reached(t: f64, t0: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`round`] and [`floor`] against the standard library's, bit for bit: the halves and
+    /// their neighbours, signed zeros, the 2⁵² boundary, non-finite values and random values
+    /// of every magnitude.
+    #[test]
+    fn round_and_floor_are_the_standard_ones() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+            0.5000000000000001,
+            1.0 - f64::EPSILON / 2.0,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            1e-300,
+            TWO_POW_52,
+            TWO_POW_52 - 0.5,
+            TWO_POW_52 - 1.0,
+            TWO_POW_52 + 1.0,
+            2.0 * TWO_POW_52,
+            1e300,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        // The neighbours of a positive value (for negative ones, `-x` below).
+        let up = |x: f64| f64::from_bits(x.to_bits() + 1);
+        let down = |x: f64| f64::from_bits(x.to_bits() - 1);
+        for k in 1..2000 {
+            let (i, h) = (k as f64, k as f64 - 0.5);
+            xs.extend([h, up(h), down(h), i, up(i), down(i)]);
+        }
+        let mut s: u64 = 0x1234_5678_9abc_def1;
+        for _ in 0..200_000 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            let x = f64::from_bits(s);
+            // Every bit pattern, and values of moderate size where the fraction matters.
+            xs.extend([x, (s >> 11) as f64 * 2f64.powi(-((s % 60) as i32)) - 1e6]);
+        }
+        for x in xs {
+            for y in [x, -x] {
+                assert_eq!(round(y).to_bits(), y.round().to_bits(), "round({y:e})");
+                assert_eq!(floor(y).to_bits(), y.floor().to_bits(), "floor({y:e})");
+            }
+        }
+    }
 
     #[test]
     fn accumulated_times_snap_to_the_grid() {

@@ -104,7 +104,7 @@ impl PaperSignal {
     /// The signal at `t` (s), from the anchor floor(t/W)·W (computed when it changes).
     #[inline]
     pub fn at(&mut self, t: f64) -> [f64; 3] {
-        let k = (t * (1.0 / ANCHOR_WINDOW)).floor();
+        let k = grid::floor(t * (1.0 / ANCHOR_WINDOW));
         if k != self.k {
             self.k = k;
             self.t0 = k * ANCHOR_WINDOW;

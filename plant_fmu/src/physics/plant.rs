@@ -282,7 +282,7 @@ impl Plant {
         let snapped = grid::snap(target, origin, hs);
         let k_last = match snapped {
             Some(k) => k,
-            None => ((target - origin) / hs).floor() as i64,
+            None => grid::floor((target - origin) / hs) as i64,
         };
         // Up to the next grid point (a partial catch-up substep if we are off the grid),
         // then whole substeps.

@@ -17,7 +17,7 @@
 //! second derivatives (not body rates), the translational accelerations with eq. (1)'s thrust
 //! direction (the third column of R = Rz(ψ)Ry(θ)Rx(φ)), and — erratum 1 — gravity outside
 //! the 1/m: z̈ = cosθ cosφ·u1/m − g + d3. States of switched-off models have zero
-//! derivative, so they cost nothing but a few additions in the RK4 combination.
+//! derivative and keep their initial values: RK4 integrates only the switched-on blocks.
 
 use super::grid;
 use super::params::{PayloadModel, PlantParams, RotorModel, WindModel};
@@ -403,18 +403,40 @@ impl Model {
     }
 
     /// dy/dt for state `y`, with the substep context `c` and the time-dependent disturbance
-    /// `timed` = [`Model::timed`] at the stage time. (Inlined into the RK4 loop: the model
-    /// switches are then branch-predicted constants and the stage arrays stay in registers
-    /// and cache; that halves the cost of a substep.)
-    #[inline(always)]
+    /// `timed` = [`Model::timed`] at the stage time. The derivatives of the switched-off
+    /// models' states are zero.
+    #[inline]
     pub fn derivative(&self, c: &Ctx, timed: &[f64; 3], y: &State, dy: &mut State) -> Aux {
+        let on = Blocks {
+            pendulum: self.pendulum,
+            first_order: self.first_order,
+            drag: self.drag,
+        };
+        self.eval(on, true, c, timed, y, dy)
+    }
+
+    /// [`Model::derivative`] with the model switches `on` passed in, so that RK4 calls it
+    /// with constants ([`Model::rk4`]) and the switched-off models' code, branches and states
+    /// vanish from the compiled substep. `on` must be the model's own switches. With
+    /// `zero_off = false` the entries of `dy` of switched-off models' states are left as they
+    /// are (RK4's stage arrays start at zero and it integrates only the switched-on blocks).
+    #[inline(always)]
+    fn eval(
+        &self,
+        on: Blocks,
+        zero_off: bool,
+        c: &Ctx,
+        timed: &[f64; 3],
+        y: &State,
+        dy: &mut State,
+    ) -> Aux {
         // One sin/cos per Euler angle per RK4 stage (LLVM fuses each pair into sincos).
         let (sphi, cphi) = y[PHI].sin_cos();
         let (sth, cth) = y[THETA].sin_cos();
         let (spsi, cpsi) = y[PSI].sin_cos();
 
         // Efficiency 1 is exact in IEEE arithmetic (1·x = x), so the default changes no bit.
-        let f = if self.first_order {
+        let f = if on.first_order {
             [
                 c.eta[0] * y[F1],
                 c.eta[1] * y[F1 + 1],
@@ -424,7 +446,7 @@ impl Model {
         } else {
             [0.0; 4]
         };
-        let u = if self.first_order {
+        let u = if on.first_order {
             rotors::mix(&f, self.k_yaw)
         } else {
             c.u_req
@@ -446,14 +468,14 @@ impl Model {
             c.a_body[1] + timed[1],
             c.a_body[2] + timed[2],
         ];
-        if self.drag {
+        if on.drag {
             let f = wind::drag(&v, &c.wind, self.k_lin, self.c_q);
             for i in 0..3 {
                 d[i] += f[i] * self.inv_m;
             }
         }
         let mut tension = 0.0;
-        if self.pendulum {
+        if on.pendulum {
             let qp = [y[X], y[X + 1], y[X + 2]];
             let pp = [y[PX], y[PX + 1], y[PX + 2]];
             let pv = [y[PVX], y[PVX + 1], y[PVX + 2]];
@@ -472,7 +494,7 @@ impl Model {
                 c.f_payload[1] - f_q[1],
                 c.f_payload[2] - f_q[2],
             ];
-            if self.drag {
+            if on.drag {
                 let fd = wind::drag(&pv, &c.wind, 0.0, self.payload_cq);
                 for i in 0..3 {
                     f_p[i] += fd[i];
@@ -484,7 +506,7 @@ impl Model {
                 dy[PVX + i] = f_p[i] * self.inv_mp;
             }
             dy[PVX + 2] -= self.g;
-        } else {
+        } else if zero_off {
             dy[PX..PX + 6].fill(0.0);
         }
 
@@ -497,19 +519,51 @@ impl Model {
         dy[VX + 1] = (cphi * sth * spsi - cpsi * sphi) * tm + d[1];
         dy[VX + 2] = cth * cphi * tm - self.g + d[2];
 
-        if self.first_order {
+        if on.first_order {
             for i in 0..4 {
                 dy[F1 + i] = (c.f_cmd[i] - y[F1 + i]) * self.inv_tau;
             }
-        } else {
+        } else if zero_off {
             dy[F1..F1 + 4].fill(0.0);
         }
         Aux { d, tension, u, f }
     }
 
     /// One classical RK4 substep of `y` from `ta` to `tb` (s) with context `c`.
+    ///
+    /// Compiled once per combination of the switches that change the state derivative's
+    /// structure (pendulum, first-order rotors, drag), so each substep runs straight-line code
+    /// for its own models. Only the switched-on blocks are integrated (the quadrotor's 12
+    /// states always, the payload's 6 with the pendulum, the rotors' 4 with first-order
+    /// rotors): the others have zero derivative, and RK4 would add exactly 0 to them.
     #[inline]
     pub fn rk4(&self, c: &Ctx, ta: f64, tb: f64, y: &mut State) {
+        match (self.pendulum, self.first_order, self.drag) {
+            (false, false, false) => self.rk4_for::<false, false, false>(c, ta, tb, y),
+            (false, false, true) => self.rk4_for::<false, false, true>(c, ta, tb, y),
+            (false, true, false) => self.rk4_for::<false, true, false>(c, ta, tb, y),
+            (false, true, true) => self.rk4_for::<false, true, true>(c, ta, tb, y),
+            (true, false, false) => self.rk4_for::<true, false, false>(c, ta, tb, y),
+            (true, false, true) => self.rk4_for::<true, false, true>(c, ta, tb, y),
+            (true, true, false) => self.rk4_for::<true, true, false>(c, ta, tb, y),
+            (true, true, true) => self.rk4_for::<true, true, true>(c, ta, tb, y),
+        }
+    }
+
+    /// [`Model::rk4`] for the switches `PENDULUM`, `FIRST_ORDER`, `DRAG` (the model's own).
+    #[inline(always)]
+    fn rk4_for<const PENDULUM: bool, const FIRST_ORDER: bool, const DRAG: bool>(
+        &self,
+        c: &Ctx,
+        ta: f64,
+        tb: f64,
+        y: &mut State,
+    ) {
+        let on = Blocks {
+            pendulum: PENDULUM,
+            first_order: FIRST_ORDER,
+            drag: DRAG,
+        };
         let h = tb - ta;
         let hh = 0.5 * h;
         let tm = ta + hh;
@@ -519,22 +573,53 @@ impl Model {
         let mut k4 = [0.0; NX];
         let mut yt = [0.0; NX];
         let (sa, sm, sb) = (self.timed(c, ta), self.timed(c, tm), self.timed(c, tb));
-        self.derivative(c, &sa, y, &mut k1);
-        for i in 0..NX {
-            yt[i] = y[i] + hh * k1[i];
-        }
-        self.derivative(c, &sm, &yt, &mut k2);
-        for i in 0..NX {
-            yt[i] = y[i] + hh * k2[i];
-        }
-        self.derivative(c, &sm, &yt, &mut k3);
-        for i in 0..NX {
-            yt[i] = y[i] + h * k3[i];
-        }
-        self.derivative(c, &sb, &yt, &mut k4);
+        self.eval(on, false, c, &sa, y, &mut k1);
+        stage::<PENDULUM, FIRST_ORDER>(&mut yt, y, hh, &k1);
+        self.eval(on, false, c, &sm, &yt, &mut k2);
+        stage::<PENDULUM, FIRST_ORDER>(&mut yt, y, hh, &k2);
+        self.eval(on, false, c, &sm, &yt, &mut k3);
+        stage::<PENDULUM, FIRST_ORDER>(&mut yt, y, h, &k3);
+        self.eval(on, false, c, &sb, &yt, &mut k4);
         let h6 = h / 6.0;
-        for i in 0..NX {
-            y[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        let mut update = |i: usize| y[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        (0..PX).for_each(&mut update);
+        if PENDULUM {
+            (PX..F1).for_each(&mut update);
+        }
+        if FIRST_ORDER {
+            (F1..NX).for_each(&mut update);
+        }
+    }
+}
+
+/// Which models with states or per-stage terms are on: the switches [`Model::rk4`]
+/// compiles a substep for.
+#[derive(Clone, Copy)]
+struct Blocks {
+    pendulum: bool,
+    first_order: bool,
+    drag: bool,
+}
+
+/// `out = y + a·k` on the switched-on blocks' states.
+#[inline(always)]
+fn stage<const PENDULUM: bool, const FIRST_ORDER: bool>(
+    out: &mut State,
+    y: &State,
+    a: f64,
+    k: &State,
+) {
+    for i in 0..PX {
+        out[i] = y[i] + a * k[i];
+    }
+    if PENDULUM {
+        for i in PX..F1 {
+            out[i] = y[i] + a * k[i];
+        }
+    }
+    if FIRST_ORDER {
+        for i in F1..NX {
+            out[i] = y[i] + a * k[i];
         }
     }
 }
@@ -604,6 +689,100 @@ mod tests {
             );
         }
         assert_eq!([dy[PHI], dy[THETA], dy[PSI]], [pd, qd, rd]);
+    }
+
+    /// The classical RK4 substep over all 22 states with [`Model::derivative`]: what
+    /// [`Model::rk4`]'s per-combination compiled substeps must reproduce bit for bit.
+    fn reference_rk4(m: &Model, c: &Ctx, ta: f64, tb: f64, y: &mut State) {
+        let h = tb - ta;
+        let hh = 0.5 * h;
+        let tm = ta + hh;
+        let (mut k1, mut k2, mut k3, mut k4, mut yt) =
+            ([0.0; NX], [0.0; NX], [0.0; NX], [0.0; NX], [0.0; NX]);
+        m.derivative(c, &m.timed(c, ta), y, &mut k1);
+        for i in 0..NX {
+            yt[i] = y[i] + hh * k1[i];
+        }
+        m.derivative(c, &m.timed(c, tm), &yt, &mut k2);
+        for i in 0..NX {
+            yt[i] = y[i] + hh * k2[i];
+        }
+        m.derivative(c, &m.timed(c, tm), &yt, &mut k3);
+        for i in 0..NX {
+            yt[i] = y[i] + h * k3[i];
+        }
+        m.derivative(c, &m.timed(c, tb), &yt, &mut k4);
+        let h6 = h / 6.0;
+        for i in 0..NX {
+            y[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+    }
+
+    /// Every combination of the switches the substep is compiled for (pendulum, first-order
+    /// rotors, drag), with the paper signals and pushes too: 200 substeps of `Model::rk4` from
+    /// a tilted, spinning, moving state equal the reference RK4 bit for bit.
+    #[test]
+    fn compiled_substeps_are_the_reference_rk4() {
+        for combo in 0..8 {
+            let p = PlantParams {
+                payload_model: if combo & 1 != 0 {
+                    PayloadModel::Pendulum
+                } else {
+                    PayloadModel::PaperCase2
+                },
+                rotor_model: if combo & 2 != 0 {
+                    RotorModel::FirstOrder
+                } else {
+                    RotorModel::Ideal
+                },
+                wind_model: if combo & 4 != 0 {
+                    WindModel::Constant
+                } else {
+                    WindModel::PaperWhiteNoise
+                },
+                push_count: 5,
+                push_window: 0.01,
+                phi0: 0.3,
+                theta0: -0.2,
+                psi0: 1.3,
+                phi_dot0: 0.5,
+                theta_dot0: -0.7,
+                psi_dot0: 0.9,
+                vx0: 0.4,
+                vy0: -0.3,
+                vz0: 0.2,
+                ..PlantParams::default()
+            };
+            let m = model(&p);
+            let mut y = m.initial_state(&p);
+            // Slightly off the payload's and rotors' equilibria, so every block moves.
+            y[PX] += 0.01;
+            y[PVX + 1] -= 0.05;
+            y[F1 + 2] += 0.3;
+            let mut r = y;
+            let u = [12.5, 0.05, -0.04, 0.01];
+            for k in 0..200 {
+                let (ta, tb) = (k as f64 * p.solver_step, (k + 1) as f64 * p.solver_step);
+                let c = m.context(
+                    ta + 0.5 * (tb - ta),
+                    &u,
+                    &[0.1, -0.2, 0.3],
+                    &[0.5, 0.0, -0.1],
+                );
+                m.rk4(&c, ta, tb, &mut y);
+                reference_rk4(&m, &c, ta, tb, &mut r);
+                for i in 0..NX {
+                    assert_eq!(
+                        y[i].to_bits(),
+                        r[i].to_bits(),
+                        "combination {combo}, substep {k}: {} = {} vs {}",
+                        STATE_NAMES[i],
+                        y[i],
+                        r[i]
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -83,6 +83,35 @@ pub fn snap(t: f64, origin: f64, period: f64) -> Option<i64> {
 /// time within tolerance of `t_k` belongs to interval `k`).
 #[inline]
 pub fn floor_index(t: f64, origin: f64, period: f64) -> i64 {
+    let r = (t - origin) / period;
+    if r.abs() < TWO_POW_52 {
+        // snap's round(r) and the fallback's floor(r) from one truncation (as in round and
+        // floor): the same index, bit for bit, as the general form below.
+        let tr = (r as i64) as f64;
+        let f = r - tr;
+        let n = if f >= 0.5 {
+            tr + 1.0
+        } else if f <= -0.5 {
+            tr - 1.0
+        } else {
+            tr
+        };
+        let tol = (REL_TOL * r.abs().max(1.0)).min(MAX_TOL);
+        if (r - n).abs() <= tol {
+            n as i64
+        } else if f < 0.0 {
+            tr as i64 - 1
+        } else {
+            tr as i64
+        }
+    } else {
+        floor_index_general(t, origin, period)
+    }
+}
+
+/// [`floor_index`] by its definition: the snapped grid point, else the floor.
+#[inline]
+fn floor_index_general(t: f64, origin: f64, period: f64) -> i64 {
     match snap(t, origin, period) {
         Some(k) => k,
         None => floor((t - origin) / period) as i64,
@@ -150,6 +179,53 @@ mod tests {
             for y in [x, -x] {
                 assert_eq!(round(y).to_bits(), y.round().to_bits(), "round({y:e})");
                 assert_eq!(floor(y).to_bits(), y.floor().to_bits(), "floor({y:e})");
+            }
+        }
+    }
+
+    /// The one-truncation [`floor_index`] against its definition, on grid points, midpoints,
+    /// the tolerance's edges and random times, for several origins and periods.
+    #[test]
+    fn floor_index_is_its_definition() {
+        let mut s: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        for (origin, period) in [(0.0, 1e-4), (12.345, 1e-3), (-3.0, 0.1), (0.0, 1e-7)] {
+            let mut ts = vec![origin, -0.0, f64::NAN, f64::INFINITY, 1e300, -1e300];
+            for k in -50i64..50 {
+                let g = time_of(origin, period, k);
+                for frac in [
+                    0.0,
+                    0.5,
+                    1e-9,
+                    -1e-9,
+                    1.0001e-9,
+                    -1.0001e-9,
+                    0.999_999_999_5,
+                ] {
+                    ts.push(g + frac * period);
+                }
+                // The neighbouring bit patterns (for g = 0 one of them is a NaN: also tested).
+                ts.extend([
+                    f64::from_bits(g.to_bits().wrapping_add(1)),
+                    f64::from_bits(g.to_bits().wrapping_sub(1)),
+                ]);
+            }
+            for _ in 0..100_000 {
+                let x = next();
+                ts.push(origin + ((x >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2e4 * period);
+                ts.push(f64::from_bits(x));
+            }
+            for t in ts {
+                assert_eq!(
+                    floor_index(t, origin, period),
+                    floor_index_general(t, origin, period),
+                    "t = {t:e}, origin {origin}, period {period}"
+                );
             }
         }
     }

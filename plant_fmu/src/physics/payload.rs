@@ -12,6 +12,7 @@
 
 use super::grid;
 use super::rng::{streams, Stream};
+use std::cell::Cell;
 
 /// The paper's Case 1 payload signals d_q1..d_q3 at absolute time `t` (s), m/s²
 /// (section "Numerical results", Case 1).
@@ -168,12 +169,23 @@ struct Push {
 /// the duration is rounded to whole substeps (at least one): a push then switches exactly
 /// at substep boundaries, so RK4 never straddles a discontinuity, and what the outputs show
 /// at a communication point is exactly what the next substep applies.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Pushes {
     /// Sorted by start index.
     pushes: Vec<Push>,
     /// Duration in substeps.
     len: i64,
+    /// The last force looked up and the grid indices [from, to) over which the same pushes
+    /// are active, so the same sum: consecutive substeps reuse it instead of two binary
+    /// searches (the value is the one [`Pushes::force`] computes, bit for bit).
+    last: Cell<(i64, i64, [f64; 3])>,
+}
+
+/// Two schedules are equal when their pushes are (the lookup cache is no part of it).
+impl PartialEq for Pushes {
+    fn eq(&self, other: &Self) -> bool {
+        self.pushes == other.pushes && self.len == other.len
+    }
 }
 
 impl Pushes {
@@ -207,6 +219,8 @@ impl Pushes {
         Self {
             pushes,
             len: ((duration / step).round() as i64).max(1),
+            // An empty range: no index hits it.
+            last: Cell::new((0, 0, [0.0; 3])),
         }
     }
 
@@ -217,14 +231,39 @@ impl Pushes {
         if self.pushes.is_empty() {
             return [0.0; 3];
         }
-        let lo = self.pushes.partition_point(|p| p.start <= k - self.len);
+        let (from, to, f) = self.last.get();
+        if from <= k && k < to {
+            return f;
+        }
+        let (f, from, to) = self.force_and_range(k);
+        self.last.set((from, to, f));
+        f
+    }
+
+    /// The force during substep `k` (the sum, in start order, of the pushes active then),
+    /// and the grid indices [from, to) around `k` over which the same pushes are active:
+    /// from the last start or end at or before `k` to the first one after it.
+    fn force_and_range(&self, k: i64) -> ([f64; 3], i64, i64) {
+        let lo = self
+            .pushes
+            .partition_point(|p| p.start <= k.saturating_sub(self.len));
         let hi = self.pushes.partition_point(|p| p.start <= k);
         let mut f = [0.0; 3];
         for p in &self.pushes[lo..hi.max(lo)] {
             f[0] += p.fx;
             f[1] += p.fy;
         }
-        f
+        let p = &self.pushes;
+        // Pushes lo.. end after k (the earliest first); pushes hi.. start after k.
+        let next_end = p
+            .get(lo)
+            .map_or(i64::MAX, |q| q.start.saturating_add(self.len));
+        let next_start = p.get(hi).map_or(i64::MAX, |q| q.start);
+        let last_end = lo
+            .checked_sub(1)
+            .map_or(i64::MIN, |i| p[i].start.saturating_add(self.len));
+        let last_start = hi.checked_sub(1).map_or(i64::MIN, |i| p[i].start);
+        (f, last_end.max(last_start), next_end.min(next_start))
     }
 
     /// The push force at time `t` (s): that of the grid interval containing `t`.
@@ -378,6 +417,33 @@ mod tests {
             }
         }
         assert!(seen_active > 100);
+        // The cached lookup equals the search, bit for bit: forwards substep by substep,
+        // backwards, and jumping about; and pushes overlapping (several active at once).
+        for q in [
+            p.clone(),
+            Pushes::new(3, 400, 0.7, 0.05, 10.0, 20.0, 0.0, h),
+        ] {
+            let fresh = |k: i64| q.force_and_range(k).0;
+            let bits = |f: [f64; 3]| f.map(f64::to_bits);
+            for k in (90_000..410_000).chain((90_000..110_000).rev()) {
+                assert_eq!(bits(q.force(k)), bits(fresh(k)), "substep {k}");
+            }
+            let mut s: u64 = 77;
+            for _ in 0..20_000 {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let k = 80_000 + (s >> 33) as i64 % 340_000;
+                assert_eq!(bits(q.force(k)), bits(fresh(k)), "substep {k}");
+                let (_, from, to) = q.force_and_range(k);
+                assert!(from <= k && k < to);
+                // The same pushes over the whole range: the same force at both ends.
+                if from > i64::MIN {
+                    assert_eq!(bits(fresh(from)), bits(fresh(k)));
+                }
+                assert_eq!(bits(fresh(to - 1)), bits(fresh(k)));
+            }
+        }
         // A single push has magnitude push_force.
         let one = Pushes::new(5, 1, 2.5, 0.2, 0.0, 0.0, 0.0, h);
         let f = one.force(0);

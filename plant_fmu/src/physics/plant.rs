@@ -129,6 +129,9 @@ outputs_struct! {
     rotors_at_limit = 92 => Variable::real(OUT, 0.0, "", "Number of rotors (0-4) whose unmixed thrust request (the held u1..u4) is at or beyond [rotor_thrust_min, rotor_thrust_max]: clamped there by first_order rotors; with ideal rotors the rotors real limits would clip."),
 }
 
+// Plant::check sums the state in pairs.
+const _: () = assert!(NX % 2 == 0);
+
 /// Tag and version of the serialized plant state.
 const STATE_TAG: u32 = u32::from_le_bytes(*b"QPLT");
 const STATE_VERSION: u32 = 2;
@@ -324,7 +327,25 @@ impl Plant {
     }
 
     /// The validity checks of eq. (1)'s state after a substep ending at `t` (s).
+    #[inline]
     fn check(&self, t: f64) -> Result<(), String> {
+        // Fast path, branch-free over the state: 0·v is ±0 for a finite v and NaN for an
+        // infinite or NaN one, so the sums are ±0 exactly when every state is finite.
+        let mut z = [0.0f64; 2];
+        for v in self.y.chunks_exact(2) {
+            z[0] += 0.0 * v[0];
+            z[1] += 0.0 * v[1];
+        }
+        let limit = std::f64::consts::FRAC_PI_2;
+        if z[0] + z[1] == 0.0 && self.y[PHI].abs() < limit && self.y[THETA].abs() < limit {
+            return Ok(());
+        }
+        self.check_failed(t)
+    }
+
+    /// The error of a state that fails [`Plant::check`], with the states and angles that fail.
+    #[cold]
+    fn check_failed(&self, t: f64) -> Result<(), String> {
         if self.y.iter().any(|v| !v.is_finite()) {
             let bad: Vec<String> = self
                 .y

@@ -433,7 +433,9 @@ impl Model {
         // One sin/cos per Euler angle per RK4 stage (LLVM fuses each pair into sincos).
         let (sphi, cphi) = y[PHI].sin_cos();
         let (sth, cth) = y[THETA].sin_cos();
-        let (spsi, cpsi) = y[PSI].sin_cos();
+        // ψ through the tiny-angle shortcut: the paper's scenarios never yaw (only ψ: the test
+        // on φ and θ as well costs more in tilted flight than it saves).
+        let (spsi, cpsi) = sin_cos(y[PSI]);
 
         // Efficiency 1 is exact in IEEE arithmetic (1·x = x), so the default changes no bit.
         let f = if on.first_order {
@@ -589,6 +591,22 @@ impl Model {
         if FIRST_ORDER {
             (F1..NX).for_each(&mut update);
         }
+    }
+}
+
+/// Below this |x| (2⁻²⁷), sin x rounds to x and cos x to 1: x³/6 is under a quarter of an ulp
+/// of x and x²/2 under a quarter of an ulp of 1.
+const TINY_ANGLE: f64 = 7.450_580_596_923_828e-9;
+
+/// `x.sin_cos()`, with the tiny angles' correctly rounded (x, 1) taken without the libm call
+/// (glibc's sincos returns exactly that below 2⁻²⁷ too, so the bits are the same; test). The
+/// paper's scenarios never yaw: ψ stays exactly 0 there, and a third of the calls go.
+#[inline(always)]
+fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() < TINY_ANGLE {
+        (x, 1.0)
+    } else {
+        x.sin_cos()
     }
 }
 
@@ -781,6 +799,26 @@ mod tests {
                         r[i]
                     );
                 }
+            }
+        }
+    }
+
+    /// The tiny-angle shortcut gives libm's own bits: ±0, subnormals, and up to the threshold.
+    #[test]
+    fn tiny_angles_are_libm_s_sin_cos() {
+        let bits = |(s, c): (f64, f64)| (s.to_bits(), c.to_bits());
+        let mut xs = vec![0.0, f64::MIN_POSITIVE, 5e-324, 1e-300, 1e-20, 1e-12, 1e-9];
+        xs.push(f64::from_bits(TINY_ANGLE.to_bits() - 1));
+        xs.push(TINY_ANGLE);
+        for i in 0..10_000u64 {
+            xs.push(TINY_ANGLE * (i as f64 / 10_000.0));
+            xs.push(f64::from_bits(
+                0x3e3f_ffff_ffff_ffff - i * 0x0000_0100_0000_0000,
+            ));
+        }
+        for x in xs {
+            for v in [x, -x] {
+                assert_eq!(bits(sin_cos(v)), bits(v.sin_cos()), "sin_cos({v:e})");
             }
         }
     }

@@ -35,9 +35,6 @@ pub fn paper_case2(t: f64) -> [f64; 3] {
     ]
 }
 
-/// The cable between the quadrotor (position `q`, velocity `vq`) and the payload (`p`, `vp`),
-/// world frame, m and m/s. Returns (tension T ≥ 0 in N, force on the quadrotor T·r̂ in N);
-/// the payload feels the opposite force.
 /// The paper's payload signals as sums of `amp·sin(ωt)` / `amp·cos(ωt)` terms, evaluated by the
 /// angle-addition formula around an anchor time: `sin(ω(t0+δ)) = sin ωt0 cos ωδ + cos ωt0 sin ωδ`
 /// with `cos ωδ`, `sin ωδ` from their Taylor series (anchors on a fixed 1 ms grid, |ωδ| ≤ 1e−3,
@@ -47,90 +44,99 @@ pub fn paper_case2(t: f64) -> [f64; 3] {
 /// ω·t first, an error of ω·t·2^−53 that the anchor shares), measured in the tests.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PaperSignal {
-    /// Per frequency: ω; per term: (axis, frequency index, amplitude, cosine?).
+    /// Which case's terms [`PaperSignal::at`] sums.
+    case: PaperCase,
+    /// The four frequencies ω, rad/s.
     omega: [f64; 4],
-    n_omega: usize,
-    terms: [(usize, usize, f64, bool); 5],
-    n_terms: usize,
-    /// Anchor index k (anchor time t0 = k·ANCHOR_WINDOW) and (sin ωt0, cos ωt0) per frequency;
+    /// Anchor index k (anchor time t0 = k·ANCHOR_WINDOW) and sin ωt0, cos ωt0 per frequency;
     /// NaN before the first evaluation. The anchor is a function of t alone (not of the
     /// history), so a restored FMU state continues bit for bit.
     k: f64,
     t0: f64,
-    sc: [(f64, f64); 4],
+    sin0: [f64; 4],
+    cos0: [f64; 4],
+}
+
+/// The paper's two payload signals.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum PaperCase {
+    One,
+    Two,
 }
 
 /// Anchors sit at multiples of this, s: t0 = floor(t/W)·W, so 0 ≤ t − t0 < W.
 pub const ANCHOR_WINDOW: f64 = 1e-3;
 
 impl PaperSignal {
-    /// Case 1: −1.6 sin(0.1t) + 0.8 sin(0.44t), 1.5 sin(0.4t) + 1.5 cos(0.7t), cos(0.7t).
-    pub fn case1() -> Self {
+    fn new(case: PaperCase, omega: [f64; 4]) -> Self {
         Self {
-            omega: [0.1, 0.44, 0.4, 0.7],
-            n_omega: 4,
-            terms: [
-                (0, 0, -1.6, false),
-                (0, 1, 0.8, false),
-                (1, 2, 1.5, false),
-                (1, 3, 1.5, true),
-                (2, 3, 1.0, true),
-            ],
-            n_terms: 5,
+            case,
+            omega,
             k: f64::NAN,
             t0: f64::NAN,
-            sc: [(0.0, 0.0); 4],
+            sin0: [0.0; 4],
+            cos0: [0.0; 4],
         }
+    }
+
+    /// Case 1: −1.6 sin(0.1t) + 0.8 sin(0.44t), 1.5 sin(0.4t) + 1.5 cos(0.7t), cos(0.7t).
+    pub fn case1() -> Self {
+        Self::new(PaperCase::One, [0.1, 0.44, 0.4, 0.7])
     }
 
     /// Case 2: −1.5 sin(0.2t) + 0.7 cos(0.6t), 2 sin(t), 2 cos(0.3t).
     pub fn case2() -> Self {
-        Self {
-            omega: [0.2, 0.6, 1.0, 0.3],
-            n_omega: 4,
-            terms: [
-                (0, 0, -1.5, false),
-                (0, 1, 0.7, true),
-                (1, 2, 2.0, false),
-                (2, 3, 2.0, true),
-                (0, 0, 0.0, false),
-            ],
-            n_terms: 4,
-            k: f64::NAN,
-            t0: f64::NAN,
-            sc: [(0.0, 0.0); 4],
-        }
+        Self::new(PaperCase::Two, [0.2, 0.6, 1.0, 0.3])
     }
 
-    /// The signal at `t` (s), from the anchor floor(t/W)·W (computed when it changes).
+    /// The signal at `t` (s), from the anchor floor(t/W)·W (computed when it changes), m/s².
     #[inline]
     pub fn at(&mut self, t: f64) -> [f64; 3] {
         let k = grid::floor(t * (1.0 / ANCHOR_WINDOW));
         if k != self.k {
             self.k = k;
             self.t0 = k * ANCHOR_WINDOW;
-            for i in 0..self.n_omega {
-                self.sc[i] = (self.omega[i] * self.t0).sin_cos();
+            for i in 0..4 {
+                (self.sin0[i], self.cos0[i]) = (self.omega[i] * self.t0).sin_cos();
             }
         }
         let d = t - self.t0;
-        let mut rot = [(0.0, 0.0); 4];
-        let n = self.n_omega;
-        for ((r, &w), &(s0, c0)) in rot[..n].iter_mut().zip(&self.omega[..n]).zip(&self.sc[..n]) {
-            let x = w * d;
+        // sin ωt and cos ωt per frequency.
+        let mut sn = [0.0; 4];
+        let mut cs = [0.0; 4];
+        for i in 0..4 {
+            let x = self.omega[i] * d;
             let x2 = x * x;
             let c = 1.0 - x2 * (0.5 - x2 * (1.0 / 24.0));
             let s = x * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0)));
-            *r = (s0 * c + c0 * s, c0 * c - s0 * s);
+            let (s0, c0) = (self.sin0[i], self.cos0[i]);
+            sn[i] = s0 * c + c0 * s;
+            cs[i] = c0 * c - s0 * s;
         }
+        // Each axis sums its terms from 0 in the order the formulas print them.
         let mut out = [0.0; 3];
-        for &(axis, k, amp, cos) in &self.terms[..self.n_terms] {
-            out[axis] += amp * if cos { rot[k].1 } else { rot[k].0 };
+        match self.case {
+            PaperCase::One => {
+                out[0] += -1.6 * sn[0];
+                out[0] += 0.8 * sn[1];
+                out[1] += 1.5 * sn[2];
+                out[1] += 1.5 * cs[3];
+                out[2] += 1.0 * cs[3];
+            }
+            PaperCase::Two => {
+                out[0] += -1.5 * sn[0];
+                out[0] += 0.7 * cs[1];
+                out[1] += 2.0 * sn[2];
+                out[2] += 2.0 * cs[3];
+            }
         }
         out
     }
 }
 
+/// The cable between the quadrotor (position `q`, velocity `vq`) and the payload (`p`, `vp`),
+/// world frame, m and m/s. Returns (tension T ≥ 0 in N, force on the quadrotor T·r̂ in N);
+/// the payload feels the opposite force.
 #[inline]
 pub fn cable(
     q: &[f64; 3],
@@ -337,6 +343,73 @@ mod tests {
             }
             eprintln!("anchored paper signal vs the formulas over 60 s: max |difference| {worst:.2e} m/s2");
             assert!(worst < 3e-14, "{worst}");
+        }
+    }
+
+    /// The table-driven form the anchored evaluation had (per term: axis, frequency, amplitude,
+    /// cosine?), summed in table order: what [`PaperSignal::at`] must give bit for bit.
+    fn table_signal(case1: bool, t: f64) -> [f64; 3] {
+        // Per term: (axis, frequency index, amplitude, cosine?).
+        type Terms = &'static [(usize, usize, f64, bool)];
+        let (omega, terms): ([f64; 4], Terms) = if case1 {
+            (
+                [0.1, 0.44, 0.4, 0.7],
+                &[
+                    (0, 0, -1.6, false),
+                    (0, 1, 0.8, false),
+                    (1, 2, 1.5, false),
+                    (1, 3, 1.5, true),
+                    (2, 3, 1.0, true),
+                ],
+            )
+        } else {
+            (
+                [0.2, 0.6, 1.0, 0.3],
+                &[
+                    (0, 0, -1.5, false),
+                    (0, 1, 0.7, true),
+                    (1, 2, 2.0, false),
+                    (2, 3, 2.0, true),
+                ],
+            )
+        };
+        let t0 = grid::floor(t * (1.0 / ANCHOR_WINDOW)) * ANCHOR_WINDOW;
+        let d = t - t0;
+        let rot: Vec<(f64, f64)> = omega
+            .iter()
+            .map(|&w| {
+                let (s0, c0) = (w * t0).sin_cos();
+                let x = w * d;
+                let x2 = x * x;
+                let c = 1.0 - x2 * (0.5 - x2 * (1.0 / 24.0));
+                let s = x * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0)));
+                (s0 * c + c0 * s, c0 * c - s0 * s)
+            })
+            .collect();
+        let mut out = [0.0; 3];
+        for &(axis, k, amp, cos) in terms {
+            out[axis] += amp * if cos { rot[k].1 } else { rot[k].0 };
+        }
+        out
+    }
+
+    #[test]
+    fn anchored_signals_are_the_table_form_bit_for_bit() {
+        let h = 1e-4;
+        for case1 in [true, false] {
+            let mut sig = if case1 {
+                PaperSignal::case1()
+            } else {
+                PaperSignal::case2()
+            };
+            for k in (0..600_000i64).step_by(7).chain([599_999, 3, 0]) {
+                let ta = grid::time_of(0.0, h, k);
+                let tb = grid::time_of(0.0, h, k + 1);
+                for t in [ta, ta + 0.5 * (tb - ta), tb] {
+                    let (a, b) = (sig.at(t), table_signal(case1, t));
+                    assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "t = {t}");
+                }
+            }
         }
     }
 

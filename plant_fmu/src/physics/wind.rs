@@ -23,6 +23,7 @@
 
 use super::grid;
 use super::rng::{streams, Stream};
+use std::cell::Cell;
 
 /// Floor of the convecting speed V in a = exp(−VΔt/L), m/s.
 pub const MIN_CONVECTION_SPEED: f64 = 0.5;
@@ -39,7 +40,11 @@ pub struct WhiteNoise {
     hold: f64,
     /// The last interval's index and value (the samples are held for `hold`, i.e. for
     /// hundreds of RK4 substeps: computed once per interval, the same values).
-    last: std::cell::Cell<(i64, [f64; 3])>,
+    last: Cell<(i64, [f64; 3])>,
+    /// Times [from, to) known to lie in that interval, so that they need no grid lookup:
+    /// `from` a time looked up, `to` the first time of the next interval (found exactly by
+    /// bisection; [`grid::floor_index`] is monotone in t). Empty at first.
+    span: Cell<(f64, f64)>,
 }
 
 impl WhiteNoise {
@@ -49,7 +54,8 @@ impl WhiteNoise {
             amplitude,
             onset,
             hold,
-            last: std::cell::Cell::new((i64::MIN, [0.0; 3])),
+            last: Cell::new((i64::MIN, [0.0; 3])),
+            span: Cell::new((0.0, 0.0)),
         }
     }
 
@@ -57,17 +63,59 @@ impl WhiteNoise {
     /// interval k = floor((t − onset)/hold). Right-continuous at interval boundaries.
     #[inline]
     pub fn at(&self, t: f64) -> [f64; 3] {
-        let k = grid::floor_index(t, self.onset, self.hold);
-        if k < 0 {
-            return [0.0; 3];
+        let (from, to) = self.span.get();
+        if from <= t && t < to {
+            return self.last.get().1;
         }
-        let (key, value) = self.last.get();
-        if key == k {
-            return value;
-        }
-        let value = std::array::from_fn(|a| self.amplitude * self.streams[a].symmetric(k));
+        self.look_up(t)
+    }
+
+    /// [`WhiteNoise::at`] through the grid, remembering the interval's value and span. All
+    /// the times before the onset (negative indices) are one span of zeros.
+    fn look_up(&self, t: f64) -> [f64; 3] {
+        let k = grid::floor_index(t, self.onset, self.hold).max(-1);
+        let value = if k < 0 {
+            [0.0; 3]
+        } else {
+            let (key, value) = self.last.get();
+            if key == k {
+                value
+            } else {
+                std::array::from_fn(|a| self.amplitude * self.streams[a].symmetric(k))
+            }
+        };
         self.last.set((k, value));
+        self.span
+            .set((t, self.first_time_of(k.saturating_add(1), t)));
         value
+    }
+
+    /// The first time at or after `lo` (s; in an interval before `target`) in interval
+    /// `target` or later, by bisection on the doubles between `lo` and the middle of interval
+    /// `target`; `lo` itself (an empty span) where that middle is not in it (t beyond 2⁵²
+    /// periods) or `lo` is not finite.
+    fn first_time_of(&self, target: i64, lo: f64) -> f64 {
+        let hi = grid::time_of(self.onset, self.hold, target) + 0.5 * self.hold;
+        let index = |t: f64| grid::floor_index(t, self.onset, self.hold);
+        if !(lo.is_finite() && hi.is_finite() && lo < hi && index(hi) >= target) {
+            return lo;
+        }
+        // Bisection over the doubles' order (the bit patterns, made monotone for negatives).
+        let key = |t: f64| {
+            let b = t.to_bits() as i64;
+            b ^ (((b >> 63) as u64) >> 1) as i64
+        };
+        let time = |k: i64| f64::from_bits((k ^ (((k >> 63) as u64) >> 1) as i64) as u64);
+        let (mut a, mut b) = (key(lo), key(hi)); // index(time(a)) < target <= index(time(b))
+        while i128::from(b) - i128::from(a) > 1 {
+            let m = ((i128::from(a) + i128::from(b)) >> 1) as i64;
+            if index(time(m)) >= target {
+                b = m;
+            } else {
+                a = m;
+            }
+        }
+        time(b)
     }
 }
 
@@ -178,6 +226,71 @@ mod tests {
             max_abs > 4.99,
             "peak {max_abs} never approaches the amplitude"
         );
+    }
+
+    /// The largest double below `x` (finite `x`).
+    fn next_down(x: f64) -> f64 {
+        if x > 0.0 {
+            f64::from_bits(x.to_bits() - 1)
+        } else if x < 0.0 {
+            f64::from_bits(x.to_bits() + 1)
+        } else {
+            -f64::from_bits(1)
+        }
+    }
+
+    /// The cached spans give what the grid lookup gives, bit for bit: every substep time and
+    /// midpoint of 60 s, backwards, jumping about, around the interval boundaries, and NaN;
+    /// each span ends exactly where the next interval starts.
+    #[test]
+    fn white_noise_spans_are_the_grid_lookup() {
+        let raw = |w: &WhiteNoise, t: f64| {
+            let k = grid::floor_index(t, w.onset, w.hold);
+            if k < 0 {
+                [0.0; 3]
+            } else {
+                std::array::from_fn(|a| w.amplitude * w.streams[a].symmetric(k))
+            }
+        };
+        let bits = |v: [f64; 3]| v.map(f64::to_bits);
+        let index = |t: f64, w: &WhiteNoise| grid::floor_index(t, w.onset, w.hold).max(-1);
+        for (onset, hold) in [(20.0, 0.1), (0.0, 0.1), (-1.5, 0.013), (25.0, 1e-4)] {
+            let w = WhiteNoise::new(1, 5.0, onset, hold);
+            let mut ts = Vec::new();
+            for k in 0..600_000i64 {
+                let (ta, tb) = (grid::time_of(0.0, 1e-4, k), grid::time_of(0.0, 1e-4, k + 1));
+                ts.extend([ta, ta + 0.5 * (tb - ta)]);
+            }
+            ts.extend((0..2000).rev().map(|i| i as f64 * 0.0301 - 2.0));
+            for k in -5..700i64 {
+                let g = grid::time_of(onset, hold, k);
+                for d in [0.0, 1e-15, -1e-15, 1e-10, -1e-10, 2e-9 * hold, -2e-9 * hold] {
+                    ts.push(g + d);
+                }
+                ts.extend([next_down(g), -next_down(-g)]);
+            }
+            ts.push(f64::NAN);
+            for t in ts {
+                assert_eq!(
+                    bits(w.at(t)),
+                    bits(raw(&w, t)),
+                    "t = {t:e}, onset {onset}, hold {hold}"
+                );
+                let (from, to) = w.span.get();
+                if t.is_nan() {
+                    continue;
+                }
+                assert!(
+                    from <= t && (to == from || t < to),
+                    "t {t:e}: span [{from:e}, {to:e})"
+                );
+                if to > from {
+                    // The span ends where the grid changes interval.
+                    assert_eq!(index(next_down(to), &w), index(t, &w), "t {t:e}, to {to:e}");
+                    assert!(index(to, &w) > index(t, &w), "t {t:e}, to {to:e}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -22,11 +22,55 @@ pub fn time_of(origin: f64, period: f64, k: i64) -> f64 {
     origin + (k as f64) * period
 }
 
+/// 2⁵²: from here on every f64 is an integer.
+const TWO_POW_52: f64 = 4_503_599_627_370_496.0;
+
+/// `x.round()` (half away from zero), the same bits for every `x`, without the call to the
+/// software `round` that baseline x86-64 (no SSE4.1 `roundsd`) compiles it to: truncation by
+/// the integer conversion, then the exact fraction `x − trunc(x)` decides. Below 2⁵² the
+/// conversion and the fraction are exact; from there on `x` is integral (or not finite) and
+/// `x.round()` itself is used.
+#[inline]
+pub fn round(x: f64) -> f64 {
+    if x.abs() < TWO_POW_52 {
+        let t = (x as i64) as f64;
+        let f = x - t;
+        let n = if f >= 0.5 {
+            t + 1.0
+        } else if f <= -0.5 {
+            t - 1.0
+        } else {
+            t
+        };
+        // round(−0.3) is −0.0, and the truncation gives +0.0.
+        n.copysign(x)
+    } else {
+        x.round()
+    }
+}
+
+/// `x.floor()`, the same bits for every `x`, without the software `floor` call (as [`round`]).
+#[inline]
+pub fn floor(x: f64) -> f64 {
+    if x.abs() < TWO_POW_52 {
+        let t = (x as i64) as f64;
+        if t == x {
+            x // integral, ±0 included (floor(−0.0) is −0.0)
+        } else if x < 0.0 {
+            t - 1.0
+        } else {
+            t
+        }
+    } else {
+        x.floor()
+    }
+}
+
 /// `Some(k)` when `t` is within tolerance of grid point `k`.
 #[inline]
 pub fn snap(t: f64, origin: f64, period: f64) -> Option<i64> {
     let r = (t - origin) / period;
-    let n = r.round();
+    let n = round(r);
     let tol = (REL_TOL * r.abs().max(1.0)).min(MAX_TOL);
     if (r - n).abs() <= tol {
         Some(n as i64)
@@ -39,9 +83,38 @@ pub fn snap(t: f64, origin: f64, period: f64) -> Option<i64> {
 /// time within tolerance of `t_k` belongs to interval `k`).
 #[inline]
 pub fn floor_index(t: f64, origin: f64, period: f64) -> i64 {
+    let r = (t - origin) / period;
+    if r.abs() < TWO_POW_52 {
+        // snap's round(r) and the fallback's floor(r) from one truncation (as in round and
+        // floor): the same index, bit for bit, as the general form below.
+        let tr = (r as i64) as f64;
+        let f = r - tr;
+        let n = if f >= 0.5 {
+            tr + 1.0
+        } else if f <= -0.5 {
+            tr - 1.0
+        } else {
+            tr
+        };
+        let tol = (REL_TOL * r.abs().max(1.0)).min(MAX_TOL);
+        if (r - n).abs() <= tol {
+            n as i64
+        } else if f < 0.0 {
+            tr as i64 - 1
+        } else {
+            tr as i64
+        }
+    } else {
+        floor_index_general(t, origin, period)
+    }
+}
+
+/// [`floor_index`] by its definition: the snapped grid point, else the floor.
+#[inline]
+fn floor_index_general(t: f64, origin: f64, period: f64) -> i64 {
     match snap(t, origin, period) {
         Some(k) => k,
-        None => ((t - origin) / period).floor() as i64,
+        None => floor((t - origin) / period) as i64,
     }
 }
 
@@ -54,6 +127,108 @@ pub fn reached(t: f64, t0: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`round`] and [`floor`] against the standard library's, bit for bit: the halves and
+    /// their neighbours, signed zeros, the 2⁵² boundary, non-finite values and random values
+    /// of every magnitude.
+    #[test]
+    fn round_and_floor_are_the_standard_ones() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+            0.5000000000000001,
+            1.0 - f64::EPSILON / 2.0,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            1e-300,
+            TWO_POW_52,
+            TWO_POW_52 - 0.5,
+            TWO_POW_52 - 1.0,
+            TWO_POW_52 + 1.0,
+            2.0 * TWO_POW_52,
+            1e300,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        // The neighbours of a positive value (for negative ones, `-x` below).
+        let up = |x: f64| f64::from_bits(x.to_bits() + 1);
+        let down = |x: f64| f64::from_bits(x.to_bits() - 1);
+        for k in 1..2000 {
+            let (i, h) = (k as f64, k as f64 - 0.5);
+            xs.extend([h, up(h), down(h), i, up(i), down(i)]);
+        }
+        let mut s: u64 = 0x1234_5678_9abc_def1;
+        for _ in 0..200_000 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            let x = f64::from_bits(s);
+            // Every bit pattern, and values of moderate size where the fraction matters.
+            xs.extend([x, (s >> 11) as f64 * 2f64.powi(-((s % 60) as i32)) - 1e6]);
+        }
+        for x in xs {
+            for y in [x, -x] {
+                assert_eq!(round(y).to_bits(), y.round().to_bits(), "round({y:e})");
+                assert_eq!(floor(y).to_bits(), y.floor().to_bits(), "floor({y:e})");
+            }
+        }
+    }
+
+    /// The one-truncation [`floor_index`] against its definition, on grid points, midpoints,
+    /// the tolerance's edges and random times, for several origins and periods.
+    #[test]
+    fn floor_index_is_its_definition() {
+        let mut s: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        for (origin, period) in [(0.0, 1e-4), (12.345, 1e-3), (-3.0, 0.1), (0.0, 1e-7)] {
+            let mut ts = vec![origin, -0.0, f64::NAN, f64::INFINITY, 1e300, -1e300];
+            for k in -50i64..50 {
+                let g = time_of(origin, period, k);
+                for frac in [
+                    0.0,
+                    0.5,
+                    1e-9,
+                    -1e-9,
+                    1.0001e-9,
+                    -1.0001e-9,
+                    0.999_999_999_5,
+                ] {
+                    ts.push(g + frac * period);
+                }
+                // The neighbouring bit patterns (for g = 0 one of them is a NaN: also tested).
+                ts.extend([
+                    f64::from_bits(g.to_bits().wrapping_add(1)),
+                    f64::from_bits(g.to_bits().wrapping_sub(1)),
+                ]);
+            }
+            for _ in 0..100_000 {
+                let x = next();
+                ts.push(origin + ((x >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2e4 * period);
+                ts.push(f64::from_bits(x));
+            }
+            for t in ts {
+                assert_eq!(
+                    floor_index(t, origin, period),
+                    floor_index_general(t, origin, period),
+                    "t = {t:e}, origin {origin}, period {period}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn accumulated_times_snap_to_the_grid() {

@@ -12,6 +12,7 @@
 
 use super::grid;
 use super::rng::{streams, Stream};
+use std::cell::Cell;
 
 /// The paper's Case 1 payload signals d_q1..d_q3 at absolute time `t` (s), m/s²
 /// (section "Numerical results", Case 1).
@@ -34,9 +35,6 @@ pub fn paper_case2(t: f64) -> [f64; 3] {
     ]
 }
 
-/// The cable between the quadrotor (position `q`, velocity `vq`) and the payload (`p`, `vp`),
-/// world frame, m and m/s. Returns (tension T ≥ 0 in N, force on the quadrotor T·r̂ in N);
-/// the payload feels the opposite force.
 /// The paper's payload signals as sums of `amp·sin(ωt)` / `amp·cos(ωt)` terms, evaluated by the
 /// angle-addition formula around an anchor time: `sin(ω(t0+δ)) = sin ωt0 cos ωδ + cos ωt0 sin ωδ`
 /// with `cos ωδ`, `sin ωδ` from their Taylor series (anchors on a fixed 1 ms grid, |ωδ| ≤ 1e−3,
@@ -46,90 +44,99 @@ pub fn paper_case2(t: f64) -> [f64; 3] {
 /// ω·t first, an error of ω·t·2^−53 that the anchor shares), measured in the tests.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PaperSignal {
-    /// Per frequency: ω; per term: (axis, frequency index, amplitude, cosine?).
+    /// Which case's terms [`PaperSignal::at`] sums.
+    case: PaperCase,
+    /// The four frequencies ω, rad/s.
     omega: [f64; 4],
-    n_omega: usize,
-    terms: [(usize, usize, f64, bool); 5],
-    n_terms: usize,
-    /// Anchor index k (anchor time t0 = k·ANCHOR_WINDOW) and (sin ωt0, cos ωt0) per frequency;
+    /// Anchor index k (anchor time t0 = k·ANCHOR_WINDOW) and sin ωt0, cos ωt0 per frequency;
     /// NaN before the first evaluation. The anchor is a function of t alone (not of the
     /// history), so a restored FMU state continues bit for bit.
     k: f64,
     t0: f64,
-    sc: [(f64, f64); 4],
+    sin0: [f64; 4],
+    cos0: [f64; 4],
+}
+
+/// The paper's two payload signals.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum PaperCase {
+    One,
+    Two,
 }
 
 /// Anchors sit at multiples of this, s: t0 = floor(t/W)·W, so 0 ≤ t − t0 < W.
 pub const ANCHOR_WINDOW: f64 = 1e-3;
 
 impl PaperSignal {
-    /// Case 1: −1.6 sin(0.1t) + 0.8 sin(0.44t), 1.5 sin(0.4t) + 1.5 cos(0.7t), cos(0.7t).
-    pub fn case1() -> Self {
+    fn new(case: PaperCase, omega: [f64; 4]) -> Self {
         Self {
-            omega: [0.1, 0.44, 0.4, 0.7],
-            n_omega: 4,
-            terms: [
-                (0, 0, -1.6, false),
-                (0, 1, 0.8, false),
-                (1, 2, 1.5, false),
-                (1, 3, 1.5, true),
-                (2, 3, 1.0, true),
-            ],
-            n_terms: 5,
+            case,
+            omega,
             k: f64::NAN,
             t0: f64::NAN,
-            sc: [(0.0, 0.0); 4],
+            sin0: [0.0; 4],
+            cos0: [0.0; 4],
         }
+    }
+
+    /// Case 1: −1.6 sin(0.1t) + 0.8 sin(0.44t), 1.5 sin(0.4t) + 1.5 cos(0.7t), cos(0.7t).
+    pub fn case1() -> Self {
+        Self::new(PaperCase::One, [0.1, 0.44, 0.4, 0.7])
     }
 
     /// Case 2: −1.5 sin(0.2t) + 0.7 cos(0.6t), 2 sin(t), 2 cos(0.3t).
     pub fn case2() -> Self {
-        Self {
-            omega: [0.2, 0.6, 1.0, 0.3],
-            n_omega: 4,
-            terms: [
-                (0, 0, -1.5, false),
-                (0, 1, 0.7, true),
-                (1, 2, 2.0, false),
-                (2, 3, 2.0, true),
-                (0, 0, 0.0, false),
-            ],
-            n_terms: 4,
-            k: f64::NAN,
-            t0: f64::NAN,
-            sc: [(0.0, 0.0); 4],
-        }
+        Self::new(PaperCase::Two, [0.2, 0.6, 1.0, 0.3])
     }
 
-    /// The signal at `t` (s), from the anchor floor(t/W)·W (computed when it changes).
+    /// The signal at `t` (s), from the anchor floor(t/W)·W (computed when it changes), m/s².
     #[inline]
     pub fn at(&mut self, t: f64) -> [f64; 3] {
-        let k = (t * (1.0 / ANCHOR_WINDOW)).floor();
+        let k = grid::floor(t * (1.0 / ANCHOR_WINDOW));
         if k != self.k {
             self.k = k;
             self.t0 = k * ANCHOR_WINDOW;
-            for i in 0..self.n_omega {
-                self.sc[i] = (self.omega[i] * self.t0).sin_cos();
+            for i in 0..4 {
+                (self.sin0[i], self.cos0[i]) = (self.omega[i] * self.t0).sin_cos();
             }
         }
         let d = t - self.t0;
-        let mut rot = [(0.0, 0.0); 4];
-        let n = self.n_omega;
-        for ((r, &w), &(s0, c0)) in rot[..n].iter_mut().zip(&self.omega[..n]).zip(&self.sc[..n]) {
-            let x = w * d;
+        // sin ωt and cos ωt per frequency.
+        let mut sn = [0.0; 4];
+        let mut cs = [0.0; 4];
+        for i in 0..4 {
+            let x = self.omega[i] * d;
             let x2 = x * x;
             let c = 1.0 - x2 * (0.5 - x2 * (1.0 / 24.0));
             let s = x * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0)));
-            *r = (s0 * c + c0 * s, c0 * c - s0 * s);
+            let (s0, c0) = (self.sin0[i], self.cos0[i]);
+            sn[i] = s0 * c + c0 * s;
+            cs[i] = c0 * c - s0 * s;
         }
+        // Each axis sums its terms from 0 in the order the formulas print them.
         let mut out = [0.0; 3];
-        for &(axis, k, amp, cos) in &self.terms[..self.n_terms] {
-            out[axis] += amp * if cos { rot[k].1 } else { rot[k].0 };
+        match self.case {
+            PaperCase::One => {
+                out[0] += -1.6 * sn[0];
+                out[0] += 0.8 * sn[1];
+                out[1] += 1.5 * sn[2];
+                out[1] += 1.5 * cs[3];
+                out[2] += 1.0 * cs[3];
+            }
+            PaperCase::Two => {
+                out[0] += -1.5 * sn[0];
+                out[0] += 0.7 * cs[1];
+                out[1] += 2.0 * sn[2];
+                out[2] += 2.0 * cs[3];
+            }
         }
         out
     }
 }
 
+/// The cable between the quadrotor (position `q`, velocity `vq`) and the payload (`p`, `vp`),
+/// world frame, m and m/s. Returns (tension T ≥ 0 in N, force on the quadrotor T·r̂ in N);
+/// the payload feels the opposite force.
 #[inline]
 pub fn cable(
     q: &[f64; 3],
@@ -168,12 +175,23 @@ struct Push {
 /// the duration is rounded to whole substeps (at least one): a push then switches exactly
 /// at substep boundaries, so RK4 never straddles a discontinuity, and what the outputs show
 /// at a communication point is exactly what the next substep applies.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Pushes {
     /// Sorted by start index.
     pushes: Vec<Push>,
     /// Duration in substeps.
     len: i64,
+    /// The last force looked up and the grid indices [from, to) over which the same pushes
+    /// are active, so the same sum: consecutive substeps reuse it instead of two binary
+    /// searches (the value is the one [`Pushes::force`] computes, bit for bit).
+    last: Cell<(i64, i64, [f64; 3])>,
+}
+
+/// Two schedules are equal when their pushes are (the lookup cache is no part of it).
+impl PartialEq for Pushes {
+    fn eq(&self, other: &Self) -> bool {
+        self.pushes == other.pushes && self.len == other.len
+    }
 }
 
 impl Pushes {
@@ -207,6 +225,8 @@ impl Pushes {
         Self {
             pushes,
             len: ((duration / step).round() as i64).max(1),
+            // An empty range: no index hits it.
+            last: Cell::new((0, 0, [0.0; 3])),
         }
     }
 
@@ -217,14 +237,39 @@ impl Pushes {
         if self.pushes.is_empty() {
             return [0.0; 3];
         }
-        let lo = self.pushes.partition_point(|p| p.start <= k - self.len);
+        let (from, to, f) = self.last.get();
+        if from <= k && k < to {
+            return f;
+        }
+        let (f, from, to) = self.force_and_range(k);
+        self.last.set((from, to, f));
+        f
+    }
+
+    /// The force during substep `k` (the sum, in start order, of the pushes active then),
+    /// and the grid indices [from, to) around `k` over which the same pushes are active:
+    /// from the last start or end at or before `k` to the first one after it.
+    fn force_and_range(&self, k: i64) -> ([f64; 3], i64, i64) {
+        let lo = self
+            .pushes
+            .partition_point(|p| p.start <= k.saturating_sub(self.len));
         let hi = self.pushes.partition_point(|p| p.start <= k);
         let mut f = [0.0; 3];
         for p in &self.pushes[lo..hi.max(lo)] {
             f[0] += p.fx;
             f[1] += p.fy;
         }
-        f
+        let p = &self.pushes;
+        // Pushes lo.. end after k (the earliest first); pushes hi.. start after k.
+        let next_end = p
+            .get(lo)
+            .map_or(i64::MAX, |q| q.start.saturating_add(self.len));
+        let next_start = p.get(hi).map_or(i64::MAX, |q| q.start);
+        let last_end = lo
+            .checked_sub(1)
+            .map_or(i64::MIN, |i| p[i].start.saturating_add(self.len));
+        let last_start = hi.checked_sub(1).map_or(i64::MIN, |i| p[i].start);
+        (f, last_end.max(last_start), next_end.min(next_start))
     }
 
     /// The push force at time `t` (s): that of the grid interval containing `t`.
@@ -298,6 +343,73 @@ mod tests {
             }
             eprintln!("anchored paper signal vs the formulas over 60 s: max |difference| {worst:.2e} m/s2");
             assert!(worst < 3e-14, "{worst}");
+        }
+    }
+
+    /// The table-driven form the anchored evaluation had (per term: axis, frequency, amplitude,
+    /// cosine?), summed in table order: what [`PaperSignal::at`] must give bit for bit.
+    fn table_signal(case1: bool, t: f64) -> [f64; 3] {
+        // Per term: (axis, frequency index, amplitude, cosine?).
+        type Terms = &'static [(usize, usize, f64, bool)];
+        let (omega, terms): ([f64; 4], Terms) = if case1 {
+            (
+                [0.1, 0.44, 0.4, 0.7],
+                &[
+                    (0, 0, -1.6, false),
+                    (0, 1, 0.8, false),
+                    (1, 2, 1.5, false),
+                    (1, 3, 1.5, true),
+                    (2, 3, 1.0, true),
+                ],
+            )
+        } else {
+            (
+                [0.2, 0.6, 1.0, 0.3],
+                &[
+                    (0, 0, -1.5, false),
+                    (0, 1, 0.7, true),
+                    (1, 2, 2.0, false),
+                    (2, 3, 2.0, true),
+                ],
+            )
+        };
+        let t0 = grid::floor(t * (1.0 / ANCHOR_WINDOW)) * ANCHOR_WINDOW;
+        let d = t - t0;
+        let rot: Vec<(f64, f64)> = omega
+            .iter()
+            .map(|&w| {
+                let (s0, c0) = (w * t0).sin_cos();
+                let x = w * d;
+                let x2 = x * x;
+                let c = 1.0 - x2 * (0.5 - x2 * (1.0 / 24.0));
+                let s = x * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0)));
+                (s0 * c + c0 * s, c0 * c - s0 * s)
+            })
+            .collect();
+        let mut out = [0.0; 3];
+        for &(axis, k, amp, cos) in terms {
+            out[axis] += amp * if cos { rot[k].1 } else { rot[k].0 };
+        }
+        out
+    }
+
+    #[test]
+    fn anchored_signals_are_the_table_form_bit_for_bit() {
+        let h = 1e-4;
+        for case1 in [true, false] {
+            let mut sig = if case1 {
+                PaperSignal::case1()
+            } else {
+                PaperSignal::case2()
+            };
+            for k in (0..600_000i64).step_by(7).chain([599_999, 3, 0]) {
+                let ta = grid::time_of(0.0, h, k);
+                let tb = grid::time_of(0.0, h, k + 1);
+                for t in [ta, ta + 0.5 * (tb - ta), tb] {
+                    let (a, b) = (sig.at(t), table_signal(case1, t));
+                    assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "t = {t}");
+                }
+            }
         }
     }
 
@@ -378,6 +490,33 @@ mod tests {
             }
         }
         assert!(seen_active > 100);
+        // The cached lookup equals the search, bit for bit: forwards substep by substep,
+        // backwards, and jumping about; and pushes overlapping (several active at once).
+        for q in [
+            p.clone(),
+            Pushes::new(3, 400, 0.7, 0.05, 10.0, 20.0, 0.0, h),
+        ] {
+            let fresh = |k: i64| q.force_and_range(k).0;
+            let bits = |f: [f64; 3]| f.map(f64::to_bits);
+            for k in (90_000..410_000).chain((90_000..110_000).rev()) {
+                assert_eq!(bits(q.force(k)), bits(fresh(k)), "substep {k}");
+            }
+            let mut s: u64 = 77;
+            for _ in 0..20_000 {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let k = 80_000 + (s >> 33) as i64 % 340_000;
+                assert_eq!(bits(q.force(k)), bits(fresh(k)), "substep {k}");
+                let (_, from, to) = q.force_and_range(k);
+                assert!(from <= k && k < to);
+                // The same pushes over the whole range: the same force at both ends.
+                if from > i64::MIN {
+                    assert_eq!(bits(fresh(from)), bits(fresh(k)));
+                }
+                assert_eq!(bits(fresh(to - 1)), bits(fresh(k)));
+            }
+        }
         // A single push has magnitude push_force.
         let one = Pushes::new(5, 1, 2.5, 0.2, 0.0, 0.0, 0.0, h);
         let f = one.force(0);

@@ -429,3 +429,18 @@ def test_resume_refuses_another_sweep_and_a_plain_rerun_refuses_an_existing_dir(
     other = [a if a != "plant.m=1.0:1.4" else "plant.m=1.0:1.5" for a in argv]
     r = fly_cli(*other, "--out", d, "--workers", 1, "--resume", timeout=60)
     assert r.returncode == 2 and "another sweep" in r.stderr and r.stderr.strip().count("\n") == 0
+
+
+def test_chunks_leave_several_tasks_per_worker_thread() -> None:
+    """A sweep's last tasks stay balanced over the workers: at least four tasks per worker thread
+    (or one per flight) whatever the number of flights (the cap of 8 flights per task with two
+    tasks per thread once left one of 2 workers idle for a fifth of a batch)."""
+    import math
+
+    from quadsim.sweep import run as W
+
+    for threads in (1, 2, 3, 4, 8):
+        for flights in range(1, 400):
+            size = W.chunk_size(flights, threads)
+            assert 1 <= size <= W.CHUNK_MAX
+            assert math.ceil(flights / size) >= min(flights, 4 * threads), (flights, threads, size)

@@ -626,15 +626,18 @@ CHUNK_MAX = 8
 
 
 def chunk_size(flights: int, threads: int) -> int:
-    """Flights per Dask task: about two tasks per worker thread, at most :data:`CHUNK_MAX`.
+    """Flights per Dask task: about eight tasks per worker thread, at most :data:`CHUNK_MAX`.
 
     Each task costs a hand-over in the worker (its event loop wakes up, reports the result to
     the scheduler, starts the next task): measured 2-6 ms per task on the loaded 2-core machine,
     against none in a process pool, whose processes take the next call from a pipe already filled.
     Several flights per task amortise that (measured: the median gap between two flights in a
-    worker went from 4.8 ms to 0.01 ms); two tasks per thread keep the last ones balanced. The
-    flights, and so the rows, are the same whatever the chunking."""
-    return max(1, min(CHUNK_MAX, flights // (2 * max(1, threads))))
+    worker went from 4.8 ms to 0.01 ms). Eight tasks per thread keep the last ones balanced: with
+    two per thread and the cap, 40 flights on 2 workers made 5 tasks of 8, one worker flew 3 of them
+    while the other idled (worker CPU 3.79 s against 2.64 s over a 3.9 s batch; Dask/pool 0.80);
+    with eight, 3.13 against 3.12 s and 0.90. The flights, and so the rows, are the same whatever
+    the chunking."""
+    return max(1, min(CHUNK_MAX, flights // (8 * max(1, threads))))
 
 
 def _results_dask(sw: Sweep, todo: list, client: Any, ship_first: bool = True) -> Generator[dict, None, None]:

@@ -16,11 +16,10 @@ parameters, then ``--set``.
 from __future__ import annotations
 
 import dataclasses
-import json
 import os
 from dataclasses import dataclass, field
 
-from .scenarios import Scenario, ScenarioError
+from .scenarios import Scenario, ScenarioError, algorithm_params_of, read_data_file
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SET_DIR = os.path.join(HERE, "parameter_sets")
@@ -44,17 +43,7 @@ def names() -> list[str]:
 
 def load(name_or_path: str) -> ParameterSet:
     """A parameter set by name (``realistic``) or by the path of a JSON file of the same shape."""
-    if name_or_path.endswith(".json") or os.sep in name_or_path:
-        path = name_or_path
-    else:
-        path = os.path.join(SET_DIR, name_or_path + ".json")
-    if not os.path.isfile(path):
-        raise ScenarioError(f"unknown parameter set {name_or_path!r} (known: {', '.join(names())}, or a .json file)")
-    try:
-        with open(path) as f:
-            d = json.load(f)
-    except (OSError, json.JSONDecodeError) as e:
-        raise ScenarioError(f"{path}: cannot read the parameter set: {e}") from None
+    path, _, d = read_data_file(name_or_path, SET_DIR, "parameter set", names())
     where = os.path.basename(path)
     if not isinstance(d, dict) or not isinstance(d.get("name"), str):
         raise ScenarioError(f"{where}: a parameter set is a JSON object with a 'name'")
@@ -63,10 +52,7 @@ def load(name_or_path: str) -> ParameterSet:
             raise ScenarioError(f"{where}: {unit!r} must be an object")
     if "algorithm" in d.get("controller", {}) or "seed" in d.get("plant", {}):
         raise ScenarioError(f"{where}: 'algorithm' and 'seed' are chosen per run, not in a parameter set")
-    algp = d.get("algorithm_params", {}) or {}
-    for alg, extra in algp.items():
-        if not isinstance(extra, dict) or not set(extra) <= set(UNITS):
-            raise ScenarioError(f"{where}: algorithm_params.{alg} takes 'controller' and 'plant'")
+    algp = algorithm_params_of(d, where)
     return ParameterSet(
         name=d["name"],
         title=str(d.get("title", d["name"])),

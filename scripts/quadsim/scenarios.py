@@ -26,6 +26,7 @@ import json
 import math
 import os
 from dataclasses import dataclass, field
+from typing import Any
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCENARIO_DIR = os.path.join(HERE, "scenarios")
@@ -147,20 +148,38 @@ def _number(d: dict, key: str, where: str, positive: bool = True) -> float:
     return float(v)
 
 
-def load(name_or_path: str) -> Scenario:
-    """A scenario by name (``case1``) or by the path of a JSON file of the same shape."""
+def read_data_file(name_or_path: str, directory: str, what: str, known: list[str]) -> tuple[str, bytes, Any]:
+    """(path, bytes, parsed JSON) of a data file named ``name_or_path`` in ``directory`` (``NAME``
+    is ``directory/NAME.json``) or given by its path (ending in .json or with a separator);
+    ScenarioError (one line) for an unknown name, naming ``what`` and the ``known`` ones, or for a
+    file that cannot be read. Scenarios and parameter sets are found and read this way."""
     if name_or_path.endswith(".json") or os.sep in name_or_path:
         path = name_or_path
     else:
-        path = os.path.join(SCENARIO_DIR, name_or_path + ".json")
+        path = os.path.join(directory, name_or_path + ".json")
     if not os.path.isfile(path):
-        raise ScenarioError(f"unknown scenario {name_or_path!r} (known: {', '.join(ordered_names())}, or a .json file)")
+        raise ScenarioError(f"unknown {what} {name_or_path!r} (known: {', '.join(known)}, or a .json file)")
     try:
         with open(path, "rb") as fb:
             raw = fb.read()
-        d = json.loads(raw)
+        return path, raw, json.loads(raw)
     except (OSError, json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise ScenarioError(f"{path}: cannot read the scenario: {e}") from None
+        raise ScenarioError(f"{path}: cannot read the {what}: {e}") from None
+
+
+def algorithm_params_of(d: dict, where: str) -> dict:
+    """A data file's ``algorithm_params`` (``{algorithm: {"controller": {...}, "plant": {...}}}``),
+    checked; ScenarioError for another shape."""
+    algp = d.get("algorithm_params", {}) or {}
+    for alg, extra in algp.items():
+        if not isinstance(extra, dict) or not set(extra) <= {"controller", "plant"}:
+            raise ScenarioError(f"{where}: algorithm_params.{alg} takes 'controller' and 'plant'")
+    return algp
+
+
+def load(name_or_path: str) -> Scenario:
+    """A scenario by name (``case1``) or by the path of a JSON file of the same shape."""
+    path, raw, d = read_data_file(name_or_path, SCENARIO_DIR, "scenario", ordered_names())
     where = os.path.basename(path)
     if not isinstance(d, dict):
         raise ScenarioError(f"{where}: a scenario is a JSON object")
@@ -184,10 +203,7 @@ def load(name_or_path: str) -> Scenario:
     ideal = d.get("ideal", "")
     if not isinstance(ideal, str):
         raise ScenarioError(f"{where}: 'ideal' names a scenario")
-    algp = d.get("algorithm_params", {}) or {}
-    for alg, extra in algp.items():
-        if not isinstance(extra, dict) or not set(extra) <= {"controller", "plant"}:
-            raise ScenarioError(f"{where}: algorithm_params.{alg} takes 'controller' and 'plant'")
+    algp = algorithm_params_of(d, where)
     return Scenario(
         name=str(d["name"]),
         title=str(d.get("title", d["name"])),

@@ -155,14 +155,15 @@ def _f(v: float | None, width: int = 8) -> str:
 
 def settings_text(summary: dict) -> str:
     """The sweep's settings in one line (as the header of the table and of report.md)."""
-    from ..report import onset_text, overrides_text
+    from ..report import configuration_text, onset_text
 
     onset = "" if summary.get("onset") is None else onset_text(summary["onset"], summary.get("scenario_onset")) + ", "
     return (
         f"{summary['duration']:g} s at {summary['step']:g} s, base seed {summary['seed']}, {onset}"
-        f"coupling {summary.get('coupling', 'gauss-seidel')}, parameter set (--params): "
-        f"{summary.get('parameter_set') or 'none'}, overrides (--set): {overrides_text(summary.get('overrides'))}; "
-        "varied (--vary): "
+        + configuration_text(
+            summary.get("coupling", "gauss-seidel"), summary.get("parameter_set"), summary.get("overrides")
+        )
+        + "; varied (--vary): "
         + (
             ", ".join(f"{v['name']} in [{v['low']:g}, {v['high']:g}]" for v in summary["vary"])
             if summary["vary"]

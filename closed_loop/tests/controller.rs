@@ -246,10 +246,10 @@ fn simulate(
             }
             u_prev = o.u1;
             u_hist.push(o.u1);
-            let acc = ctl
-                .params()
+            let params = ctl.params();
+            let acc = params
                 .trajectory
-                .evaluate(t)
+                .evaluate_at_speed(t, params.trajectory_speed)
                 .map_or([0.0; 3], |r| r.axes.map(|a| a.acc));
             let need = [acc[0] - dtrue[0], acc[1] - dtrue[1], acc[2] + g - dtrue[2]];
             let ideal = m * (need[0] * need[0] + need[1] * need[1] + need[2] * need[2]).sqrt();

@@ -165,7 +165,7 @@ impl Controller {
     /// With `reference_filter = third_order` the tracking loops start at rest at the measured
     /// position, so the reference moves smoothly from there to the external one.
     pub fn reset(&mut self, meas: &Measurement, t0: f64) {
-        let r = match self.p.trajectory.evaluate(t0) {
+        let r = match self.trajectory_point(t0) {
             Some(r) => r,
             None => self.restart_external(&ExternalReference {
                 x_ref: meas.x,
@@ -186,11 +186,19 @@ impl Controller {
         t0: f64,
         ext_ref: &ExternalReference,
     ) {
-        let r = match self.p.trajectory.evaluate(t0) {
+        let r = match self.trajectory_point(t0) {
             Some(r) => r,
             None => self.restart_external(ext_ref),
         };
         self.reset_with(meas, &r);
+    }
+
+    /// The built-in trajectory at `t` (s) at `trajectory_speed`, or `None` with the external
+    /// reference.
+    fn trajectory_point(&self, t: f64) -> Option<ReferencePoint> {
+        self.p
+            .trajectory
+            .evaluate_at_speed(t, self.p.trajectory_speed)
     }
 
     /// Whether the external reference goes through the tracking loops.
@@ -215,7 +223,7 @@ impl Controller {
     /// The reference of the sample at `t` (s): the trajectory's, or the external one (through
     /// the tracking loops with `third_order`). Notes, once, inputs that are set but ignored.
     fn reference(&mut self, t: f64, ext_ref: &ExternalReference) -> ReferencePoint {
-        if let Some(r) = self.p.trajectory.evaluate(t) {
+        if let Some(r) = self.trajectory_point(t) {
             if !self.ignored_input_noticed {
                 let values = ext_ref.values();
                 if let Some(i) = values.iter().position(|&v| v != 0.0) {
@@ -834,6 +842,21 @@ mod tests {
         .validate()
         .unwrap_err();
         assert!(e.contains("reference_filter_bandwidth = 0"), "{e}");
+        for (bad, shown) in [
+            (0.0, "trajectory_speed = 0 "),
+            (-1.0, "trajectory_speed = -1 "),
+            (f64::NAN, "trajectory_speed = NaN "),
+            (10.01, "trajectory_speed = 10.01 "),
+        ] {
+            let e = ControllerParams {
+                trajectory_speed: bad,
+                ..d
+            }
+            .validate()
+            .unwrap_err();
+            assert!(e.contains(shown), "{e}");
+        }
+        assert_eq!(d.trajectory_speed, 1.0);
         let e = ControllerParams {
             cmd_filter_omega: f64::NAN,
             ..d

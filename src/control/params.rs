@@ -8,7 +8,7 @@ use super::cascade::{CascadeParams, InnerLoop};
 use super::law::{require, Axis, AxisContext};
 use super::mixer::RotorParams;
 use super::reference_filter::{check_bandwidth, ReferenceFilter};
-use super::trajectory::Trajectory;
+use super::trajectory::{check_speed, Trajectory, SPEED_MAX, SPEED_MIN};
 use fmi2::variables::{Kind, Variable, DIMENSIONLESS};
 
 const P: Kind = Kind::FixedParameter;
@@ -31,6 +31,11 @@ fmi2::block! {
         pub cmd_filter_zeta: f64 = 17 => Variable::real(P, 1.0, DIMENSIONLESS, "Damping ratio of the attitude command filters.").min(0.0).max(10.0),
         /// Reference source. Default case1.
         pub trajectory: Trajectory = 1 => Variable::enumeration_of::<Trajectory>(P, 2, "The reference: a built-in trajectory of the paper (case1, case2, hover), or external (the inputs x_ref ... psi_ref, through reference_filter)."),
+        /// Time scale `s` of the built-in trajectories: the reference is `p0(s t)` with velocity
+        /// `s ṗ0(s t)` and acceleration `s² p̈0(s t)`, `p0` the trajectory as the paper flies it
+        /// ([`Trajectory::evaluate_at_speed`]). Default 1 (the paper's); no effect on hover and
+        /// external.
+        pub trajectory_speed: f64 = 185 => Variable::real(P, 1.0, DIMENSIONLESS, "trajectory = case1 or case2 (no effect on hover, which is constant, or external): flies the built-in trajectory s = trajectory_speed times as fast, reference position p0(s*t), velocity s*p0'(s*t), acceleration s^2*p0''(s*t), with p0 the trajectory as listed (s = 1, the default: the paper's). case2 at 0.6 is the helix at 0.2 rad/s climbing at 0.48 m/s. 0.001 to 10.").min(SPEED_MIN).max(SPEED_MAX),
         /// How the external reference inputs become the reference (trajectory = external
         /// only; the built-in trajectories are analytic in position, velocity and acceleration
         /// and never filtered). Default third_order: positions only, velocity and acceleration
@@ -66,6 +71,7 @@ impl ControllerParams {
                 "reference_filter_bandwidth",
                 self.reference_filter_bandwidth,
             ),
+            ("trajectory_speed", self.trajectory_speed),
         ] {
             require(v.is_finite(), n, v, "it must be a finite number.")?;
         }
@@ -100,6 +106,7 @@ impl ControllerParams {
             "the command-filter damping must be positive.",
         )?;
         check_bandwidth(self.reference_filter_bandwidth)?;
+        check_speed(self.trajectory_speed)?;
         self.allocation.validate()?;
         self.attitude.validate()?;
         self.rotor.validate()?;

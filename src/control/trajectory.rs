@@ -11,6 +11,12 @@
 //! Time `t` is the simulation time in seconds, as in the paper (its trajectories start at
 //! `t = 0`); a simulation starting at `t0 ≠ 0` sees the trajectory from `t0` on.
 //!
+//! **Speed.** The parameter `trajectory_speed` `s` (default 1, range [1e-3, 10]) flies a
+//! built-in trajectory `p0` (the table above) `s` times as fast: the reference is
+//! `p(t) = p0(s t)`, `ṗ(t) = s ṗ0(s t)`, `p̈(t) = s² p̈0(s t)` ([`Trajectory::evaluate_at_speed`]).
+//! `case2` at `s = 0.6` is the helix at 0.2 rad/s climbing at 0.48 m/s. `hover` is constant and
+//! `external` is not a trajectory, so neither changes with `s`.
+//!
 //! **Hover.** The experiment's vehicle "continuously climbs up to the desired height"; the paper
 //! gives no climb profile, so the reference is the constant point `[0, 0, 1]` m with zero
 //! velocity and acceleration. The climb from the ground is then whatever the closed loop does
@@ -20,7 +26,24 @@
 //! **Case 2 start (errata item 11).** The paper starts every case from `[0, 0, 0]`, which is
 //! 5 m off the helix in y (`y_d(0) = 5`); this module does not hide that.
 
-use super::law::AxisReference;
+use super::law::{require, AxisReference};
+
+/// The FMU name of the speed parameter (for the messages).
+pub const SPEED_NAME: &str = "trajectory_speed";
+/// The smallest and the largest `trajectory_speed` (the declared range).
+pub const SPEED_MIN: f64 = 1e-3;
+pub const SPEED_MAX: f64 = 10.0;
+
+/// `Err` unless `speed` is a valid `trajectory_speed`: a finite number in
+/// [[`SPEED_MIN`], [`SPEED_MAX`]].
+pub fn check_speed(speed: f64) -> Result<(), String> {
+    require(
+        speed.is_finite() && (SPEED_MIN..=SPEED_MAX).contains(&speed),
+        SPEED_NAME,
+        speed,
+        "the trajectory speed must be a number in [0.001, 10] (a factor on the time of the built-in trajectories; 1 flies them as the paper does).",
+    )
+}
 
 /// A reference point: one [`AxisReference`] per axis (x, y, z) and the desired yaw (rad).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -75,6 +98,24 @@ impl Trajectory {
             Trajectory::Hover => [ax(0.0, 0.0, 0.0), ax(0.0, 0.0, 0.0), ax(1.0, 0.0, 0.0)],
         };
         Some(ReferencePoint { axes, psi: 0.0 })
+    }
+
+    /// The reference at time `t` (s) flown `speed` times as fast: `p0(s t)`, `s ṗ0(s t)`,
+    /// `s² p̈0(s t)` with `p0` = [`Trajectory::evaluate`]; `None` for [`Trajectory::External`].
+    ///
+    /// At `speed == 1.0` this is [`Trajectory::evaluate`] itself: the scaling is skipped, not
+    /// multiplied by 1, so the default reference is bit-identical to the unscaled one by
+    /// construction (a multiplication by exactly 1.0 would be exact too).
+    pub fn evaluate_at_speed(self, t: f64, speed: f64) -> Option<ReferencePoint> {
+        if speed == 1.0 {
+            return self.evaluate(t);
+        }
+        let mut r = self.evaluate(speed * t)?;
+        for a in &mut r.axes {
+            a.vel *= speed;
+            a.acc *= speed * speed;
+        }
+        Some(r)
     }
 }
 
@@ -132,6 +173,100 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    fn bits(r: &ReferencePoint) -> Vec<u64> {
+        let mut v: Vec<u64> = r
+            .axes
+            .iter()
+            .flat_map(|a| [a.pos, a.vel, a.acc])
+            .map(f64::to_bits)
+            .collect();
+        v.push(r.psi.to_bits());
+        v
+    }
+
+    /// Speed 1 is the unscaled trajectory, bit for bit.
+    #[test]
+    fn speed_one_is_the_unscaled_trajectory_exactly() {
+        for traj in Trajectory::ALL {
+            for k in 0..200 {
+                let t = -3.0 + 0.173 * k as f64;
+                let a = traj.evaluate(t);
+                let b = traj.evaluate_at_speed(t, 1.0);
+                assert_eq!(a.is_some(), b.is_some(), "{traj:?}");
+                if let (Some(a), Some(b)) = (a, b) {
+                    assert_eq!(bits(&a), bits(&b), "{traj:?} t={t}");
+                }
+            }
+        }
+    }
+
+    /// Speed s gives p0(s t), s p0'(s t), s² p0''(s t), and the velocity and acceleration are
+    /// the derivatives of the scaled position and velocity (central differences).
+    #[test]
+    fn speed_scales_time_and_derivatives() {
+        let h = 1e-5;
+        for traj in [Trajectory::Case1, Trajectory::Case2, Trajectory::Hover] {
+            for s in [1e-3, 0.25, 0.6, 1.7, 10.0] {
+                for k in 0..40 {
+                    let t = 0.41 * k as f64;
+                    let p = traj.evaluate_at_speed(t, s).unwrap();
+                    let p0 = traj.evaluate(s * t).unwrap();
+                    let a = traj.evaluate_at_speed(t + h, s).unwrap();
+                    let b = traj.evaluate_at_speed(t - h, s).unwrap();
+                    assert_eq!(p.psi, 0.0);
+                    for i in 0..3 {
+                        let (q, q0) = (p.axes[i], p0.axes[i]);
+                        assert_eq!(q.pos, q0.pos, "{traj:?} s={s} axis {i} t={t}");
+                        assert_eq!(q.vel, s * q0.vel, "{traj:?} s={s} axis {i} t={t}");
+                        assert_eq!(q.acc, s * s * q0.acc, "{traj:?} s={s} axis {i} t={t}");
+                        let vel_fd = (a.axes[i].pos - b.axes[i].pos) / (2.0 * h);
+                        let acc_fd = (a.axes[i].vel - b.axes[i].vel) / (2.0 * h);
+                        // The truncation error grows as s³ (velocity) and s⁴ (acceleration).
+                        let tol = 1e-8 * (1.0 + s.powi(4));
+                        assert!(
+                            (vel_fd - q.vel).abs() < tol,
+                            "{traj:?} s={s} axis {i} t={t}: {vel_fd} vs {}",
+                            q.vel
+                        );
+                        assert!(
+                            (acc_fd - q.acc).abs() < tol,
+                            "{traj:?} s={s} axis {i} t={t}: {acc_fd} vs {}",
+                            q.acc
+                        );
+                    }
+                }
+            }
+        }
+        // The paper's helix at 0.6: 0.2 rad/s, climbing at 0.48 m/s.
+        let p = Trajectory::Case2.evaluate_at_speed(0.0, 0.6).unwrap();
+        assert!((p.axes[0].vel - 5.0 * 0.2).abs() < 1e-15);
+        assert!((p.axes[2].vel - 0.48).abs() < 1e-15);
+        assert!((p.axes[1].acc + 5.0 * 0.2 * 0.2).abs() < 1e-15);
+        // Hover is constant and external has no trajectory, at any speed.
+        let p = Trajectory::Hover.evaluate_at_speed(7.0, 3.0).unwrap();
+        assert_eq!(bits(&p), bits(&Trajectory::Hover.evaluate(7.0).unwrap()));
+        assert!(Trajectory::External.evaluate_at_speed(1.0, 2.0).is_none());
+    }
+
+    #[test]
+    fn speed_validation() {
+        for ok in [SPEED_MIN, 0.6, 1.0, SPEED_MAX] {
+            assert!(check_speed(ok).is_ok(), "{ok}");
+        }
+        for (bad, shown) in [
+            (0.0, "trajectory_speed = 0 "),
+            (-0.5, "trajectory_speed = -0.5 "),
+            (f64::NAN, "trajectory_speed = NaN "),
+            (f64::INFINITY, "trajectory_speed = inf "),
+            (10.5, "trajectory_speed = 10.5 "),
+            (1e-4, "trajectory_speed = 0.0001 "),
+        ] {
+            let e = check_speed(bad).unwrap_err();
+            assert!(e.starts_with("Parameter "), "{e}");
+            assert!(e.contains(shown), "{e}");
         }
     }
 }

@@ -561,6 +561,11 @@ def package_files() -> tuple[str, dict]:
 def ship(client, sw: Sweep) -> None:
     """Sends the code and the FMUs to every worker of ``client``'s cluster (and to workers that
     join later) as one worker plugin; see quadsim.sweep.ship."""
+    ship_fmus(client, (sw.controller_fmu, sw.plant_fmu), sw.fmu_hashes)
+
+
+def ship_fmus(client, paths: tuple, hashes: tuple) -> None:
+    """:func:`ship` for any pair of FMU files (``paths``) of content ``hashes`` (SHA-256)."""
     import cloudpickle
 
     from . import ship as sweep_ship
@@ -568,7 +573,7 @@ def ship(client, sw: Sweep) -> None:
     cloudpickle.register_pickle_by_value(sweep_ship)
     code_hash, files = package_files()
     fmus = {}
-    for path, h in zip((sw.controller_fmu, sw.plant_fmu), sw.fmu_hashes):
+    for path, h in zip(paths, hashes):
         with open(path, "rb") as f:
             data = f.read()
         if hashlib.sha256(data).hexdigest() != h:
@@ -595,16 +600,24 @@ def _progress(total: int, desc: str, enabled: bool) -> Any:
 
 
 def _results_serial(sw: Sweep, todo: list) -> Generator[dict, None, None]:
+    yield from results_serial(
+        todo, lambda p: task(sw, *p), {sw.fmu_hashes[0]: sw.controller_fmu, sw.fmu_hashes[1]: sw.plant_fmu}
+    )
+
+
+def results_serial(items: list, make_task: Callable[[Any], dict], fmus: dict) -> Generator[dict, None, None]:
+    """The result dicts of ``make_task(item)`` for every item, flown one by one in this process
+    (``fmus``: content hash -> FMU path); a flight that raises gives a worker_error row."""
     from . import worker as sweep_worker
 
-    sweep_worker.install({sw.fmu_hashes[0]: sw.controller_fmu, sw.fmu_hashes[1]: sw.plant_fmu})
+    sweep_worker.install(fmus)
     try:
-        for run, alg in todo:
-            t = task(sw, run, alg)
+        for item in items:
+            t = make_task(item)
             try:
                 yield sweep_worker.fly_task(t)
             except Exception as e:
-                yield _worker_error(run, alg, e)
+                yield _worker_error(t["run"], t["algorithm"], e)
     finally:
         sweep_worker.close_all()
 
@@ -643,41 +656,49 @@ def chunk_size(flights: int, threads: int) -> int:
 def _results_dask(sw: Sweep, todo: list, client: Any, ship_first: bool = True) -> Generator[dict, None, None]:
     """The flights' result dicts in completion order of their tasks (:func:`chunk_size` flights
     each), at most a few tasks per worker thread in flight."""
+    if ship_first:
+        ship(client, sw)
+    yield from results_dask(todo, lambda p: task(sw, *p), client)
+
+
+def results_dask(items: list, make_task: Callable[[Any], dict], client: Any) -> Generator[dict, None, None]:
+    """The result dicts of ``make_task(item)`` for every item, flown on ``client``'s workers
+    (which must have been sent the FMUs: :func:`ship_fmus`) in tasks of :func:`chunk_size`
+    flights, in completion order; a task that raises gives worker_error rows."""
     from distributed import as_completed
 
     from . import ship as sweep_ship
 
-    if ship_first:
-        ship(client, sw)
     threads = max(1, sum(client.nthreads().values()))
     window = max(8, 2 * threads)
-    size = chunk_size(len(todo), threads)
-    chunks = [todo[i : i + size] for i in range(0, len(todo), size)]
+    size = chunk_size(len(items), threads)
+    chunks = [items[i : i + size] for i in range(0, len(items), size)]
     token = uuid.uuid4().hex[:8]
     pending = iter(chunks)
     which = {}
+    numbers = iter(range(len(chunks)))
     ac = as_completed(loop=client.loop)
 
     def submit_next() -> None:
         nxt = next(pending, None)
         if nxt is None:
             return
-        run, alg = nxt[0]
-        tasks = [task(sw, r, a) for r, a in nxt]
-        key = f"quadsim-sweep-{token}-{run}-{alg}-{len(nxt)}"
+        tasks = [make_task(item) for item in nxt]
+        # the chunk's number keeps keys unique when run indices repeat (several scenarios)
+        key = f"quadsim-sweep-{token}-{next(numbers)}-{tasks[0]['run']}-{tasks[0]['algorithm']}-{len(nxt)}"
         fut = client.submit(sweep_ship.fly_many, tasks, key=key, pure=False)
-        which[fut.key] = nxt
+        which[fut.key] = tasks
         ac.add(fut)
 
     for _ in range(window):
         submit_next()
     try:
         for fut in ac:
-            chunk = which.pop(fut.key)
+            tasks = which.pop(fut.key)
             try:
                 rows = fut.result()
             except Exception as e:  # the task raised, or its worker died (KilledWorker)
-                rows = [_worker_error(run, alg, e) for run, alg in chunk]
+                rows = [_worker_error(t["run"], t["algorithm"], e) for t in tasks]
             fut.release()
             submit_next()
             yield from rows

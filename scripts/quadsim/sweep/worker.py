@@ -24,6 +24,12 @@ from ..scenarios import AXES
 RECORD_PLANT = ["x_true", "y_true", "z_true", "d_x", "d_y", "d_z"]
 RECORD_CONTROLLER = ["x_d", "y_d", "z_d", "d_hat_x", "d_hat_y", "d_hat_z"]
 """What :func:`quadsim.metrics.compute` needs, and nothing more (the recording is cheap, not free)."""
+EFFORT_PLANT = ["rotors_at_limit"]
+EFFORT_CONTROLLER = ["u1", "phi_d", "theta_d"]
+EFFORT_ESO_RBF = ["g_hat_x", "g_hat_y", "g_hat_z"]
+"""What the effort metrics (:func:`quadsim.metrics.effort`) need on top, for a task with
+``"full": true`` (the campaigns of ``quadsim.campaign``)."""
+FULL_KEYS = ("rmse_after_onset", "mean_abs_error_after_onset", "mean_abs_error")
 
 _FMU_PATHS: dict[str, str] = {}
 _SIMS: dict[tuple[int, str, str], CoSimulation] = {}
@@ -108,6 +114,13 @@ def fly_task(task: dict) -> dict:
         "wall_seconds": 0.0,
     }
     key = (threading.get_ident(), *task["fmus"])
+    full = bool(task.get("full"))
+    record_plant, record_controller = RECORD_PLANT, RECORD_CONTROLLER
+    if full:
+        record_plant = RECORD_PLANT + EFFORT_PLANT
+        record_controller = RECORD_CONTROLLER + EFFORT_CONTROLLER
+        if task["algorithm"] == "eso_rbf":
+            record_controller = record_controller + EFFORT_ESO_RBF
     try:
         sim = _sim(key)
         t0 = time.perf_counter()  # the flight's cost: the instances' one-time load is left out
@@ -116,8 +129,8 @@ def fly_task(task: dict) -> dict:
             task["step"],
             controller_params=task["controller_params"],
             plant_params=task["plant_params"],
-            record_plant=RECORD_PLANT,
-            record_controller=RECORD_CONTROLLER,
+            record_plant=record_plant,
+            record_controller=record_controller,
             coupling=task.get("coupling", "gauss-seidel"),
         )
     except FmuError as e:  # raised while instantiating, setting parameters or initialising
@@ -142,9 +155,14 @@ def fly_task(task: dict) -> dict:
                 wall_seconds=time.perf_counter() - t0,
             )
             return row
-    m = M.compute(result, task["algorithm"], task["duration"], task["step"], task["onset"])
+    m = M.compute(result, task["algorithm"], task["duration"], task["step"], task["onset"], task.get("limits"))
     row["rmse"] = {a: m["rmse"][a] for a in AXES}
     row["max_error"] = {a: m["max_abs_error"][a] for a in AXES}
+    if full:
+        for k in FULL_KEYS:
+            row[k] = {a: m[k][a] for a in AXES}
+        row["effort"] = {k: m[k] for k in M.EFFORT_KEYS}
+        row["lost"] = m["lost"]
     finite = all(math.isfinite(v) for v in list(row["rmse"].values()) + list(row["max_error"].values()))
     if not finite:
         row.update(status="diverged", message="the tracking error is not finite")

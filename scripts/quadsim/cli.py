@@ -1,5 +1,6 @@
 """Command line: ``scripts/fly list``, ``scripts/fly run SCENARIO ...``, ``scripts/fly summary``,
-``scripts/fly ssp`` (and ``sweep`` when ``quadsim/sweep/`` is present).
+``scripts/fly ssp``, ``scripts/fly tune`` and ``scripts/fly compare`` (``quadsim.campaign``), and
+``sweep`` when ``quadsim/sweep/`` is present.
 
 ``run`` checks everything it can before flying (one line on stderr, exit status 2): the
 arguments, every parameter value -- the scenario's and ``--set``'s -- against the FMUs' model
@@ -285,12 +286,18 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     s = sub.add_parser(
         "summary",
-        help="print the tables of finished runs (DIR/metrics.json) and sweeps (DIR/summary.json); a realistic "
+        help="print the tables of finished runs (DIR/metrics.json), sweeps (DIR/summary.json) and comparisons "
+        "(DIR/comparison.json); a realistic "
         "scenario's RMSE ratio to its ideal one when both are given",
     )
     s.add_argument("dirs", nargs="+", metavar="DIR")
     w = sub.add_parser("ssp", help="(re)write build/fmu/QuadrotorSystem.ssp")
     w.add_argument("--out", metavar="PATH", help="where to write it (default build/fmu/QuadrotorSystem.ssp)")
+    from .campaign import compare as campaign_compare
+    from .campaign import tune as campaign_tune
+
+    campaign_tune.register(sub)
+    campaign_compare.register(sub)
     if importlib.util.find_spec(f"{__package__}.sweep") is not None:
         # the sweep subcommand, when quadsim/sweep/ is present (register(subparsers) and
         # main(args)); a sweep module that fails to load must not take list/run down with it
@@ -484,6 +491,16 @@ def cmd_summary(args) -> int:
     docs = []
     sweeps = []
     for d in args.dirs:
+        if os.path.exists(os.path.join(d, "comparison.json")) and not os.path.exists(os.path.join(d, "metrics.json")):
+            from .campaign.compare import summary_text
+
+            try:
+                with open(os.path.join(d, "comparison.json")) as f:
+                    print(summary_text(json.load(f)) + "\n")
+            except (OSError, json.JSONDecodeError, KeyError) as e:
+                print(f"quadsim: cannot read {d}/comparison.json: {e}", file=sys.stderr)
+                status = 1
+            continue
         # a run's folder has metrics.json, a sweep's summary.json (and sweep.json, runs.csv)
         is_sweep = not os.path.exists(os.path.join(d, "metrics.json")) and (
             os.path.exists(os.path.join(d, "summary.json")) or os.path.exists(os.path.join(d, "sweep.json"))
@@ -560,6 +577,11 @@ def main(argv=None) -> int:
             return cmd_summary(args)
         if args.command == "ssp":
             return cmd_ssp(args)
+        if args.command in ("tune", "compare"):
+            from .campaign import compare as campaign_compare
+            from .campaign import tune as campaign_tune
+
+            return (campaign_tune if args.command == "tune" else campaign_compare).main(args, argv)
         if args.command == "sweep":
             from . import sweep
 

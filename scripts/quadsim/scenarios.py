@@ -139,6 +139,23 @@ def ordered_names() -> list[str]:
     return [n for n in ORDER if n in all_names] + [n for n in all_names if n not in ORDER]
 
 
+TRAIN_PREFIX = "train_"
+"""Training scenarios (``scripts/fly tune``) are named ``train_*``; no table reports on them."""
+
+
+def is_training(name: str) -> bool:
+    return name.startswith(TRAIN_PREFIX)
+
+
+def train_names() -> list[str]:
+    return [n for n in ordered_names() if is_training(n)]
+
+
+def test_names() -> list[str]:
+    """The scenarios the comparison reports on: every packaged one but the training ones."""
+    return [n for n in ordered_names() if not is_training(n)]
+
+
 def _number(d: dict, key: str, where: str, positive: bool = True) -> float:
     v = d.get(key)
     if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):

@@ -40,6 +40,10 @@ SHORT_BOUND = {"case1": 1.0, "case2": 5.5, "case3": 4.5, "experiment": 1.5}
 # error below the lost threshold in Case 1; in Cases 2 and 3 the start offset of 5 m and 4 m
 # plus an overshoot that the 8 N rotors cannot brake as hard as ideal ones).
 SHORT_BOUND.update({"case1_realistic": 2.0, "case2_realistic": 8.0, "case3_realistic": 6.0, "case1_rotor_fault": 2.0})
+# The training scenarios (scripts/fly tune) start on their reference, on real rotors behind the
+# default paper_pd inner loop (adfoc's transient on the fast figure-eight reaches about 1 m):
+# not lost.
+SHORT_BOUND.update({"train_hover_gusts": 2.0, "train_helix_slow": 2.0, "train_figure8_fast": 2.0})
 SHORT_UNBOUNDED = {("experiment", "mftsmc")}
 
 # SSP (fmpy.ssp.simulate_ssp, Jacobi) against our default Gauss-Seidel master, Case 1.
@@ -112,7 +116,8 @@ def test_short_flight_of_every_algorithm(scenario, tmp_path) -> None:
     code = _run_cli(["run", scenario, "--duration", "3", "--onset", "1", "--out", out, "--no-figures", "--quiet"])
     assert code == 0
     doc = _load(out)
-    _check_schema(doc, scenario, ALL, 3.0, 0.001, 1)
+    sc = scenarios.load(scenario)
+    _check_schema(doc, scenario, ALL, 3.0, 0.001, sc.seed)
     assert doc["paper"] == scenarios.load(scenario).paper
     assert doc["onset"] == 1.0
     for alg in ALL:
@@ -123,7 +128,8 @@ def test_short_flight_of_every_algorithm(scenario, tmp_path) -> None:
         col = {h: data[:, i] for i, h in enumerate(header)}
         # the disturbance is off before the onset and on after it
         d = np.abs(col["d_x"]) + np.abs(col["d_y"]) + np.abs(col["d_z"])
-        if scenario != "experiment":  # the experiment's wind and cable act from t = 0
+        # Dryden wind and the cable act from t = 0 (the experiment, the training hover and helix)
+        if sc.plant.get("wind_model") != "dryden" and sc.plant.get("payload_model") != "pendulum":
             assert np.all(d[col["time"] < 0.999] == 0.0), alg
         assert np.any(d[col["time"] >= 1.0] > 0.0), alg
         if (scenario, alg) not in SHORT_UNBOUNDED:

@@ -1,0 +1,616 @@
+"""``scripts/fly tune ALGORITHM|all``: every controller's gains chosen by one optimizer, with one
+budget, on training scenarios that no table reports on.
+
+    scripts/fly tune ALGORITHM|all [--train SCENARIO,...] [--seeds N] [--budget N] [--seed N]
+                     [--params NAME|FILE] [--workers K | --scheduler ADDRESS] [--out DIR]
+                     [--resume] [--allow-test] [--quiet]
+
+**The rule, the same for every controller.** Optuna's TPE sampler (multivariate, ``--seed``,
+its default 10 random start-up trials, the constant liar for trials asked together) searches
+the controller's gains in the box of :data:`SPACES` (log scale where the box spans a decade or
+more). Each box lies inside the FMU's declared [min, max] (checked against the modelDescription
+before anything flies): the declared ranges are what the FMU accepts (up to 10^4 rad/s), far too
+wide to search with 200 trials, so the boxes are about a decade either side of the published
+gains, and every box holds them. Trial 0 of every study is the controller's default gains (its
+published ones, or the parameter set's), so the tuned gains are never worse than the defaults on
+the training objective. Every algorithm gets ``--budget`` trials; trials are asked in rounds of
+:data:`BATCH` per algorithm (a fixed number, not the worker count, so the result does not depend
+on where the flights ran) and every algorithm's round is flown together.
+
+**The objective** (lower is better): the mean over the training flights (every ``--train``
+scenario x ``--seeds`` runs) of
+
+    c = (RMSE_x + RMSE_y + RMSE_z) / 3  [m, the whole flight]
+        + 0.001 s * tilt_rate_rms [rad/s] + 0.0001 m s/N * thrust_rate_rms [N/s]
+
+and c = 10 for a flight that is lost (error above 2 m in its last tenth, or not finite) or hit
+an FMU error. (:data:`OBJECTIVE_TEXT`, written into every output.)
+
+**Training scenarios** are the packaged ``train_*`` ones (``scripts/fly list``): their own
+trajectories (the paper's references flown at other speeds, or a hover), their own
+disturbances and seeds. A test scenario (any other: the paper's cases, their realistic
+variants, ``experiment``) is refused as training unless ``--allow-test``.
+
+**What it writes** in DIR (default ``results/tune``): per algorithm ``ALGORITHM.json`` (the
+gains, the objective's value and definition, the budget, the training set and seeds, the
+search box, the library and sampler, the FMUs, the command), ``ALGORITHM.ssv`` (the gains as an
+SSP parameter set for the controller component) and ``ALGORITHM.trials.csv`` (every trial);
+``tune.json`` (the definition, checked by ``--resume``) and ``flights.jsonl`` (every flight,
+``quadsim.campaign.flights``). Deterministic: the same arguments give the same files, however
+many workers and however often interrupted and resumed.
+
+Exit status: 0 done; 1 when it could not run (FMU build, cluster, worker failures: run again
+with ``--resume``); 2 bad arguments (one line); 130/143 interrupted (``--resume`` goes on).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import shlex
+import sys
+import time
+from dataclasses import dataclass
+from typing import Any
+
+from .. import modeldesc
+from .. import scenarios as S
+from ..scenarios import AXES
+from . import flights as F
+
+BATCH = 8
+"""Trials asked together per algorithm (then flown in parallel)."""
+
+TILT_RATE_WEIGHT = 1e-3
+THRUST_RATE_WEIGHT = 1e-4
+FAILURE_COST = 10.0
+OBJECTIVE_TEXT = (
+    "mean over the training flights of c = (RMSE_x + RMSE_y + RMSE_z)/3 [m, whole flight] "
+    f"+ {TILT_RATE_WEIGHT:g} s * tilt_rate_rms [rad/s] + {THRUST_RATE_WEIGHT:g} m s/N * thrust_rate_rms [N/s]; "
+    f"c = {FAILURE_COST:g} for a lost flight (error > 2 m in its last tenth, or not finite) or an FMU error"
+)
+FORMAT = 1
+
+
+@dataclass(frozen=True)
+class Gain:
+    """One searched parameter: a Real in [low, high] (log scale or not), or an Enumeration item
+    among ``choices``."""
+
+    name: str
+    low: float = 0.0
+    high: float = 0.0
+    log: bool = True
+    choices: tuple = ()
+
+
+def _g(name: str, low: float, high: float) -> Gain:
+    return Gain(name, low, high, log=high / low >= 10.0)
+
+
+SPACES: dict[str, tuple[Gain, ...]] = {
+    "eso_rbf": (
+        _g("omega_o", 5.0, 80.0),
+        _g("kp", 0.5, 40.0),
+        _g("kd", 1.0, 20.0),
+        _g("gamma", 0.1, 1e4),
+        Gain("adaptive_law", choices=("paper", "e_modification", "normalized")),
+    ),
+    "ladrc": (
+        _g("ladrc_omega_o", 5.0, 80.0),
+        _g("ladrc_omega_c", 0.5, 10.0),
+    ),
+    "smc": (
+        _g("smc_lambda", 0.3, 10.0),
+        _g("smc_k", 0.3, 20.0),
+        _g("smc_eta", 0.1, 20.0),
+        _g("smc_phi", 0.01, 5.0),
+        _g("smc_observer_omega", 5.0, 100.0),
+    ),
+    "mftsmc": (
+        _g("mftsmc_filter_omega", 2.0, 60.0),
+        _g("mftsmc_beta", 0.2, 10.0),
+        _g("mftsmc_k", 0.3, 30.0),
+        _g("mftsmc_phi", 0.01, 5.0),
+        _g("mftsmc_observer_omega", 5.0, 100.0),
+    ),
+    "adfoc": (
+        _g("adfoc_c1", 0.3, 10.0),
+        _g("adfoc_c2", 0.3, 20.0),
+        _g("adfoc_lambda", 0.1, 10.0),
+        _g("adfoc_gamma", 0.1, 100.0),
+        _g("adfoc_sigma", 0.01, 10.0),
+        _g("adfoc_epsilon", 0.01, 2.0),
+        _g("adfoc_observer_omega", 5.0, 100.0),
+    ),
+    "pid": (
+        _g("pid_kp", 0.5, 40.0),
+        _g("pid_integral_time", 0.3, 30.0),
+        _g("pid_kd", 1.0, 20.0),
+        _g("pid_observer_omega", 5.0, 100.0),
+    ),
+}
+"""Each controller's searched gains (the position law's own; the shared inner loop is not
+tuned). LADRC in its own bandwidth parametrisation (Gao 2003: kp = omega_c^2, kd = 2 omega_c,
+and the observer's omega_o); eso_rbf with its ESO bandwidth, kp, kd, the adaptation gain and the
+adaptive law (gamma down to 0.1 lets the search switch adaptation off in effect, so eso_rbf's
+box contains LADRC-like laws with any kp, kd)."""
+
+FIXED: dict[str, dict[str, Any]] = {}
+"""Set with every trial of an algorithm (and written with its gains), for a searched gain that
+acts only with another parameter set; none today."""
+
+
+def check_spaces(controller_md, algorithms: list[str]) -> None:
+    """Every searched gain is a parameter of the controller FMU with its box inside the declared
+    range (an Enumeration's choices among its items); UsageError otherwise."""
+    from ..cli import UsageError
+
+    variables = {v.name: v for v in controller_md.modelVariables}
+    for alg in algorithms:
+        if alg not in SPACES:
+            raise UsageError(f"no search space for algorithm {alg!r} (known: {', '.join(SPACES)})")
+        for g in SPACES[alg]:
+            v = variables.get(g.name)
+            if v is None or v.causality != "parameter":
+                raise UsageError(f"{alg}: the controller FMU has no parameter {g.name!r} to tune")
+            if g.choices:
+                items = {i.name for i in v.declaredType.items} if v.declaredType is not None else set()
+                if not set(g.choices) <= items:
+                    raise UsageError(f"{alg}: {g.name} has no item(s) {sorted(set(g.choices) - items)}")
+                continue
+            lo, hi = getattr(v, "min", None), getattr(v, "max", None)
+            if (lo is not None and g.low < float(lo)) or (hi is not None and g.high > float(hi)):
+                raise UsageError(f"{alg}: the box [{g.low:g}, {g.high:g}] of {g.name} leaves its declared [{lo}, {hi}]")
+
+
+def flight_cost(row: dict) -> float:
+    """c of one flight (see the module docstring)."""
+    if row.get("status") != "ok" or row.get("lost"):
+        return FAILURE_COST
+    rmse = [row["rmse"].get(a) for a in AXES]
+    eff = row.get("effort") or {}
+    tilt, thrust = eff.get("tilt_rate_rms"), eff.get("thrust_rate_rms")
+    vals = [*rmse, tilt, thrust]
+    if any(v is None or not math.isfinite(v) for v in vals):
+        return FAILURE_COST
+    assert tilt is not None and thrust is not None
+    return sum(float(v) for v in rmse if v is not None) / 3.0 + TILT_RATE_WEIGHT * tilt + THRUST_RATE_WEIGHT * thrust
+
+
+def default_gains(sc: S.Scenario, alg: str, controller_md) -> dict:
+    """The gains a training flight would fly without tuning: the scenario's (with the parameter
+    set), else the FMU's start values; Enumerations by item name."""
+    cp, _ = sc.parameters(alg)
+    out = {}
+    for g in SPACES[alg]:
+        if g.name in cp:
+            out[g.name] = cp[g.name]
+            continue
+        v = next(x for x in controller_md.modelVariables if x.name == g.name)
+        if g.choices:
+            out[g.name] = next(i.name for i in v.declaredType.items if int(i.value) == int(v.start))
+        else:
+            out[g.name] = float(v.start)
+    return out
+
+
+def _optuna():
+    import warnings
+
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
+    return optuna
+
+
+def distributions(alg: str) -> dict:
+    optuna = _optuna()
+    d = {}
+    for g in SPACES[alg]:
+        if g.choices:
+            d[g.name] = optuna.distributions.CategoricalDistribution(list(g.choices))
+        else:
+            d[g.name] = optuna.distributions.FloatDistribution(g.low, g.high, log=g.log)
+    return d
+
+
+def sampler_description(seed: int) -> dict:
+    optuna = _optuna()
+    return {
+        "library": "optuna",
+        "version": optuna.__version__,
+        "sampler": "TPESampler",
+        "seed": seed,
+        "multivariate": True,
+        "constant_liar": True,
+        "n_startup_trials": 10,
+        "batch": BATCH,
+        "first_trial": "the default gains",
+    }
+
+
+def _study(seed: int):
+    optuna = _optuna()
+    sampler = optuna.samplers.TPESampler(seed=seed, multivariate=True, constant_liar=True, n_startup_trials=10)
+    return optuna.create_study(direction="minimize", sampler=sampler)
+
+
+def search_space_doc(alg: str) -> list:
+    return [
+        {"name": g.name, "choices": list(g.choices)}
+        if g.choices
+        else {"name": g.name, "low": g.low, "high": g.high, "log": g.log}
+        for g in SPACES[alg]
+    ]
+
+
+@dataclass
+class Tuning:
+    algorithms: list
+    train: list  # Scenario objects
+    seeds: int
+    budget: int
+    seed: int
+    parameter_set: str
+    controller_fmu: str
+    plant_fmu: str
+    command: str
+
+    def definition(self, hashes: tuple) -> dict:
+        return {
+            "format": FORMAT,
+            "algorithms": self.algorithms,
+            "training": [sc.name for sc in self.train],
+            "training_sha256": {sc.name: sc.sha256 for sc in self.train},
+            "seeds": self.seeds,
+            "budget": self.budget,
+            "seed": self.seed,
+            "parameter_set": self.parameter_set or None,
+            "objective": OBJECTIVE_TEXT,
+            "search_space": {a: search_space_doc(a) for a in self.algorithms},
+            "sampler": sampler_description(self.seed),
+            "fmu_sha256": {"controller": hashes[0], "plant": hashes[1]},
+        }
+
+
+def _trial_flights(tuning: Tuning, alg: str, number: int, gains: dict) -> list:
+    overrides = tuple(sorted({**FIXED.get(alg, {}), **gains}.items()))
+    return [
+        F.Flight(sc.name, alg, run, f"trial {number}", overrides) for sc in tuning.train for run in range(tuning.seeds)
+    ]
+
+
+def run_tuning(tuning: Tuning, out: str, fleet: F.Fleet, cache: F.FlightCache, progress: bool = True) -> dict:
+    """Runs every algorithm's study to its budget and writes the outputs; returns
+    {algorithm: ALGORITHM.json's content}."""
+    from ..sweep.run import _progress
+
+    for sc in tuning.train:
+        fleet.scenarios[sc.name] = sc
+    md = modeldesc.model_description(tuning.controller_fmu)
+    studies = {a: _study(tuning.seed) for a in tuning.algorithms}
+    dists = {a: distributions(a) for a in tuning.algorithms}
+    defaults = {a: default_gains(tuning.train[0], a, md) for a in tuning.algorithms}
+    for a, st in studies.items():
+        st.enqueue_trial(defaults[a])
+    asked = dict.fromkeys(tuning.algorithms, 0)
+    records: dict[str, list] = {a: [] for a in tuning.algorithms}
+    all_keys: list[str] = []
+    per_trial = len(tuning.train) * tuning.seeds
+    bar = _progress(len(tuning.algorithms) * tuning.budget * per_trial, "tune", progress)
+    step = bar.update if bar is not None else None
+    try:
+        while any(asked[a] < tuning.budget for a in tuning.algorithms):
+            batch = []  # (alg, trial, gains, flights)
+            for a in tuning.algorithms:
+                for _ in range(min(BATCH, tuning.budget - asked[a])):
+                    trial = studies[a].ask(dists[a])
+                    gains = {g.name: trial.params[g.name] for g in SPACES[a]}
+                    batch.append((a, trial, gains, _trial_flights(tuning, a, trial.number, gains)))
+                    asked[a] += 1
+            flights = [f for *_, fl in batch for f in fl]
+            rows, keys = fleet.fly(flights, cache, step)
+            all_keys += keys
+            k = 0
+            for a, trial, gains, fl in batch:
+                mine = rows[k : k + len(fl)]
+                k += len(fl)
+                costs = [flight_cost(r) for r in mine]
+                value = sum(costs) / len(costs)
+                studies[a].tell(trial, value)
+                lost = sum(1 for r in mine if r.get("status") != "ok" or r.get("lost"))
+                records[a].append({"number": trial.number, "value": value, "lost": lost, "gains": gains})
+    finally:
+        if bar is not None:
+            bar.close()
+    cache.rewrite(all_keys)
+    docs = {}
+    for a in tuning.algorithms:
+        docs[a] = write_algorithm(tuning, out, a, records[a], fleet.hashes)
+    return docs
+
+
+def write_algorithm(tuning: Tuning, out: str, alg: str, trials: list, hashes: tuple) -> dict:
+    """ALGORITHM.json, .ssv and .trials.csv of one algorithm."""
+    from ..ssp import _Models, ssv_xml
+    from ..sweep import run_seed
+
+    best = min(trials, key=lambda t: (t["value"], t["number"]))
+    default = trials[0]
+    gains = {**FIXED.get(alg, {}), **best["gains"]}
+    doc = {
+        "format": FORMAT,
+        "algorithm": alg,
+        "gains": gains,
+        "objective": {
+            "definition": OBJECTIVE_TEXT,
+            "value": best["value"],
+            "trial": best["number"],
+            "lost_flights": best["lost"],
+            "default_gains_value": default["value"],
+            "default_gains_lost_flights": default["lost"],
+        },
+        "budget": tuning.budget,
+        "training": {
+            "scenarios": [sc.name for sc in tuning.train],
+            "seeds": tuning.seeds,
+            "plant_seeds": {sc.name: [run_seed(sc.seed, i) for i in range(tuning.seeds)] for sc in tuning.train},
+            "flights_per_trial": len(tuning.train) * tuning.seeds,
+        },
+        "parameter_set": tuning.parameter_set or None,
+        "search_space": search_space_doc(alg),
+        "default_gains": default["gains"],
+        "sampler": sampler_description(tuning.seed),
+        "fmu_sha256": {"controller": hashes[0], "plant": hashes[1]},
+        "command": tuning.command,
+    }
+    with open(os.path.join(out, f"{alg}.json"), "w") as f:
+        json.dump(doc, f, indent=2)
+        f.write("\n")
+    models = _Models(tuning.controller_fmu, tuning.plant_fmu)
+    with open(os.path.join(out, f"{alg}.ssv"), "w") as f:
+        f.write(ssv_xml(models, f"tuned-{alg}", [("controller", k, v) for k, v in gains.items()]))
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    names = [g.name for g in SPACES[alg]]
+    w.writerow(["trial", "objective", "lost_flights", *names])
+    for t in trials:
+        w.writerow(
+            [
+                t["number"],
+                repr(t["value"]),
+                t["lost"],
+                *[repr(t["gains"][n]) if isinstance(t["gains"][n], float) else t["gains"][n] for n in names],
+            ]
+        )
+    with open(os.path.join(out, f"{alg}.trials.csv"), "w") as f:
+        f.write(buf.getvalue())
+    return doc
+
+
+def load_tuned(directory: str, alg: str) -> dict:
+    """ALGORITHM.json of a tuning folder (CampaignError if missing or unreadable)."""
+    path = os.path.join(directory, f"{alg}.json")
+    try:
+        with open(path) as f:
+            doc = json.load(f)
+    except FileNotFoundError:
+        raise F.CampaignError(f"no tuned gains for {alg} in {directory} ({path} is missing)") from None
+    except (OSError, json.JSONDecodeError) as e:
+        raise F.CampaignError(f"cannot read {path}: {e}") from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("gains"), dict):
+        raise F.CampaignError(f"{path} holds no 'gains'")
+    return doc
+
+
+# --- the command --------------------------------------------------------------------------------
+
+
+def _budget(text: str) -> int:
+    import argparse
+
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--budget must be a whole number, not {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"--budget must be at least 1, not {v}")
+    return v
+
+
+def add_fleet_options(p) -> None:
+    from ..sweep.run import _count
+
+    def workers(text: str) -> int:
+        import argparse
+
+        if text.strip() == "0":
+            return 0
+        try:
+            return _count("--workers")(text)
+        except argparse.ArgumentTypeError as e:
+            raise argparse.ArgumentTypeError(f"{e} (or 0: in this process)") from None
+
+    where = p.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers",
+        type=workers,
+        metavar="K",
+        help="LocalCluster worker processes (default: one per core; 0: fly in this process, no Dask)",
+    )
+    where.add_argument("--scheduler", metavar="ADDRESS", help="use an existing Dask cluster, e.g. tcp://host:8786")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def register(sub) -> None:
+    from ..cli import _seed, add_params_option
+    from ..sweep.run import _count
+
+    p = sub.add_parser(
+        "tune",
+        help="tune controllers' gains with Optuna on the train_* scenarios (same rule and budget for all), resumable",
+    )
+    p.add_argument("algorithm", metavar="ALGORITHM|all", help="one controller, a comma list, or all")
+    p.add_argument(
+        "--train",
+        metavar="SCENARIO,...",
+        help="training scenarios (default: every train_* scenario); a test scenario needs --allow-test",
+    )
+    p.add_argument(
+        "--seeds", type=_count("--seeds"), default=2, metavar="N", help="runs (plant seeds) per training scenario (2)"
+    )
+    p.add_argument("--budget", type=_budget, default=200, metavar="N", help="trials per algorithm (200)")
+    p.add_argument("--seed", type=_seed, default=1, metavar="N", help="the sampler's seed (1)")
+    add_params_option(p)
+    add_fleet_options(p)
+    p.add_argument("--out", metavar="DIR", help="output folder (default results/tune)")
+    p.add_argument("--resume", action="store_true", help="go on from DIR/flights.jsonl (the same definition)")
+    p.add_argument(
+        "--allow-test",
+        action="store_true",
+        help="accept a test scenario as training (its tables are then not held out)",
+    )
+
+
+def _reproducing_command(argv: list) -> str:
+    """The command that reproduces the outputs: argv without what does not change them."""
+    out, skip = [], False
+    for a in argv:
+        if skip:
+            skip = False
+            continue
+        if a in ("--resume", "--quiet"):
+            continue
+        if a in ("--workers", "--scheduler", "--out"):
+            skip = True
+            continue
+        if a.startswith(("--workers=", "--scheduler=", "--out=")):
+            continue
+        out.append(a)
+    return "scripts/fly " + " ".join(shlex.quote(a) for a in out)
+
+
+def parse_algorithm_list(text: str, known: list[str]) -> list[str]:
+    from ..cli import parse_algorithms
+
+    return parse_algorithms(text, known)
+
+
+def check_definition(out: str, name: str, doc: dict, resume: bool) -> None:
+    """Refuses a DIR that holds another campaign's flights (UsageError, one line)."""
+    from ..cli import UsageError
+
+    path = os.path.join(out, name)
+    has_flights = os.path.exists(os.path.join(out, "flights.jsonl"))
+    if has_flights and not resume:
+        raise UsageError(
+            f"{out} holds a campaign (flights.jsonl): add --resume to go on with it, or choose another --out"
+        )
+    if resume and os.path.exists(path):
+        try:
+            with open(path) as f:
+                old = json.load(f)
+        except (OSError, json.JSONDecodeError):
+            raise UsageError(f"--resume: cannot read {path}") from None
+        for k in doc:
+            if old.get(k) != doc[k]:
+                raise UsageError(
+                    f"--resume: {out} holds another campaign: different {k} ({json.dumps(old.get(k))[:60]} in {name}, "
+                    f"{json.dumps(doc[k])[:60]} now); use the same arguments or another --out"
+                )
+
+
+def main(args, argv: list) -> int:
+    from .. import cli
+    from ..build import ROOT, BuildError, ensure_fmus
+
+    train_names = [n.strip() for n in (args.train or ",".join(S.train_names())).split(",") if n.strip()]
+    if not train_names:
+        raise cli.UsageError(
+            "--train needs at least one scenario (the packaged ones: " + ", ".join(S.train_names()) + ")"
+        )
+    train = [cli.load_scenario(n, args.params) for n in train_names]
+    for sc in train:
+        if not S.is_training(sc.name) and not args.allow_test:
+            raise cli.UsageError(
+                f"{sc.name} is a test scenario (the comparison reports on it): training on it would not hold it out; "
+                "give a train_* scenario, or --allow-test"
+            )
+    cli.check_algorithms_syntax(args.algorithm)
+    try:
+        controller_fmu, plant_fmu = ensure_fmus()
+    except BuildError as e:
+        print(f"quadsim: {e}", file=sys.stderr)
+        return 1
+    algorithms = cli.parse_algorithms(args.algorithm, modeldesc.algorithm_names(controller_fmu))
+    cmd_md = modeldesc.model_description(controller_fmu)
+    pmd = modeldesc.model_description(plant_fmu)
+    check_spaces(cmd_md, algorithms)
+    from ..runner import check_parameters
+
+    for sc in train:
+        try:
+            check_parameters(cmd_md, pmd, sc, algorithms, {})
+        except ValueError as e:
+            raise cli.UsageError(str(e)) from None
+    out = os.path.abspath(args.out or os.path.join(ROOT, "results", "tune"))
+    cli.check_writable(out)
+    tuning = Tuning(
+        algorithms,
+        train,
+        args.seeds,
+        args.budget,
+        args.seed,
+        train[0].parameter_set,
+        controller_fmu,
+        plant_fmu,
+        _reproducing_command(argv),
+    )
+    fleet = F.Fleet(controller_fmu, plant_fmu, args.workers, args.scheduler)
+    doc = tuning.definition(fleet.hashes)
+    check_definition(out, "tune.json", doc, args.resume)
+
+    def body() -> int:
+        cache = F.FlightCache(os.path.join(out, "flights.jsonl"))
+        with open(os.path.join(out, "tune.json"), "w") as f:
+            json.dump(doc, f, indent=2)
+            f.write("\n")
+        t0 = time.perf_counter()
+        try:
+            docs = run_tuning(tuning, out, fleet, cache, progress=not args.quiet)
+        finally:
+            cache.close()
+            fleet.close()
+        elapsed = time.perf_counter() - t0
+        print(table_text(docs))
+        print(
+            f"tuned {len(algorithms)} algorithm(s), {args.budget} trials each, in {elapsed:.1f} s; "
+            f"flew {fleet.flown} flight(s) {fleet.where()}"
+            + (f" ({fleet.flown / fleet.flying_seconds:.2f} flights/s)" if fleet.flying_seconds > 0 else "")
+            + f"; wrote {out}/",
+            file=sys.stderr,
+        )
+        return 0
+
+    return F.run_interruptible(body, out)
+
+
+def _fmt_gain(v: Any) -> str:
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+
+def table_text(docs: dict) -> str:
+    lines = ["Tuned gains (objective: " + OBJECTIVE_TEXT + ")"]
+    lines.append(f"  {'algorithm':<9} {'default':>9} {'tuned':>9} {'trial':>5} {'lost':>4}  gains")
+    for a, d in docs.items():
+        o = d["objective"]
+        gains = ", ".join(f"{k} {_fmt_gain(v)}" for k, v in d["gains"].items())
+        lines.append(
+            f"  {a:<9} {o['default_gains_value']:9.4f} {o['value']:9.4f} {o['trial']:>5} {o['lost_flights']:>4}  {gains}"
+        )
+    return "\n".join(lines)

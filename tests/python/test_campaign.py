@@ -1,0 +1,396 @@
+"""Tuning and comparison campaigns (issue 14): ``scripts/fly tune``, ``scripts/fly compare`` and
+their statistics.
+
+The tunes fly one training scenario with one seed at budget 3; the comparisons fly copies of
+Case 1 and the flight test cut to 3 s (onset 1 s), so each test takes seconds. Statistics are
+checked against scipy and against values worked out by hand.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+import subprocess
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+from scipy import stats as scipy_stats
+
+from quadsim import modeldesc
+from quadsim import scenarios as S
+from quadsim.campaign import stats as ST
+from quadsim.campaign import tune as T
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+FLY = str(ROOT / "scripts" / "fly")
+TRAIN = "train_hover_gusts"
+
+
+def fly(*args, timeout=600):
+    return subprocess.run([FLY, *map(str, args)], capture_output=True, text=True, timeout=timeout)
+
+
+def files(d) -> dict:
+    d = pathlib.Path(d)
+    return {p.name: p.read_bytes() for p in sorted(d.iterdir()) if p.is_file()}
+
+
+def short_copy(tmp_path, name: str, duration: float = 3.0, onset: float = 1.0) -> str:
+    d = json.loads((pathlib.Path(S.SCENARIO_DIR) / f"{name}.json").read_text())
+    d.update(duration=duration, onset=onset)
+    if "push_window" in d["plant"]:
+        d["plant"]["push_window"] = duration - onset
+    folder = tmp_path / "scenarios"
+    folder.mkdir(exist_ok=True)
+    path = folder / f"{name}.json"
+    path.write_text(json.dumps(d))
+    return str(path)
+
+
+# --- statistics ---------------------------------------------------------------------------------
+
+
+def test_wilcoxon_matches_scipy_and_the_exact_distribution():
+    rng = np.random.default_rng(3)
+    d = rng.normal(0.01, 0.02, 30)
+    assert ST.wilcoxon_p(d) == pytest.approx(scipy_stats.wilcoxon(d).pvalue, rel=1e-12)
+    # ten positive differences, no ties: the exact two-sided p is 2 / 2^10
+    assert ST.wilcoxon_p(np.arange(1.0, 11.0)) == pytest.approx(2 / 1024, rel=1e-12)
+    assert ST.wilcoxon_p([0.0, 0.0, 0.0]) == 1.0
+
+
+def test_bootstrap_interval_agrees_with_scipy_percentile_bootstrap():
+    rng = np.random.default_rng(11)
+    x = rng.lognormal(-2.0, 0.5, 30)
+    ours = ST.bootstrap_ci(x)
+    theirs = scipy_stats.bootstrap(
+        (x,), np.median, method="percentile", n_resamples=20000, random_state=np.random.default_rng(5)
+    ).confidence_interval
+    spread = float(np.max(x) - np.min(x))
+    assert abs(ours[0] - theirs.low) < 0.03 * spread
+    assert abs(ours[1] - theirs.high) < 0.03 * spread
+    assert ours[0] <= np.median(x) <= ours[1]
+    assert ST.bootstrap_ci(x) == ours  # seeded: the same interval every time
+    assert ST.bootstrap_ci([0.5, 0.5, 0.5]) == (0.5, 0.5)
+
+
+def test_paired_difference_win_rate_and_failed_flights():
+    ref = [1.0, 2.0, 3.0, 4.0]
+    other = [0.5, 2.0, 3.5, None]  # lower, tie, higher, failed (counts as 1000 m)
+    p = ST.paired(other, ref)
+    assert p["median_difference"] == pytest.approx(np.median([-0.5, 0.0, 0.5, 996.0]))
+    assert p["win_rate"] == pytest.approx((1 + 0.5) / 4)
+    assert p["p_value"] == pytest.approx(scipy_stats.wilcoxon([-0.5, 0.0, 0.5, 996.0], zero_method="wilcox").pvalue)
+    assert ST.values([math.nan, math.inf, 0.1]).tolist() == [ST.FAIL_VALUE, ST.FAIL_VALUE, 0.1]
+    with pytest.raises(ValueError):
+        ST.paired([1.0], [1.0, 2.0])
+
+
+def test_holm_adjustment_by_hand():
+    assert ST.holm([0.01, 0.04, 0.03]) == pytest.approx([0.03, 0.06, 0.06])
+    assert ST.holm([0.5, 0.9]) == pytest.approx([1.0, 1.0])
+
+
+def test_summary_cell():
+    s = ST.summary([0.1, 0.2, 0.3, None])
+    assert s["median"] == pytest.approx(0.25)
+    assert s["mean"] == pytest.approx((0.6 + ST.FAIL_VALUE) / 4)
+    assert s["ci95"][0] <= s["median"] <= s["ci95"][1]
+
+
+# --- the search spaces --------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("params", [None, "realistic"])
+def test_every_box_is_inside_the_declared_range_and_holds_the_defaults(controller_fmu, params):
+    from quadsim import cli
+
+    md = modeldesc.model_description(controller_fmu)
+    algs = modeldesc.algorithm_names(controller_fmu)
+    assert sorted(T.SPACES) == sorted(algs), "every controller has a search space"
+    T.check_spaces(md, algs)
+    sc = cli.load_scenario(TRAIN, params)
+    for a in algs:
+        d = T.default_gains(sc, a, md)
+        for g in T.SPACES[a]:
+            if g.choices:
+                assert d[g.name] in g.choices
+            else:
+                assert g.low <= d[g.name] <= g.high, f"{a}: default {g.name} = {d[g.name]} outside its box"
+
+
+def test_flight_cost():
+    ok = {"status": "ok", "lost": False, "rmse": {"x": 0.3, "y": 0.6, "z": 0.0}, "effort": {}}
+    ok["effort"] = {"tilt_rate_rms": 2.0, "thrust_rate_rms": 100.0}
+    assert T.flight_cost(ok) == pytest.approx(0.3 + 0.002 + 0.01)
+    assert T.flight_cost({**ok, "lost": True}) == T.FAILURE_COST
+    assert T.flight_cost({**ok, "status": "fmu_error"}) == T.FAILURE_COST
+    assert T.flight_cost({**ok, "effort": {"tilt_rate_rms": None, "thrust_rate_rms": 1.0}}) == T.FAILURE_COST
+
+
+def test_training_and_test_scenarios_are_apart():
+    assert S.train_names(), "there are training scenarios"
+    assert not set(S.train_names()) & set(S.test_names())
+    for n in S.train_names():
+        sc = S.load(n)
+        assert sc.paper == {}
+        for t in S.test_names():
+            assert S.load(t).seed != sc.seed
+
+
+# --- scripts/fly tune -----------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def tiny_tune(tmp_path_factory):
+    out = tmp_path_factory.mktemp("tune") / "t"
+    r = fly(
+        "tune", "eso_rbf,ladrc", "--train", TRAIN, "--seeds", 1, "--budget", 3, "--workers", 0, "--out", out, "--quiet"
+    )
+    assert r.returncode == 0, r.stderr
+    return out, r
+
+
+def test_tiny_tune_writes_gains_ssv_and_trials(tiny_tune, controller_fmu):
+    out, r = tiny_tune
+    assert "Tuned gains" in r.stdout
+    for a in ("eso_rbf", "ladrc"):
+        doc = json.loads((out / f"{a}.json").read_text())
+        assert doc["budget"] == 3 and doc["training"]["scenarios"] == [TRAIN] and doc["training"]["seeds"] == 1
+        assert doc["sampler"]["library"] == "optuna" and doc["sampler"]["version"]
+        assert doc["objective"]["definition"] == T.OBJECTIVE_TEXT
+        trials = (out / f"{a}.trials.csv").read_text().splitlines()
+        assert len(trials) == 1 + 3
+        values = [float(line.split(",")[1]) for line in trials[1:]]
+        assert doc["objective"]["value"] == min(values) <= doc["objective"]["default_gains_value"] == values[0]
+        assert set(doc["gains"]) == {g.name for g in T.SPACES[a]}
+        root = ET.parse(out / f"{a}.ssv").getroot()
+        names = [
+            p.get("name") for p in root.iter("{http://ssp-standard.org/SSP1/SystemStructureParameterValues}Parameter")
+        ]
+        assert names == [f"controller.{k}" for k in doc["gains"]]
+    # trial 0 is the default gains
+    md = modeldesc.model_description(controller_fmu)
+    ladrc = json.loads((out / "ladrc.json").read_text())
+    assert ladrc["default_gains"] == T.default_gains(S.load(TRAIN), "ladrc", md)
+
+
+def test_tune_is_the_same_on_dask_workers(tiny_tune, tmp_path):
+    out, _ = tiny_tune
+    again = tmp_path / "t"
+    r = fly(
+        "tune",
+        "eso_rbf,ladrc",
+        "--train",
+        TRAIN,
+        "--seeds",
+        1,
+        "--budget",
+        3,
+        "--workers",
+        1,
+        "--out",
+        again,
+        "--quiet",
+    )
+    assert r.returncode == 0, r.stderr
+    assert files(again) == files(out)
+
+
+def test_interrupted_tune_resumes_to_identical_files(tiny_tune, tmp_path):
+    out, _ = tiny_tune
+    cut = tmp_path / "t"
+    cut.mkdir()
+    lines = (out / "flights.jsonl").read_bytes().splitlines(keepends=True)
+    # two flights landed, the third was being written when the campaign was killed
+    (cut / "flights.jsonl").write_bytes(b"".join(lines[:2]) + lines[2][:40])
+    (cut / "tune.json").write_bytes((out / "tune.json").read_bytes())
+    r = fly(
+        "tune", "eso_rbf,ladrc", "--train", TRAIN, "--seeds", 1, "--budget", 3, "--workers", 0, "--out", cut, "--quiet"
+    )
+    assert r.returncode == 2 and "--resume" in r.stderr
+    r = fly(
+        "tune",
+        "eso_rbf,ladrc",
+        "--train",
+        TRAIN,
+        "--seeds",
+        1,
+        "--budget",
+        3,
+        "--workers",
+        0,
+        "--out",
+        cut,
+        "--resume",
+        "--quiet",
+    )
+    assert r.returncode == 0, r.stderr
+    assert "flew 4 flight(s)" in r.stderr
+    assert files(cut) == files(out)
+    r = fly(
+        "tune", "eso_rbf,ladrc", "--train", TRAIN, "--seeds", 1, "--budget", 4, "--workers", 0, "--out", cut, "--resume"
+    )
+    assert r.returncode == 2 and "different budget" in r.stderr
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["nosuch"], "unknown algorithm 'nosuch'"),
+        (["ladrc", "--budget", "0"], "--budget must be at least 1"),
+        (["ladrc", "--train", "case1"], "case1 is a test scenario"),
+        (["ladrc", "--train", "experiment,train_hover_gusts"], "experiment is a test scenario"),
+        (["ladrc", "--train", "nosuch"], "unknown scenario 'nosuch'"),
+        (["ladrc", "--seeds", "0"], "--seeds must be at least 1"),
+        (["ladrc", "--workers", "-1"], "--workers"),
+    ],
+)
+def test_tune_refuses_bad_arguments_in_one_line(args, words, tmp_path):
+    r = fly("tune", *args, "--out", tmp_path / "t")
+    assert r.returncode == 2, r.stderr
+    assert words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert not (tmp_path / "t" / "flights.jsonl").exists()
+
+
+def test_tune_takes_a_test_scenario_with_allow_test(tmp_path):
+    r = fly(
+        "tune", "pid", "--train", short_copy(tmp_path, "case1"), "--allow-test", "--seeds", 1, "--budget", 1,
+        "--workers", 0, "--out", tmp_path / "t", "--quiet",
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert json.loads((tmp_path / "t" / "pid.json").read_text())["training"]["scenarios"] == ["case1"]
+
+
+# --- scripts/fly compare --------------------------------------------------------------------------
+
+
+def compare_args(tmp_path, tuned, out, *extra):
+    scs = ",".join(short_copy(tmp_path, n) for n in ("case1", "experiment"))
+    return ["compare", "--gains", f"default,tuned:{tuned}", "--scenarios", scs, "--algorithms", "eso_rbf,ladrc",
+            "--seeds", 2, "--out", out, "--quiet", *extra]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def tiny_compare(tiny_tune, tmp_path_factory):
+    tuned, _ = tiny_tune
+    tmp = tmp_path_factory.mktemp("compare")
+    out = tmp / "c"
+    r = fly(*compare_args(tmp, tuned, out, "--workers", 0))
+    assert r.returncode == 0, r.stderr
+    return tmp, tuned, out, r
+
+
+def test_tiny_compare_writes_the_documented_shape(tiny_compare):
+    _, _, out, r = tiny_compare
+    doc = json.loads((out / "comparison.json").read_text())
+    assert doc["seeds"] == 2 and doc["gains"][0] == "default" and doc["gains"][1].startswith("tuned:")
+    for label in doc["gains"]:
+        g = doc["by_gains"][label]
+        assert g["gains"] == label and g["seeds"] == 2
+        assert sorted(g["scenarios"]) == ["case1", "experiment"]
+        for cells in g["scenarios"].values():
+            assert list(cells) == ["eso_rbf", "ladrc"]
+            for a, c in cells.items():
+                for m in ("rmse", "rmse_after_onset"):
+                    for ax in "xyz":
+                        s = c[m][ax]
+                        assert s["ci95"][0] <= s["median"] <= s["ci95"][1]
+                        assert set(s) >= {"mean", "median", "ci95"}
+                assert set(c["effort"]) == {"thrust_rate_rms", "tilt_rate_rms", "rotor_saturation_fraction"}
+                assert ("vs_eso_rbf" in c) == (a != "eso_rbf")
+            v = cells["ladrc"]["vs_eso_rbf"]["x"]
+            assert set(v) >= {"median_difference", "p_value", "win_rate"} and 0 <= v["p_value"] <= 1
+    claims = [(v["gains"], v["scenario"]) for v in doc["verdicts"]]
+    assert claims == [(g, s) for g in doc["gains"] for s in ("case1", "experiment")]
+    for v in doc["verdicts"]:
+        # two seeds cannot reach p < 0.05 with a signed-rank test
+        assert v["result"] == "not significant (p ≥ 0.05)"
+        assert v["claim"] and v["evidence"]
+    csv_lines = (out / "flights.csv").read_text().splitlines()
+    assert len(csv_lines) == 1 + 2 * 2 * 2 * 2
+    assert (out / "case1.png").stat().st_size > 0 and "## Verdicts" in (out / "report.md").read_text()
+    assert "Verdicts:" in r.stdout
+
+
+def test_compare_statistics_from_its_own_flights(tiny_compare):
+    """comparison.json's numbers are the statistics of flights.csv's rows."""
+    import csv
+
+    _, _, out, _ = tiny_compare
+    doc = json.loads((out / "comparison.json").read_text())
+    rows = list(csv.DictReader(open(out / "flights.csv")))
+
+    def col(gains, sc, alg, key):
+        return [float(r[key]) for r in rows if (r["gains"], r["scenario"], r["algorithm"]) == (gains, sc, alg)]
+
+    for gains in doc["gains"]:
+        c = doc["by_gains"][gains]["scenarios"]["case1"]
+        x_e, x_l = col(gains, "case1", "eso_rbf", "rmse_x"), col(gains, "case1", "ladrc", "rmse_x")
+        assert c["eso_rbf"]["rmse"]["x"]["median"] == pytest.approx(np.median(x_e), rel=1e-12)
+        assert c["ladrc"]["vs_eso_rbf"]["x"]["median_difference"] == pytest.approx(
+            np.median(np.array(x_l) - np.array(x_e)), rel=1e-12
+        )
+
+
+def test_interrupted_compare_resumes_to_identical_files(tiny_compare):
+    tmp, tuned, out, _ = tiny_compare
+    cut = tmp / "cut"
+    cut.mkdir()
+    lines = (out / "flights.jsonl").read_bytes().splitlines(keepends=True)
+    (cut / "flights.jsonl").write_bytes(b"".join(lines[:5]))
+    (cut / "compare.json").write_bytes((out / "compare.json").read_bytes())
+    r = fly(*compare_args(tmp, tuned, cut, "--workers", 0, "--resume"))
+    assert r.returncode == 0, r.stderr
+    assert "flew 11 " in r.stderr
+    assert files(cut) == files(out)
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--scenarios", "nosuch"], "unknown scenario 'nosuch'"),
+        (["--scenarios", "train_hover_gusts"], "train_hover_gusts is a training scenario"),
+        (["--gains", "best"], "--gains takes default, tuned or tuned:DIR"),
+        (["--algorithms", "nosuch"], "unknown algorithm 'nosuch'"),
+        (["--seeds", "0"], "--seeds must be at least 1"),
+    ],
+)
+def test_compare_refuses_bad_arguments_in_one_line(args, words, tmp_path):
+    r = fly("compare", *args, "--out", tmp_path / "c")
+    assert r.returncode == 2, r.stderr
+    assert words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_compare_refuses_tuned_gains_with_another_parameter_set(tiny_tune, tmp_path):
+    tuned, _ = tiny_tune
+    r = fly(
+        "compare",
+        "--gains",
+        f"tuned:{tuned}",
+        "--algorithms",
+        "ladrc",
+        "--params",
+        "realistic",
+        "--out",
+        tmp_path / "c",
+    )
+    assert r.returncode == 2 and "were tuned with --params (none)" in r.stderr, r.stderr
+    r = fly("compare", "--gains", f"tuned:{tmp_path}", "--algorithms", "ladrc", "--out", tmp_path / "c")
+    assert r.returncode == 2 and "no tuned gains for ladrc" in r.stderr, r.stderr
+
+
+def test_committed_tuned_gains_are_complete(controller_fmu):
+    """scripts/quadsim/tuned/ holds every controller's gains, inside its search box, with the
+    command that produced them."""
+    from quadsim.campaign.compare import TUNED_DIR
+
+    for a in modeldesc.algorithm_names(controller_fmu):
+        doc = T.load_tuned(TUNED_DIR, a)
+        assert doc["command"].startswith("scripts/fly tune ")
+        assert all(S.is_training(n) for n in doc["training"]["scenarios"])
+        for g in T.SPACES[a]:
+            v = doc["gains"][g.name]
+            assert (v in g.choices) if g.choices else (g.low <= v <= g.high)

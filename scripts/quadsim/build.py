@@ -11,6 +11,9 @@ FMU_DIR = os.path.join(ROOT, "build", "fmu")
 CONTROLLER_FMU = os.path.join(FMU_DIR, "QuadrotorController.fmu")
 PLANT_FMU = os.path.join(FMU_DIR, "QuadrotorPlant.fmu")
 FMUS = (CONTROLLER_FMU, PLANT_FMU)
+NATIVE_LOOP = os.path.join(ROOT, "build", "lib", "libquadsim_cosim_loop.so")
+"""The master's native stepping loop (crate cosim_loop), built by scripts/build-fmus with the FMUs."""
+BUILT = (*FMUS, NATIVE_LOOP)
 
 # What the FMUs are built from: the FMI layer, both models, the two shared-library crates, the
 # packager, the manifests.
@@ -20,6 +23,7 @@ CRATES = (
     os.path.join("fmus", "controller"),
     os.path.join("fmus", "plant"),
     os.path.join("scripts", "fmutool"),
+    "cosim_loop",
 )
 SOURCE_TREES = ("src", *(os.path.join(c, "src") for c in CRATES))
 # The documentation and the licence texts are packaged into every FMU (scripts/fmutool).
@@ -60,10 +64,11 @@ def newest_source(root: str = ROOT) -> tuple[float, str]:
 
 def stale_reason(root: str = ROOT) -> str | None:
     """Why the FMUs need a build, or None if they are up to date."""
-    missing = [p for p in FMUS if not os.path.exists(p)]
+    built = [os.path.join(root, os.path.relpath(p, ROOT)) for p in BUILT]
+    missing = [p for p in built if not os.path.exists(p)]
     if missing:
         return f"{os.path.relpath(missing[0], root)} is missing"
-    oldest = min(os.stat(p).st_mtime for p in FMUS)
+    oldest = min(os.stat(p).st_mtime for p in built)
     m, src = newest_source(root)
     if m > oldest:
         return f"{os.path.relpath(src, root)} is newer than the FMUs"

@@ -15,7 +15,11 @@ the plant's output buffer (and the plant's input buffer the first part of the co
 output buffer), so a connection costs no copy. Those buffers are the rows of the recording
 itself (row k of preallocated arrays, addressed by two integer ranges), so recording costs no
 copy either; the FMI functions are called through ctypes prototypes of our own that take plain
-addresses, and the six statuses of a step are checked once (no fmpy wrapper per call).
+addresses, and the six statuses of a step are checked once (no fmpy wrapper per call). The loop
+itself runs in native code when ``build/lib/libquadsim_cosim_loop.so`` is there
+(:data:`NATIVE_LOOP_PATH`, crate ``cosim_loop``): the same six calls in the same order, through
+the function pointers of the libraries fmpy loaded, so the same results bit for bit at twice the
+speed; otherwise in :func:`run_steps`.
 
 The result has n + 1 rows, t_0 .. t_n. Row k < n holds y(t_k) and the outputs of the
 controller's sample k (u_k, and the reference x_d(t_k) it used); the last row holds y(t_n)
@@ -26,6 +30,7 @@ from __future__ import annotations
 
 import ctypes
 import itertools
+import os
 import shutil
 import time
 import weakref
@@ -248,8 +253,16 @@ def _raw(fmu: FMU2Slave, name: str) -> Callable[..., int]:
     ``argtypes``: the loop passes ready-made ctypes objects (pointers, sizes, doubles), so no
     argument is converted per call (``argtypes`` conversion was 27 % of the loop's Python cost,
     measured by the benchmark, ``quadsim.bench``). fmpy's own function objects are left
-    untouched; the loop checks the status itself."""
-    f = fmu.dll[name]
+    untouched; the loop checks the status itself.
+
+    The function is looked up through a ``ctypes.PyDLL`` on the same library handle, so the
+    call keeps the GIL: a ``CDLL`` function releases and re-takes it around every call, six
+    times per macro step, and in a process with a second Python thread (a Dask worker's event
+    loop) each re-take can wait for that thread. The calls are microseconds long; other
+    threads still get the GIL between bytecodes at the interpreter's switch interval. The FMU
+    runs the same code either way (its results are bit-identical)."""
+    lib = ctypes.PyDLL(fmu.dll._name, handle=fmu.dll._handle)
+    f = lib[name]
     f.restype = ctypes.c_int
     return cast("Callable[..., int]", f)
 
@@ -373,6 +386,92 @@ def run_steps(
     return None
 
 
+NATIVE_LOOP_PATH: str | None = os.path.join(
+    os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+    "build",
+    "lib",
+    "libquadsim_cosim_loop.so",
+)
+"""The native stepping loop (crate ``cosim_loop``, built by scripts/build-fmus): the same six
+calls per step as :func:`run_steps`, in machine code (bit-identical results; about 3 µs of
+interpreter per step saved). A Dask worker is told where its copy is (``quadsim.sweep.ship``).
+Without the file, or with the environment variable ``QUADSIM_NATIVE_LOOP=0``, the master runs
+:func:`run_steps`."""
+
+_native_lib: dict[str, Any] = {}
+
+
+class _NativeCalls(ctypes.Structure):
+    """``StepCalls`` of cosim_loop/src/lib.rs (``#[repr(C)]``)."""
+
+    _fields_ = [
+        *((name, ctypes.c_void_p) for name in ("p_get", "c_set", "c_step", "c_get", "p_set", "p_step")),
+        ("plant", ctypes.c_void_p),
+        ("controller", ctypes.c_void_p),
+        ("vr_p_out", ctypes.c_void_p),
+        ("n_p_out", ctypes.c_size_t),
+        ("vr_c_in", ctypes.c_void_p),
+        ("n_c_in", ctypes.c_size_t),
+        ("vr_c_out", ctypes.c_void_p),
+        ("n_c_out", ctypes.c_size_t),
+        ("vr_p_in", ctypes.c_void_p),
+        ("n_p_in", ctypes.c_size_t),
+        ("h", ctypes.c_double),
+        ("no_set_prior", ctypes.c_int),
+    ]
+
+
+def native_loop() -> Any:
+    """The native ``quadsim_run_steps`` function, or None (see :data:`NATIVE_LOOP_PATH`)."""
+    path = NATIVE_LOOP_PATH
+    if os.environ.get("QUADSIM_NATIVE_LOOP", "1") == "0" or not path or not os.path.isfile(path):
+        return None
+    f = _native_lib.get(path)
+    if f is None:
+        f = ctypes.CDLL(path).quadsim_run_steps
+        f.restype = ctypes.c_size_t
+        f.argtypes = [ctypes.POINTER(_NativeCalls), ctypes.c_size_t, *[ctypes.c_void_p] * 5, ctypes.c_void_p]
+        _native_lib[path] = f
+    return f
+
+
+def run_steps_native(
+    f: Any,
+    calls: StepCalls,
+    times: np.ndarray,
+    p_out: np.ndarray,
+    c_in: np.ndarray,
+    c_out: np.ndarray,
+    p_in: np.ndarray,
+) -> tuple[Any, Statuses] | None:
+    """:func:`run_steps` through the native loop ``f``: ``times`` (float64) and the four row
+    address arrays (uint64, one address per step) as numpy arrays; the same return value."""
+
+    def addr(x: Any) -> int | None:
+        return ctypes.cast(x, ctypes.c_void_p).value
+
+    nc = _NativeCalls(
+        addr(calls.p_get), addr(calls.c_set), addr(calls.c_step), addr(calls.c_get), addr(calls.p_set),
+        addr(calls.p_step), calls.plant.value, calls.controller.value, addr(calls.vr_p_out), calls.n_p_out.value,
+        addr(calls.vr_c_in), calls.n_c_in.value, addr(calls.vr_c_out), calls.n_c_out.value, addr(calls.vr_p_in),
+        calls.n_p_in.value, calls.h.value, calls.no_set_prior.value,
+    )  # fmt: skip
+    arrays = [np.ascontiguousarray(times, dtype=np.float64)] + [
+        np.ascontiguousarray(a, dtype=np.uint64) for a in (p_out, c_in, c_out, p_in)
+    ]
+    n = len(arrays[0])
+    if any(len(a) != n for a in arrays):
+        raise ValueError("run_steps_native: the time and row arrays differ in length")
+    statuses = (ctypes.c_int * 6)()
+    k = f(ctypes.byref(nc), n, *(a.ctypes.data for a in arrays), ctypes.addressof(statuses))
+    if k >= n:
+        return None
+    st = cast(Statuses, tuple(int(v) for v in statuses))
+    if max(st) <= 1:
+        raise RuntimeError(f"the native loop stopped at step {k} of {n} without a failed call")
+    return ctypes.c_double(float(arrays[0][k])), st
+
+
 @dataclass
 class Result:
     """Time series of one co-simulation: ``time`` and one array per recorded variable."""
@@ -475,29 +574,40 @@ class CoSimulation:
         stride_p, stride_c = 8 * n_p, 8 * n_c
         base_p, base_c = rows_p.ctypes.data, rows_c.ctypes.data
         ptr = ctypes.c_void_p
-        rows_p_ptr = [ptr(a) for a in range(base_p, base_p + stride_p * n_steps, stride_p)]
-        rows_c_ptr = [ptr(a) for a in range(base_c, base_c + stride_c * n_steps, stride_c)]
-        times_c = [ctypes.c_double(start + k * step) for k in range(n_steps)]
-
-        error = None
-        k = n_steps
-        t = stop
-        wall0 = time.perf_counter()
-        if coupling == "gauss-seidel":
-            # Each plant row feeds the controller and each controller row the plant, in place.
-            failed = run_steps(calls, times_c, rows_p_ptr, rows_p_ptr, rows_c_ptr, rows_c_ptr)
-        else:
-            # Jacobi: the plant steps on the controller outputs of the previous row. Before the
-            # first step those are the controller's outputs after initialisation ("jacobi") or
-            # zeros ("fmpy-jacobi", which also feeds the controller's first sample zeros).
+        # Row k's address, per step; the times t_k = start + k h (the same doubles either way).
+        steps = np.arange(n_steps, dtype=np.uint64)
+        addr_p = np.uint64(base_p) + np.uint64(stride_p) * steps
+        addr_c = np.uint64(base_c) + np.uint64(stride_c) * steps
+        times = start + np.arange(n_steps) * step
+        # Gauss-Seidel: each plant row feeds the controller and each controller row the plant, in
+        # place. Jacobi: the plant steps on the controller outputs of the previous row; before the
+        # first step those are the controller's outputs after initialisation ("jacobi") or zeros
+        # ("fmpy-jacobi", which also feeds the controller's first sample zeros).
+        c_in_addr, p_in_addr = addr_p, addr_c
+        if coupling != "gauss-seidel":
             zeros_p = np.zeros(max(n_conn_c, 1))
             before_c = np.zeros(n_c)
             if coupling == "jacobi":
                 calls.c_get(calls.controller, calls.vr_c_out, calls.n_c_out, ptr(before_c.ctypes.data))
-            first_c_in = ptr(zeros_p.ctypes.data) if coupling == "fmpy-jacobi" else rows_p_ptr[0]
-            c_in_ptr = [first_c_in] + rows_p_ptr[1:]
-            p_in_ptr = [ptr(before_c.ctypes.data)] + rows_c_ptr[:-1]
-            failed = run_steps(calls, times_c, rows_p_ptr, c_in_ptr, rows_c_ptr, p_in_ptr)
+            c_in_addr = addr_p.copy()
+            if coupling == "fmpy-jacobi" and n_steps:
+                c_in_addr[0] = zeros_p.ctypes.data
+            p_in_addr = np.concatenate([np.array([before_c.ctypes.data], dtype=np.uint64), addr_c[:-1]])[:n_steps]
+
+        error = None
+        k = n_steps
+        t = stop
+        native = native_loop()
+        if native is not None:
+            wall0 = time.perf_counter()
+            failed = run_steps_native(native, calls, times, addr_p, c_in_addr, addr_c, p_in_addr)
+        else:
+            # every argument of every call in the loop is a ctypes object made before it starts
+            args = [[ctypes.c_double(float(x)) for x in times]] + [
+                [ptr(int(x)) for x in a] for a in (addr_p, c_in_addr, addr_c, p_in_addr)
+            ]
+            wall0 = time.perf_counter()
+            failed = run_steps(calls, *args)
         if failed is not None:
             tc, statuses = failed
             t = tc.value

@@ -579,7 +579,13 @@ def ship_fmus(client, paths: tuple, hashes: tuple) -> None:
         if hashlib.sha256(data).hexdigest() != h:
             raise SweepError(f"{path} changed while the sweep was starting")
         fmus[h] = data
-    client.register_plugin(sweep_ship.SweepShipment(code_hash, files, fmus), name=sweep_ship.PLUGIN_NAME)
+    from .. import master
+
+    native = None
+    if master.native_loop() is not None and master.NATIVE_LOOP_PATH:
+        with open(master.NATIVE_LOOP_PATH, "rb") as f:
+            native = f.read()
+    client.register_plugin(sweep_ship.SweepShipment(code_hash, files, fmus, native), name=sweep_ship.PLUGIN_NAME)
 
 
 def _progress(total: int, desc: str, enabled: bool) -> Any:

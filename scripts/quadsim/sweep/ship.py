@@ -4,8 +4,9 @@ bytes (no shared file system needed), in one worker plugin.
 This module imports nothing of ``quadsim`` and is pickled BY VALUE (``cloudpickle
 .register_pickle_by_value``), so a worker that has never seen ``quadsim`` can unpickle the
 plugin. Its ``setup`` (run by Dask on every worker, and on every worker that joins later)
-writes, once per content hash, the package into ``<worker local dir>/quadsim-sweep/code-<hash>/``
-and each FMU into ``<worker local dir>/quadsim-sweep/fmu/<hash>.fmu`` (the worker's own
+writes, once per content hash, the package into ``<worker local dir>/quadsim-sweep/code-<hash>/``,
+each FMU into ``<worker local dir>/quadsim-sweep/fmu/<hash>.fmu`` and the master's native
+stepping loop (when the client has it) into ``.../native/<hash>.so`` (the worker's own
 temporary directory, which Dask removes when the worker closes), puts the code first on
 ``sys.path`` (dropping a ``quadsim`` imported from elsewhere, so that every worker runs the
 client's code) and tells ``quadsim.sweep.worker`` where the FMUs are. ``teardown`` frees the
@@ -77,10 +78,11 @@ class SweepShipment(WorkerPlugin):
 
     idempotent = False
 
-    def __init__(self, code_hash: str, code_files: dict, fmus: dict) -> None:
+    def __init__(self, code_hash: str, code_files: dict, fmus: dict, native_loop: bytes | None = None) -> None:
         self.code_hash = code_hash
         self.code_files = code_files  # relative path -> bytes
         self.fmus = fmus  # sha256 -> bytes
+        self.native_loop = native_loop  # the master's native stepping loop (a shared library), or None
 
     def setup(self, worker=None) -> None:
         base = getattr(worker, "local_directory", None) or tempfile.mkdtemp(prefix="quadsim-sweep-")
@@ -91,9 +93,19 @@ class SweepShipment(WorkerPlugin):
             path = os.path.join(root, "fmu", f"{h}.fmu")
             _write_once(path, data)
             paths[h] = path
+        from quadsim import master
         from quadsim.sweep import worker as sweep_worker
 
         sweep_worker.install(paths)
+        # the worker's master uses the client's native loop, or none (then its Python loop: the
+        # same results); never a library that happens to sit where the shipped code points
+        master.NATIVE_LOOP_PATH = None
+        if self.native_loop is not None:
+            import hashlib
+
+            path = os.path.join(root, "native", f"{hashlib.sha256(self.native_loop).hexdigest()[:16]}.so")
+            _write_once(path, self.native_loop)
+            master.NATIVE_LOOP_PATH = path
         quiet_profiler(worker)
 
     def teardown(self, worker=None) -> None:

@@ -961,7 +961,11 @@ def main() -> int:
             step_duration=4.0 if q else 20.0,
             reps=1 if q else 5,
         )
-    scaling(table, raw, n_runs=8 if q else 20, duration=5.0 if q else 20.0, reps=1 if q else 5)
+    # 120 flights per batch: one 20-run sweep of the six controllers. With the native stepping
+    # loop a 20 s flight takes about 60 ms, so the former 20-flight batches (0.6 s on 2 workers)
+    # measured the batch's start and end more than the sweep (Dask / pool 0.79-0.85 there,
+    # 0.97-0.98 with 80 flights).
+    scaling(table, raw, n_runs=8 if q else 120, duration=5.0 if q else 20.0, reps=1 if q else 3)
     python_baseline(table, raw, duration=0.5 if q else 2.0, reps=1 if q else 3, master_us=med["master"], native=native)
 
     machine["load_average_end"] = list(os.getloadavg())

@@ -394,3 +394,35 @@ def test_committed_tuned_gains_are_complete(controller_fmu):
         for g in T.SPACES[a]:
             v = doc["gains"][g.name]
             assert (v in g.choices) if g.choices else (g.low <= v <= g.high)
+
+
+def test_a_tune_stopped_by_sigint_resumes_to_the_files_of_an_uninterrupted_one(tmp_path):
+    """The real thing: SIGINT while flights land (exit 130, the message says --resume), then
+    --resume ends with the files of a tune that was never stopped."""
+    import signal
+    import time
+
+    args = ["tune", "ladrc", "--train", TRAIN, "--seeds", 10, "--budget", 4, "--workers", 0, "--quiet"]
+    whole = tmp_path / "whole"
+    r = fly(*args, "--out", whole)
+    assert r.returncode == 0, r.stderr
+    cut = tmp_path / "cut"
+    proc = subprocess.Popen([FLY, *map(str, args), "--out", str(cut)], stderr=subprocess.PIPE, text=True)
+    cache = cut / "flights.jsonl"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if cache.exists() and cache.read_bytes().count(b"\n") >= 3:
+            proc.send_signal(signal.SIGINT)
+            break
+        time.sleep(0.01)
+    _, err = proc.communicate(timeout=120)
+    if proc.returncode == 0:
+        pytest.skip("the tune finished before it could be interrupted")
+    assert proc.returncode == 130, err
+    assert "--resume" in err
+    landed = cache.read_bytes().count(b"\n")
+    assert 3 <= landed < 40
+    r = fly(*args, "--out", cut, "--resume")
+    assert r.returncode == 0, r.stderr
+    assert f"flew {40 - landed} flight(s)" in r.stderr
+    assert files(cut) == files(whole)

@@ -47,6 +47,18 @@ LIMIT_PARAMETERS = ("max_tilt", "g_hat_min", "g_hat_max")
 scenario sets them)."""
 
 
+def json_ready(v: Any) -> Any:
+    """``v`` with every non-finite float (NaN, +-inf) replaced by None, through dicts and lists:
+    what metrics.json, summary.json and the campaigns' files write (JSON has no NaN)."""
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if isinstance(v, dict):
+        return {k: json_ready(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [json_ready(x) for x in v]
+    return v
+
+
 def sample_mask(time: np.ndarray, duration: float, step: float) -> np.ndarray:
     return time < duration - 0.5 * step
 

@@ -481,16 +481,6 @@ def run_scenario(
     return sr
 
 
-def _clean(v: Any) -> Any:
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _clean(x) for k, x in v.items()}
-    if isinstance(v, list):
-        return [_clean(x) for x in v]
-    return v
-
-
 def metrics_document(sr: ScenarioRun, sets: dict | None) -> dict:
     sc = sr.scenario
     algs = {a: r.metrics for a, r in sr.runs.items() if r.metrics is not None}
@@ -533,4 +523,4 @@ def metrics_document(sr: ScenarioRun, sets: dict | None) -> dict:
         "lost_threshold_m": M.LOST_THRESHOLD,
         "ideal": sc.ideal,
     }
-    return _clean(doc)
+    return M.json_ready(doc)

@@ -60,6 +60,7 @@ import sys
 import time
 from typing import Any
 
+from .. import metrics as M
 from .. import modeldesc
 from .. import scenarios as S
 from ..scenarios import AXES, PAPER_METHOD
@@ -578,7 +579,7 @@ def main(args, argv: list) -> int:
             "command": command,
         }
         with open(os.path.join(out, "comparison.json"), "w") as f:
-            json.dump(_json_clean(doc), f, indent=2)
+            json.dump(M.json_ready(doc), f, indent=2)
             f.write("\n")
         seeds_of = {(sc.name, i): run_seed(sc.seed, i) for sc in scenarios for i in range(args.seeds)}
         write_flights_csv(out, flights, rows, seeds_of)
@@ -596,13 +597,3 @@ def main(args, argv: list) -> int:
         return 0
 
     return F.run_interruptible(body, out)
-
-
-def _json_clean(v: Any) -> Any:
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _json_clean(x) for k, x in v.items()}
-    if isinstance(v, list):
-        return [_json_clean(x) for x in v]
-    return v

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import os
 import signal
 import sys
@@ -30,6 +29,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any, Never
 
+from .. import metrics as M
 from .. import modeldesc
 from .. import scenarios as S
 
@@ -98,14 +98,6 @@ def task_key(task: dict) -> str:
     return hashlib.sha256(json.dumps(body, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
-def _clean(v: Any) -> Any:
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _clean(x) for k, x in v.items()}
-    return v
-
-
 class FlightCache:
     """``DIR/flights.jsonl``: key -> the flight's row (see the module docstring)."""
 
@@ -133,7 +125,7 @@ class FlightCache:
         return self.rows.get(key)
 
     def add(self, key: str, flight: dict, row: dict) -> None:
-        row = _clean({k: row.get(k) for k in ROW_KEYS})
+        row = M.json_ready({k: row.get(k) for k in ROW_KEYS})
         self.rows[key] = row
         self.meta[key] = flight
         self._f.write(json.dumps({"key": key, "flight": flight, "row": row}, sort_keys=True) + "\n")

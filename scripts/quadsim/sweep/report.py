@@ -17,13 +17,12 @@ smallest median summed RMSE (ties by the FMU's order).
 from __future__ import annotations
 
 import json
-import math
 import os
 import shlex
-from typing import Any
 
 import numpy as np
 
+from .. import metrics as M
 from .. import modeldesc
 from .. import scenarios as S
 from ..scenarios import AXES, PAPER_METHOD
@@ -58,16 +57,6 @@ def parse(columns: list, rows: list) -> list:
             }
         )
     return out
-
-
-def _clean(v: Any) -> Any:
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _clean(x) for k, x in v.items()}
-    if isinstance(v, list):
-        return [_clean(x) for x in v]
-    return v
 
 
 def stats(values: list) -> dict:
@@ -144,7 +133,7 @@ def summarize(doc: dict, columns: list, rows: list) -> dict:
         "paper_method": PAPER_METHOD if PAPER_METHOD in algs else None,
         "best_baseline": best,
     }
-    return _clean(summary)
+    return M.json_ready(summary)
 
 
 def _f(v: float | None, width: int = 8) -> str:

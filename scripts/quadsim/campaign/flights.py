@@ -22,12 +22,11 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import signal
 import sys
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from typing import Any, Never
+from typing import Any
 
 from .. import metrics as M
 from .. import modeldesc
@@ -49,11 +48,6 @@ ROW_KEYS = (
 
 class CampaignError(Exception):
     """A campaign that cannot start or go on (one line); exit status 1."""
-
-
-class Interrupted(BaseException):
-    def __init__(self, signum: int) -> None:
-        self.signum = signum
 
 
 @dataclass(frozen=True)
@@ -269,15 +263,14 @@ class Fleet:
 
 
 def run_interruptible(body: Callable[[], int], out: str) -> int:
-    """Runs ``body`` with SIGINT/SIGTERM turned into :class:`Interrupted`: the flights landed so
-    far are in ``out``/flights.jsonl and the message says how to go on."""
+    """Runs ``body`` with SIGINT/SIGTERM turned into :class:`quadsim.sweep.run.Interrupted`
+    (:func:`quadsim.sweep.run.interrupts`): the flights landed so far are in
+    ``out``/flights.jsonl and the message says how to go on."""
+    from ..sweep.run import Interrupted, interrupts
 
-    def on_signal(signum, frame) -> Never:
-        raise Interrupted(signum)
-
-    old = {s: signal.signal(s, on_signal) for s in (signal.SIGTERM, signal.SIGINT)}
     try:
-        return body()
+        with interrupts():
+            return body()
     except Interrupted as e:
         print(
             f"quadsim: interrupted; the flights flown so far are in {out}/flights.jsonl: the same command with "
@@ -288,6 +281,3 @@ def run_interruptible(body: Callable[[], int], out: str) -> int:
     except CampaignError as e:
         print(f"quadsim: {e}", file=sys.stderr)
         return 1
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)

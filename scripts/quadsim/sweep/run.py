@@ -72,6 +72,7 @@ bad arguments (one line on stderr).
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import hashlib
 import json
@@ -904,9 +905,28 @@ def connect(scheduler: str, timeout: float = 10.0) -> Any:
         ) from None
 
 
-class _Interrupted(BaseException):
+class Interrupted(BaseException):
+    """SIGINT or SIGTERM while :func:`interrupts` is active (``signum``: which)."""
+
     def __init__(self, signum) -> None:
         self.signum = signum
+
+
+@contextlib.contextmanager
+def interrupts() -> Generator[None, None, None]:
+    """Within the block, SIGINT and SIGTERM raise :class:`Interrupted` (so the ``finally``
+    clauses of the code they stop still run and what was flown stays written); the previous
+    handlers are back when it ends. The sweep's and the campaigns' main functions use it."""
+
+    def on_signal(signum, frame) -> Never:
+        raise Interrupted(signum)
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGTERM, signal.SIGINT)}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
 
 
 def main(args) -> int:
@@ -928,23 +948,20 @@ def main(args) -> int:
         print(f"quadsim: {e}", file=sys.stderr)
         return 1
 
-    def on_signal(signum, frame) -> Never:
-        raise _Interrupted(signum)
-
-    old = {s: signal.signal(s, on_signal) for s in (signal.SIGTERM, signal.SIGINT)}
     cluster = client = None
     try:
-        if not [p for p in pairs(sw) if p not in done]:
-            pass  # nothing to fly: no cluster, the final files are rewritten from runs.csv
-        elif args.scheduler:
-            client = connect(args.scheduler)
-        else:
-            from distributed import Client
+        with interrupts():
+            if not [p for p in pairs(sw) if p not in done]:
+                pass  # nothing to fly: no cluster, the final files are rewritten from runs.csv
+            elif args.scheduler:
+                client = connect(args.scheduler)
+            else:
+                from distributed import Client
 
-            cluster = local_cluster(args.workers or cores())
-            client = Client(cluster, set_as_default=False)
-        summary = run_sweep(sw, out, client=client, resume=args.resume, done=done)
-    except _Interrupted as e:
+                cluster = local_cluster(args.workers or cores())
+                client = Client(cluster, set_as_default=False)
+            summary = run_sweep(sw, out, client=client, resume=args.resume, done=done)
+    except Interrupted as e:
         rows = max(0, _line_count(os.path.join(out, "runs.csv")) - 1)
         print(
             f"quadsim: interrupted; {rows} flight(s) are in {out}/runs.csv: the same command with --resume "
@@ -956,8 +973,6 @@ def main(args) -> int:
         print(f"quadsim: {e}", file=sys.stderr)
         return 1
     finally:
-        for s, h in old.items():
-            signal.signal(s, h)
         for thing in (client, cluster):
             if thing is not None:
                 try:

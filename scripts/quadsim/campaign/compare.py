@@ -66,7 +66,7 @@ from .. import scenarios as S
 from ..scenarios import AXES, PAPER_METHOD
 from . import flights as F
 from . import stats as ST
-from .tune import add_fleet_options, check_definition, load_tuned
+from .tune import load_tuned
 
 FORMAT = 1
 TUNED_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tuned")
@@ -483,7 +483,7 @@ def register(sub) -> None:
         "--seeds", type=_count("--seeds"), default=30, metavar="N", help="runs (plant seeds) per scenario (30)"
     )
     add_params_option(p)
-    add_fleet_options(p)
+    F.add_fleet_options(p)
     p.add_argument("--out", metavar="DIR", help="output folder (default results/compare)")
     p.add_argument("--resume", action="store_true", help="go on from DIR/flights.jsonl (the same definition)")
     p.add_argument("--no-figures", action="store_true", help="skip the box plots")
@@ -493,7 +493,6 @@ def main(args, argv: list) -> int:
     from .. import cli
     from ..build import ROOT, BuildError, ensure_fmus
     from ..sweep import run_seed
-    from .tune import _reproducing_command
 
     names = [n.strip() for n in (args.scenarios or ",".join(S.test_names())).split(",") if n.strip()]
     if not names:
@@ -530,7 +529,7 @@ def main(args, argv: list) -> int:
     fleet = F.Fleet(controller_fmu, plant_fmu, args.workers, args.scheduler)
     for sc in scenarios:
         fleet.scenarios[sc.name] = sc
-    command = _reproducing_command(argv)
+    command = F.reproducing_command(argv)
     definition = {
         "format": FORMAT,
         "scenarios": {sc.name: sc.sha256 for sc in scenarios},
@@ -540,7 +539,7 @@ def main(args, argv: list) -> int:
         "gains": {label: gains for label, gains, _ in gain_sets},
         "fmu_sha256": {"controller": fleet.hashes[0], "plant": fleet.hashes[1]},
     }
-    check_definition(out, "compare.json", definition, args.resume)
+    F.check_definition(out, "compare.json", definition, args.resume)
     flights = flights_of(scenarios, algorithms, args.seeds, gain_sets)
 
     def body() -> int:
@@ -554,12 +553,12 @@ def main(args, argv: list) -> int:
         t0 = time.perf_counter()
         try:
             rows, keys = fleet.fly(flights, cache, bar.update if bar is not None else None)
+            cache.rewrite(keys)
         finally:
             if bar is not None:
                 bar.close()
             fleet.close()
-        cache.rewrite(keys)
-        cache.close()
+            cache.close()
         elapsed = time.perf_counter() - t0
         rows_by: dict[tuple, list] = {}
         for fl, r in zip(flights, rows):
@@ -588,10 +587,8 @@ def main(args, argv: list) -> int:
         print(summary_text(doc))
         print(
             f"compared {len(algorithms)} controller(s) x {len(scenarios)} scenario(s) x {args.seeds} seeds x "
-            f"{len(gain_sets)} gain set(s) = {len(flights)} flights in {elapsed:.1f} s; flew {fleet.flown} "
-            f"{fleet.where()}"
-            + (f" ({fleet.flown / fleet.flying_seconds:.2f} flights/s)" if fleet.flying_seconds > 0 else "")
-            + f"; wrote {out}/",
+            f"{len(gain_sets)} gain set(s) = {len(flights)} flights in {elapsed:.1f} s; {fleet.flown_text()}; "
+            f"wrote {out}/",
             file=sys.stderr,
         )
         return 0

@@ -1,5 +1,7 @@
 """The flights of a campaign (``scripts/fly tune``, ``scripts/fly compare``): what one flight
-is, the cache that makes a campaign resumable, and where the flights run.
+is, the cache that makes a campaign resumable, where the flights run, and the command-line
+pieces both commands share (``--workers``/``--scheduler``, the reproducing command, the
+``--resume`` check).
 
 A flight is (scenario, algorithm, run index, controller overrides): the plant seed of run i is
 the sweep's (:func:`quadsim.sweep.run_seed` of the scenario's seed and i), so flights are paired
@@ -22,6 +24,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shlex
 import sys
 import time
 from collections.abc import Callable, Iterable
@@ -62,12 +65,16 @@ class Flight:
     gains: tuple
 
 
-def task_of(sc: S.Scenario, f: Flight, fmu_hashes: tuple, limits: dict) -> dict:
-    """The worker task of flight ``f`` in scenario ``sc`` (``sc.name == f.scenario``)."""
+def task_of(sc: S.Scenario, f: Flight, fmu_hashes: tuple, controller_md) -> dict:
+    """The worker task of flight ``f`` in scenario ``sc`` (``sc.name == f.scenario``); the
+    effort metrics' limits from the flight's controller parameters (``controller_md``: the
+    controller FMU's model description, for the start values)."""
+    from ..runner import controller_limits
     from ..sweep import run_seed
 
     seed = run_seed(sc.seed, f.run)
     cp, pp = sc.parameters(f.algorithm, seed, {"controller": dict(f.gains)})
+    limits = controller_limits(controller_md, cp)
     return {
         "run": f.run,
         "algorithm": f.algorithm,
@@ -207,12 +214,13 @@ class Fleet:
             " workers" if self.workers else ""
         )
 
-    def task(self, f: Flight) -> dict:
-        from ..runner import controller_limits
+    def flown_text(self) -> str:
+        """'flew N flight(s) WHERE (R flights/s)': what this fleet flew, for the final line."""
+        rate = f" ({self.flown / self.flying_seconds:.2f} flights/s)" if self.flying_seconds > 0 else ""
+        return f"flew {self.flown} flight(s) {self.where()}{rate}"
 
-        sc = self.scenarios[f.scenario]
-        cp, _ = sc.parameters(f.algorithm, 0, {"controller": dict(f.gains)})
-        return task_of(sc, f, self.hashes, controller_limits(modeldesc.model_description(self.fmus[0]), cp))
+    def task(self, f: Flight) -> dict:
+        return task_of(self.scenarios[f.scenario], f, self.hashes, modeldesc.model_description(self.fmus[0]))
 
     def fly(
         self, flights: list[Flight], cache: FlightCache, progress: Callable[[int], None] | None = None
@@ -281,3 +289,72 @@ def run_interruptible(body: Callable[[], int], out: str) -> int:
     except CampaignError as e:
         print(f"quadsim: {e}", file=sys.stderr)
         return 1
+
+
+# --- what tune and compare share on the command line ---------------------------------------------
+
+
+def add_fleet_options(p) -> None:
+    from ..sweep.run import _count
+
+    def workers(text: str) -> int:
+        import argparse
+
+        if text.strip() == "0":
+            return 0
+        try:
+            return _count("--workers")(text)
+        except argparse.ArgumentTypeError as e:
+            raise argparse.ArgumentTypeError(f"{e} (or 0: in this process)") from None
+
+    where = p.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers",
+        type=workers,
+        metavar="K",
+        help="LocalCluster worker processes (default: one per core; 0: fly in this process, no Dask)",
+    )
+    where.add_argument("--scheduler", metavar="ADDRESS", help="use an existing Dask cluster, e.g. tcp://host:8786")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def reproducing_command(argv: list) -> str:
+    """The command that reproduces the outputs: argv without what does not change them."""
+    out, skip = [], False
+    for a in argv:
+        if skip:
+            skip = False
+            continue
+        if a in ("--resume", "--quiet"):
+            continue
+        if a in ("--workers", "--scheduler", "--out"):
+            skip = True
+            continue
+        if a.startswith(("--workers=", "--scheduler=", "--out=")):
+            continue
+        out.append(a)
+    return "scripts/fly " + " ".join(shlex.quote(a) for a in out)
+
+
+def check_definition(out: str, name: str, doc: dict, resume: bool) -> None:
+    """Refuses a DIR that holds another campaign's flights (UsageError, one line)."""
+    from ..cli import UsageError
+
+    path = os.path.join(out, name)
+    has_flights = os.path.exists(os.path.join(out, "flights.jsonl"))
+    if has_flights and not resume:
+        raise UsageError(
+            f"{out} holds a campaign (flights.jsonl): add --resume to go on with it, or choose another --out"
+        )
+    if resume and os.path.exists(path):
+        try:
+            with open(path) as f:
+                old = json.load(f)
+        except (OSError, json.JSONDecodeError):
+            raise UsageError(f"--resume: cannot read {path}") from None
+        for k in doc:
+            if old.get(k) != doc[k]:
+                raise UsageError(
+                    f"--resume: {out} holds another campaign: different {k} ({json.dumps(old.get(k))[:60]} in {name}, "
+                    f"{json.dumps(doc[k])[:60]} now); use the same arguments or another --out"
+                )

@@ -50,7 +50,6 @@ import io
 import json
 import math
 import os
-import shlex
 import sys
 import time
 from dataclasses import dataclass
@@ -411,42 +410,6 @@ def load_tuned(directory: str, alg: str) -> dict:
 # --- the command --------------------------------------------------------------------------------
 
 
-def _budget(text: str) -> int:
-    import argparse
-
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--budget must be a whole number, not {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"--budget must be at least 1, not {v}")
-    return v
-
-
-def add_fleet_options(p) -> None:
-    from ..sweep.run import _count
-
-    def workers(text: str) -> int:
-        import argparse
-
-        if text.strip() == "0":
-            return 0
-        try:
-            return _count("--workers")(text)
-        except argparse.ArgumentTypeError as e:
-            raise argparse.ArgumentTypeError(f"{e} (or 0: in this process)") from None
-
-    where = p.add_mutually_exclusive_group()
-    where.add_argument(
-        "--workers",
-        type=workers,
-        metavar="K",
-        help="LocalCluster worker processes (default: one per core; 0: fly in this process, no Dask)",
-    )
-    where.add_argument("--scheduler", metavar="ADDRESS", help="use an existing Dask cluster, e.g. tcp://host:8786")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-
-
 def register(sub) -> None:
     from ..cli import _seed, add_params_option
     from ..sweep.run import _count
@@ -464,10 +427,10 @@ def register(sub) -> None:
     p.add_argument(
         "--seeds", type=_count("--seeds"), default=2, metavar="N", help="runs (plant seeds) per training scenario (2)"
     )
-    p.add_argument("--budget", type=_budget, default=200, metavar="N", help="trials per algorithm (200)")
+    p.add_argument("--budget", type=_count("--budget"), default=200, metavar="N", help="trials per algorithm (200)")
     p.add_argument("--seed", type=_seed, default=1, metavar="N", help="the sampler's seed (1)")
     add_params_option(p)
-    add_fleet_options(p)
+    F.add_fleet_options(p)
     p.add_argument("--out", metavar="DIR", help="output folder (default results/tune)")
     p.add_argument("--resume", action="store_true", help="go on from DIR/flights.jsonl (the same definition)")
     p.add_argument(
@@ -475,54 +438,6 @@ def register(sub) -> None:
         action="store_true",
         help="accept a test scenario as training (its tables are then not held out)",
     )
-
-
-def _reproducing_command(argv: list) -> str:
-    """The command that reproduces the outputs: argv without what does not change them."""
-    out, skip = [], False
-    for a in argv:
-        if skip:
-            skip = False
-            continue
-        if a in ("--resume", "--quiet"):
-            continue
-        if a in ("--workers", "--scheduler", "--out"):
-            skip = True
-            continue
-        if a.startswith(("--workers=", "--scheduler=", "--out=")):
-            continue
-        out.append(a)
-    return "scripts/fly " + " ".join(shlex.quote(a) for a in out)
-
-
-def parse_algorithm_list(text: str, known: list[str]) -> list[str]:
-    from ..cli import parse_algorithms
-
-    return parse_algorithms(text, known)
-
-
-def check_definition(out: str, name: str, doc: dict, resume: bool) -> None:
-    """Refuses a DIR that holds another campaign's flights (UsageError, one line)."""
-    from ..cli import UsageError
-
-    path = os.path.join(out, name)
-    has_flights = os.path.exists(os.path.join(out, "flights.jsonl"))
-    if has_flights and not resume:
-        raise UsageError(
-            f"{out} holds a campaign (flights.jsonl): add --resume to go on with it, or choose another --out"
-        )
-    if resume and os.path.exists(path):
-        try:
-            with open(path) as f:
-                old = json.load(f)
-        except (OSError, json.JSONDecodeError):
-            raise UsageError(f"--resume: cannot read {path}") from None
-        for k in doc:
-            if old.get(k) != doc[k]:
-                raise UsageError(
-                    f"--resume: {out} holds another campaign: different {k} ({json.dumps(old.get(k))[:60]} in {name}, "
-                    f"{json.dumps(doc[k])[:60]} now); use the same arguments or another --out"
-                )
 
 
 def main(args, argv: list) -> int:
@@ -569,11 +484,11 @@ def main(args, argv: list) -> int:
         train[0].parameter_set,
         controller_fmu,
         plant_fmu,
-        _reproducing_command(argv),
+        F.reproducing_command(argv),
     )
     fleet = F.Fleet(controller_fmu, plant_fmu, args.workers, args.scheduler)
     doc = tuning.definition(fleet.hashes)
-    check_definition(out, "tune.json", doc, args.resume)
+    F.check_definition(out, "tune.json", doc, args.resume)
 
     def body() -> int:
         cache = F.FlightCache(os.path.join(out, "flights.jsonl"))
@@ -590,9 +505,7 @@ def main(args, argv: list) -> int:
         print(table_text(docs))
         print(
             f"tuned {len(algorithms)} algorithm(s), {args.budget} trials each, in {elapsed:.1f} s; "
-            f"flew {fleet.flown} flight(s) {fleet.where()}"
-            + (f" ({fleet.flown / fleet.flying_seconds:.2f} flights/s)" if fleet.flying_seconds > 0 else "")
-            + f"; wrote {out}/",
+            f"{fleet.flown_text()}; wrote {out}/",
             file=sys.stderr,
         )
         return 0

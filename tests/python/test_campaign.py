@@ -143,12 +143,16 @@ def test_training_and_test_scenarios_are_apart():
 # --- scripts/fly tune -----------------------------------------------------------------------------
 
 
+def tiny_tune_args(out, budget=3, workers=0) -> list:
+    """The tiny tune: eso_rbf and ladrc, one seed of the training hover, ``budget`` trials."""
+    return ["tune", "eso_rbf,ladrc", "--train", TRAIN, "--seeds", 1, "--budget", budget, "--workers", workers,
+            "--out", out]  # fmt: skip
+
+
 @pytest.fixture(scope="module")
 def tiny_tune(tmp_path_factory):
     out = tmp_path_factory.mktemp("tune") / "t"
-    r = fly(
-        "tune", "eso_rbf,ladrc", "--train", TRAIN, "--seeds", 1, "--budget", 3, "--workers", 0, "--out", out, "--quiet"
-    )
+    r = fly(*tiny_tune_args(out), "--quiet")
     assert r.returncode == 0, r.stderr
     return out, r
 
@@ -180,21 +184,7 @@ def test_tiny_tune_writes_gains_ssv_and_trials(tiny_tune, controller_fmu):
 def test_tune_is_the_same_on_dask_workers(tiny_tune, tmp_path):
     out, _ = tiny_tune
     again = tmp_path / "t"
-    r = fly(
-        "tune",
-        "eso_rbf,ladrc",
-        "--train",
-        TRAIN,
-        "--seeds",
-        1,
-        "--budget",
-        3,
-        "--workers",
-        1,
-        "--out",
-        again,
-        "--quiet",
-    )
+    r = fly(*tiny_tune_args(again, workers=1), "--quiet")
     assert r.returncode == 0, r.stderr
     assert files(again) == files(out)
 
@@ -207,32 +197,13 @@ def test_interrupted_tune_resumes_to_identical_files(tiny_tune, tmp_path):
     # two flights landed, the third was being written when the campaign was killed
     (cut / "flights.jsonl").write_bytes(b"".join(lines[:2]) + lines[2][:40])
     (cut / "tune.json").write_bytes((out / "tune.json").read_bytes())
-    r = fly(
-        "tune", "eso_rbf,ladrc", "--train", TRAIN, "--seeds", 1, "--budget", 3, "--workers", 0, "--out", cut, "--quiet"
-    )
+    r = fly(*tiny_tune_args(cut), "--quiet")
     assert r.returncode == 2 and "--resume" in r.stderr
-    r = fly(
-        "tune",
-        "eso_rbf,ladrc",
-        "--train",
-        TRAIN,
-        "--seeds",
-        1,
-        "--budget",
-        3,
-        "--workers",
-        0,
-        "--out",
-        cut,
-        "--resume",
-        "--quiet",
-    )
+    r = fly(*tiny_tune_args(cut), "--resume", "--quiet")
     assert r.returncode == 0, r.stderr
     assert "flew 4 flight(s)" in r.stderr
     assert files(cut) == files(out)
-    r = fly(
-        "tune", "eso_rbf,ladrc", "--train", TRAIN, "--seeds", 1, "--budget", 4, "--workers", 0, "--out", cut, "--resume"
-    )
+    r = fly(*tiny_tune_args(cut, budget=4), "--resume")
     assert r.returncode == 2 and "different budget" in r.stderr
 
 

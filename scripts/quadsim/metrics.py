@@ -16,8 +16,10 @@ import numpy as np
 from .scenarios import AXES, ESTIMATORS
 
 LOST_THRESHOLD = 2.0
-"""m: an algorithm whose error exceeds this on some axis in the last tenth of the run is
-marked lost (diverged or fallen), as is one with a non-finite error."""
+"""m: a flight whose RMS error over the last tenth of the run exceeds this on some axis is lost
+(it did not come back: diverged, fallen, or still that far off at the end), as is one with a
+non-finite error. A flight whose error passes it after the disturbance onset and comes back is
+an *excursion* (``excursion``), counted beside the lost flights, never instead of them."""
 
 ONSET_TOL = 1e-9
 
@@ -182,18 +184,24 @@ def compute(result, algorithm: str, duration: float, step: float, onset: float, 
     out["samples"] = int(keep.sum())
     out["samples_after_onset"] = int(after.sum())
     out["has_disturbance_estimate"] = algorithm in ESTIMATORS
-    # Lost: a non-finite error, or an error above LOST_THRESHOLD on some axis somewhere in the
-    # last tenth of the run (a diverging controller, not a slow start such as Case 2's 5 m).
+    # Lost: a non-finite error, or an RMS error above LOST_THRESHOLD on some axis over the last
+    # tenth of the run: the vehicle did not come back (a diverging controller, not a slow start
+    # such as Case 2's 5 m). The RMS, not the peak: one gust that throws the vehicle 2.5 m off at
+    # 54 s and is rejected by 56 s is an excursion, exactly as the same gust at 50 s would be; a
+    # peak rule counted it as lost only when it fell inside the window.
     idx = np.nonzero(keep)[0]
     tail = idx[int(0.9 * len(idx)) :] if len(idx) else idx
     finite = all(math.isfinite(out["max_abs_error"][a]) for a in AXES)
-    tail_max = (
-        max((float(np.max(np.abs(result[f"{a}_true"][tail] - result[f"{a}_d"][tail]))) for a in AXES), default=0.0)
-        if len(tail)
-        else 0.0
-    )
+    tail_e = [result[f"{a}_true"][tail] - result[f"{a}_d"][tail] for a in AXES] if len(tail) else []
+    tail_max = max((float(np.max(np.abs(e))) for e in tail_e), default=0.0)
+    tail_rms = max((float(np.sqrt(np.mean(e * e))) for e in tail_e), default=0.0)
     out["max_abs_error_last_tenth"] = tail_max
-    out["lost"] = bool(not finite or not math.isfinite(tail_max) or tail_max > LOST_THRESHOLD)
+    out["rms_error_last_tenth"] = tail_rms
+    out["lost"] = bool(not finite or not math.isfinite(tail_rms) or tail_rms > LOST_THRESHOLD)
+    # Excursion: the error passed LOST_THRESHOLD on some axis after the disturbance onset (lost
+    # flights and non-finite errors included; a flight that ends before the onset has none).
+    peaks = [out["max_abs_error_after_onset"][a] for a in AXES] if after.any() else []
+    out["excursion"] = bool(out["lost"] or any(not math.isfinite(v) or v > LOST_THRESHOLD for v in peaks))
     out.update(effort(result, algorithm, duration, step, limits))
     return out
 

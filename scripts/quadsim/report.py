@@ -194,7 +194,9 @@ def table_text(doc: dict, controller_fmu: str | None = None) -> str:
             row += "|" + "".join(_f(m[s_][a], w) for a in AXES) + " "
         row += f"|{m['wall_seconds']:5.2f}"
         if m.get("lost"):
-            row += f"  LOST (error > {doc.get('lost_threshold_m', 2.0):g} m at the end)"
+            row += f"  LOST (RMS error > {doc.get('lost_threshold_m', 2.0):g} m over the last tenth)"
+        elif m.get("excursion"):
+            row += f"  excursion (error > {doc.get('lost_threshold_m', 2.0):g} m after the onset, came back)"
         lines.append(row)
     if not compare:
         lines.append(f"  {mlabel} in m; {_undisturbed_note(doc)}.")
@@ -336,7 +338,14 @@ def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
             )
     lost = [a for a, m in algs.items() if m.get("lost")]
     if lost:
-        L.append(f"- lost (error above {doc['lost_threshold_m']:g} m in the last tenth of the run): {', '.join(lost)}")
+        L.append(
+            f"- lost (RMS error above {doc['lost_threshold_m']:g} m over the last tenth of the run): {', '.join(lost)}"
+        )
+    came_back = [a for a, m in algs.items() if m.get("excursion") and not m.get("lost")]
+    if came_back:
+        L.append(
+            f"- excursions (error above {doc['lost_threshold_m']:g} m after the onset, then back): {', '.join(came_back)}"
+        )
     eff = [m for m in algs.values() if any(k in m for k, *_ in EFFORT_COLUMNS)]
     if eff:
         L += ["", "### Control effort", ""]

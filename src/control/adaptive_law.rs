@@ -118,7 +118,7 @@
 //! was what made the paper's law good there), so by the rule **`paper` stays the default**
 //! (no table of the README changes). The realistic Case 1 (rotor lag, noise, ±5 m/s² wind) is
 //! at the edge of the vehicle's authority for every eso_rbf variant: at least one of the five
-//! seeds ends "lost" (error above 2 m in the last tenth of the run) for every variant except paper + projection,
+//! seeds ends "lost" (error above 2 m in the last tenth of the run, the rule of the time; now the RMS over it) for every variant except paper + projection,
 //! including the frozen network; ladrc lost none.
 
 use super::rbf::RbfNetwork;

@@ -262,6 +262,7 @@ def test_tiny_compare_writes_the_documented_shape(tiny_compare):
         g = doc["by_gains"][label]
         assert g["gains"] == label and g["seeds"] == 2
         assert sorted(g["scenarios"]) == ["case1", "experiment"]
+        assert g["real_to_ideal"] == {}  # no scenario here has its ideal one beside it
         for cells in g["scenarios"].values():
             assert list(cells) == ["eso_rbf", "ladrc"]
             for a, c in cells.items():
@@ -284,6 +285,30 @@ def test_tiny_compare_writes_the_documented_shape(tiny_compare):
     assert len(csv_lines) == 1 + 2 * 2 * 2 * 2
     assert (out / "case1.png").stat().st_size > 0 and "## Verdicts" in (out / "report.md").read_text()
     assert "Verdicts:" in r.stdout
+
+
+def test_real_to_ideal_is_the_ratio_of_the_medians():
+    from quadsim.campaign import compare as C
+
+    def cell(x, y, z):
+        return {"rmse": {"x": {"median": x}, "y": {"median": y}, "z": {"median": z}}}
+
+    scs = [S.load(n) for n in ("case1", "case1_realistic", "case1_rotor_fault", "experiment")]
+    cells = {
+        "case1": {"eso_rbf": cell(0.1, 0.2, 0.01), "ladrc": cell(0.1, 0.1, 0.05)},
+        "case1_realistic": {"eso_rbf": cell(0.3, 0.2, 0.04), "ladrc": cell(0.15, 0.1, 0.05)},
+        "case1_rotor_fault": {"eso_rbf": cell(0.5, 0.5, 0.0), "ladrc": cell(0.2, 0.3, 0.1)},
+        "experiment": {"eso_rbf": cell(1, 1, 1), "ladrc": cell(1, 1, 1)},
+    }
+    r = C.real_to_ideal(scs, cells)
+    assert sorted(r) == ["case1_realistic", "case1_rotor_fault"]  # experiment names no ideal scenario
+    assert r["case1_realistic"]["ideal"] == "case1"
+    assert r["case1_realistic"]["eso_rbf"] == pytest.approx({"x": 3.0, "y": 1.0, "z": 4.0})
+    assert r["case1_rotor_fault"]["ladrc"] == pytest.approx({"x": 2.0, "y": 3.0, "z": 2.0})
+    # without its ideal scenario in the comparison a realistic one has no ratio
+    assert C.real_to_ideal(scs[1:], {k: v for k, v in cells.items() if k != "case1"}) == {}
+    table = "\n".join(C.ratio_table("default", r))
+    assert "| case1_realistic (case1) | 3.00 / 1.00 / 4.00 | 1.50 / 1.00 / 1.00 |" in table
 
 
 def test_compare_statistics_from_its_own_flights(tiny_compare):

@@ -157,3 +157,44 @@ def test_the_rotor_fault_through_fmpy(sim) -> None:
         assert a[f"rotor_thrust_{i}"][k] == b[f"rotor_thrust_{i}"][k]
     assert a["u1_actual"][k] < b["u1_actual"][k]
     assert not np.array_equal(a["z_true"][k + 5 :], b["z_true"][k + 5 :])
+
+
+def _with_error_x(e: np.ndarray) -> Result:
+    r = _synthetic(len(e))
+    r.series["x_true"] = e.copy()
+    return r
+
+
+def test_lost_is_an_error_that_does_not_come_back_and_an_excursion_one_that_does() -> None:
+    """10 s flights (1 ms samples, onset 2 s; the last tenth is t >= 9 s): the rule of
+    metrics.LOST_THRESHOLD on the error's RMS over the last tenth, and the excursions after the
+    onset, with the window's edges on both sides."""
+    t = np.arange(10001) * 1e-3
+
+    def verdict(e: np.ndarray) -> tuple[bool, bool]:
+        m = metrics.compute(_with_error_x(e), "ladrc", 10.0, 1e-3, 2.0)
+        return m["lost"], m["excursion"]
+
+    calm = 0.1 * np.sin(t)
+    assert verdict(calm) == (False, False)
+    # a gust: 2.5 m for 0.5 s at t = 9.2 s, inside the last tenth, then back -> an excursion
+    gust = np.where((t >= 9.2) & (t < 9.7), 2.5, 0.0) + calm
+    assert verdict(gust) == (False, True)
+    # the same gust at 5 s: the same verdict (a peak rule on the last tenth told them apart)
+    assert verdict(np.where((t >= 5.0) & (t < 5.5), 2.5, 0.0) + calm) == (False, True)
+    # drifting off and staying off: RMS 2.5 m over the last second -> lost
+    assert verdict(np.where(t >= 8.0, 2.5, 0.0)) == (True, True)
+    # an oscillation of +-3 m at the end (RMS 2.12 m) is lost too, though it passes through 0
+    assert verdict(np.where(t >= 8.0, 3.0 * np.sin(40 * t), 0.0)) == (True, True)
+    # 1.9 m RMS is not lost, just above the threshold is
+    assert verdict(np.where(t >= 9.0, 1.9, 0.0)) == (False, False)
+    assert verdict(np.where(t >= 9.0, 2.0 + 1e-9, 0.0)) == (True, True)
+    # a 5 m start that converges before the onset (Case 2) is neither
+    assert verdict(5.0 * np.exp(-3.0 * t)) == (False, False)
+    # non-finite is lost
+    assert verdict(np.where(t >= 9.99, np.nan, 0.0)) == (True, True)
+    # a flight that ends before the onset has no excursion window
+    short = metrics.compute(_with_error_x(np.full(1001, 2.5)), "ladrc", 1.0, 1e-3, 2.0)
+    assert short["lost"] and short["excursion"]
+    short = metrics.compute(_with_error_x(np.where(np.arange(1001) < 500, 2.5, 0.0)), "ladrc", 1.0, 1e-3, 2.0)
+    assert (short["lost"], short["excursion"]) == (False, False)

@@ -19,7 +19,7 @@ so every comparison is paired by seed.
 mean and median of the RMSE (whole run and after the onset) and of the mean |e| after the onset,
 with the 95 % percentile-bootstrap interval of the median (10 000 resamples, fixed seed); effort
 (median over the flights of ``thrust_rate_rms``, ``tilt_rate_rms``, ``rotor_saturation_fraction``);
-lost flights; and against eso_rbf, on the scenario's table metric (RMSE; mean |e| after the onset
+lost flights and excursions (ok at the end, but above 2 m after the onset); and against eso_rbf, on the scenario's table metric (RMSE; mean |e| after the onset
 for ``experiment``): the median of the paired differences (controller - eso_rbf), the two-sided
 Wilcoxon signed-rank p-value (scipy) and the controller's win rate (share of seeds on which it
 has the lower error). A flight without a finite error counts as 1000 m.
@@ -42,8 +42,9 @@ get the same claim as their ideal case, marked as beyond the paper.
      "by_gains": {"default": {"gains": "default", "seeds": N,
                               "scenarios": {SC: {ALG: {"rmse": {AXIS: {"mean", "median", "ci95": [lo, hi]}},
                                                        "rmse_after_onset": {...}, "mean_abs_error_after_onset": {...},
-                                                       "effort": {...}, "lost": n, "metric": "rmse",
-                                                       "vs_eso_rbf": {AXIS: {"median_difference", "p_value", "win_rate"}}}}}},
+                                                       "effort": {...}, "lost": n, "excursions": n, "metric": "rmse",
+                                                       "vs_eso_rbf": {AXIS: {"median_difference", "p_value", "win_rate"}}}},
+                              "real_to_ideal": {SC: {"ideal": IDEAL_SC, ALG: {AXIS: ratio}}}}},
                   "tuned": {...}},
      "verdicts": [{"claim", "gains", "scenario", "result", "evidence"}]}
 
@@ -177,12 +178,18 @@ def _lost(row: dict) -> bool:
     return row.get("status") != "ok" or bool(row.get("lost"))
 
 
+def _excursion(row: dict) -> bool:
+    """The flight is ok at the end but its error passed the lost threshold after the onset."""
+    return not _lost(row) and bool(row.get("excursion"))
+
+
 def cell(rows: list, reference: list | None, metric: str) -> dict:
     """The statistics of one (gain set, scenario, controller): ``rows`` by run; ``reference``
     eso_rbf's rows of the same runs (None for eso_rbf itself)."""
     doc: dict[str, Any] = {m: {a: ST.summary(_axis_values(rows, m, a)) for a in AXES} for m in METRICS}
     doc["effort"] = _effort(rows)
     doc["lost"] = sum(_lost(r) for r in rows)
+    doc["excursions"] = sum(_excursion(r) for r in rows)
     doc["metric"] = metric
     if reference is not None:
         doc["vs_eso_rbf"] = {
@@ -201,8 +208,33 @@ def statistics(scenarios: list, algorithms: list, seeds: int, gain_sets: list, r
             for a in algorithms:
                 algs[a] = cell(rows_by[(label, sc.name, a)], None if a == PAPER_METHOD else ref, sc.metric)
             scs[sc.name] = algs
-        by_gains[label] = {"gains": label, "seeds": seeds, "scenarios": scs}
+        by_gains[label] = {
+            "gains": label,
+            "seeds": seeds,
+            "scenarios": scs,
+            "real_to_ideal": real_to_ideal(scenarios, scs),
+        }
     return by_gains
+
+
+def real_to_ideal(scenarios: list, scs: dict) -> dict:
+    """For every scenario whose ``ideal`` is in the comparison too (case1_realistic -> case1): per
+    controller and axis, its median whole-run RMSE there over its median on the ideal scenario,
+    the same gain set and seeds (the realistic-flight issue's ratio; <= 2.5 its target)."""
+    out = {}
+    for sc in scenarios:
+        if not sc.ideal or sc.ideal not in scs:
+            continue
+        real, ideal = scs[sc.name], scs[sc.ideal]
+        ratios: dict[str, Any] = {"ideal": sc.ideal}
+        for a, c in real.items():
+            r = {}
+            for ax in AXES:
+                num, den = c["rmse"][ax]["median"], ideal[a]["rmse"][ax]["median"]
+                r[ax] = None if num is None or not den else num / den
+            ratios[a] = r
+        out[sc.name] = ratios
+    return out
 
 
 def _p(p: float) -> str:
@@ -304,8 +336,9 @@ def scenario_table(sc: S.Scenario, label: str, cells: dict, seeds: int) -> list[
         f"**{sc.name}**, gains `{label}`, {seeds} seeds: {METRIC_WORDS[m]} (m), median [95 % CI] per axis; "
         "effort medians; vs eso_rbf: paired median difference / Wilcoxon p / win rate",
         "",
-        "| controller | lost | x | y | z | thrust rate N/s | tilt rate rad/s | rotors at limit | vs eso_rbf x | y | z |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| controller | lost | excursions | x | y | z | thrust rate N/s | tilt rate rad/s | rotors at limit "
+        "| vs eso_rbf x | y | z |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for a, c in cells.items():
         axes = [f"{_f(c[m][ax]['median'])} [{_f(c[m][ax]['ci95'][0])}, {_f(c[m][ax]['ci95'][1])}]" for ax in AXES]
@@ -324,7 +357,25 @@ def scenario_table(sc: S.Scenario, label: str, cells: dict, seeds: int) -> list[
             if "vs_eso_rbf" in c
             else ["-", "-", "-"]
         )
-        lines.append(f"| {a} | {c['lost']} | " + " | ".join(axes + eff + vs) + " |")
+        lines.append(f"| {a} | {c['lost']} | {c['excursions']} | " + " | ".join(axes + eff + vs) + " |")
+    return lines
+
+
+def ratio_table(label: str, ratios: dict) -> list[str]:
+    if not ratios:
+        return []
+    lines = [
+        f"**Real rotors against the ideal plant**, gains `{label}`: median whole-run RMSE on the scenario over the "
+        "same controller's median on its ideal scenario, x / y / z (target of the realistic-flight issue: <= 2.5)",
+        "",
+        "| scenario (ideal) | " + " | ".join(a for a in next(iter(ratios.values())) if a != "ideal") + " |",
+        "|---|" + "---|" * (len(next(iter(ratios.values()))) - 1),
+    ]
+    for name, r in ratios.items():
+        cells = [
+            " / ".join("-" if v[ax] is None else f"{v[ax]:.2f}" for ax in AXES) for a, v in r.items() if a != "ideal"
+        ]
+        lines.append(f"| {name} ({r['ideal']}) | " + " | ".join(cells) + " |")
     return lines
 
 
@@ -345,11 +396,13 @@ def summary_text(doc: dict) -> str:
     for label, g in doc["by_gains"].items():
         for name, cells in g["scenarios"].items():
             first = next(iter(cells.values()))
-            lines.append(f"  {name} [{label}] {METRIC_WORDS[first['metric']]} median x / y / z, lost:")
+            lines.append(f"  {name} [{label}] {METRIC_WORDS[first['metric']]} median x / y / z, lost, excursions:")
             for a, c in cells.items():
                 m = c["metric"]
                 lines.append(
-                    f"    {a:<9} " + " / ".join(f"{c[m][ax]['median']:.4f}" for ax in AXES) + f"  lost {c['lost']}"
+                    f"    {a:<9} "
+                    + " / ".join(f"{c[m][ax]['median']:.4f}" for ax in AXES)
+                    + f"  lost {c['lost']}, excursions {c['excursions']}"
                 )
     lines.append("Verdicts:")
     if doc["seeds"] < MIN_SEEDS_FOR_A_VERDICT:
@@ -381,6 +434,8 @@ def write_report(out: str, doc: dict, scenarios: list, figures: list) -> None:
         lines += [f"## Gains `{label}`", ""]
         for sc in scenarios:
             lines += scenario_table(sc, label, g["scenarios"][sc.name], doc["seeds"]) + [""]
+        if g.get("real_to_ideal"):
+            lines += ratio_table(label, g["real_to_ideal"]) + [""]
     if figures:
         lines += ["## Figures", ""] + [f"![{os.path.basename(p)}]({os.path.basename(p)})" for p in figures] + [""]
     lines += ["Command: `" + doc["command"] + "`", ""]
@@ -389,7 +444,7 @@ def write_report(out: str, doc: dict, scenarios: list, figures: list) -> None:
 
 
 def write_flights_csv(out: str, flights: list, rows: list, seeds_of: dict) -> None:
-    cols = ["scenario", "gains", "algorithm", "run", "seed", "status", "lost"]
+    cols = ["scenario", "gains", "algorithm", "run", "seed", "status", "lost", "excursion"]
     cols += [f"{m}_{a}" for m in METRICS for a in AXES] + list(EFFORT)
     with open(os.path.join(out, "flights.csv"), "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
@@ -403,6 +458,7 @@ def write_flights_csv(out: str, flights: list, rows: list, seeds_of: dict) -> No
                 seeds_of[(fl.scenario, fl.run)],
                 r["status"],
                 str(bool(r.get("lost"))).lower(),
+                str(bool(r.get("excursion"))).lower(),
             ]
             for m in METRICS:
                 vals += ["" if (r.get(m) or {}).get(a) is None else repr(r[m][a]) for a in AXES]

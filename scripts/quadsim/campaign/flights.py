@@ -45,6 +45,7 @@ ROW_KEYS = (
     "mean_abs_error_after_onset",
     "effort",
     "lost",
+    "excursion",
 )
 """What the cache keeps of a worker's row (not its wall time, nor its batch position)."""
 

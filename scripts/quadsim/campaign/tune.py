@@ -23,7 +23,7 @@ scenario x ``--seeds`` runs) of
     c = (RMSE_x + RMSE_y + RMSE_z) / 3  [m, the whole flight]
         + 0.001 s * tilt_rate_rms [rad/s] + 0.0001 m s/N * thrust_rate_rms [N/s]
 
-and c = 10 for a flight that is lost (error above 2 m in its last tenth, or not finite) or hit
+and c = 10 for a flight that is lost (RMS error above 2 m over its last tenth, or not finite) or hit
 an FMU error. (:data:`OBJECTIVE_TEXT`, written into every output.)
 
 **Training scenarios** are the packaged ``train_*`` ones (``scripts/fly list``): their own
@@ -69,7 +69,7 @@ FAILURE_COST = 10.0
 OBJECTIVE_TEXT = (
     "mean over the training flights of c = (RMSE_x + RMSE_y + RMSE_z)/3 [m, whole flight] "
     f"+ {TILT_RATE_WEIGHT:g} s * tilt_rate_rms [rad/s] + {THRUST_RATE_WEIGHT:g} m s/N * thrust_rate_rms [N/s]; "
-    f"c = {FAILURE_COST:g} for a lost flight (error > 2 m in its last tenth, or not finite) or an FMU error"
+    f"c = {FAILURE_COST:g} for a lost flight (RMS error > 2 m over its last tenth, or not finite) or an FMU error"
 )
 FORMAT = 1
 

@@ -52,6 +52,11 @@ def parse(columns: list, rows: list) -> list:
                 "algorithm": r[ix["algorithm"]],
                 "status": r[ix["status"]],
                 "rmse": rmse,
+                "excursion": "max_error_after_onset_x" in ix
+                and any(
+                    (v := _float(r[ix[f"max_error_after_onset_{a}"]])) is not None and v > M.LOST_THRESHOLD
+                    for a in AXES
+                ),
                 "sum": None if any(v is None for v in rmse.values()) else sum(rmse[a] or 0.0 for a in AXES),
                 "message": r[ix["message"]],
             }
@@ -86,6 +91,7 @@ def summarize(doc: dict, columns: list, rows: list) -> dict:
     for a in algs:
         counts = {s: sum(1 for f in by[a] if f["status"] == s) for s in ("fmu_error", "diverged", "worker_error")}
         failed[a] = {"total": sum(counts.values()), **counts}
+        failed[a]["excursions"] = sum(1 for f in ok[a] if f["excursion"])
     per_run = {a: {f["run"]: f for f in by[a]} for a in algs}
     beats: dict[str, dict[str, int]] = {}
     paired: dict[str, dict[str, int]] = {}
@@ -377,11 +383,18 @@ def write(out: str, doc: dict, columns: list, rows: list, summary: dict) -> None
         L += _md_stats(summary, key)
         L.append("")
     L += ["## Failed flights", ""]
-    L.append("| algorithm | failed | fmu_error | diverged | worker_error |")
-    L.append("|---|---:|---:|---:|---:|")
+    L.append(
+        f"diverged = lost (RMS error above {M.LOST_THRESHOLD:g} m over the last tenth, or not finite); "
+        f"excursions = flights ok at the end whose error passed {M.LOST_THRESHOLD:g} m after the onset."
+    )
+    L.append("")
+    L.append("| algorithm | failed | fmu_error | diverged | worker_error | excursions (ok) |")
+    L.append("|---|---:|---:|---:|---:|---:|")
     for a in summary["algorithms"]:
         f = summary["failed"][a]
-        L.append(f"| {a} | {f['total']} | {f['fmu_error']} | {f['diverged']} | {f['worker_error']} |")
+        L.append(
+            f"| {a} | {f['total']} | {f['fmu_error']} | {f['diverged']} | {f['worker_error']} | {f['excursions']} |"
+        )
     bad = [f for f in flights if f["status"] != "ok"]
     if bad:
         L.append("")

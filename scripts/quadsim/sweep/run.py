@@ -48,7 +48,8 @@ What a sweep writes in DIR (default ``results/sweep-SCENARIO``):
   seed, one column per varied parameter (``plant.m``: the value set, read back from the FMU after
   the flight), algorithm, status (ok, fmu_error, diverged, worker_error), rmse_x/y/z and
   max_error_x/y/z (m, the true position against the reference over the whole flight, from
-  ``quadsim.metrics``), wall_seconds (the worker's time for the flight: parameters,
+  ``quadsim.metrics``), max_error_after_onset_x/y/z (m, from the disturbance onset on; an ok
+  flight above ``quadsim.metrics.LOST_THRESHOLD`` there is an excursion: it came back), wall_seconds (the worker's time for the flight: parameters,
   initialisation, the loop, the metrics; not the one-time loading of the FMUs), message.
   Numbers are written with ``repr`` (shortest exact round trip), so the file does not depend
   on where a flight ran -- except wall_seconds, which is a measurement;
@@ -150,6 +151,7 @@ class Sweep:
             + ["algorithm", "status"]
             + [f"rmse_{a}" for a in AXES]
             + [f"max_error_{a}" for a in AXES]
+            + [f"max_error_after_onset_{a}" for a in AXES]
             + ["wall_seconds", "message"]
         )
 
@@ -475,6 +477,14 @@ def format_row(sw: Sweep, row: dict) -> list:
         + [row["algorithm"], row["status"]]
         + [_fmt(None if row["rmse"].get(a) is None else float(row["rmse"][a])) for a in AXES]
         + [_fmt(None if row["max_error"].get(a) is None else float(row["max_error"][a])) for a in AXES]
+        + [
+            _fmt(
+                None
+                if (row.get("max_error_after_onset") or {}).get(a) is None
+                else float(row["max_error_after_onset"][a])
+            )
+            for a in AXES
+        ]
         + [_fmt(float(row.get("wall_seconds") or 0.0)), " ".join(str(row.get("message", "")).split())]
     )
 
@@ -637,6 +647,7 @@ def _worker_error(run, alg, e) -> dict:
         "message": f"{type(e).__name__}: {e}",
         "rmse": {},
         "max_error": {},
+        "max_error_after_onset": {},
         "wall_seconds": 0.0,
     }
 

@@ -100,8 +100,10 @@ def fly_task(task: dict) -> dict:
 
     Status: ``ok``; ``fmu_error`` (an FMU call failed: setting a parameter, initialising or a
     step; the message is the FMU's); ``diverged`` (the flight finished but the error is
-    non-finite or above :data:`quadsim.metrics.LOST_THRESHOLD` on some axis in the last tenth
-    of the flight: ``metrics.compute``'s ``lost``).
+    non-finite, or its RMS over the last tenth of the flight is above
+    :data:`quadsim.metrics.LOST_THRESHOLD` on some axis: ``metrics.compute``'s ``lost``).
+    ``max_error_after_onset`` (per axis) tells the excursions: an ok flight above the threshold
+    there left the 2 m corridor and came back.
     """
     t0 = time.perf_counter()
     row = {
@@ -111,6 +113,7 @@ def fly_task(task: dict) -> dict:
         "message": "",
         "rmse": {a: None for a in AXES},
         "max_error": {a: None for a in AXES},
+        "max_error_after_onset": {a: None for a in AXES},
         "wall_seconds": 0.0,
     }
     key = (threading.get_ident(), *task["fmus"])
@@ -158,11 +161,13 @@ def fly_task(task: dict) -> dict:
     m = M.compute(result, task["algorithm"], task["duration"], task["step"], task["onset"], task.get("limits"))
     row["rmse"] = {a: m["rmse"][a] for a in AXES}
     row["max_error"] = {a: m["max_abs_error"][a] for a in AXES}
+    row["max_error_after_onset"] = {a: m["max_abs_error_after_onset"][a] for a in AXES}
     if full:
         for k in FULL_KEYS:
             row[k] = {a: m[k][a] for a in AXES}
         row["effort"] = {k: m[k] for k in M.EFFORT_KEYS}
         row["lost"] = m["lost"]
+        row["excursion"] = m["excursion"]
     finite = all(math.isfinite(v) for v in list(row["rmse"].values()) + list(row["max_error"].values()))
     if not finite:
         row.update(status="diverged", message="the tracking error is not finite")
@@ -170,7 +175,7 @@ def fly_task(task: dict) -> dict:
         row.update(
             status="diverged",
             message=(
-                f"lost: error {m['max_abs_error_last_tenth']:.4g} m in the last tenth of the flight "
+                f"lost: RMS error {m['rms_error_last_tenth']:.4g} m over the last tenth of the flight "
                 f"(above {M.LOST_THRESHOLD:g} m)"
             ),
         )

@@ -271,7 +271,14 @@ def test_tiny_compare_writes_the_documented_shape(tiny_compare):
                         s = c[m][ax]
                         assert s["ci95"][0] <= s["median"] <= s["ci95"][1]
                         assert set(s) >= {"mean", "median", "ci95"}
-                assert set(c["effort"]) == {"thrust_rate_rms", "tilt_rate_rms", "rotor_saturation_fraction"}
+                assert set(c["effort"]) == {
+                    "thrust_rate_rms",
+                    "tilt_rate_rms",
+                    "rotor_saturation_fraction",
+                    "tilt_near_limit_fraction",
+                    "g_hat_on_bound_fraction",
+                }
+                assert (c["effort"]["g_hat_on_bound_fraction"] is None) == (a != "eso_rbf")
                 assert ("vs_eso_rbf" in c) == (a != "eso_rbf")
             v = cells["ladrc"]["vs_eso_rbf"]["x"]
             assert set(v) >= {"median_difference", "p_value", "win_rate"} and 0 <= v["p_value"] <= 1

@@ -18,7 +18,8 @@ so every comparison is paired by seed.
 **Statistics** (:mod:`quadsim.campaign.stats`), per gain set x scenario x controller x axis:
 mean and median of the RMSE (whole run and after the onset) and of the mean |e| after the onset,
 with the 95 % percentile-bootstrap interval of the median (10 000 resamples, fixed seed); effort
-(median over the flights of ``thrust_rate_rms``, ``tilt_rate_rms``, ``rotor_saturation_fraction``);
+(median over the flights of ``thrust_rate_rms``, ``tilt_rate_rms``, ``rotor_saturation_fraction``,
+``tilt_near_limit_fraction`` and, for eso_rbf, ``g_hat_on_bound_fraction``);
 lost flights and excursions (ok at the end, but above 2 m after the onset); and against eso_rbf, on the scenario's table metric (RMSE; mean |e| after the onset
 for ``experiment``): the median of the paired differences (controller - eso_rbf), the two-sided
 Wilcoxon signed-rank p-value (scipy) and the controller's win rate (share of seeds on which it
@@ -78,7 +79,13 @@ MIN_SEEDS_FOR_A_VERDICT = 10
 signed-rank test's smallest two-sided p with n pairs is 2/2^n, and Holm multiplies it by up to
 12 (four rivals x three axes): 2 * 12 / 2^n < 0.05 needs n >= 9."""
 METRICS = ("rmse", "rmse_after_onset", "mean_abs_error_after_onset")
-EFFORT = ("thrust_rate_rms", "tilt_rate_rms", "rotor_saturation_fraction")
+EFFORT = (
+    "thrust_rate_rms",
+    "tilt_rate_rms",
+    "rotor_saturation_fraction",
+    "tilt_near_limit_fraction",
+    "g_hat_on_bound_fraction",
+)
 CASE_NAMES = {"case1": "Case 1", "case2": "Case 2", "case3": "Case 3"}
 EXPERIMENT = "experiment"
 METRIC_WORDS = {
@@ -337,8 +344,8 @@ def scenario_table(sc: S.Scenario, label: str, cells: dict, seeds: int) -> list[
         "effort medians; vs eso_rbf: paired median difference / Wilcoxon p / win rate",
         "",
         "| controller | lost | excursions | x | y | z | thrust rate N/s | tilt rate rad/s | rotors at limit "
-        "| vs eso_rbf x | y | z |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| tilt near limit | Ĝ on a bound | vs eso_rbf x | y | z |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for a, c in cells.items():
         axes = [f"{_f(c[m][ax]['median'])} [{_f(c[m][ax]['ci95'][0])}, {_f(c[m][ax]['ci95'][1])}]" for ax in AXES]
@@ -346,7 +353,10 @@ def scenario_table(sc: S.Scenario, label: str, cells: dict, seeds: int) -> list[
         eff = [
             _f(e["thrust_rate_rms"]["median"], 1) if e["thrust_rate_rms"] else "-",
             _f(e["tilt_rate_rms"]["median"], 3) if e["tilt_rate_rms"] else "-",
-            f"{100 * e['rotor_saturation_fraction']['median']:.1f} %" if e["rotor_saturation_fraction"] else "-",
+            *(
+                f"{100 * e[k]['median']:.1f} %" if e.get(k) else "-"
+                for k in ("rotor_saturation_fraction", "tilt_near_limit_fraction", "g_hat_on_bound_fraction")
+            ),
         ]
         vs = (
             [

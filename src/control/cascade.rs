@@ -44,11 +44,24 @@
 //! same crossovers leave 51° / 37° / 78°: the lag would eat the margin. For comparison, the
 //! `paper_pd` loop (`kp = 400`, `kd = 40`) on the same lagging plant has 36° at 34 rad/s.
 //!
-//! Behind it, the position loop of the paper's class (ESO ω_o = 20 + PD kp = 5, kd = 8, linear
-//! as in ladrc / eso_rbf with Ĝ at its nominal value; small-angle x channel, the command filter
-//! and the attitude tracking response with its feed-forward): crossover 7.9 rad/s, PM 65°, GM
-//! 11.6 dB (behind `paper_pd` with the lag: 7.9 rad/s, 64°, 10.9 dB) — test
-//! `position_loop_margin_behind_the_attitude_loops`.
+//! Behind it, the position loop of each law at its defaults (linearised on the small-angle x
+//! channel with the command filter and the attitude tracking response, broken at the force
+//! demand; Ĝ and ρ̂ frozen, the sliding laws inside their boundary layers — test
+//! `position_loop_margin_behind_the_attitude_loops`, which also prints the `paper_pd` loops and
+//! the `realistic` and tuned gains):
+//!
+//! | position law | crossover | phase margin | gain margin |
+//! |---|---|---|---|
+//! | eso_rbf (ω_o 20, kp 5, kd 8) | 7.89 rad/s | 65° | 11.6 dB |
+//! | ladrc (ω_c = √5) | 4.55 rad/s | 64° | 16.5 dB |
+//! | smc (k + η/Φ = 11 1/s on s) | 14.0 rad/s | 44° | 6.7 dB |
+//! | mftsmc (small signal, \|ε̇\| < v0) | 82.5 rad/s | −112° | −24 dB |
+//! | adfoc (ρ̂ = ρ̂(0) = 0) | 9.00 rad/s | 95° | 12.1 dB |
+//! | pid | 7.75 rad/s | 66° | 11.8 dB |
+//!
+//! MFTSMC's equivalent term, continued linearly below v0, is a velocity gain 1/(2h) = 500 1/s
+//! whatever its gains, so no gain set gives it 30° at small signals; by its describing function
+//! it has 30° for velocity-error amplitudes above 15 mm/s (README, "The inner loop").
 //!
 //! The tilt itself stays limited by the allocation's `max_tilt`; `max_tilt_rate` (4 rad/s,
 //! PX4's `MC_ROLLRATE_MAX` is 220°/s) keeps the rate set-points to what the rotors can reverse:
@@ -324,6 +337,16 @@ impl CascadedAttitude {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::adfoc::AdfocParams;
+    use crate::control::eso::Eso;
+    use crate::control::eso_rbf::EsoRbfParams;
+    use crate::control::fractional::GlWeights;
+    use crate::control::ladrc::LadrcParams;
+    use crate::control::law::AxisContext;
+    use crate::control::mftsmc::{Mftsmc, MftsmcParams};
+    use crate::control::params::{axis_contexts, ControllerParams};
+    use crate::control::pid::PidParams;
+    use crate::control::smc::SmcParams;
     use nalgebra::{Complex, Matrix3, Vector3};
 
     type C = Complex<f64>;
@@ -384,37 +407,49 @@ mod tests {
         }
     }
 
-    /// (crossover rad/s, phase margin deg, gain margin dB) of an open-loop response.
+    /// (crossover rad/s, phase margin deg, gain margin dB) of an open-loop response. The phase
+    /// is unwrapped from its value at 0.01 rad/s taken in (−360°, 0] (every loop here starts
+    /// with one to three integrators: −90° … −288°); the crossover is the last downward
+    /// crossing of |L| = 1, the gain margin is read where the phase first *falls* through
+    /// −180° (mod 360°) — a loop that starts below −180° (PID, the attitude loop) rises
+    /// through −180° at low frequency first, which is a gain-reduction margin, not this one.
     fn margins(l: impl Fn(f64) -> C) -> (f64, f64, f64) {
-        let n = 200_000;
+        margins_on(l, 200_000)
+    }
+
+    /// [`margins`] on `n` frequencies (log-spaced, 0.01 … 2512 rad/s).
+    fn margins_on(l: impl Fn(f64) -> C, n: usize) -> (f64, f64, f64) {
         let w = |k: usize| 10f64.powf(-2.0 + 5.4 * k as f64 / n as f64);
+        let two_pi = 2.0 * std::f64::consts::PI;
         let mut phase_prev = l(w(0)).arg();
-        let mut unwrapped = phase_prev;
+        let mut unwrapped = if phase_prev > 0.0 {
+            phase_prev - two_pi
+        } else {
+            phase_prev
+        };
         let (mut wc, mut pm, mut gm) = (f64::NAN, f64::NAN, f64::INFINITY);
         let mut mag_prev = l(w(0)).norm();
         let mut gm_found = false;
+        // Which 360° band the phase + 180° is in: it drops by one where the phase falls
+        // through −180° − k·360°.
+        let band = |ph: f64| ((ph + std::f64::consts::PI) / two_pi).floor();
         for k in 1..=n {
             let v = l(w(k));
             let mut d = v.arg() - phase_prev;
             while d > std::f64::consts::PI {
-                d -= 2.0 * std::f64::consts::PI;
+                d -= two_pi;
             }
             while d < -std::f64::consts::PI {
-                d += 2.0 * std::f64::consts::PI;
+                d += two_pi;
             }
             let before = unwrapped;
             unwrapped += d;
             phase_prev = v.arg();
             if mag_prev >= 1.0 && v.norm() < 1.0 {
                 wc = w(k);
-                let mut ph = unwrapped.to_degrees();
-                while ph > 0.0 {
-                    ph -= 360.0;
-                }
-                pm = 180.0 + ph;
+                pm = 180.0 + unwrapped.to_degrees();
             }
-            let pi = -std::f64::consts::PI;
-            if !gm_found && (before - pi) * (unwrapped - pi) <= 0.0 && k > 1 {
+            if !gm_found && band(unwrapped) < band(before) {
                 gm = -20.0 * v.norm().log10();
                 gm_found = true;
             }
@@ -474,41 +509,528 @@ mod tests {
         }
     }
 
-    /// The paper's position PD (kp = 5, kd = 8) with the linear ESO (ω_o = 20) of eso_rbf and
-    /// ladrc behind each attitude loop: small-angle x channel ẍ = g θ, θ_d = u_x/(m g), the
-    /// command filter (40 rad/s, ζ = 1) and the attitude tracking response. The ESO is fed the
-    /// applied force, so its error dynamics cancel; the loop is checked through the ESO anyway.
+    // ---- The position loop behind the attitude loops ------------------------------------
+    //
+    // One horizontal axis, small angles, in acceleration units: a force u counts as b0·u with
+    // b0 = 1/m, the nominal gain every law is built with, so the vehicle is 1/s². ẍ = g θ and
+    // θ_d = u_x/(m g): between the law's force demand and the force the vehicle gets lie the
+    // command filter and the attitude tracking response, P(s) = filter × tracking. The loop is
+    // broken at the force demand: a demand u_in = 1 reaches the vehicle as P·u_in, which is
+    // also the force `AxisLaw::applied` reports to the law (controller.rs, step 4: the thrust
+    // along the *measured* attitude), and the measured position is y = P/s². Each law function
+    // below returns the loop gain L = −u_out for that input; what a law remembers of its own
+    // output (PID's back-calculation) stays on the law's side of the break. Continuous time:
+    // the laws' 1 kHz sampling is left out (a sample of delay costs 0.5° at 8 rad/s); the
+    // attitude responses keep theirs.
+    //
+    // Every observer (the ESO of eso_rbf and ladrc, the velocity observer of smc, mftsmc,
+    // adfoc and pid, MFTSMC's time-delay estimate) is fed that applied force, so in the
+    // undisturbed linear loop its estimates are exact and its bandwidth drops out of L
+    // (asserted below): the numbers are those of each law's feedback structure behind the
+    // attitude loop. (Broken instead behind the applied-force report, at a gain error the
+    // report cannot see such as the mass, the observers would stay in the loop.)
+
+    /// The position loop at ω: s = jω, the applied force P (per unit demand) and the measured
+    /// position y = P/s².
+    struct AxisLoop {
+        s: C,
+        applied: C,
+        y: C,
+    }
+
+    impl AxisLoop {
+        fn new(w: f64, p: C) -> Self {
+            let s = C::new(0.0, w);
+            AxisLoop {
+                s,
+                applied: p,
+                y: p / (s * s),
+            }
+        }
+    }
+
+    fn re(x: f64) -> C {
+        C::new(x, 0.0)
+    }
+
+    /// The ESO of eq. (4) (eso.rs, gains `Eso::gains` of eq. 7) fed the measured position and
+    /// the applied force: `[Z1, Z2, Z3]`.
+    fn eso(a: &AxisLoop, omega_o: f64) -> Vector3<C> {
+        let [b1, b2, b3] = Eso::gains(omega_o);
+        let (one, zero, s) = (re(1.0), re(0.0), a.s);
+        // (s + β1) Z1 − Z2 = β1 y,  β2 Z1 + s Z2 − Z3 = β2 y + b0 u,  β3 Z1 + s Z3 = β3 y.
+        let m = Matrix3::new(s + b1, -one, zero, re(b2), s, -one, re(b3), zero, s);
+        let rhs = Vector3::new(re(b1), re(b2), re(b3)) * a.y + Vector3::new(zero, a.applied, zero);
+        m.try_inverse().unwrap() * rhs
+    }
+
+    /// The velocity observer of smc, mftsmc, adfoc and pid (differentiator.rs: dp̂/dt = v̂ +
+    /// 2ω(y − p̂), dv̂/dt = b0·u_applied − g + ω²(y − p̂), g = 0 on x): `(p̂, v̂)`.
+    fn velocity_observer(a: &AxisLoop, omega: f64) -> (C, C) {
+        let (l1, l2, s) = (2.0 * omega, omega * omega, a.s);
+        let p = (a.applied + (s * l1 + l2) * a.y) / (s * s + s * l1 + l2);
+        (p, (s + l1) * p - a.y * l1)
+    }
+
+    /// eso_rbf (eso_rbf.rs, "Per sample"): q = x_d − X1 with the *measured* position (eq. 17),
+    /// q̇ = ẋ_d − Z2, u = (−Z3 + ẍ_d + kp q + kd q̇)/Ĝ (eq. 21), with Ĝ frozen at its nominal
+    /// value b0: the adaptive law (22) off (γ = 0; Ŵ0 gives Ĝ = b0 at zero error, errata item
+    /// 11). The adaptive law's own high-gain loop (ω ≈ |u|·‖h‖·√(γΞ22)) is documented in
+    /// adaptive_law.rs and in the README ("Robust weight updates"). The ESO integrates
+    /// b0·u_applied (errata item 4), so with Ĝ = b0 the law is linear.
+    fn eso_rbf_loop(p: &EsoRbfParams, a: &AxisLoop) -> C {
+        let z = eso(a, p.omega_o);
+        // The reference is 0: q = −y, q̇ = −Z2; u as the acceleration b0·u.
+        let u = -z[2] - a.y * p.kp - z[1] * p.kd;
+        -u
+    }
+
+    /// ladrc (ladrc.rs, module docs and `update`): u = [kp (x_d − Z1) + kd (ẋ_d − Z2) + ẍ_d −
+    /// Z3]/b0 with `(kp, kd) = LadrcParams::gains()` = (ω_c², 2ω_c): the PD on the observer's
+    /// position (Gao's form), the fixed gain b0.
+    fn ladrc_loop(p: &LadrcParams, a: &AxisLoop) -> C {
+        let (kp, kd) = p.gains();
+        let z = eso(a, p.omega_o);
+        let u = -z[0] * kp - z[1] * kd - z[2];
+        -u
+    }
+
+    /// smc (smc.rs, "Published form" and `update`): e = x_d − x (measured), ė = ẋ_d − v̂,
+    /// σ = ė + λe, u = (ẍ_d + λė + kσ + η sat(σ/Φ) + g)/b0. Inside the boundary layer
+    /// (|σ| < Φ) sat(σ/Φ) = σ/Φ: a linear law with the gain k + η/Φ on σ (module docs, step 4).
+    fn smc_loop(p: &SmcParams, a: &AxisLoop) -> C {
+        let (_, v) = velocity_observer(a, p.smc_observer_omega);
+        let (e, de) = (-a.y, -v);
+        let sigma = de + e * p.smc_lambda;
+        let u = de * p.smc_lambda + sigma * (p.smc_k + p.smc_eta / p.smc_phi);
+        -u
+    }
+
+    /// The slope of MFTSMC's `equivalent_term` at ε̇ = 0 (mftsmc.rs): `β (q/p)|ε̇|^{2−r}` has an
+    /// infinite slope there and the law continues it linearly below `v0 = linear_threshold()`,
+    /// slope `(β/r)·v0^{1−r}` = 1/(2h) whatever β, p, q (v0^{r−1} = 2βh/r).
+    fn mftsmc_slope(p: &MftsmcParams, ctx: &AxisContext) -> f64 {
+        let v0 = Mftsmc::new(p, ctx).unwrap().linear_threshold();
+        let r = p.mftsmc_p / p.mftsmc_q;
+        p.mftsmc_beta / r * v0.powf(1.0 - r)
+    }
+
+    /// mftsmc (mftsmc.rs, "Published form", `equivalent_term`, `update`), linearised about
+    /// ε̇ = 0, inside the boundary layer:
+    /// - s = ε + (1/β)|ε̇|^r sgn ε̇ has slope 0 in ε̇ there (r = p/q > 1), so s = ε = x − x_d,
+    ///   and k sat(s/Φ) = (k/Φ) s;
+    /// - the equivalent term is `slope·ε̇` ([`mftsmc_slope`]: 1/(2h) = 500 1/s at 1 kHz). That
+    ///   is what the sampled law does for |ε̇| < v0 only (7.6e-5 m/s at the defaults); above
+    ///   v0 the term's gain falls like |ε̇|^{−2/3}, so this is the small-signal loop;
+    /// - the time-delay estimate F̂ = LP(ÿ − α u_applied), LP = (ω_f/(s + ω_f))^order (the
+    ///   continuous form of the exact first-order stages), ÿ = s² y (the second difference of
+    ///   the positions; its half-sample offset against u_applied is left out with the
+    ///   sampling);
+    /// - u = (ẍ_d − F̂ − slope·ε̇ − (k/Φ) s)/α, α = `mftsmc_alpha_ratio`·b0.
+    fn mftsmc_loop(p: &MftsmcParams, slope: f64, a: &AxisLoop) -> C {
+        let (_, v) = velocity_observer(a, p.mftsmc_observer_omega);
+        let lp = (re(p.mftsmc_filter_omega) / (a.s + p.mftsmc_filter_omega))
+            .powi(p.mftsmc_filter_order as i32);
+        let f_hat = lp * (a.s * a.s * a.y - a.applied * p.mftsmc_alpha_ratio);
+        let (eps, deps) = (a.y, v);
+        let acc = -f_hat - deps * slope - eps * (p.mftsmc_k / p.mftsmc_phi);
+        let u = acc / p.mftsmc_alpha_ratio;
+        -u
+    }
+
+    /// MFTSMC beyond v0: the describing function of the equivalent term `c|ε̇|^{2−r} sgn ε̇`
+    /// (c = β/r) for a sinusoidal ε̇ of amplitude A is the velocity gain
+    /// `N(A) = c·A^{1−r}·(4/π)∫₀^{π/2} sin^{3−r}θ dθ` (1.16·c·A^{−2/3} for r = 5/3). Returns the
+    /// amplitude A (m/s) at which N(A) = `k_v` (1/s).
+    fn mftsmc_amplitude_for_gain(p: &MftsmcParams, k_v: f64) -> f64 {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        let r = p.mftsmc_p / p.mftsmc_q;
+        let n = 10_000;
+        let h = FRAC_PI_2 / n as f64;
+        let integral: f64 = (0..n)
+            .map(|i| ((i as f64 + 0.5) * h).sin().powf(3.0 - r) * h)
+            .sum();
+        let unit_gain = p.mftsmc_beta / r * 4.0 / PI * integral;
+        (k_v / unit_gain).powf(1.0 / (1.0 - r))
+    }
+
+    /// The largest gain k ≤ `k_max` whose loop `pm_of(k)` has at least `pm_min` degrees: a
+    /// scan down from `k_max` over three decades, then bisection (the upper end of the band of
+    /// gains with that margin).
+    fn largest_gain_with_margin(pm_min: f64, k_max: f64, pm_of: impl Fn(f64) -> f64) -> f64 {
+        let (mut lo, mut hi) = (f64::NAN, k_max);
+        for i in 0..=24 {
+            let k = k_max * 10f64.powf(-3.0 * i as f64 / 24.0);
+            if pm_of(k) >= pm_min {
+                lo = k;
+                break;
+            }
+            hi = k;
+        }
+        assert!(
+            lo.is_finite(),
+            "no gain above {} has {pm_min}°",
+            k_max / 1e3
+        );
+        for _ in 0..20 {
+            let mid = (lo * hi).sqrt();
+            if pm_of(mid) >= pm_min {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+
+    /// adfoc (adfoc.rs, "Published form" and `update`): e1 = x − x_d, α1 = ẋ_d − c1 e1,
+    /// e2 = v̂ − α1, α̇1 = ẍ_d − c1 (v̂ − ẋ_d), s = e2 + λ D^{a−1} e2,
+    /// u = (α̇1 − e1 − c2 e2 − λ D^a e2 − ρ̂ tanh(s/ε) + g)/b0. Linearised: the Grünwald–Letnikov
+    /// operators as (jω)^{a−1} and (jω)^a (their 5 s memory and first-order discretisation
+    /// matter below 0.2 rad/s and near 1/h; checked at 5 rad/s below); ρ̂ frozen at its
+    /// initial value `adfoc_rho0` (the adaptation off), so ρ̂ tanh(s/ε) = (ρ̂(0)/ε) s inside
+    /// the layer (to first order δρ̂ multiplies tanh(0) = 0 anyway). With the default
+    /// ρ̂(0) = 0 the switching term is absent from the small-signal loop; in flight ρ̂ settles
+    /// near mean|s|/σ and adds ρ̂/ε to the gain on s, which this loop leaves out.
+    fn adfoc_loop(p: &AdfocParams, a: &AxisLoop) -> C {
+        let (_, v) = velocity_observer(a, p.adfoc_observer_omega);
+        let order = p.adfoc_order;
+        let e1 = a.y;
+        let e2 = v + e1 * p.adfoc_c1;
+        let alpha1_dot = -v * p.adfoc_c1;
+        let s = e2 + a.s.powf(order - 1.0) * e2 * p.adfoc_lambda;
+        let acc = alpha1_dot
+            - e1
+            - e2 * p.adfoc_c2
+            - a.s.powf(order) * e2 * p.adfoc_lambda
+            - s * (p.adfoc_rho0 / p.adfoc_epsilon);
+        -acc
+    }
+
+    /// pid (pid.rs, "Published form", `update` and `applied`): e = x_d − x, ė = ẋ_d − v̂,
+    /// u = (ẍ_d + Kp e + Kd ė + I + g)/b0, dI/dt = Ki e + b0 (u_applied − u)/T_t, Ki = Kp/T_i
+    /// (the clamp on |I| inactive). The back-calculation sees the attitude response:
+    /// u_applied = P·u_in while u = u_out, so
+    /// u_out (1 + 1/(T_t s)) = Kp e + Kd ė + (Ki e + u_applied/T_t)/s.
+    fn pid_loop(p: &PidParams, a: &AxisLoop) -> C {
+        let (_, v) = velocity_observer(a, p.pid_observer_omega);
+        let ki = p.pid_kp / p.pid_integral_time;
+        let tt = p.pid_tracking_time;
+        let (e, de) = (-a.y, -v);
+        let u = (e * p.pid_kp + de * p.pid_kd + (e * ki + a.applied / tt) / a.s)
+            / (re(1.0) + re(1.0) / (a.s * tt));
+        -u
+    }
+
+    /// One gain set of one law: its name and the loop gain as a function of the loop.
+    type GainSet = (&'static str, Box<dyn Fn(&AxisLoop) -> C>);
+
+    /// Every position law of the registry (algorithms.rs), each with its gain sets:
+    /// "defaults" (the params struct's `Default`: the published gains), "realistic" (the
+    /// documented parameter set scripts/quadsim/parameter_sets/realistic.json, its
+    /// `algorithm_params`; its inner_loop = cascaded and max_tilt are not in a linear model)
+    /// and "tuned" (the gains of scripts/quadsim/tuned/ALGORITHM.json, tuned on top of
+    /// realistic; the numbers typed in from those files).
+    fn position_laws(ctx: AxisContext) -> Vec<(&'static str, Vec<GainSet>)> {
+        let eso_rbf = |p: EsoRbfParams| Box::new(move |a: &AxisLoop| eso_rbf_loop(&p, a)) as _;
+        let ladrc = |p: LadrcParams| Box::new(move |a: &AxisLoop| ladrc_loop(&p, a)) as _;
+        let smc = |p: SmcParams| Box::new(move |a: &AxisLoop| smc_loop(&p, a)) as _;
+        let mftsmc = |p: MftsmcParams| {
+            let slope = mftsmc_slope(&p, &ctx);
+            Box::new(move |a: &AxisLoop| mftsmc_loop(&p, slope, a)) as _
+        };
+        let adfoc = |p: AdfocParams| Box::new(move |a: &AxisLoop| adfoc_loop(&p, a)) as _;
+        let pid = |p: PidParams| Box::new(move |a: &AxisLoop| pid_loop(&p, a)) as _;
+        vec![
+            (
+                "eso_rbf",
+                vec![
+                    ("defaults", eso_rbf(EsoRbfParams::default())),
+                    // realistic.json keeps the paper's law and gains.
+                    ("realistic", eso_rbf(EsoRbfParams::default())),
+                    // tuned/eso_rbf.json (its gamma and adaptive_law act on Ĝ, frozen here).
+                    (
+                        "tuned",
+                        eso_rbf(EsoRbfParams {
+                            omega_o: 18.888201751870742,
+                            kp: 8.468050407748786,
+                            kd: 7.06279705350234,
+                            ..Default::default()
+                        }),
+                    ),
+                ],
+            ),
+            (
+                "ladrc",
+                vec![
+                    ("defaults", ladrc(LadrcParams::default())),
+                    ("realistic", ladrc(LadrcParams::default())),
+                    // tuned/ladrc.json
+                    (
+                        "tuned",
+                        ladrc(LadrcParams {
+                            omega_o: 18.595673330733838,
+                            omega_c: 3.2917921328850768,
+                            ..Default::default()
+                        }),
+                    ),
+                ],
+            ),
+            (
+                "smc",
+                vec![
+                    ("defaults", smc(SmcParams::default())),
+                    ("realistic", smc(SmcParams::default())),
+                    // tuned/smc.json
+                    (
+                        "tuned",
+                        smc(SmcParams {
+                            smc_lambda: 6.61849336067932,
+                            smc_k: 1.872839993946358,
+                            smc_eta: 10.66639125012858,
+                            smc_phi: 2.507141714295957,
+                            smc_observer_omega: 56.878232545894285,
+                        }),
+                    ),
+                ],
+            ),
+            (
+                "mftsmc",
+                vec![
+                    ("defaults", mftsmc(MftsmcParams::default())),
+                    // realistic.json: mftsmc_filter_omega = 10.
+                    (
+                        "realistic",
+                        mftsmc(MftsmcParams {
+                            mftsmc_filter_omega: 10.0,
+                            ..Default::default()
+                        }),
+                    ),
+                    // tuned/mftsmc.json
+                    (
+                        "tuned",
+                        mftsmc(MftsmcParams {
+                            mftsmc_filter_omega: 2.775485487702852,
+                            mftsmc_beta: 1.5536761578204386,
+                            mftsmc_k: 4.462656391120336,
+                            mftsmc_phi: 0.16209055734183503,
+                            mftsmc_observer_omega: 56.08483454938993,
+                            ..Default::default()
+                        }),
+                    ),
+                ],
+            ),
+            (
+                "adfoc",
+                vec![
+                    ("defaults", adfoc(AdfocParams::default())),
+                    // realistic.json: adfoc_sigma = 1 (it acts on ρ̂, frozen here).
+                    (
+                        "realistic",
+                        adfoc(AdfocParams {
+                            adfoc_sigma: 1.0,
+                            ..Default::default()
+                        }),
+                    ),
+                    // tuned/adfoc.json (adfoc_gamma and adfoc_sigma act on ρ̂, frozen here).
+                    (
+                        "tuned",
+                        adfoc(AdfocParams {
+                            adfoc_c1: 1.9734853345979047,
+                            adfoc_c2: 9.749307881636998,
+                            adfoc_lambda: 0.10175454235725388,
+                            adfoc_gamma: 0.3673604945632492,
+                            adfoc_sigma: 0.19201233091580744,
+                            adfoc_epsilon: 0.020716897575196676,
+                            adfoc_observer_omega: 50.43003538075029,
+                            ..Default::default()
+                        }),
+                    ),
+                ],
+            ),
+            (
+                "pid",
+                vec![
+                    ("defaults", pid(PidParams::default())),
+                    ("realistic", pid(PidParams::default())),
+                    // tuned/pid.json
+                    (
+                        "tuned",
+                        pid(PidParams {
+                            pid_kp: 30.97456753725438,
+                            pid_integral_time: 1.3538076326718644,
+                            pid_kd: 8.998531877415665,
+                            pid_observer_omega: 55.14530506129741,
+                            ..Default::default()
+                        }),
+                    ),
+                ],
+            ),
+        ]
+    }
+
+    /// Each law's linear loop against its textbook form (P = 1), and the claim that the
+    /// observers' bandwidths drop out at this break point.
+    #[test]
+    fn linearised_position_laws_reduce_to_their_textbook_forms() {
+        let ctx = axis_contexts(&ControllerParams::default())[0];
+        let w = 3.0;
+        let s = C::new(0.0, w);
+        let unit = AxisLoop::new(w, re(1.0));
+        let close = |a: C, b: C| (a - b).norm() <= 1e-9 * b.norm().max(1.0);
+        // eso_rbf: (kd s + kp)/s² (with P = 1 the ESO's estimates are exact).
+        let p = EsoRbfParams::default();
+        assert!(close(eso_rbf_loop(&p, &unit), (s * p.kd + p.kp) / (s * s)));
+        // ladrc: (2ω_c s + ω_c²)/s², the double pole at −ω_c.
+        let p = LadrcParams::default();
+        let wc = p.omega_c;
+        assert!(close(
+            ladrc_loop(&p, &unit),
+            (s * (2.0 * wc) + wc * wc) / (s * s)
+        ));
+        // smc: (λ s + (k + η/Φ)(s + λ))/s².
+        let p = SmcParams::default();
+        let kk = p.smc_k + p.smc_eta / p.smc_phi;
+        assert!(close(
+            smc_loop(&p, &unit),
+            (s * p.smc_lambda + (s + p.smc_lambda) * kk) / (s * s)
+        ));
+        // mftsmc: (s/(2h) + k/Φ)/s²; the slope is 1/(2h) whatever β.
+        let p = MftsmcParams::default();
+        let slope = mftsmc_slope(&p, &ctx);
+        assert!((slope * 2.0 * ctx.dt - 1.0).abs() < 1e-9, "{slope}");
+        let beta = MftsmcParams {
+            mftsmc_beta: 7.0,
+            ..p
+        };
+        assert!((mftsmc_slope(&beta, &ctx) * 2.0 * ctx.dt - 1.0).abs() < 1e-9);
+        assert!(close(
+            mftsmc_loop(&p, slope, &unit),
+            (s * slope + p.mftsmc_k / p.mftsmc_phi) / (s * s)
+        ));
+        // adfoc without the fractional term: 1 + L = (s² + (c1 + c2)s + c1c2 + 1)/s², the
+        // module docs' error polynomial; with it, + λ s^a (s + c1)/s².
+        let p = AdfocParams::default();
+        let (c1, c2) = (p.adfoc_c1, p.adfoc_c2);
+        let plain = AdfocParams {
+            adfoc_lambda: 0.0,
+            ..p
+        };
+        assert!(close(
+            re(1.0) + adfoc_loop(&plain, &unit),
+            (s * s + s * (c1 + c2) + (c1 * c2 + 1.0)) / (s * s)
+        ));
+        assert!(close(
+            adfoc_loop(&p, &unit),
+            (s * c1 + 1.0 + (s.powf(p.adfoc_order) * p.adfoc_lambda + c2) * (s + c1)) / (s * s)
+        ));
+        // The GL operators of adfoc.rs (5 s memory at 1 kHz) against (jω)^a at 5 rad/s.
+        for order in [p.adfoc_order - 1.0, p.adfoc_order] {
+            let gl = GlWeights::new(order, ctx.dt, p.adfoc_memory_length);
+            let w = 5.0;
+            let sum: C = gl
+                .weights()
+                .iter()
+                .enumerate()
+                .map(|(j, wj)| C::new(0.0, -w * ctx.dt * j as f64).exp() * *wj)
+                .sum();
+            let exact = C::new(0.0, w).powf(order);
+            let rel = ((sum * gl.scale()) - exact).norm() / exact.norm();
+            println!("GL order {order:.1} at {w} rad/s: relative difference to (jω)^a {rel:.4}");
+            assert!(rel < 0.05, "order {order}: {rel}");
+        }
+        // pid: the closed-loop polynomial is s³ + Kd s² + Kp s + Ki (the module docs'),
+        // (1 + L)(1 + 1/(T_t s)) = (s³ + Kd s² + Kp s + Ki)/s³, and without the
+        // back-calculation (T_t → ∞) L is the textbook (Kd s² + Kp s + Ki)/s³.
+        let p = PidParams::default();
+        let ki = p.pid_kp / p.pid_integral_time;
+        let textbook = (s * s * p.pid_kd + s * p.pid_kp + ki) / (s * s * s);
+        assert!(close(
+            (re(1.0) + pid_loop(&p, &unit)) * (re(1.0) + re(1.0) / (s * p.pid_tracking_time)),
+            re(1.0) + textbook
+        ));
+        let no_bc = PidParams {
+            pid_tracking_time: 1e15,
+            ..p
+        };
+        assert!((pid_loop(&no_bc, &unit) - textbook).norm() < 1e-9);
+        // The observers are fed the applied force: their bandwidths drop out of L, also behind
+        // a lagging P.
+        let lagging = AxisLoop::new(w, re(1.0) / (s * 0.05 + 1.0).powi(3));
+        let faster = |x: f64| x * 10.0;
+        let pairs: [(C, C); 6] = [
+            {
+                let p = EsoRbfParams::default();
+                let q = EsoRbfParams {
+                    omega_o: faster(p.omega_o),
+                    ..p
+                };
+                (eso_rbf_loop(&p, &lagging), eso_rbf_loop(&q, &lagging))
+            },
+            {
+                let p = LadrcParams::default();
+                let q = LadrcParams {
+                    omega_o: faster(p.omega_o),
+                    ..p
+                };
+                (ladrc_loop(&p, &lagging), ladrc_loop(&q, &lagging))
+            },
+            {
+                let p = SmcParams::default();
+                let q = SmcParams {
+                    smc_observer_omega: faster(p.smc_observer_omega),
+                    ..p
+                };
+                (smc_loop(&p, &lagging), smc_loop(&q, &lagging))
+            },
+            {
+                let p = MftsmcParams::default();
+                let q = MftsmcParams {
+                    mftsmc_observer_omega: faster(p.mftsmc_observer_omega),
+                    mftsmc_filter_omega: faster(p.mftsmc_filter_omega),
+                    mftsmc_filter_order: 2,
+                    ..p
+                };
+                (
+                    mftsmc_loop(&p, slope, &lagging),
+                    mftsmc_loop(&q, slope, &lagging),
+                )
+            },
+            {
+                let p = AdfocParams::default();
+                let q = AdfocParams {
+                    adfoc_observer_omega: faster(p.adfoc_observer_omega),
+                    ..p
+                };
+                (adfoc_loop(&p, &lagging), adfoc_loop(&q, &lagging))
+            },
+            {
+                let p = PidParams::default();
+                let q = PidParams {
+                    pid_observer_omega: faster(p.pid_observer_omega),
+                    ..p
+                };
+                (pid_loop(&p, &lagging), pid_loop(&q, &lagging))
+            },
+        ];
+        for (i, (a, b)) in pairs.iter().enumerate() {
+            assert!(close(*a, *b), "law {i}: {a} vs {b}");
+        }
+    }
+
+    /// The linearised crossover, phase and gain margin of the position loop of every law of
+    /// the registry at its defaults (the functions above) behind each attitude loop: the
+    /// cascaded loop with the 20 ms rotor lag, the paper_pd loop with the lag, and the
+    /// paper_pd loop with ideal rotors (ZOH and one sample of delay kept); with the realistic
+    /// parameter set and the tuned gains as well. One line per (law, attitude loop, gain set).
     #[test]
     fn position_loop_margin_behind_the_attitude_loops() {
-        let (kp, kd, wo) = (5.0, 8.0, 20.0);
-        let (b1, b2, b3) = (3.0 * wo, 3.0 * wo * wo, wo * wo * wo);
+        let cp = ControllerParams::default();
+        let ctx = axis_contexts(&cp)[0];
         let filter = |w: f64| {
             let s = C::new(0.0, w);
-            let wn = 40.0;
-            C::new(wn * wn, 0.0) / (s * s + s * (2.0 * wn) + wn * wn)
-        };
-        // ESO + PD, loop broken at the force demand: K M(s) (L/s² + B) P(s).
-        let eso_pd = |w: f64, p: C| {
-            let s = C::new(0.0, w);
-            let one = C::new(1.0, 0.0);
-            let zero = C::new(0.0, 0.0);
-            let m = Matrix3::new(
-                s + b1,
-                -one,
-                zero,
-                C::new(b2, 0.0),
-                s,
-                -one,
-                C::new(b3, 0.0),
-                zero,
-                s,
-            )
-            .try_inverse()
-            .unwrap();
-            let l = Vector3::new(C::new(b1, 0.0), C::new(b2, 0.0), C::new(b3, 0.0));
-            let b = Vector3::new(zero, one, zero);
-            let z = m * (l / (s * s) + b) * p;
-            -(z[0] * kp + z[1] * kd + z[2])
+            let wn = cp.cmd_filter_omega;
+            re(wn * wn) / (s * s + s * (2.0 * cp.cmd_filter_zeta * wn) + wn * wn)
         };
         let lp = Loop {
             tau: 0.02,
@@ -516,7 +1038,9 @@ mod tests {
             extra: 1,
             p: CascadeParams::default(),
         };
-        // Today's PD (kp = 400, kd = 40, feed-forward rate and acceleration), sampled alike.
+        // The paper_pd loop (attitude.rs: kp = ω², kd = 2ζω, feed-forward rate and
+        // acceleration), sampled alike.
+        let att = AttitudeParams::default();
         let pd_old = |w: f64, lagged: bool| {
             let s = C::new(0.0, w);
             let g = if lagged {
@@ -524,27 +1048,59 @@ mod tests {
             } else {
                 lp.actuator(w) * (s * lp.tau + 1.0)
             };
-            let pd = s * 40.0 + 400.0;
+            let pd = s * att.kd() + att.kp();
             g * (s * s + pd) / (s * s + g * pd)
         };
-        // Sanity: with P = 1 the ESO drops out and the loop is (kd s + kp)/s².
-        let s = C::new(0.0, 3.0);
-        let pure = (s * kd + kp) / (s * s);
-        assert!((-eso_pd(3.0, C::new(1.0, 0.0)) - pure).norm() < 1e-9);
-        for (name, att) in [
-            (
-                "cascaded, 20 ms lag",
-                &(|w: f64| lp.tracking(w)) as &dyn Fn(f64) -> C,
-            ),
+        let attitude_loops: [(&str, &dyn Fn(f64) -> C); 3] = [
+            ("cascaded, 20 ms lag", &|w: f64| lp.tracking(w)),
             ("paper_pd, 20 ms lag", &|w: f64| pd_old(w, true)),
             ("paper_pd, ideal rotors", &|w: f64| pd_old(w, false)),
-        ] {
-            let m = margins(|w| -eso_pd(w, filter(w) * att(w)));
+        ];
+        for (law, sets) in position_laws(ctx) {
+            for (att_name, att) in attitude_loops {
+                for (set, l) in &sets {
+                    let m = margins(|w| l(&AxisLoop::new(w, filter(w) * att(w))));
+                    println!(
+                        "position loop {law:<7} behind {att_name:<22}  {set:<9}  crossover {:6.2} rad/s  PM {:6.1} deg  GM {:5.1} dB",
+                        m.0, m.1, m.2
+                    );
+                    assert!(m.0.is_finite() && m.1.is_finite(), "{law} {att_name} {set}");
+                    if law == "mftsmc" {
+                        // Published gains cannot have 30°: see README ("The inner loop"). The
+                        // small-signal velocity gain is 1/(2h) = 500 1/s whatever the gains
+                        // (mftsmc_slope), so no documented set has it either: measured
+                        // −112° / −122° / −48° behind the three loops, every gain set.
+                        assert!(m.1 < 0.0, "{law} {att_name} {set}: {m:?}");
+                    } else {
+                        assert!(m.1 > 30.0, "{law} {att_name} {set}: {m:?}");
+                    }
+                }
+            }
+        }
+        // MFTSMC above v0: what velocity gain its loop takes, and at which amplitude of ε̇ the
+        // equivalent term has that gain (describing function; the sliding surface's own
+        // |ε̇|^r term and the layer are left linear as above).
+        let p = MftsmcParams::default();
+        let k_max = mftsmc_slope(&p, &ctx);
+        let v0 = Mftsmc::new(&p, &ctx).unwrap().linear_threshold();
+        let a_max = mftsmc_amplitude_for_gain(&p, k_max);
+        assert!(a_max > v0 && a_max < 2.0 * v0, "{a_max} vs v0 = {v0}");
+        for (att_name, att) in attitude_loops {
+            let pm_of = |k_v: f64| {
+                margins_on(
+                    |w| mftsmc_loop(&p, k_v, &AxisLoop::new(w, filter(w) * att(w))),
+                    20_000,
+                )
+            };
+            let k30 = largest_gain_with_margin(30.0, k_max, |k| pm_of(k).1);
+            let k0 = largest_gain_with_margin(0.0, k_max, |k| pm_of(k).1);
             println!(
-                "position loop (ESO ω_o = 20 + PD kp = 5, kd = 8) behind {name}: crossover {:.2} rad/s, PM {:.1} deg, GM {:.1} dB",
-                m.0, m.1, m.2
+                "mftsmc  behind {att_name:<22}  defaults   describing function: PM 30° up to a velocity gain of {k30:.1} 1/s, i.e. for |ε̇| amplitudes above {:.1} mm/s; PM 0° (a limit cycle) at {k0:.1} 1/s, {:.1} mm/s, {:.1} rad/s",
+                1e3 * mftsmc_amplitude_for_gain(&p, k30),
+                1e3 * mftsmc_amplitude_for_gain(&p, k0),
+                pm_of(k0).0
             );
-            assert!(m.1 > 30.0, "{name}: {m:?}");
+            assert!(k30 < k0 && k0 < k_max, "{k30} {k0} {k_max}");
         }
     }
 

@@ -431,16 +431,24 @@ def test_resume_refuses_another_sweep_and_a_plain_rerun_refuses_an_existing_dir(
     assert r.returncode == 2 and "another sweep" in r.stderr and r.stderr.strip().count("\n") == 0
 
 
-def test_chunks_leave_several_tasks_per_worker_thread() -> None:
-    """A sweep's last tasks stay balanced over the workers: at least four tasks per worker thread
-    (or one per flight) whatever the number of flights (the cap of 8 flights per task with two
-    tasks per thread once left one of 2 workers idle for a fifth of a batch)."""
-    import math
-
+def test_chunks_are_guided_and_end_in_single_flights() -> None:
+    """A sweep's tasks shrink as the batch drains: every task holds at most half of the flights
+    left per worker thread (so the others still have at least as much to fly while it runs), at
+    most CHUNK_MAX, at least one; the last ones are single flights; together they are every
+    flight once. (Equal tasks of 7 flights left one of 2 workers up to a whole task idle at the end
+    of a 120-flight batch; the cap of 8 with two tasks per thread once a fifth of it.)"""
     from quadsim.sweep import run as W
 
     for threads in (1, 2, 3, 4, 8):
-        for flights in range(1, 400):
-            size = W.chunk_size(flights, threads)
-            assert 1 <= size <= W.CHUNK_MAX
-            assert math.ceil(flights / size) >= min(flights, 4 * threads), (flights, threads, size)
+        for flights in range(0, 400):
+            sizes = W.chunk_sizes(flights, threads)
+            assert sum(sizes) == flights
+            left = flights
+            for size in sizes:
+                assert 1 <= size <= W.CHUNK_MAX
+                assert size <= max(1, left // (2 * threads)), (flights, threads, sizes)
+                left -= size
+            assert sizes == sorted(sizes, reverse=True)
+            if flights:
+                assert sizes[-1] == 1
+    assert W.chunk_sizes(120, 2) == [8] * 12 + [6, 4, 3, 2, 2] + [1] * 7

@@ -653,26 +653,35 @@ def _worker_error(run, alg, e) -> dict:
 
 
 CHUNK_MAX = 8
-"""Most flights in one Dask task (see :func:`chunk_size`)."""
+"""Most flights in one Dask task (see :func:`chunk_sizes`)."""
 
 
-def chunk_size(flights: int, threads: int) -> int:
-    """Flights per Dask task: about eight tasks per worker thread, at most :data:`CHUNK_MAX`.
+def chunk_sizes(flights: int, threads: int) -> list[int]:
+    """Flights per Dask task, in submission order: guided, as OpenMP's ``schedule(guided)`` --
+    each task takes half of the remaining flights per worker thread, at most :data:`CHUNK_MAX`,
+    at least one -- so the batch starts in large tasks and ends in single flights.
 
     Each task costs a hand-over in the worker (its event loop wakes up, reports the result to
     the scheduler, starts the next task): measured 2-6 ms per task on the loaded 2-core machine,
     against none in a process pool, whose processes take the next call from a pipe already filled.
     Several flights per task amortise that (measured: the median gap between two flights in a
-    worker went from 4.8 ms to 0.01 ms). Eight tasks per thread keep the last ones balanced: with
-    two per thread and the cap, 40 flights on 2 workers made 5 tasks of 8, one worker flew 3 of them
-    while the other idled (worker CPU 3.79 s against 2.64 s over a 3.9 s batch; Dask/pool 0.80);
-    with eight, 3.13 against 3.12 s and 0.90. The flights, and so the rows, are the same whatever
-    the chunking."""
-    return max(1, min(CHUNK_MAX, flights // (8 * max(1, threads))))
+    worker went from 4.8 ms to 0.01 ms). The batch's end costs too: while the last task runs the
+    other workers idle, up to a whole task. Equal tasks of 7 flights for 120 flights on 2 workers
+    (the earlier rule: eight tasks per thread, at most 8 flights) left up to 0.4 s of a 3.5 s
+    batch to one worker; guided tasks end in single flights. The flights, and so the rows, are the
+    same whatever the chunking."""
+    out = []
+    left = int(flights)
+    per = 2 * max(1, threads)
+    while left > 0:
+        size = max(1, min(CHUNK_MAX, left // per))
+        out.append(size)
+        left -= size
+    return out
 
 
 def _results_dask(sw: Sweep, todo: list, client: Any, ship_first: bool = True) -> Generator[dict, None, None]:
-    """The flights' result dicts in completion order of their tasks (:func:`chunk_size` flights
+    """The flights' result dicts in completion order of their tasks (:func:`chunk_sizes` flights
     each), at most a few tasks per worker thread in flight."""
     if ship_first:
         ship(client, sw)
@@ -681,7 +690,7 @@ def _results_dask(sw: Sweep, todo: list, client: Any, ship_first: bool = True) -
 
 def results_dask(items: list, make_task: Callable[[Any], dict], client: Any) -> Generator[dict, None, None]:
     """The result dicts of ``make_task(item)`` for every item, flown on ``client``'s workers
-    (which must have been sent the FMUs: :func:`ship_fmus`) in tasks of :func:`chunk_size`
+    (which must have been sent the FMUs: :func:`ship_fmus`) in tasks of :func:`chunk_sizes`
     flights, in completion order; a task that raises gives worker_error rows."""
     from distributed import as_completed
 
@@ -689,8 +698,10 @@ def results_dask(items: list, make_task: Callable[[Any], dict], client: Any) -> 
 
     threads = max(1, sum(client.nthreads().values()))
     window = max(8, 2 * threads)
-    size = chunk_size(len(items), threads)
-    chunks = [items[i : i + size] for i in range(0, len(items), size)]
+    chunks, start = [], 0
+    for size in chunk_sizes(len(items), threads):
+        chunks.append(items[start : start + size])
+        start += size
     token = uuid.uuid4().hex[:8]
     pending = iter(chunks)
     which = {}

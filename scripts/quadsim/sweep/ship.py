@@ -139,5 +139,5 @@ which unpickles every task, can then do so without ``quadsim``; on the worker it
 the plugin installed."""
 
 fly_many = _chunk_function()
-"""The task function of a sweep: several flights in one task (``quadsim.sweep.run.chunk_size``),
+"""The task function of a sweep: several flights in one task (``quadsim.sweep.run.chunk_sizes``),
 pickled by value like :data:`fly`."""

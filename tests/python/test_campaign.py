@@ -399,6 +399,20 @@ def test_committed_tuned_gains_are_complete(controller_fmu):
             assert (v in g.choices) if g.choices else (g.low <= v <= g.high)
 
 
+def test_the_margin_test_uses_the_committed_tuned_gains(controller_fmu):
+    """src/control/cascade.rs's position-loop margin test types the tuned gains in (the crate has
+    no JSON reader): every tuned number the linearised laws use must be the committed one, so a
+    new tuning cannot leave the printed margins behind. (eso_rbf's gamma and adaptive_law act on
+    G-hat, which the linearisation freezes.)"""
+    from quadsim.campaign.compare import TUNED_DIR
+
+    src = (ROOT / "src" / "control" / "cascade.rs").read_text()
+    for a in modeldesc.algorithm_names(controller_fmu):
+        for name, v in T.load_tuned(TUNED_DIR, a)["gains"].items():
+            if isinstance(v, float) and not (a == "eso_rbf" and name == "gamma"):
+                assert repr(v) in src, f"{a}.{name} = {v!r} is not the value in cascade.rs's margin test"
+
+
 def test_a_tune_stopped_by_sigint_resumes_to_the_files_of_an_uninterrupted_one(tmp_path):
     """The real thing: SIGINT while flights land (exit 130, the message says --resume), then
     --resume ends with the files of a tune that was never stopped."""

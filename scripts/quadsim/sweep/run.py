@@ -897,23 +897,41 @@ def cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+QUIET_CLUSTER = {
+    "distributed.admin.tick.interval": os.environ.get("QUADSIM_DASK_TICK", "1s"),
+    "distributed.admin.system-monitor.interval": os.environ.get("QUADSIM_DASK_SYSTEM_MONITOR", "5s"),
+    "distributed.worker.memory.monitor-interval": os.environ.get("QUADSIM_DASK_MEMORY_MONITOR", "1s"),
+}
+"""The LocalCluster's housekeeping intervals (Dask's defaults: 20 ms, 500 ms, 100 ms). Its
+scheduler and client live in the sweep's own process and take CPU from the workers on a machine
+whose cores they fill: on 2 cores with 2 idle workers that process used 0.029 cores with the
+defaults and 0.012 with these, 0.060 against 0.047 while flying (``tick``: the event-loop
+watchdog; ``system-monitor``: the dashboard's CPU/memory samples; the memory monitor: the
+workers' RSS against their limit, which flights never approach). Nothing of a flight depends
+on them; the environment variables override them for an experiment. An external scheduler
+(``--scheduler``) keeps its own configuration."""
+
+
 def local_cluster(workers: int) -> Any:
     """A LocalCluster of ``workers`` processes with one thread each, on 127.0.0.1, no dashboard
-    (its HTTP endpoint on a free port), its logs limited to errors."""
+    (its HTTP endpoint on a free port), its logs limited to errors, with the housekeeping
+    intervals of :data:`QUIET_CLUSTER` (the nannies pass them on to their workers)."""
     import logging
 
+    import dask
     from distributed import LocalCluster
 
     logging.getLogger("distributed").setLevel(logging.ERROR)
-    return LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address=None,
-        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
-        silence_logs=logging.ERROR,
-    )
+    with dask.config.set(QUIET_CLUSTER):
+        return LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+            silence_logs=logging.ERROR,
+        )
 
 
 def connect(scheduler: str, timeout: float = 10.0) -> Any:

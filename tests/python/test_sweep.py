@@ -452,3 +452,36 @@ def test_chunks_are_guided_and_end_in_single_flights() -> None:
             if flights:
                 assert sizes[-1] == 1
     assert W.chunk_sizes(120, 2) == [8] * 12 + [6, 4, 3, 2, 2] + [1] * 7
+
+
+def test_local_cluster_workers_keep_mallocs_adaptive_threshold_and_quiet_housekeeping() -> None:
+    """The sweep's LocalCluster passes its configuration to the workers: no
+    MALLOC_TRIM_THRESHOLD_ (Dask's 65536 cost 7 % of every flight: quadsim.sweep.run.WORKER_ENVIRON),
+    one-thread numerics, and the housekeeping intervals of QUIET_CLUSTER."""
+    from distributed import Client
+
+    from quadsim.sweep import run as W
+
+    cl = W.local_cluster(1)
+    try:
+        with Client(cl, set_as_default=False) as c:
+
+            def probe():
+                import os
+
+                import dask
+
+                return (
+                    os.environ.get("MALLOC_TRIM_THRESHOLD_"),
+                    os.environ.get("OMP_NUM_THREADS"),
+                    dask.config.get("distributed.admin.tick.interval"),
+                )
+
+            assert list(c.run(probe).values()) == [(None, "1", W.QUIET_CLUSTER["distributed.admin.tick.interval"])]
+            assert (
+                c.run_on_scheduler(lambda dask_scheduler: dask_scheduler.periodic_callbacks["tick"].callback_time)
+                == 1000
+            )
+    finally:
+        cl.close()
+    assert "MALLOC_TRIM_THRESHOLD_" not in os.environ  # nor in ours, for pools started after it

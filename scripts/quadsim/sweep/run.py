@@ -897,19 +897,38 @@ def cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+WORKER_ENVIRON = {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1}
+"""What a LocalCluster's nannies put into their workers' environment: Dask's own
+``distributed.nanny.pre-spawn-environ`` without its ``MALLOC_TRIM_THRESHOLD_=65536``. That
+setting makes glibc return freed memory to the system at once and turns off malloc's adaptive
+mmap threshold, so every flight's recorded series (arrays of 60 000 samples, above the 128 kB
+mmap threshold) were mapped, page-faulted and unmapped afresh: 54.3 ms per 20 s Case 2 flight in
+a worker against 50.4 ms without it (1 worker, 3 batches of 60 flights each), and a process
+pool started after the cluster inherited it from the nanny's process. ``QUADSIM_DASK_MALLOC_TRIM``
+puts a value back for an experiment."""
+
 QUIET_CLUSTER = {
     "distributed.admin.tick.interval": os.environ.get("QUADSIM_DASK_TICK", "1s"),
     "distributed.admin.system-monitor.interval": os.environ.get("QUADSIM_DASK_SYSTEM_MONITOR", "5s"),
     "distributed.worker.memory.monitor-interval": os.environ.get("QUADSIM_DASK_MEMORY_MONITOR", "1s"),
+    "distributed.nanny.pre-spawn-environ": dict(
+        WORKER_ENVIRON,
+        **(
+            {"MALLOC_TRIM_THRESHOLD_": os.environ["QUADSIM_DASK_MALLOC_TRIM"]}
+            if "QUADSIM_DASK_MALLOC_TRIM" in os.environ
+            else {}
+        ),
+    ),
 }
-"""The LocalCluster's housekeeping intervals (Dask's defaults: 20 ms, 500 ms, 100 ms). Its
-scheduler and client live in the sweep's own process and take CPU from the workers on a machine
-whose cores they fill: on 2 cores with 2 idle workers that process used 0.029 cores with the
-defaults and 0.012 with these, 0.060 against 0.047 while flying (``tick``: the event-loop
-watchdog; ``system-monitor``: the dashboard's CPU/memory samples; the memory monitor: the
-workers' RSS against their limit, which flights never approach). Nothing of a flight depends
-on them; the environment variables override them for an experiment. An external scheduler
-(``--scheduler``) keeps its own configuration."""
+"""The LocalCluster's configuration: its workers' environment (:data:`WORKER_ENVIRON`) and its
+housekeeping intervals (Dask's defaults: 20 ms, 500 ms, 100 ms). Its scheduler and client live
+in the sweep's own process and take CPU from the workers on a machine whose cores they fill: on
+2 cores with 2 idle workers that process used 0.029 cores with the defaults and 0.012 with
+these, 0.060 against 0.047 while flying (``tick``: the event-loop watchdog; ``system-monitor``:
+the dashboard's CPU/memory samples; the memory monitor: the workers' RSS against their limit,
+which flights never approach). Nothing of a flight's result depends on them; the environment
+variables override them for an experiment. An external scheduler (``--scheduler``) keeps its
+own configuration."""
 
 
 def local_cluster(workers: int) -> Any:

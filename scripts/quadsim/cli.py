@@ -310,14 +310,24 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def cmd_list() -> int:
+def built_fmus() -> tuple[str, str] | None:
+    """The controller and plant FMUs, built first when missing or older than the sources
+    (:func:`quadsim.build.ensure_fmus`); on a build failure its message goes to stderr as
+    ``quadsim: ...`` and the result is None (the command then exits with status 1)."""
     from . import build
 
     try:
-        controller_fmu, _ = build.ensure_fmus()
+        return build.ensure_fmus()
     except build.BuildError as e:
         print(f"quadsim: {e}", file=sys.stderr)
+        return None
+
+
+def cmd_list() -> int:
+    fmus = built_fmus()
+    if fmus is None:
         return 1
+    controller_fmu = fmus[0]
     for name in S.ordered_names():
         sc = S.load(name)
         paper = f"paper values for {', '.join(sc.paper)}" if sc.paper else "no paper values"
@@ -379,13 +389,12 @@ def cmd_run(args, parser, argv) -> int:
     if args.engine == "ssp" and (sc.path != os.path.join(S.SCENARIO_DIR, sc.name + ".json")):
         raise UsageError(f"--engine ssp flies the scenarios packaged in the SSP only ({', '.join(S.ordered_names())})")
 
-    from . import build, report, runner
+    from . import report, runner
 
-    try:
-        controller_fmu, plant_fmu = build.ensure_fmus()
-    except build.BuildError as e:
-        print(f"quadsim: {e}", file=sys.stderr)
+    fmus = built_fmus()
+    if fmus is None:
         return 1
+    controller_fmu, plant_fmu = fmus
     # The algorithms are the controller FMU's (built just now if it was stale).
     algorithms = parse_algorithms(args.algorithms, modeldesc.algorithm_names(controller_fmu))
     cmd, pmd = _fmu_models(controller_fmu, plant_fmu)
@@ -551,14 +560,12 @@ def cmd_summary(args) -> int:
 
 
 def cmd_ssp(args) -> int:
-    from .build import BuildError, ensure_fmus
     from .ssp import ensure_ssp
 
-    try:
-        c, p = ensure_fmus()
-    except BuildError as e:
-        print(f"quadsim: {e}", file=sys.stderr)
+    fmus = built_fmus()
+    if fmus is None:
         return 1
+    c, p = fmus
     path = ensure_ssp(c, p, args.out, force=True)
     print(path)
     return 0

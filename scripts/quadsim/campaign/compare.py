@@ -557,7 +557,7 @@ def register(sub) -> None:
 
 def main(args, argv: list) -> int:
     from .. import cli
-    from ..build import ROOT, BuildError, ensure_fmus
+    from ..build import ROOT
     from ..sweep import run_seed
 
     names = [n.strip() for n in (args.scenarios or ",".join(S.test_names())).split(",") if n.strip()]
@@ -570,11 +570,10 @@ def main(args, argv: list) -> int:
     if len({sc.name for sc in scenarios}) != len(scenarios):
         raise cli.UsageError("--scenarios names a scenario twice")
     cli.check_algorithms_syntax(args.algorithms)
-    try:
-        controller_fmu, plant_fmu = ensure_fmus()
-    except BuildError as e:
-        print(f"quadsim: {e}", file=sys.stderr)
+    fmus = cli.built_fmus()
+    if fmus is None:
         return 1
+    controller_fmu, plant_fmu = fmus
     algorithms = cli.parse_algorithms(args.algorithms, modeldesc.algorithm_names(controller_fmu))
     parameter_set = scenarios[0].parameter_set
     gain_sets = parse_gains(args.gains, algorithms, parameter_set)

@@ -442,7 +442,7 @@ def register(sub) -> None:
 
 def main(args, argv: list) -> int:
     from .. import cli
-    from ..build import ROOT, BuildError, ensure_fmus
+    from ..build import ROOT
 
     train_names = [n.strip() for n in (args.train or ",".join(S.train_names())).split(",") if n.strip()]
     if not train_names:
@@ -457,11 +457,10 @@ def main(args, argv: list) -> int:
                 "give a train_* scenario, or --allow-test"
             )
     cli.check_algorithms_syntax(args.algorithm)
-    try:
-        controller_fmu, plant_fmu = ensure_fmus()
-    except BuildError as e:
-        print(f"quadsim: {e}", file=sys.stderr)
+    fmus = cli.built_fmus()
+    if fmus is None:
         return 1
+    controller_fmu, plant_fmu = fmus
     algorithms = cli.parse_algorithms(args.algorithm, modeldesc.algorithm_names(controller_fmu))
     cmd_md = modeldesc.model_description(controller_fmu)
     pmd = modeldesc.model_description(plant_fmu)

@@ -73,10 +73,19 @@ pub const STATE_NAMES: [&str; NX] = [
 /// Everything constant during a substep that is not a state: the held inputs and the
 /// piecewise-constant disturbances (white noise, Dryden sample, pushes), evaluated once per
 /// substep at its midpoint so that RK4 never samples both sides of a switching instant.
+///
+/// Built in two parts: [`Model::held_context`] once per communication step (what depends on
+/// the zero-order-held inputs only) and [`Model::update_context`] per substep (what depends on
+/// its time).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Ctx {
     /// Requested u1 N, u2 N, u3 N, u4 N·m (used as achieved with ideal rotors).
     pub u_req: [f64; 4],
+    /// Eq. (1)'s input terms of the requested u: l/Ix·u2, l/Iy·u3, u4/Iz and u1/m (the
+    /// products [`Model::derivative`] forms with ideal rotors, formed once).
+    pub u_terms: [f64; 4],
+    /// The held external disturbance acceleration d_ext, m/s².
+    pub d_ext: [f64; 3],
     /// Clamped per-rotor commands, N (first-order rotors).
     pub f_cmd: [f64; 4],
     /// Per-rotor thrust efficiencies over the substep, the fault included (first-order
@@ -91,6 +100,19 @@ pub struct Ctx {
     pub wind: [f64; 3],
     /// Whether the paper payload signal is on (after the onset).
     pub paper_on: bool,
+}
+
+impl Ctx {
+    /// The disturbance acceleration constant over a stage whose time-dependent part is
+    /// `timed` ([`Model::timed`] at the stage time), m/s²: a_body + timed.
+    #[inline(always)]
+    pub fn base(&self, timed: &[f64; 3]) -> [f64; 3] {
+        [
+            self.a_body[0] + timed[0],
+            self.a_body[1] + timed[1],
+            self.a_body[2] + timed[2],
+        ]
+    }
 }
 
 /// By-products of a derivative evaluation that the outputs need.
@@ -325,22 +347,54 @@ impl Model {
     /// The substep context at time `t` (s; the substep midpoint, or the output time):
     /// held inputs `u` and `d_ext`, and the current Dryden sample `turbulence` (m/s).
     pub fn context(&self, t: f64, u: &[f64; 4], d_ext: &[f64; 3], turbulence: &[f64; 3]) -> Ctx {
+        let mut c = self.held_context(u, d_ext);
+        self.update_context(&mut c, t, None, turbulence);
+        c
+    }
+
+    /// The part of the context that depends on the held inputs `u` and `d_ext` only:
+    /// computed once per communication step, completed per substep by
+    /// [`Model::update_context`].
+    #[inline]
+    pub fn held_context(&self, u: &[f64; 4], d_ext: &[f64; 3]) -> Ctx {
         let mut c = Ctx {
             u_req: *u,
-            a_body: *d_ext,
-            paper_on: matches!(
-                self.payload_model,
-                PayloadModel::PaperCase1 | PayloadModel::PaperCase2
-            ) && grid::reached(t, self.onset),
+            u_terms: [
+                self.l_ix * u[1],
+                self.l_iy * u[2],
+                self.inv_iz * u[3],
+                u[0] * self.inv_m,
+            ],
+            d_ext: *d_ext,
             ..Ctx::default()
         };
+        if self.first_order {
+            c.f_cmd = rotors::commands(u, self.k_yaw, self.f_min, self.f_max);
+        }
+        c
+    }
+
+    /// Sets the time-dependent part of `c` (from [`Model::held_context`]) for the substep
+    /// whose midpoint is `t` (s), with the current Dryden sample `turbulence` (m/s).
+    /// `k`, when given, is the substep's grid index, i.e. [`grid::floor_index`] of `t` (a
+    /// whole substep's midpoint), so the push lookup needs no grid arithmetic.
+    #[inline]
+    pub fn update_context(&self, c: &mut Ctx, t: f64, k: Option<i64>, turbulence: &[f64; 3]) {
+        c.paper_on = matches!(
+            self.payload_model,
+            PayloadModel::PaperCase1 | PayloadModel::PaperCase2
+        ) && grid::reached(t, self.onset);
+        c.a_body = c.d_ext;
         if let Some(w) = &self.white {
             let s = w.at(t);
             for (a, s) in c.a_body.iter_mut().zip(s) {
                 *a += self.paper_scale * s;
             }
         }
-        let push = self.pushes.force_at(t, self.origin, self.step);
+        let push = match k {
+            Some(k) => self.pushes.force(k),
+            None => self.pushes.force_at(t, self.origin, self.step),
+        };
         if self.pendulum {
             c.f_payload = push;
         } else {
@@ -352,10 +406,16 @@ impl Model {
             c.wind = std::array::from_fn(|a| self.wind_mean[a] + turbulence[a]);
         }
         if self.first_order {
-            c.f_cmd = rotors::commands(u, self.k_yaw, self.f_min, self.f_max);
             c.eta = self.efficiencies(t);
         }
-        c
+    }
+
+    /// Whether the states of the blocks that [`Model::rk4`] does not integrate (the payload's
+    /// without the pendulum, the rotors' with ideal rotors) are finite in `y`.
+    #[inline]
+    pub fn idle_states_finite(&self, y: &State) -> bool {
+        (self.pendulum || y[PX..F1].iter().all(|v| v.is_finite()))
+            && (self.first_order || y[F1..].iter().all(|v| v.is_finite()))
     }
 
     /// The rotor efficiencies at time `t` (s; a substep midpoint or an output time): η1..η4,
@@ -424,7 +484,7 @@ impl Model {
             first_order: self.first_order,
             drag: self.drag,
         };
-        self.eval(on, true, c, timed, trig, y, dy)
+        self.eval(on, true, c, &c.base(timed), trig, y, dy)
     }
 
     /// [`Model::derivative`] with the model switches `on` passed in, so that RK4 calls it
@@ -432,7 +492,9 @@ impl Model {
     /// vanish from the compiled substep. `on` must be the model's own switches. With
     /// `zero_off = false` the entries of `dy` of switched-off models' states are left as they
     /// are (RK4's stage arrays start at zero and it integrates only the switched-on blocks).
-    /// `trig` holds the sines and cosines of `y`'s Euler angles.
+    /// `trig` holds the sines and cosines of `y`'s Euler angles; `base` is the disturbance
+    /// acceleration constant over the stage, [`Ctx::base`] of the stage time's
+    /// [`Model::timed`].
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn eval(
@@ -440,7 +502,7 @@ impl Model {
         on: Blocks,
         zero_off: bool,
         c: &Ctx,
-        timed: &[f64; 3],
+        base: &[f64; 3],
         trig: &Trig,
         y: &State,
         dy: &mut State,
@@ -458,10 +520,17 @@ impl Model {
         } else {
             [0.0; 4]
         };
-        let u = if on.first_order {
-            rotors::mix(&f, self.k_yaw)
+        let (u, ut) = if on.first_order {
+            let u = rotors::mix(&f, self.k_yaw);
+            let ut = [
+                self.l_ix * u[1],
+                self.l_iy * u[2],
+                self.inv_iz * u[3],
+                u[0] * self.inv_m,
+            ];
+            (u, ut)
         } else {
-            c.u_req
+            (c.u_req, c.u_terms)
         };
 
         // Eq. (1), rotational part.
@@ -469,17 +538,13 @@ impl Model {
         dy[PHI] = p;
         dy[THETA] = q;
         dy[PSI] = r;
-        dy[PHI_DOT] = q * r * self.k_phi + self.l_ix * u[1];
-        dy[THETA_DOT] = p * r * self.k_theta + self.l_iy * u[2];
-        dy[PSI_DOT] = p * q * self.k_psi + self.inv_iz * u[3];
+        dy[PHI_DOT] = q * r * self.k_phi + ut[0];
+        dy[THETA_DOT] = p * r * self.k_theta + ut[1];
+        dy[PSI_DOT] = p * q * self.k_psi + ut[2];
 
         // Disturbance acceleration d (everything beyond thrust and gravity).
         let v = [y[VX], y[VX + 1], y[VX + 2]];
-        let mut d = [
-            c.a_body[0] + timed[0],
-            c.a_body[1] + timed[1],
-            c.a_body[2] + timed[2],
-        ];
+        let mut d = *base;
         if on.drag {
             let f = wind::drag(&v, &c.wind, self.k_lin, self.c_q);
             for i in 0..3 {
@@ -523,7 +588,7 @@ impl Model {
         }
 
         // Eq. (1), translational part (erratum 1: −g outside the 1/m).
-        let tm = u[0] * self.inv_m;
+        let tm = ut[3];
         dy[X] = v[0];
         dy[X + 1] = v[1];
         dy[X + 2] = v[2];
@@ -584,7 +649,18 @@ impl Model {
         let mut k3 = [0.0; NX];
         let mut k4 = [0.0; NX];
         let mut yt = [0.0; NX];
-        let (sa, sm, sb) = (self.timed(c, ta), self.timed(c, tm), self.timed(c, tb));
+        // The disturbance acceleration constant over each stage, once per stage time (the
+        // two midpoint stages share theirs); the paper signal is the only time-dependent part.
+        let (sa, sm, sb) = if c.paper_on {
+            (
+                c.base(&self.paper_signal(ta)),
+                c.base(&self.paper_signal(tm)),
+                c.base(&self.paper_signal(tb)),
+            )
+        } else {
+            let s = c.base(&[0.0; 3]);
+            (s, s, s)
+        };
         // The angles' sines and cosines once per substep from libm; the three later stages
         // turn them by their small increments (Trig::turned), so no stage waits on a libm
         // call for the one before it.

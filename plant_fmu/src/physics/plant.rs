@@ -2,7 +2,7 @@
 
 use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
 
-use super::dynamics::{Model, State, NX, PHI, PSI, PX, STATE_NAMES, THETA, VX, X};
+use super::dynamics::{Ctx, Model, State, F1, NX, PHI, PSI, PX, STATE_NAMES, THETA, VX, X};
 use super::grid;
 use super::params::PlantParams;
 use super::wind::DrydenState;
@@ -138,8 +138,8 @@ outputs_struct! {
     rotors_at_limit = 92 => Variable::real(OUT, 0.0, DIMENSIONLESS, "Number of rotors (0-4) whose unmixed thrust request (the held u1..u4) is at or beyond [rotor_thrust_min, rotor_thrust_max]: clamped there by first_order rotors; with ideal rotors the rotors real limits would clip."),
 }
 
-// Plant::check sums the state in pairs.
-const _: () = assert!(NX % 2 == 0);
+// Plant::check sums the state's blocks in pairs.
+const _: () = assert!(PX % 2 == 0 && (F1 - PX) % 2 == 0 && (NX - F1) % 2 == 0);
 
 /// Tag and version of the serialized plant state.
 const STATE_TAG: u32 = u32::from_le_bytes(*b"QPLT");
@@ -296,17 +296,26 @@ impl Plant {
             Some(k) => k,
             None => grid::floor((target - origin) / hs) as i64,
         };
+        // What depends on the held inputs only, once for the whole step.
+        let mut c = self.model.held_context(&self.u, &self.d_ext);
+        // Whether the state's blocks that RK4 does not integrate are finite: they cannot
+        // change during the step, so the per-substep check covers the integrated ones only.
+        let others_finite = self.model.idle_states_finite(&self.y);
         // Up to the next grid point (a partial catch-up substep if we are off the grid),
-        // then whole substeps.
+        // then whole substeps. A substep from grid point k to k + 1 has its midpoint in grid
+        // interval k.
+        let mut whole = self.t == grid::time_of(origin, hs, self.k);
         while self.k < k_last {
             let tb = grid::time_of(origin, hs, self.k + 1);
-            self.substep(self.t, tb)?;
+            let k = whole.then_some(self.k);
+            self.substep(&mut c, self.t, tb, k, others_finite)?;
             self.k += 1;
             self.t = tb;
+            whole = true;
         }
         // One partial substep if the end is off the grid.
         if snapped.is_none() && target > self.t {
-            self.substep(self.t, target)?;
+            self.substep(&mut c, self.t, target, None, others_finite)?;
             self.t = target;
         }
         // Outputs are right-continuous: bring the Dryden sample to the current time.
@@ -318,9 +327,18 @@ impl Plant {
     }
 
     /// One RK4 substep from `ta` to `tb` (s); the piecewise-constant disturbances are taken
-    /// at the substep's midpoint.
+    /// at the substep's midpoint. `c` holds the step's [`Model::held_context`]; `k` is the
+    /// substep's grid index when it is a whole substep (from grid point k to k + 1);
+    /// `others_finite` says whether the states RK4 does not integrate are finite.
     #[inline]
-    fn substep(&mut self, ta: f64, tb: f64) -> Result<(), String> {
+    fn substep(
+        &mut self,
+        c: &mut Ctx,
+        ta: f64,
+        tb: f64,
+        k: Option<i64>,
+        others_finite: bool,
+    ) -> Result<(), String> {
         let tm = ta + 0.5 * (tb - ta);
         let turbulence = match &self.model.dryden {
             Some(d) => {
@@ -330,23 +348,37 @@ impl Plant {
             }
             None => [0.0; 3],
         };
-        let c = self.model.context(tm, &self.u, &self.d_ext, &turbulence);
-        self.model.rk4(&c, ta, tb, &mut self.y);
-        self.check(tb)
+        self.model.update_context(c, tm, k, &turbulence);
+        self.model.rk4(c, ta, tb, &mut self.y);
+        self.check(tb, others_finite)
     }
 
-    /// The validity checks of eq. (1)'s state after a substep ending at `t` (s).
+    /// The validity checks of eq. (1)'s state after a substep ending at `t` (s), the
+    /// integrated blocks' states checked here and the others by `others_finite`.
     #[inline]
-    fn check(&self, t: f64) -> Result<(), String> {
-        // Fast path, branch-free over the state: 0·v is ±0 for a finite v and NaN for an
+    fn check(&self, t: f64, others_finite: bool) -> Result<(), String> {
+        // Fast path, branch-free over the states: 0·v is ±0 for a finite v and NaN for an
         // infinite or NaN one, so the sums are ±0 exactly when every state is finite.
         let mut z = [0.0f64; 2];
-        for v in self.y.chunks_exact(2) {
-            z[0] += 0.0 * v[0];
-            z[1] += 0.0 * v[1];
+        let mut sum = |states: &[f64]| {
+            for v in states.chunks_exact(2) {
+                z[0] += 0.0 * v[0];
+                z[1] += 0.0 * v[1];
+            }
+        };
+        sum(&self.y[..PX]);
+        if self.model.pendulum {
+            sum(&self.y[PX..F1]);
+        }
+        if self.model.first_order {
+            sum(&self.y[F1..]);
         }
         let limit = std::f64::consts::FRAC_PI_2;
-        if z[0] + z[1] == 0.0 && self.y[PHI].abs() < limit && self.y[THETA].abs() < limit {
+        if others_finite
+            && z[0] + z[1] == 0.0
+            && self.y[PHI].abs() < limit
+            && self.y[THETA].abs() < limit
+        {
             return Ok(());
         }
         self.check_failed(t)

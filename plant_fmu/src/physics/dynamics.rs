@@ -449,6 +449,21 @@ impl Model {
         s
     }
 
+    /// [`Model::paper_signal`] at two times (a stage's midpoint and end), together.
+    #[inline]
+    pub fn paper_signal2(&self, t1: f64, t2: f64) -> ([f64; 3], [f64; 3]) {
+        let (s1, s2) = match self.paper.borrow_mut().as_mut() {
+            Some(sig) => sig.at2(t1, t2),
+            None => return ([0.0; 3], [0.0; 3]),
+        };
+        let (s1, s2) = (
+            s1.map(|v| v * self.paper_scale),
+            s2.map(|v| v * self.paper_scale),
+        );
+        self.paper_cache.set((t2.to_bits(), s2));
+        (s1, s2)
+    }
+
     /// The explicitly time-dependent disturbance acceleration at time `t` (s), m/s²: the
     /// paper payload signal when it is on. Separate from [`Model::derivative`] because RK4's
     /// two midpoint stages share their time, so it is evaluated three times per substep,
@@ -652,11 +667,9 @@ impl Model {
         // The disturbance acceleration constant over each stage, once per stage time (the
         // two midpoint stages share theirs); the paper signal is the only time-dependent part.
         let (sa, sm, sb) = if c.paper_on {
-            (
-                c.base(&self.paper_signal(ta)),
-                c.base(&self.paper_signal(tm)),
-                c.base(&self.paper_signal(tb)),
-            )
+            let sa = self.paper_signal(ta);
+            let (sm, sb) = self.paper_signal2(tm, tb);
+            (c.base(&sa), c.base(&sm), c.base(&sb))
         } else {
             let s = c.base(&[0.0; 3]);
             (s, s, s)

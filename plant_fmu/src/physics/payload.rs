@@ -92,45 +92,97 @@ impl PaperSignal {
     /// The signal at `t` (s), from the anchor floor(t/W)·W (computed when it changes), m/s².
     #[inline]
     pub fn at(&mut self, t: f64) -> [f64; 3] {
-        let k = grid::floor(t * (1.0 / ANCHOR_WINDOW));
-        if k != self.k {
-            self.k = k;
-            self.t0 = k * ANCHOR_WINDOW;
-            for i in 0..4 {
-                (self.sin0[i], self.cos0[i]) = libm::sincos(self.omega[i] * self.t0);
-            }
+        self.anchor_for(t);
+        let [v, _] = self.eval([t - self.t0; 2]);
+        v
+    }
+
+    /// [`PaperSignal::at`] of two times, `(at(t1), at(t2))` (the two evaluated together when
+    /// they share an anchor).
+    #[inline]
+    pub fn at2(&mut self, t1: f64, t2: f64) -> ([f64; 3], [f64; 3]) {
+        self.anchor_for(t1);
+        if !self.anchored(t2) {
+            let [v1, _] = self.eval([t1 - self.t0; 2]);
+            return (v1, self.at(t2));
         }
-        let d = t - self.t0;
-        // sin ωt and cos ωt per frequency.
-        let mut sn = [0.0; 4];
-        let mut cs = [0.0; 4];
-        for i in 0..4 {
-            let x = self.omega[i] * d;
+        let [v1, v2] = self.eval([t1 - self.t0, t2 - self.t0]);
+        (v1, v2)
+    }
+
+    /// Whether `t` (s) belongs to the current anchor: floor(t/W) = k exactly when
+    /// k ≤ t/W < k + 1 (k integral), the test without the floor. NaN (no anchor yet, or t
+    /// not finite) fails it.
+    #[inline(always)]
+    fn anchored(&self, t: f64) -> bool {
+        let x = t * (1.0 / ANCHOR_WINDOW);
+        self.k <= x && x < self.k + 1.0
+    }
+
+    /// Moves the anchor to `t`'s (s) if it is not there.
+    #[inline(always)]
+    fn anchor_for(&mut self, t: f64) {
+        if !self.anchored(t) {
+            self.anchor(grid::floor(t * (1.0 / ANCHOR_WINDOW)));
+        }
+    }
+
+    /// The signal at the two times t0 + δ of `d` = [δ1, δ2] (s), as lanes of the same
+    /// operations (one pair of them a vector instruction).
+    #[inline(always)]
+    fn eval(&self, d: [f64; 2]) -> [[f64; 3]; 2] {
+        // sin ωt or cos ωt of frequency i: sin ωt0 cos ωδ + cos ωt0 sin ωδ or
+        // cos ωt0 cos ωδ − sin ωt0 sin ωδ.
+        #[inline(always)]
+        fn lane(omega: f64, s0: f64, c0: f64, sine: bool, d: f64) -> f64 {
+            let x = omega * d;
             let x2 = x * x;
             let c = 1.0 - x2 * (0.5 - x2 * (1.0 / 24.0));
             let s = x * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0)));
-            let (s0, c0) = (self.sin0[i], self.cos0[i]);
-            sn[i] = s0 * c + c0 * s;
-            cs[i] = c0 * c - s0 * s;
+            if sine {
+                s0 * c + c0 * s
+            } else {
+                c0 * c - s0 * s
+            }
         }
+        let term = |i: usize, sine: bool| -> [f64; 2] {
+            let (w, s0, c0) = (self.omega[i], self.sin0[i], self.cos0[i]);
+            [lane(w, s0, c0, sine, d[0]), lane(w, s0, c0, sine, d[1])]
+        };
         // Each axis sums its terms from 0 in the order the formulas print them.
-        let mut out = [0.0; 3];
+        let mut out = [[0.0; 3]; 2];
         match self.case {
             PaperCase::One => {
-                out[0] += -1.6 * sn[0];
-                out[0] += 0.8 * sn[1];
-                out[1] += 1.5 * sn[2];
-                out[1] += 1.5 * cs[3];
-                out[2] += 1.0 * cs[3];
+                let (a, b, c, e) = (term(0, true), term(1, true), term(2, true), term(3, false));
+                for (o, l) in out.iter_mut().zip(0..2) {
+                    o[0] += -1.6 * a[l];
+                    o[0] += 0.8 * b[l];
+                    o[1] += 1.5 * c[l];
+                    o[1] += 1.5 * e[l];
+                    o[2] += 1.0 * e[l];
+                }
             }
             PaperCase::Two => {
-                out[0] += -1.5 * sn[0];
-                out[0] += 0.7 * cs[1];
-                out[1] += 2.0 * sn[2];
-                out[2] += 2.0 * cs[3];
+                let (a, b, c, e) = (term(0, true), term(1, false), term(2, true), term(3, false));
+                for (o, l) in out.iter_mut().zip(0..2) {
+                    o[0] += -1.5 * a[l];
+                    o[0] += 0.7 * b[l];
+                    o[1] += 2.0 * c[l];
+                    o[2] += 2.0 * e[l];
+                }
             }
         }
         out
+    }
+
+    /// Moves the anchor to index `k` (t0 = k·W) with its sin ωt0, cos ωt0 from libm.
+    #[inline(never)]
+    fn anchor(&mut self, k: f64) {
+        self.k = k;
+        self.t0 = k * ANCHOR_WINDOW;
+        for i in 0..4 {
+            (self.sin0[i], self.cos0[i]) = libm::sincos(self.omega[i] * self.t0);
+        }
     }
 }
 

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{cc8dd92d-c36e-deab-e433-128e95e2c2e0}"
+  guid="{2c557081-c0e2-f4c7-f0a5-071ca2fa486a}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   author="The quadrotor-fmu authors"
   version="0.1.0"
@@ -120,6 +120,12 @@
       <Enumeration>
         <Item name="none" value="1" description="The inputs x_ref..az_ref as given (connect the velocities and accelerations, or they are taken as 0)."/>
         <Item name="third_order" value="2" description="Positions x_ref, y_ref, z_ref through a type-3 tracking loop (poles at -reference_filter_bandwidth) that derives velocity and acceleration; vx_ref..az_ref are ignored."/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Frame" description="Rotor layout: which rotor thrusts make u2 (roll) and u3 (pitch).">
+      <Enumeration>
+        <Item name="plus" value="1" description="Plus: rotor 1 on +x, 2 on -y, 3 on -x, 4 on +y, at distance l"/>
+        <Item name="x" value="2" description="X: rotor 1 front-right (+x,-y), 2 rear-right (-x,-y), 3 rear-left (-x,+y), 4 front-left (+x,+y), at l/sqrt(2) from both axes"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -662,26 +668,30 @@
       <Enumeration declaredType="ReferenceFilter" start="2"/>
     </ScalarVariable>
     <!-- index 133 -->
+    <ScalarVariable name="frame" valueReference="41" description="Rotor layout the mixer allocates into (inner_loop = cascaded): plus (rotor 1 on +x, 2 on -y, 3 on -x, 4 on +y) or x (plus turned by -45 deg about z: 1 front-right, 2 rear-right, 3 rear-left, 4 front-left); must be the plant&apos;s frame." causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Frame" start="1"/>
+    </ScalarVariable>
+    <!-- index 134 -->
     <ScalarVariable name="start_at_reference_velocity" valueReference="0" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 134 -->
+    <!-- index 135 -->
     <ScalarVariable name="ladrc_use_paper_gains" valueReference="1" description="ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 135 -->
+    <!-- index 136 -->
     <ScalarVariable name="ladrc_start_at_reference_velocity" valueReference="2" description="ladrc: start the ESO velocity at the reference velocity." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 136 -->
+    <!-- index 137 -->
     <ScalarVariable name="adfoc_steady_history" valueReference="3" description="adfoc: fill the fractional memory with the initial error at reset." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 137 -->
+    <!-- index 138 -->
     <ScalarVariable name="airmode" valueReference="10" description="Airmode: at low thrust the collective rises so roll/pitch are kept; off: only lowered at high thrust, roll/pitch scaled at low thrust (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 138 -->
+    <!-- index 139 -->
     <ScalarVariable name="weight_projection" valueReference="20" description="eso_rbf: project the weights onto the ball |W - W0| &lt;= weight_projection_radius after every update (Ioannou &amp; Sun 1996), with any adaptive_law." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorPlant"
-  guid="{578cf8d3-8978-8a69-5308-1c9116881d4e}"
+  guid="{3b55778d-aedf-b6e5-5381-0f4ab6cba604}"
   description="Quadrotor dynamics of eq. (1) of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos;, with the paper&apos;s wind and payload disturbances, a cable-suspended payload, Dryden wind with drag, rotor lag and saturation, and sensor noise."
   author="The quadrotor-fmu authors"
   version="0.1.0"
@@ -87,6 +87,12 @@
       <Enumeration>
         <Item name="ideal" value="1" description="Achieved thrusts equal the requested ones"/>
         <Item name="first_order" value="2" description="Four rotors with first-order lag motor_time_constant and limits [rotor_thrust_min, rotor_thrust_max]"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Frame" description="Rotor layout: which rotor thrusts make u2 (roll) and u3 (pitch).">
+      <Enumeration>
+        <Item name="plus" value="1" description="Plus: rotor 1 on +x, 2 on -y, 3 on -x, 4 on +y, at distance l"/>
+        <Item name="x" value="2" description="X: rotor 1 front-right (+x,-y), 2 rear-right (-x,-y), 3 rear-left (-x,+y), 4 front-left (+x,+y), at l/sqrt(2) from both axes"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -257,7 +263,7 @@
       <Real unit="m" min="0.0" start="0.016"/>
     </ScalarVariable>
     <!-- index 40 -->
-    <ScalarVariable name="motor_time_constant" valueReference="39" description="First-order rotor time constant." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="motor_time_constant" valueReference="39" description="First-order rotor time constant while the thrust rises (f_cmd &gt;= f); also while it falls when motor_time_constant_down is 0." causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="1e-6" start="0.02"/>
     </ScalarVariable>
     <!-- index 41 -->
@@ -429,19 +435,19 @@
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 83 -->
-    <ScalarVariable name="rotor_efficiency_1" valueReference="82" description="Thrust efficiency of rotor 1 (+x): its thrust is this times its motor&apos;s lagged thrust (limits bound the motor command). first_order rotors only; ignored by ideal rotors." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="rotor_efficiency_1" valueReference="82" description="Thrust efficiency of rotor 1 (plus: +x; x: front-right): its thrust is this times its motor&apos;s lagged thrust (limits bound the motor command). first_order rotors only; ignored by ideal rotors." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="1.5" start="1.0"/>
     </ScalarVariable>
     <!-- index 84 -->
-    <ScalarVariable name="rotor_efficiency_2" valueReference="83" description="Thrust efficiency of rotor 2 (-y), as rotor_efficiency_1." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="rotor_efficiency_2" valueReference="83" description="Thrust efficiency of rotor 2 (plus: -y; x: rear-right), as rotor_efficiency_1." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="1.5" start="1.0"/>
     </ScalarVariable>
     <!-- index 85 -->
-    <ScalarVariable name="rotor_efficiency_3" valueReference="84" description="Thrust efficiency of rotor 3 (-x), as rotor_efficiency_1." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="rotor_efficiency_3" valueReference="84" description="Thrust efficiency of rotor 3 (plus: -x; x: rear-left), as rotor_efficiency_1." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="1.5" start="1.0"/>
     </ScalarVariable>
     <!-- index 86 -->
-    <ScalarVariable name="rotor_efficiency_4" valueReference="85" description="Thrust efficiency of rotor 4 (+y), as rotor_efficiency_1." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="rotor_efficiency_4" valueReference="85" description="Thrust efficiency of rotor 4 (plus: +y; x: front-left), as rotor_efficiency_1." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="1.5" start="1.0"/>
     </ScalarVariable>
     <!-- index 87 -->
@@ -453,19 +459,19 @@
       <Real unit="s" start="0.0"/>
     </ScalarVariable>
     <!-- index 89 -->
-    <ScalarVariable name="rotor_thrust_1" valueReference="88" description="Thrust of rotor 1 (+x): achieved (efficiency times lagged motor thrust) with first_order rotors; the unmixed request (no limits) with ideal rotors." causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="rotor_thrust_1" valueReference="88" description="Thrust of rotor 1 (plus: +x; x: front-right): achieved (efficiency times lagged motor thrust) with first_order rotors; the unmixed request (no limits) with ideal rotors." causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
     <!-- index 90 -->
-    <ScalarVariable name="rotor_thrust_2" valueReference="89" description="Thrust of rotor 2 (-y), as rotor_thrust_1." causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="rotor_thrust_2" valueReference="89" description="Thrust of rotor 2 (plus: -y; x: rear-right), as rotor_thrust_1." causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
     <!-- index 91 -->
-    <ScalarVariable name="rotor_thrust_3" valueReference="90" description="Thrust of rotor 3 (-x), as rotor_thrust_1." causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="rotor_thrust_3" valueReference="90" description="Thrust of rotor 3 (plus: -x; x: rear-left), as rotor_thrust_1." causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
     <!-- index 92 -->
-    <ScalarVariable name="rotor_thrust_4" valueReference="91" description="Thrust of rotor 4 (+y), as rotor_thrust_1." causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="rotor_thrust_4" valueReference="91" description="Thrust of rotor 4 (plus: +y; x: front-left), as rotor_thrust_1." causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
     <!-- index 93 -->
@@ -485,34 +491,42 @@
       <Real unit="m/s2"/>
     </ScalarVariable>
     <!-- index 97 -->
+    <ScalarVariable name="motor_time_constant_down" valueReference="103" description="First-order rotor time constant while the thrust falls (f_cmd &lt; f); 0 (default): the same as motor_time_constant." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 98 -->
     <ScalarVariable name="seed" valueReference="0" description="Seed of every random process (each process and axis has its own stream)." causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>
     </ScalarVariable>
-    <!-- index 98 -->
+    <!-- index 99 -->
     <ScalarVariable name="push_count" valueReference="1" description="Number of random pushes on the payload (the experiment&apos;s manual adjustments)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="10000" start="0"/>
     </ScalarVariable>
-    <!-- index 99 -->
+    <!-- index 100 -->
     <ScalarVariable name="payload_model" valueReference="2" description="Payload disturbance model." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="PayloadModel" start="1"/>
     </ScalarVariable>
-    <!-- index 100 -->
+    <!-- index 101 -->
     <ScalarVariable name="wind_model" valueReference="3" description="Wind disturbance model." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="WindModel" start="1"/>
     </ScalarVariable>
-    <!-- index 101 -->
+    <!-- index 102 -->
     <ScalarVariable name="rotor_model" valueReference="4" description="Actuator model." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="RotorModel" start="1"/>
     </ScalarVariable>
-    <!-- index 102 -->
+    <!-- index 103 -->
     <ScalarVariable name="fault_rotor" valueReference="5" description="Rotor that fails: 0 = none (default), 1..4. From fault_onset on its efficiency is multiplied by fault_efficiency. first_order rotors only." causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="4" start="0"/>
     </ScalarVariable>
-    <!-- index 103 -->
+    <!-- index 104 -->
+    <ScalarVariable name="frame" valueReference="6" description="Rotor layout (plus: rotor 1 on +x, 2 on -y, 3 on -x, 4 on +y; x: the plus layout turned by -45 deg about z, rotor 1 front-right, 2 rear-right, 3 rear-left, 4 front-left). Maps rotor thrusts to u1..u4 for first_order rotors, and names the rotors of rotor_thrust_1..4 and rotors_at_limit." causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Frame" start="1"/>
+    </ScalarVariable>
+    <!-- index 105 -->
     <ScalarVariable name="disturbance_as_force" valueReference="0" description="Erratum 2: false (default) reads the paper&apos;s disturbance signals as accelerations (m/s2, the unit the paper gives); true reads them as forces divided by m, as eq. 1 writes." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 104 -->
+    <!-- index 106 -->
     <ScalarVariable name="measurement_noise" valueReference="1" description="Adds seeded Gaussian noise to the measured position, attitude and rate outputs." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>

@@ -622,7 +622,7 @@ fn timing_per_sample() {
 #[test]
 fn cascaded_inner_loop_keeps_every_rotor_in_the_envelope() {
     use quadrotor_controller::control::cascade::InnerLoop;
-    use quadrotor_plant::physics::rotors::unmix;
+    use quadrotor_plant::physics::{rotors::unmix, Frame};
     for alg in [Algorithm::EsoRbf, Algorithm::Ladrc, Algorithm::Pid] {
         let p = ControllerParams {
             inner_loop: InnerLoop::Cascaded,
@@ -641,7 +641,11 @@ fn cascaded_inner_loop_keeps_every_rotor_in_the_envelope() {
         for k in 0..n {
             let t = k as f64 * dt;
             let o = *c.sample(t, &v.measure(), &ext);
-            let f = unmix(&[o.u1, o.u2, o.u3, o.u4], p.rotor.rotor_yaw_coefficient);
+            let f = unmix(
+                &[o.u1, o.u2, o.u3, o.u4],
+                Frame::Plus,
+                p.rotor.rotor_yaw_coefficient,
+            );
             assert!(
                 f.iter().all(|f| (-1e-9..=8.0 + 1e-9).contains(f)),
                 "{alg:?} t = {t}: rotor thrusts {f:?}"

@@ -130,10 +130,11 @@ impl Model for PlantModel {
         let plant = Plant::new(params, start_time)?;
         let p = plant.params();
         ctx.notice(&format!(
-            "QuadrotorPlant initialized at t = {start_time} s: payload_model = {}, wind_model = {}, rotor_model = {}, measurement_noise = {}, solver_step = {} s.",
+            "QuadrotorPlant initialized at t = {start_time} s: payload_model = {}, wind_model = {}, rotor_model = {}, frame = {}, measurement_noise = {}, solver_step = {} s.",
             p.payload_model.name(),
             p.wind_model.name(),
             p.rotor_model.name(),
+            p.frame.name(),
             p.measurement_noise,
             p.solver_step
         ));

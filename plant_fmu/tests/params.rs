@@ -2,7 +2,7 @@
 //! parameter and its value, the model-selection enumerations, and persistence.
 
 use fmi2::persist::{Persist, StateReader, StateWriter};
-use quadrotor_plant::physics::{PayloadModel, PlantParams, RotorModel, WindModel};
+use quadrotor_plant::physics::{Frame, PayloadModel, PlantParams, RotorModel, WindModel};
 
 #[test]
 fn defaults_are_the_papers_table_1_and_valid() {
@@ -46,6 +46,9 @@ fn enum_indices_round_trip() {
     assert_eq!(WindModel::PaperWhiteNoise.name(), "paper_white_noise");
     assert_eq!(WindModel::Constant.index(), 4);
     assert_eq!(RotorModel::FirstOrder.index(), 2);
+    assert_eq!((Frame::Plus.index(), Frame::X.index()), (1, 2));
+    assert_eq!((Frame::Plus.name(), Frame::X.name()), ("plus", "x"));
+    assert_eq!(PlantParams::default().frame, Frame::Plus);
     assert_eq!(PayloadModel::from_index(0), None);
     assert_eq!(WindModel::from_index(5), None);
     assert_eq!(RotorModel::from_index(-1), None);
@@ -274,6 +277,14 @@ fn bad_parameters_are_rejected_with_name_and_value() {
     );
     rejected(
         PlantParams {
+            motor_time_constant_down: -0.01,
+            ..d()
+        },
+        "motor_time_constant_down",
+        "-0.01",
+    );
+    rejected(
+        PlantParams {
             rotor_yaw_coefficient: 0.0,
             ..d()
         },
@@ -331,11 +342,21 @@ fn bad_parameters_are_rejected_with_name_and_value() {
         PlantParams {
             rotor_model: RotorModel::FirstOrder,
             motor_time_constant: 0.005,
-            ..coarse
+            ..coarse.clone()
         },
         "solver_step",
         "0.01",
     );
+    // The falling thrust's constant bounds the step too, when it is set.
+    let e = PlantParams {
+        rotor_model: RotorModel::FirstOrder,
+        motor_time_constant: 0.02,
+        motor_time_constant_down: 0.005,
+        ..coarse
+    }
+    .validate()
+    .unwrap_err();
+    assert!(e.contains("motor_time_constant_down = 0.005"), "{e}");
     // The example message of the brief, verbatim.
     assert_eq!(
         PlantParams { m: -1.0, ..d() }.validate().unwrap_err(),
@@ -351,6 +372,8 @@ fn params_persist_round_trip_and_reject_bad_enum() {
         payload_model: PayloadModel::PaperCase2,
         wind_model: WindModel::Dryden,
         rotor_model: RotorModel::FirstOrder,
+        frame: Frame::X,
+        motor_time_constant_down: 0.03,
         measurement_noise: true,
         ..PlantParams::default()
     };

@@ -5,7 +5,8 @@ mod common;
 
 use common::{hover, out_bits, plant};
 use quadrotor_plant::physics::dynamics::F1;
-use quadrotor_plant::physics::{PlantInputs, PlantParams, RotorModel};
+use quadrotor_plant::physics::rotors::unmix;
+use quadrotor_plant::physics::{Frame, PlantInputs, PlantParams, RotorModel};
 
 #[test]
 fn ideal_rotors_achieve_the_request() {
@@ -146,7 +147,7 @@ fn an_efficiency_scales_the_achieved_thrust() {
         u: [12.0, 0.4, -0.3, 0.0],
         d_ext: [0.0; 3],
     };
-    let cmd = quadrotor_plant::physics::rotors::unmix(&inp.u, p.rotor_yaw_coefficient);
+    let cmd = unmix(&inp.u, p.frame, p.rotor_yaw_coefficient);
     for _ in 0..400 {
         pl.step(&inp, 1e-3).unwrap();
     }
@@ -164,7 +165,7 @@ fn an_efficiency_scales_the_achieved_thrust() {
         // Exactly eta times the motor state.
         assert_eq!(got[i], eta[i] * pl.state()[F1 + i]);
     }
-    let want = quadrotor_plant::physics::rotors::mix(&got, p.rotor_yaw_coefficient);
+    let want = quadrotor_plant::physics::rotors::mix(&got, p.frame, p.rotor_yaw_coefficient);
     assert_eq!([o.u1_actual, o.u2_actual, o.u3_actual, o.u4_actual], want);
     // The limits bound the motor command: at eta = 0.5 rotor 4 gives at most 4 N.
     let mut pl = plant(p);
@@ -309,10 +310,149 @@ fn rotor_outputs_with_ideal_rotors_are_the_unmixed_request() {
     };
     pl.step(&inp, 1e-3).unwrap();
     let o = pl.outputs();
-    let f = quadrotor_plant::physics::rotors::unmix(&inp.u, p.rotor_yaw_coefficient);
+    let f = unmix(&inp.u, p.frame, p.rotor_yaw_coefficient);
     assert_eq!(rotor_thrusts(&o), f);
     assert!(f[1] < 0.0);
     assert_eq!(o.rotors_at_limit, 1.0);
     pl.step(&hover(&p), 1e-3).unwrap();
     assert_eq!(pl.outputs().rotors_at_limit, 0.0);
+}
+
+#[test]
+fn x_frame_rotors_achieve_the_request_and_clip_per_rotor() {
+    let p = PlantParams {
+        rotor_model: RotorModel::FirstOrder,
+        frame: Frame::X,
+        motor_time_constant: 0.005,
+        ..PlantParams::default()
+    };
+    // Inside the envelope the achieved u settles on the request, and each rotor on the X
+    // frame's unmix of it: a positive roll force raises the left rotors (3, 4), a positive
+    // pitch force the rear ones (2, 3).
+    let req = [12.0, 0.4, 0.2, 0.01];
+    let mut pl = plant(p.clone());
+    let inp = PlantInputs {
+        u: req,
+        d_ext: [0.0; 3],
+    };
+    for _ in 0..100 {
+        pl.step(&inp, 1e-3).unwrap();
+    }
+    let o = pl.outputs();
+    let got = [o.u1_actual, o.u2_actual, o.u3_actual, o.u4_actual];
+    for i in 0..4 {
+        assert!((got[i] - req[i]).abs() < 1e-6, "{got:?}");
+    }
+    let f = unmix(&req, Frame::X, p.rotor_yaw_coefficient);
+    for (got, want) in rotor_thrusts(&o).iter().zip(f) {
+        assert!((got - want).abs() < 1e-6, "{o:?}");
+    }
+    let f = unmix(&[12.0, 0.4, 0.2, 0.0], Frame::X, p.rotor_yaw_coefficient);
+    assert!(
+        f[2] > f[1] && f[3] > f[0] && f[2] > f[3] && f[1] > f[0],
+        "{f:?}"
+    );
+    assert_eq!(o.rotors_at_limit, 0.0);
+    // A pitch force beyond the envelope at low thrust: u1 = 4 N, u3 = 8/√2 N asks for the
+    // front rotors 1, 4 at −1 N and the rear rotors 2, 3 at 3 N. Rotors 1 and 4 clip at 0 N, so
+    // the plant achieves u1 = 6 N and u3 = 6/√2 N, and counts two rotors at their limit.
+    let c = std::f64::consts::FRAC_1_SQRT_2;
+    let mut pl = plant(p.clone());
+    let inp = PlantInputs {
+        u: [4.0, 0.0, 8.0 * c, 0.0],
+        d_ext: [0.0; 3],
+    };
+    for _ in 0..100 {
+        pl.step(&inp, 1e-3).unwrap();
+    }
+    let o = pl.outputs();
+    assert_eq!(o.rotors_at_limit, 2.0, "{o:?}");
+    assert!((o.u1_actual - 6.0).abs() < 1e-6, "{o:?}");
+    assert!((o.u3_actual - 6.0 * c).abs() < 1e-6, "{o:?}");
+    assert!(
+        o.u2_actual.abs() < 1e-6 && o.u4_actual.abs() < 1e-6,
+        "{o:?}"
+    );
+    // A weak front-right rotor (1) in the X frame: less thrust there rolls +φ and pitches +θ
+    // equally, u2 = u3 = c (h − f1) with the other three rotors at h = m g/4.
+    let mut pl = plant(PlantParams {
+        rotor_efficiency_1: 0.5,
+        ..p.clone()
+    });
+    let inp = hover(&p);
+    for _ in 0..50 {
+        pl.step(&inp, 1e-3).unwrap();
+    }
+    let o = pl.outputs();
+    let (f1, h) = (o.rotor_thrust_1, p.m * p.g / 4.0);
+    assert!(f1 < h, "{o:?}");
+    for u in [o.u2_actual, o.u3_actual] {
+        assert!((u - c * (h - f1)).abs() < 1e-9, "{o:?}");
+    }
+}
+
+#[test]
+fn falling_thrust_lags_with_the_down_constant() {
+    let (up, down) = (0.0125, 0.025);
+    let p = PlantParams {
+        rotor_model: RotorModel::FirstOrder,
+        motor_time_constant: up,
+        motor_time_constant_down: down,
+        ..PlantParams::default()
+    };
+    let hover_u1 = p.m * p.g;
+    // A 4 N step up rises with τ_up, a 4 N step down falls with τ_down: exact first-order
+    // responses (RK4's error is far below 1e-9 at ωh = 0.008).
+    for (du, tau) in [(4.0, up), (-4.0, down)] {
+        let mut pl = plant(p.clone());
+        let inp = PlantInputs {
+            u: [hover_u1 + du, 0.0, 0.0, 0.0],
+            d_ext: [0.0; 3],
+        };
+        for _ in 0..60 {
+            pl.step(&inp, 1e-3).unwrap();
+            let t = pl.time();
+            let want = hover_u1 + du * (1.0 - libm::exp(-t / tau));
+            let got = pl.outputs().u1_actual;
+            assert!(
+                (got - want).abs() < 1e-9,
+                "du = {du}, t = {t}: {got} vs {want}"
+            );
+        }
+    }
+    // A roll request raises rotor 4 with τ_up and lowers rotor 2 with τ_down at once.
+    let mut pl = plant(p.clone());
+    let inp = PlantInputs {
+        u: [hover_u1, 1.0, 0.0, 0.0],
+        d_ext: [0.0; 3],
+    };
+    for _ in 0..20 {
+        pl.step(&inp, 1e-3).unwrap();
+    }
+    let (t, h) = (pl.time(), hover_u1 / 4.0);
+    let o = pl.outputs();
+    assert!((o.rotor_thrust_4 - (h + 0.5 * (1.0 - libm::exp(-t / up)))).abs() < 1e-9);
+    assert!((o.rotor_thrust_2 - (h - 0.5 * (1.0 - libm::exp(-t / down)))).abs() < 1e-9);
+}
+
+#[test]
+fn the_default_down_constant_is_the_symmetric_lag_bit_for_bit() {
+    // motor_time_constant_down = 0 (default) and = motor_time_constant: the same flight.
+    let a = PlantParams {
+        rotor_model: RotorModel::FirstOrder,
+        ..PlantParams::default()
+    };
+    assert_eq!(a.motor_time_constant_down, 0.0);
+    assert_eq!(a.motor_time_constant_falling(), a.motor_time_constant);
+    let b = PlantParams {
+        motor_time_constant_down: a.motor_time_constant,
+        ..a.clone()
+    };
+    let (mut pa, mut pb) = (plant(a.clone()), plant(b));
+    for n in 0..80 {
+        let inp = common::block_inputs(&a, n);
+        pa.step(&inp, 1e-3).unwrap();
+        pb.step(&inp, 1e-3).unwrap();
+        assert_eq!(out_bits(&pa.outputs()), out_bits(&pb.outputs()), "step {n}");
+    }
 }

@@ -20,7 +20,7 @@
 //! derivative and keep their initial values: RK4 integrates only the switched-on blocks.
 
 use super::grid;
-use super::params::{PayloadModel, PlantParams, RotorModel, WindModel};
+use super::params::{Frame, PayloadModel, PlantParams, RotorModel, WindModel};
 use super::payload::{self, Pushes};
 use super::rotors;
 use super::sensors::SensorNoise;
@@ -151,7 +151,10 @@ pub struct Model {
 
     // actuators and sensors
     pub first_order: bool,
+    /// 1/τ of a rotor whose thrust rises, and of one whose thrust falls, 1/s.
     pub inv_tau: f64,
+    pub inv_tau_down: f64,
+    pub frame: Frame,
     pub k_yaw: f64,
     pub f_min: f64,
     pub f_max: f64,
@@ -248,6 +251,8 @@ impl Model {
             ),
             first_order: p.rotor_model == RotorModel::FirstOrder,
             inv_tau: 1.0 / p.motor_time_constant,
+            inv_tau_down: 1.0 / p.motor_time_constant_falling(),
+            frame: p.frame,
             k_yaw: p.rotor_yaw_coefficient,
             f_min: p.rotor_thrust_min,
             f_max: p.rotor_thrust_max,
@@ -352,7 +357,7 @@ impl Model {
             c.wind = std::array::from_fn(|a| self.wind_mean[a] + turbulence[a]);
         }
         if self.first_order {
-            c.f_cmd = rotors::commands(u, self.k_yaw, self.f_min, self.f_max);
+            c.f_cmd = rotors::commands(u, self.frame, self.k_yaw, self.f_min, self.f_max);
             c.eta = self.efficiencies(t);
         }
         c
@@ -459,7 +464,7 @@ impl Model {
             [0.0; 4]
         };
         let u = if on.first_order {
-            rotors::mix(&f, self.k_yaw)
+            rotors::mix(&f, self.frame, self.k_yaw)
         } else {
             c.u_req
         };
@@ -533,7 +538,8 @@ impl Model {
 
         if on.first_order {
             for i in 0..4 {
-                dy[F1 + i] = (c.f_cmd[i] - y[F1 + i]) * self.inv_tau;
+                dy[F1 + i] =
+                    rotors::lag_rate(c.f_cmd[i], y[F1 + i], self.inv_tau, self.inv_tau_down);
             }
         } else if zero_off {
             dy[F1..F1 + 4].fill(0.0);

@@ -33,5 +33,5 @@ pub mod rotors;
 pub mod sensors;
 pub mod wind;
 
-pub use params::{PayloadModel, PlantParams, RotorModel, WindModel};
+pub use params::{Frame, PayloadModel, PlantParams, RotorModel, WindModel};
 pub use plant::{Plant, PlantInputs, PlantOutputs, OUTPUT_COUNT};

@@ -49,6 +49,21 @@ fmi2::enumeration! {
     }
 }
 
+fmi2::enumeration! {
+    /// Where the four rotors sit (body frame: x forward, y left, z up), which fixes the map
+    /// between rotor thrusts and u1..u4 (`rotors.rs`). Both frames keep the spin pattern:
+    /// rotors 1 and 3 give +z reaction torque, 2 and 4 −z.
+    Frame, "frame", "Frame", "Rotor layout: which rotor thrusts make u2 (roll) and u3 (pitch)." {
+        /// Rotor 1 on +x, 2 on −y, 3 on −x, 4 on +y, each at arm length l (default; the
+        /// layout of eq. (1)'s l/Ix·u2 and l/Iy·u3).
+        Plus = 1, "plus", "Plus: rotor 1 on +x, 2 on -y, 3 on -x, 4 on +y, at distance l";
+        /// The plus layout turned by −45° about z: rotor 1 front-right (+x, −y), 2 rear-right
+        /// (−x, −y), 3 rear-left (−x, +y), 4 front-left (+x, +y), each at l/√2 from both
+        /// body axes.
+        X = 2, "x", "X: rotor 1 front-right (+x,-y), 2 rear-right (-x,-y), 3 rear-left (-x,+y), 4 front-left (+x,+y), at l/sqrt(2) from both axes";
+    }
+}
+
 fmi2::block! {
 /// Every parameter of the plant. `Default` is the paper's undisturbed model.
 ///
@@ -190,11 +205,21 @@ pub struct PlantParams {
     // ---- Rotors -----------------------------------------------------------------------------------
     /// Actuator model (default ideal).
     pub rotor_model: RotorModel = 4 => Variable::enumeration_of::<RotorModel>(P, 1, "Actuator model."),
+    /// Rotor layout (default plus): the map between the rotor thrusts f1..f4 and u1..u4 of
+    /// the first-order rotors, and the rotors of the outputs rotor_thrust_1..4 and
+    /// rotors_at_limit with either rotor model (`rotors.rs`, docs/plant.md "Frames").
+    pub frame: Frame = 6 => Variable::enumeration_of::<Frame>(P, 1, "Rotor layout (plus: rotor 1 on +x, 2 on -y, 3 on -x, 4 on +y; x: the plus layout turned by -45 deg about z, rotor 1 front-right, 2 rear-right, 3 rear-left, 4 front-left). Maps rotor thrusts to u1..u4 for first_order rotors, and names the rotors of rotor_thrust_1..4 and rotors_at_limit."),
     /// Yaw reaction-torque coefficient k_yaw, m: u4 = k_yaw(f1 − f2 + f3 − f4) (default 0.016,
     /// a typical drag-to-thrust ratio of a 10" propeller).
     pub rotor_yaw_coefficient: f64 = 38 => Variable::real(P, 0.016, "m", "Yaw reaction-torque coefficient: u4 = k(f1 - f2 + f3 - f4).").min(0.0),
-    /// Motor/rotor first-order time constant τ, s (default 0.02).
-    pub motor_time_constant: f64 = 39 => Variable::real(P, 0.02, "s", "First-order rotor time constant.").min(1e-6),
+    /// Motor/rotor first-order time constant τ, s (default 0.02), while the rotor's thrust
+    /// rises (f_cmd ≥ f), and also while it falls when `motor_time_constant_down` is 0.
+    pub motor_time_constant: f64 = 39 => Variable::real(P, 0.02, "s", "First-order rotor time constant while the thrust rises (f_cmd >= f); also while it falls when motor_time_constant_down is 0.").min(1e-6),
+    /// First-order time constant τ_down while the rotor's thrust falls (f_cmd < f), s
+    /// (default 0: the same as `motor_time_constant`). A propeller spins up under motor torque
+    /// but slows down only by its aerodynamic drag (without active braking), so τ_down > τ_up
+    /// on most vehicles (the Gazebo/RotorS rotor model: 0.0125 s up, 0.025 s down).
+    pub motor_time_constant_down: f64 = 103 => Variable::real(P, 0.0, "s", "First-order rotor time constant while the thrust falls (f_cmd < f); 0 (default): the same as motor_time_constant.").min(0.0),
     /// Minimum thrust of one rotor, N (default 0: rotors do not reverse).
     pub rotor_thrust_min: f64 = 40 => Variable::real(P, 0.0, "N", "Minimum thrust of one rotor."),
     /// Maximum thrust of one rotor, N (default 8: 4 × 8 N = 2.7 × the hover thrust of 11.76 N).
@@ -213,19 +238,20 @@ pub struct PlantParams {
     pub noise_period: f64 = 45 => Variable::real(P, 1e-3, "s", "Measurement noise sample period on the absolute grid.").min(1e-7),
 
     // ---- Rotor efficiency and fault (first-order rotors only) ------------------------------------
-    /// Thrust efficiency η1 of rotor 1 (on +x), dimensionless (default 1). The thrust rotor 1
+    /// Thrust efficiency η1 of rotor 1 (plus frame: on +x; x frame: front-right),
+    /// dimensionless (default 1). The thrust rotor 1
     /// produces is η1 times its motor's lagged thrust: a worn or chipped propeller, a weak
     /// motor or ESC. The limits [rotor_thrust_min, rotor_thrust_max] bound the motor's
     /// command, so at η1 = 0.7 rotor 1 gives at most 0.7 rotor_thrust_max. Acts only with
     /// rotor_model = first_order: ideal rotors achieve the request exactly, whatever η says.
     /// At exactly 1 the multiplication is exact, so the default changes no bit.
-    pub rotor_efficiency_1: f64 = 82 => Variable::real(P, 1.0, DIMENSIONLESS, "Thrust efficiency of rotor 1 (+x): its thrust is this times its motor's lagged thrust (limits bound the motor command). first_order rotors only; ignored by ideal rotors.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
-    /// Thrust efficiency η2 of rotor 2 (on −y), as rotor_efficiency_1.
-    pub rotor_efficiency_2: f64 = 83 => Variable::real(P, 1.0, DIMENSIONLESS, "Thrust efficiency of rotor 2 (-y), as rotor_efficiency_1.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
-    /// Thrust efficiency η3 of rotor 3 (on −x), as rotor_efficiency_1.
-    pub rotor_efficiency_3: f64 = 84 => Variable::real(P, 1.0, DIMENSIONLESS, "Thrust efficiency of rotor 3 (-x), as rotor_efficiency_1.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
-    /// Thrust efficiency η4 of rotor 4 (on +y), as rotor_efficiency_1.
-    pub rotor_efficiency_4: f64 = 85 => Variable::real(P, 1.0, DIMENSIONLESS, "Thrust efficiency of rotor 4 (+y), as rotor_efficiency_1.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
+    pub rotor_efficiency_1: f64 = 82 => Variable::real(P, 1.0, DIMENSIONLESS, "Thrust efficiency of rotor 1 (plus: +x; x: front-right): its thrust is this times its motor's lagged thrust (limits bound the motor command). first_order rotors only; ignored by ideal rotors.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
+    /// Thrust efficiency η2 of rotor 2 (plus: on −y; x: rear-right), as rotor_efficiency_1.
+    pub rotor_efficiency_2: f64 = 83 => Variable::real(P, 1.0, DIMENSIONLESS, "Thrust efficiency of rotor 2 (plus: -y; x: rear-right), as rotor_efficiency_1.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
+    /// Thrust efficiency η3 of rotor 3 (plus: on −x; x: rear-left), as rotor_efficiency_1.
+    pub rotor_efficiency_3: f64 = 84 => Variable::real(P, 1.0, DIMENSIONLESS, "Thrust efficiency of rotor 3 (plus: -x; x: rear-left), as rotor_efficiency_1.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
+    /// Thrust efficiency η4 of rotor 4 (plus: on +y; x: front-left), as rotor_efficiency_1.
+    pub rotor_efficiency_4: f64 = 85 => Variable::real(P, 1.0, DIMENSIONLESS, "Thrust efficiency of rotor 4 (plus: +y; x: front-left), as rotor_efficiency_1.").min(0.0).max(MAX_ROTOR_EFFICIENCY),
     /// The rotor that fails (0 = none, default; 1..4). From `fault_onset` on, its efficiency
     /// is multiplied by `fault_efficiency`. first_order rotors only.
     pub fault_rotor: i32 = 5 => Variable::integer(P, 0, "Rotor that fails: 0 = none (default), 1..4. From fault_onset on its efficiency is multiplied by fault_efficiency. first_order rotors only.").min(0.0).max(4.0),
@@ -287,6 +313,16 @@ impl PlantParams {
             self.rotor_efficiency_3,
             self.rotor_efficiency_4,
         ]
+    }
+
+    /// The time constant of a rotor whose thrust falls, s: `motor_time_constant_down`, or
+    /// `motor_time_constant` when that is 0.
+    pub fn motor_time_constant_falling(&self) -> f64 {
+        if self.motor_time_constant_down > 0.0 {
+            self.motor_time_constant_down
+        } else {
+            self.motor_time_constant
+        }
     }
 
     /// Checks every parameter, including those of models that are switched off (a value is
@@ -415,6 +451,11 @@ impl PlantParams {
             self.motor_time_constant,
             "the motor time constant",
         )?;
+        non_negative(
+            "motor_time_constant_down",
+            self.motor_time_constant_down,
+            "the motor time constant for falling thrust (0: motor_time_constant)",
+        )?;
         finite(
             "rotor_thrust_min",
             self.rotor_thrust_min,
@@ -503,6 +544,15 @@ impl PlantParams {
                 &format!(
                     "with the first-order rotor model solver_step must not exceed motor_time_constant = {} s",
                     self.motor_time_constant
+                ),
+            )?;
+            check(
+                self.solver_step <= self.motor_time_constant_falling(),
+                "solver_step",
+                self.solver_step,
+                &format!(
+                    "with the first-order rotor model solver_step must not exceed motor_time_constant_down = {} s",
+                    self.motor_time_constant_down
                 ),
             )?;
         }

@@ -122,18 +122,18 @@ outputs_struct! {
     wind_acc_y = 101 => Variable::real(OUT, 0.0, "m/s2", "White-noise wind acceleration y (as wind_acc_x)."),
     /// White-noise wind acceleration on z̈, m/s² (as wind_acc_x).
     wind_acc_z = 102 => Variable::real(OUT, 0.0, "m/s2", "White-noise wind acceleration z (as wind_acc_x)."),
-    /// Thrust of rotor 1 (on +x), N: with first-order rotors the achieved one (efficiency ×
+    /// Thrust of rotor 1 (plus frame: on +x; x frame: front-right), N: with first-order rotors the achieved one (efficiency ×
     /// the lagged motor thrust); with ideal rotors the request unmixed onto the four rotors
     /// (no limits: it may be negative).
-    rotor_thrust_1 = 88 => Variable::real(OUT, 0.0, "N", "Thrust of rotor 1 (+x): achieved (efficiency times lagged motor thrust) with first_order rotors; the unmixed request (no limits) with ideal rotors."),
-    /// Thrust of rotor 2 (on −y), N (as rotor_thrust_1).
-    rotor_thrust_2 = 89 => Variable::real(OUT, 0.0, "N", "Thrust of rotor 2 (-y), as rotor_thrust_1."),
-    /// Thrust of rotor 3 (on −x), N (as rotor_thrust_1).
-    rotor_thrust_3 = 90 => Variable::real(OUT, 0.0, "N", "Thrust of rotor 3 (-x), as rotor_thrust_1."),
-    /// Thrust of rotor 4 (on +y), N (as rotor_thrust_1).
-    rotor_thrust_4 = 91 => Variable::real(OUT, 0.0, "N", "Thrust of rotor 4 (+y), as rotor_thrust_1."),
+    rotor_thrust_1 = 88 => Variable::real(OUT, 0.0, "N", "Thrust of rotor 1 (plus: +x; x: front-right): achieved (efficiency times lagged motor thrust) with first_order rotors; the unmixed request (no limits) with ideal rotors."),
+    /// Thrust of rotor 2 (plus: on −y; x: rear-right), N (as rotor_thrust_1).
+    rotor_thrust_2 = 89 => Variable::real(OUT, 0.0, "N", "Thrust of rotor 2 (plus: -y; x: rear-right), as rotor_thrust_1."),
+    /// Thrust of rotor 3 (plus: on −x; x: rear-left), N (as rotor_thrust_1).
+    rotor_thrust_3 = 90 => Variable::real(OUT, 0.0, "N", "Thrust of rotor 3 (plus: -x; x: rear-left), as rotor_thrust_1."),
+    /// Thrust of rotor 4 (plus: on +y; x: front-left), N (as rotor_thrust_1).
+    rotor_thrust_4 = 91 => Variable::real(OUT, 0.0, "N", "Thrust of rotor 4 (plus: +y; x: front-left), as rotor_thrust_1."),
     /// Number of rotors (0..4) whose thrust request (u1..u4 held over the step just taken,
-    /// unmixed) is at or beyond [rotor_thrust_min, rotor_thrust_max]: first-order rotors clamp
+    /// unmixed for the vehicle's `frame`) is at or beyond [rotor_thrust_min, rotor_thrust_max]: first-order rotors clamp
     /// it there; ideal rotors do not, and this counts the rotors a real vehicle would clip.
     rotors_at_limit = 92 => Variable::real(OUT, 0.0, DIMENSIONLESS, "Number of rotors (0-4) whose unmixed thrust request (the held u1..u4) is at or beyond [rotor_thrust_min, rotor_thrust_max]: clamped there by first_order rotors; with ideal rotors the rotors real limits would clip."),
 }
@@ -143,7 +143,7 @@ const _: () = assert!(NX % 2 == 0);
 
 /// Tag and version of the serialized plant state.
 const STATE_TAG: u32 = u32::from_le_bytes(*b"QPLT");
-const STATE_VERSION: u32 = 2;
+const STATE_VERSION: u32 = 3;
 
 /// The quadrotor plant of eq. (1) with its optional wind, payload, rotor and sensor models.
 ///
@@ -406,7 +406,7 @@ impl Plant {
             Some(w) => w.at(t).map(|v| v * m.paper_scale),
             None => [0.0; 3],
         };
-        let request = super::rotors::unmix(&self.u, m.k_yaw);
+        let request = super::rotors::unmix(&self.u, m.frame, m.k_yaw);
         let rotor = if m.first_order { aux.f } else { request };
         let at_limit = request
             .iter()

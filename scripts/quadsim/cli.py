@@ -46,7 +46,9 @@ class OneLineParser(argparse.ArgumentParser):
     """argparse with a one-line error message (no usage block) and exit status 2."""
 
     def error(self, message: str) -> NoReturn:
-        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        # One line per problem (a vehicle file may have several), each with the prefix.
+        for line in message.splitlines() or [""]:
+            print(f"{self.prog}: error: {line}", file=sys.stderr)
         sys.exit(2)
 
 
@@ -282,6 +284,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="sample interval of the CSV time series and figures, s (default 0.01; metrics always use every step)",
     )
     add_params_option(r)
+    add_vehicle_option(r)
     r.add_argument("--no-figures", action="store_true", help="skip the PNG figures (report.md still written)")
     r.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     s = sub.add_parser(
@@ -352,12 +355,16 @@ def undisturbed_error(sc: S.Scenario, duration: float, option: str = "--allow-un
     )
 
 
-def load_scenario(name: str, params: str | None) -> S.Scenario:
-    """The scenario, with the parameter set ``--params`` applied (UsageError if either is bad)."""
+def load_scenario(name: str, params: str | None, vehicle: str | None = None) -> S.Scenario:
+    """The scenario with the vehicle ``--vehicle`` and then the parameter set ``--params``
+    applied (quadsim.vehicles: the precedence); UsageError if any is bad."""
     from . import parameter_sets as PS
+    from . import vehicles as V
 
     try:
         sc = S.load(name)
+        if vehicle:
+            sc = V.apply(sc, V.load(vehicle))
         return PS.apply(sc, PS.load(params)) if params else sc
     except S.ScenarioError as e:
         raise UsageError(str(e)) from None
@@ -374,8 +381,21 @@ def add_params_option(p) -> None:
     )
 
 
+def add_vehicle_option(p) -> None:
+    from . import vehicles as V
+
+    p.add_argument(
+        "--vehicle",
+        metavar="NAME|FILE",
+        help="fly a vehicle: its mass, arm, inertias, frame, rotor limits, motor lag, yaw coefficient and "
+        "drag replace the scenario's values of those parameters; --params and --set still apply on top "
+        f"(scenario < vehicle < --params < --set): {', '.join(V.names())}, or a .json file (vehicles/, "
+        "schema quadrotor-vehicle/1; the controller's limits and gains stay as they are)",
+    )
+
+
 def cmd_run(args, parser, argv) -> int:
-    sc = load_scenario(args.scenario, args.params)
+    sc = load_scenario(args.scenario, args.params, args.vehicle)
     check_algorithms_syntax(args.algorithms)
     if args.onset is not None:
         sc.onset = args.onset
@@ -385,7 +405,9 @@ def cmd_run(args, parser, argv) -> int:
     if n < 1 or abs(n * step - duration) > 1e-9 * max(1.0, duration):
         raise UsageError(f"--duration {duration:g} s must be a whole number (>= 1) of --step {step:g} s")
     sets = parse_sets(args.sets)
-    default_out = sc.name + (f"-{sc.parameter_set}" if sc.parameter_set else "")
+    default_out = (
+        sc.name + (f"-{sc.vehicle}" if sc.vehicle else "") + (f"-{sc.parameter_set}" if sc.parameter_set else "")
+    )
     out = check_run_out(args.out or os.path.join(ROOT, "results", default_out))
     if args.engine == "ssp" and args.coupling != "gauss-seidel":
         raise UsageError("--coupling applies to --engine master (the SSP engine is fmpy's Jacobi master)")

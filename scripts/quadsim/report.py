@@ -96,11 +96,14 @@ def onset_text(onset: float, file_onset: float | None) -> str:
     return f"onset {onset:g} s (moved by --onset from the scenario's {file_onset:g} s)"
 
 
-def configuration_text(coupling: str, parameter_set: str | None, sets: dict | None) -> str:
+def configuration_text(coupling: str, parameter_set: str | None, sets: dict | None, vehicle: str | None = None) -> str:
     """How the FMUs were coupled and configured, the common end of every settings line: ``coupling
-    C, parameter set (--params): P, overrides (--set): O``."""
+    C, [vehicle (--vehicle): V, ]parameter set (--params): P, overrides (--set): O`` (the vehicle
+    only when one was flown)."""
     return (
-        f"coupling {coupling}, parameter set (--params): {parameter_set or 'none'}, "
+        f"coupling {coupling}, "
+        + (f"vehicle (--vehicle): {vehicle}, " if vehicle else "")
+        + f"parameter set (--params): {parameter_set or 'none'}, "
         f"overrides (--set): {overrides_text(sets)}"
     )
 
@@ -109,7 +112,7 @@ def run_settings_text(duration, step, seed, sc, engine: str, coupling: str, sets
     """The settings of a run in one line, as every header shows them."""
     return (
         f"{duration:g} s at {step:g} s, seed {seed}, {onset_text(sc.onset, sc.file_onset)}, engine {engine}, "
-        + configuration_text(coupling, sc.parameter_set, sets)
+        + configuration_text(coupling, sc.parameter_set, sets, sc.vehicle)
     )
 
 
@@ -119,7 +122,9 @@ def _doc_settings(doc: dict) -> str:
     return (
         f"{doc['duration']:g} s, step {doc['step']:g} s, seed {doc['seed']}, "
         f"{onset_text(doc['onset'], doc.get('scenario_onset'))}, engine {doc['engine']}, "
-        + configuration_text(doc.get("coupling", "gauss-seidel"), doc.get("parameter_set"), doc.get("overrides"))
+        + configuration_text(
+            doc.get("coupling", "gauss-seidel"), doc.get("parameter_set"), doc.get("overrides"), doc.get("vehicle")
+        )
     )
 
 

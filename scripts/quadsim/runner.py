@@ -333,6 +333,8 @@ def check_parameters(controller_md, plant_md, scenario: Scenario, algorithms, se
     scenario file."""
     known = [i.name for v in controller_md.modelVariables if v.name == "algorithm" for i in v.declaredType.items]
     where = os.path.basename(scenario.path) if scenario.path else scenario.name
+    if scenario.vehicle:
+        where += f" with vehicle {scenario.vehicle}"
     if scenario.parameter_set:
         where += f" with parameter set {scenario.parameter_set}"
     for what, named in (("paper values", scenario.paper), ("algorithm_params", scenario.algorithm_params)):
@@ -502,6 +504,7 @@ def metrics_document(sr: ScenarioRun, sets: dict | None) -> dict:
     doc = {
         "scenario": sc.name,
         "parameter_set": sc.parameter_set,
+        "vehicle": sc.vehicle,
         "duration": float(sr.duration),
         "step": float(sr.step),
         "seed": int(sr.seed),

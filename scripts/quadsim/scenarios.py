@@ -78,6 +78,8 @@ class Scenario:
     """SHA-256 of the scenario file's bytes (a sweep's ``--resume`` compares it)."""
     parameter_set: str = ""
     """The parameter set flown on top of the scenario's own parameters (quadsim.parameter_sets), or ""."""
+    vehicle: str = ""
+    """The vehicle whose parameters replace the scenario's own (quadsim.vehicles), or ""."""
 
     def __post_init__(self) -> None:
         if self.file_onset is None:

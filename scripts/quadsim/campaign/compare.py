@@ -3,14 +3,17 @@ the default and the tuned gains, with confidence intervals, paired tests, effort
 on each of the paper's claims.
 
     scripts/fly compare [--gains default|tuned[:DIR][,...]] [--scenarios LIST] [--algorithms A,B|all]
-                        [--seeds N] [--params NAME|FILE] [--workers K | --scheduler ADDRESS]
+                        [--seeds N] [--params NAME|FILE] [--vehicle NAME|FILE]
+                        [--workers K | --scheduler ADDRESS]
                         [--out DIR] [--resume] [--no-figures] [--quiet]
 
 ``--gains``: ``default`` (the scenario's gains: the paper's for eso_rbf, the FMU's for the
 baselines, with ``--params`` on top), ``tuned`` (``scripts/quadsim/tuned/ALGORITHM.json``, the
 committed output of ``scripts/fly tune``) or ``tuned:DIR`` (another tuning folder); several,
 comma-separated (default ``default,tuned``). Tuned gains are refused with another ``--params``
-than they were tuned with. ``--scenarios``: default every test scenario (a ``train_*`` one is
+than they were tuned with. ``--vehicle`` flies every scenario with a vehicle's parameters
+(:mod:`quadsim.vehicles`: scenario < vehicle < ``--params``); the tuned gains were tuned on the
+scenarios' own vehicle, the paper's, and are flown as they are. ``--scenarios``: default every test scenario (a ``train_*`` one is
 refused: no table reports on what the gains were tuned on). Run i of a scenario flies plant seed
 :func:`quadsim.sweep.run_seed` (scenario seed, i), the same for every controller and gain set,
 so every comparison is paired by seed.
@@ -39,7 +42,7 @@ get the same claim as their ideal case, marked as beyond the paper.
 ``flights.jsonl`` (the flight cache). ``comparison.json``::
 
     {"format": 1, "seeds": N, "gains": ["default", "tuned"], "gain_sources": {...},
-     "parameter_set": ..., "statistics": "...",
+     "parameter_set": ..., "vehicle": ..., "statistics": "...",
      "by_gains": {"default": {"gains": "default", "seeds": N,
                               "scenarios": {SC: {ALG: {"rmse": {AXIS: {"mean", "median", "ci95": [lo, hi]}},
                                                        "rmse_after_onset": {...}, "mean_abs_error_after_onset": {...},
@@ -400,6 +403,7 @@ def summary_text(doc: dict) -> str:
     """The terminal summary: medians per scenario and controller, then the verdicts."""
     lines = [
         f"Comparison over {doc['seeds']} seeds per scenario ({', '.join(doc['gains'])} gains"
+        + (f", --vehicle {doc['vehicle']}" if doc.get("vehicle") else "")
         + (f", --params {doc['parameter_set']}" if doc.get("parameter_set") else "")
         + ")"
     ]
@@ -430,6 +434,7 @@ def write_report(out: str, doc: dict, scenarios: list, figures: list) -> None:
         "# Comparison",
         "",
         f"{doc['seeds']} seeds per scenario, gains: {', '.join(doc['gains'])}"
+        + (f", vehicle `{doc['vehicle']}`" if doc.get("vehicle") else "")
         + (f", parameter set `{doc['parameter_set']}`" if doc.get("parameter_set") else "")
         + ".",
         "",
@@ -530,7 +535,7 @@ def boxplots(out: str, scenarios: list, algorithms: list, gain_sets: list, rows_
 
 
 def register(sub) -> None:
-    from ..cli import add_params_option
+    from ..cli import add_params_option, add_vehicle_option
     from ..sweep.run import _count
 
     p = sub.add_parser(
@@ -549,6 +554,7 @@ def register(sub) -> None:
         "--seeds", type=_count("--seeds"), default=30, metavar="N", help="runs (plant seeds) per scenario (30)"
     )
     add_params_option(p)
+    add_vehicle_option(p)
     F.add_fleet_options(p)
     p.add_argument("--out", metavar="DIR", help="output folder (default results/compare)")
     p.add_argument("--resume", action="store_true", help="go on from DIR/flights.jsonl (the same definition)")
@@ -563,7 +569,7 @@ def main(args, argv: list) -> int:
     names = [n.strip() for n in (args.scenarios or ",".join(S.test_names())).split(",") if n.strip()]
     if not names:
         raise cli.UsageError("--scenarios needs at least one scenario")
-    scenarios = [cli.load_scenario(n, args.params) for n in names]
+    scenarios = [cli.load_scenario(n, args.params, getattr(args, "vehicle", None)) for n in names]
     for sc in scenarios:
         if S.is_training(sc.name):
             raise cli.UsageError(f"{sc.name} is a training scenario (scripts/fly tune): no comparison reports on it")
@@ -576,6 +582,7 @@ def main(args, argv: list) -> int:
     controller_fmu, plant_fmu = fmus
     algorithms = cli.parse_algorithms(args.algorithms, modeldesc.algorithm_names(controller_fmu))
     parameter_set = scenarios[0].parameter_set
+    vehicle = scenarios[0].vehicle
     gain_sets = parse_gains(args.gains, algorithms, parameter_set)
     cmd_md, pmd = modeldesc.model_description(controller_fmu), modeldesc.model_description(plant_fmu)
     from ..runner import check_parameters
@@ -601,6 +608,8 @@ def main(args, argv: list) -> int:
         "algorithms": algorithms,
         "seeds": args.seeds,
         "parameter_set": parameter_set or None,
+        # only when one is flown, so that a definition without one still resumes
+        **({"vehicle": vehicle} if vehicle else {}),
         "gains": {label: gains for label, gains, _ in gain_sets},
         "fmu_sha256": {"controller": fleet.hashes[0], "plant": fleet.hashes[1]},
     }
@@ -635,6 +644,7 @@ def main(args, argv: list) -> int:
             "gains": [g[0] for g in gain_sets],
             "gain_sources": {label: src for label, _, src in gain_sets},
             "parameter_set": parameter_set or None,
+            "vehicle": vehicle or None,
             "algorithms": algorithms,
             "plant_seeds": {sc.name: [run_seed(sc.seed, i) for i in range(args.seeds)] for sc in scenarios},
             "statistics": STATISTICS_TEXT,

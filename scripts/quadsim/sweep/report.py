@@ -123,6 +123,7 @@ def summarize(doc: dict, columns: list, rows: list) -> dict:
         "onset": doc.get("onset"),
         "scenario_onset": doc.get("scenario_onset"),
         "coupling": doc.get("coupling", "gauss-seidel"),
+        "vehicle": doc.get("vehicle", ""),
         "parameter_set": doc.get("parameter_set", ""),
         "overrides": doc.get("overrides", {}),
         "undisturbed": doc.get("onset") is not None and doc["duration"] <= doc["onset"] + S.ONSET_TOL,
@@ -156,7 +157,10 @@ def settings_text(summary: dict) -> str:
     return (
         f"{summary['duration']:g} s at {summary['step']:g} s, base seed {summary['seed']}, {onset}"
         + configuration_text(
-            summary.get("coupling", "gauss-seidel"), summary.get("parameter_set"), summary.get("overrides")
+            summary.get("coupling", "gauss-seidel"),
+            summary.get("parameter_set"),
+            summary.get("overrides"),
+            summary.get("vehicle"),
         )
         + "; varied (--vary): "
         + (
@@ -326,6 +330,8 @@ def command(doc: dict) -> str:
         parts.append(f"--onset {doc['onset']!r}")
     if doc.get("coupling", "gauss-seidel") != "gauss-seidel":
         parts.append(f"--coupling {doc['coupling']}")
+    if doc.get("vehicle"):
+        parts.append(f"--vehicle {shlex.quote(doc['vehicle'])}")
     if doc.get("parameter_set"):
         parts.append(f"--params {shlex.quote(doc['parameter_set'])}")
     for unit, values in (doc.get("overrides") or {}).items():

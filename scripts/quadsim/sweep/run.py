@@ -229,10 +229,14 @@ def definition(sw: Sweep) -> dict:
     params = {a: dict(zip(("controller", "plant"), sc.parameters(a, 0, sw.sets))) for a in sw.algorithms}
     for p in params.values():
         p["plant"].pop("seed", None)
+    # The vehicle's name only when one is flown, so that a sweep.json without one still resumes
+    # (its parameters are in "parameters" either way).
+    vehicle = {"vehicle": sc.vehicle} if sc.vehicle else {}
     return {
         "format": FORMAT,
         "scenario": sc.name,
         "scenario_sha256": sc.sha256,
+        **vehicle,
         "parameter_set": sc.parameter_set,
         "algorithms": ordered(sw.algorithms, sw.controller_fmu),
         "runs": sw.runs,
@@ -330,7 +334,7 @@ def _count(kind: str) -> Callable[[str], int]:
 
 def register(sub) -> None:
     """The ``sweep`` subcommand of ``quadsim.cli``."""
-    from ..cli import _nonnegative, _positive, _seed, add_params_option
+    from ..cli import _nonnegative, _positive, _seed, add_params_option, add_vehicle_option
 
     p = sub.add_parser("sweep", help="Monte Carlo campaign: many seeded flights per algorithm on Dask, resumable")
     p.add_argument("scenario", metavar="SCENARIO", help="case1, case2, case3, experiment (or a scenario .json file)")
@@ -385,6 +389,7 @@ def register(sub) -> None:
         help="override a parameter for every flight, e.g. controller.gamma=0 (repeatable; see scripts/fly run --help)",
     )
     add_params_option(p)
+    add_vehicle_option(p)
     where = p.add_mutually_exclusive_group()
     where.add_argument(
         "--workers", type=_count("--workers"), metavar="K", help="LocalCluster worker processes (default: one per core)"
@@ -401,7 +406,7 @@ def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
     when they are missing or stale, unless their paths are given."""
     from .. import cli
 
-    sc = cli.load_scenario(args.scenario, getattr(args, "params", None))
+    sc = cli.load_scenario(args.scenario, getattr(args, "params", None), getattr(args, "vehicle", None))
     cli.check_algorithms_syntax(args.algorithms)
     if getattr(args, "onset", None) is not None:
         sc.onset = args.onset
@@ -740,6 +745,7 @@ FIELD_NAMES = {
     "scenario": "scenario name",
     "scenario_sha256": "scenario file content (SHA-256)",
     "scenario_onset": "onset in the scenario file",
+    "vehicle": "vehicle (--vehicle)",
     "parameter_set": "parameter set (--params)",
     "algorithms": "algorithms (--algorithms)",
     "duration": "duration (--duration)",
@@ -996,7 +1002,9 @@ def main(args) -> int:
     except SweepError as e:
         print(f"quadsim: {e}", file=sys.stderr)
         return 1
-    ps = f"-{sw.scenario.parameter_set}" if sw.scenario.parameter_set else ""
+    ps = (f"-{sw.scenario.vehicle}" if sw.scenario.vehicle else "") + (
+        f"-{sw.scenario.parameter_set}" if sw.scenario.parameter_set else ""
+    )
     out = args.out or os.path.join(ROOT, "results", f"sweep-{sw.scenario.name}{ps}")
     from ..cli import check_writable
 

@@ -13,7 +13,7 @@
 //! plus (default): rotor 1 on +x, 2 on −y, 3 on −x, 4 on +y, at l
 //!     u2 = f4 − f2,              u3 = f3 − f1
 //! x: plus turned by −45° about z; 1 front-right, 2 rear-right, 3 rear-left, 4 front-left
-//!     u2 = c (−f1 − f2 + f3 + f4),   u3 = c (−f1 + f2 + f3 − f4),   c = 1/√2
+//!     u2 = (−f1 − f2 + f3 + f4)/√2,   u3 = (−f1 + f2 + f3 − f4)/√2
 //! ```
 //!
 //! so, with `c = u1/4` (the collective per rotor) and `y = u4/(4 k_yaw)` (the yaw share),

@@ -223,3 +223,20 @@ def test_every_vehicle_passes_the_fmus_declared_ranges(controller_fmu, plant_fmu
     for name in SHIPPED:
         sc = cli.load_scenario("case1_realistic", None, name)
         runner.check_parameters(cmd, pmd, sc, ["eso_rbf"], {})
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_every_vehicle_flies_in_the_plant(name, tmp_path, monkeypatch, controller_fmu, plant_fmu) -> None:
+    """Half a second of case1_realistic with the cascaded loop (``--params realistic``) and pid,
+    which starts for every vehicle: the plant takes each one, and the flight ends without an FMU
+    error (the Crazyflie is flown away by the controller's fixed limits, not refused by the plant)."""
+    import quadsim.build
+
+    monkeypatch.setattr(quadsim.build, "ensure_fmus", lambda quiet=False: (controller_fmu, plant_fmu))
+    out = tmp_path / name
+    argv = ["run", "case1_realistic", "--vehicle", name, "--params", "realistic", "--algorithms", "pid"]
+    argv += ["--duration", "0.5", "--allow-undisturbed", "--out", str(out), "--no-figures", "--quiet"]
+    assert cli.main(argv) == 0
+    doc = json.loads((out / "metrics.json").read_text())
+    assert doc["vehicle"] == name and doc["errors"] == {}
+    assert doc["plant_parameters"]["m"] == V.load(name).fields["mass"]

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{2c557081-c0e2-f4c7-f0a5-071ca2fa486a}"
+  guid="{4633c3c0-14b2-fd1a-477c-37eebc3d1543}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   author="The quadrotor-fmu authors"
   version="0.1.0"
@@ -99,7 +99,7 @@
     </SimpleType>
     <SimpleType name="InnerLoop" description="The attitude loop and rotor allocation behind the position law.">
       <Enumeration>
-        <Item name="paper_pd" value="1" description="Feedback-linearising PD on the angles (att_omega, att_zeta), u2..u4 unlimited by the rotors (the earlier releases)."/>
+        <Item name="paper_pd" value="1" description="Feedback-linearising PD on the angles (att_omega, att_zeta), u2..u4 unlimited by the rotors (the paper&apos;s configuration)."/>
         <Item name="cascaded" value="2" description="Cascaded angle -&gt; rate loop (PX4, Brescianini 2013) designed for the rotor lag, prioritised desaturating mixer into the rotor envelope."/>
       </Enumeration>
     </SimpleType>
@@ -168,20 +168,20 @@
       <Real unit="kg.m2" min="1e-9" start="0.028"/>
     </ScalarVariable>
     <!-- index 8 -->
-    <ScalarVariable name="max_tilt" valueReference="7" description="Tilt limit of the commanded thrust vector (35 degrees)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" min="0.0" max="1.5" start="0.61"/>
+    <ScalarVariable name="max_tilt" valueReference="7" description="Tilt limit of the commanded thrust vector, below 1.5 rad. 0 (default): derived from the thrust-to-weight ratio, the largest tilt at which the rotors still hold altitude with 25 % thrust to spare, at most pi/4 (45 degrees, PX4&apos;s MPC_TILTMAX_AIR); a vehicle whose derived limit would be below 15 degrees is refused." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" min="0.0" max="1.5" start="0.0"/>
     </ScalarVariable>
     <!-- index 9 -->
     <ScalarVariable name="u1_min" valueReference="8" description="Minimum total thrust." causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" min="0.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 10 -->
-    <ScalarVariable name="u1_max" valueReference="9" description="Maximum total thrust (about 2.5 m g)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" min="0.0" start="30.0"/>
+    <ScalarVariable name="u1_max" valueReference="9" description="Maximum total thrust. 0 (default): derived, 4 x rotor_thrust_max (what the four rotors give)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 11 -->
-    <ScalarVariable name="fz_min" valueReference="10" description="Minimum vertical thrust component kept by the tilt limit." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" min="0.0" start="1.0"/>
+    <ScalarVariable name="fz_min" valueReference="10" description="Minimum vertical thrust component kept by the tilt limit. 0 (default): derived, 0.1 m g." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 12 -->
     <ScalarVariable name="att_omega" valueReference="11" description="Attitude-loop bandwidth: kp = omega^2, kd = 2 zeta omega." causality="parameter" variability="fixed" initial="exact">
@@ -212,20 +212,20 @@
       <Real unit="1" min="0.0" max="10.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 19 -->
-    <ScalarVariable name="omega_o" valueReference="18" description="eso_rbf: ESO bandwidth; beta = 3w, 3w^2, w^3 (20: the paper&apos;s 60, 1200, 8000)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="20.0"/>
+    <ScalarVariable name="omega_o" valueReference="18" description="eso_rbf: ESO bandwidth; beta = 3w, 3w^2, w^3 (the paper&apos;s 20: 60, 1200, 8000)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="10000.0" start="18.888201751870742"/>
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable name="kp" valueReference="19" description="eso_rbf: position gain kp of eq. (21)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s2" min="0.0" max="10000.0" start="5.0"/>
+      <Real unit="1/s2" min="0.0" max="10000.0" start="8.468050407748786"/>
     </ScalarVariable>
     <!-- index 21 -->
     <ScalarVariable name="kd" valueReference="20" description="eso_rbf: velocity gain kd of eq. (21)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="10000.0" start="8.0"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="7.06279705350234"/>
     </ScalarVariable>
     <!-- index 22 -->
     <ScalarVariable name="gamma" valueReference="21" description="eso_rbf: adaptation gain of eq. (22) (0 freezes the weights). Declared dimensionless: eq. (22) is not dimensionally homogeneous (its Xi solves eq. 29 with the identity, mixing m and m/s), so gamma is the paper&apos;s number applied to SI values." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.0" max="1000000000.0" start="1000.0"/>
+      <Real unit="1" min="0.0" max="1000000000.0" start="0.14105274349434438"/>
     </ScalarVariable>
     <!-- index 23 -->
     <ScalarVariable name="rbf_center_span" valueReference="22" description="eso_rbf: RBF centres evenly on [-span, span], the same on both inputs (1: the paper&apos;s c = -1, -0.5, 0, 0.5, 1). Declared dimensionless: it applies to q in m and to q-dot in m/s alike, as in the paper." causality="parameter" variability="fixed" initial="exact">
@@ -236,12 +236,12 @@
       <Real unit="1" min="0.0" max="1000.0" start="3.0"/>
     </ScalarVariable>
     <!-- index 25 -->
-    <ScalarVariable name="g_hat_min" valueReference="24" description="eso_rbf: lower bound of the projection of G-hat (0.5/m)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/kg" min="0.0" start="0.4166666666666667"/>
+    <ScalarVariable name="g_hat_min" valueReference="24" description="eso_rbf: lower bound of the projection of G-hat. 0 (default): derived, 0.5/m." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/kg" min="0.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 26 -->
-    <ScalarVariable name="g_hat_max" valueReference="25" description="eso_rbf: upper bound of the projection of G-hat (2/m)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/kg" min="0.0" start="1.6666666666666667"/>
+    <ScalarVariable name="g_hat_max" valueReference="25" description="eso_rbf: upper bound of the projection of G-hat. 0 (default): derived, 2/m." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/kg" min="0.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 27 -->
     <ScalarVariable name="weight_norm_max" valueReference="26" description="eso_rbf: cap on the norm of the network weights." causality="parameter" variability="fixed" initial="exact">
@@ -249,11 +249,11 @@
     </ScalarVariable>
     <!-- index 28 -->
     <ScalarVariable name="ladrc_omega_o" valueReference="27" description="ladrc: ESO bandwidth." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="20.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="18.595673330733838"/>
     </ScalarVariable>
     <!-- index 29 -->
-    <ScalarVariable name="ladrc_omega_c" valueReference="28" description="ladrc: controller bandwidth (sqrt(5): the same kp = 5 as the paper&apos;s law)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="2.23606797749979"/>
+    <ScalarVariable name="ladrc_omega_c" valueReference="28" description="ladrc: controller bandwidth (the paper&apos;s configuration: sqrt(5), the same kp = 5 as the paper&apos;s law)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="10000.0" start="3.2917921328850768"/>
     </ScalarVariable>
     <!-- index 30 -->
     <ScalarVariable name="ladrc_kp" valueReference="29" description="ladrc: position gain with ladrc_use_paper_gains." causality="parameter" variability="fixed" initial="exact">
@@ -265,23 +265,23 @@
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable name="smc_lambda" valueReference="31" description="smc: sliding-surface slope." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="10000.0" start="2.5"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="6.61849336067932"/>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="smc_k" valueReference="32" description="smc: linear reaching gain." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="10000.0" start="3.0"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="1.872839993946358"/>
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="smc_eta" valueReference="33" description="smc: switching gain (above the largest expected disturbance)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" min="0.0" max="10000.0" start="8.0"/>
+      <Real unit="m/s2" min="0.0" max="10000.0" start="10.666391250128578"/>
     </ScalarVariable>
     <!-- index 35 -->
     <ScalarVariable name="smc_phi" valueReference="34" description="smc: boundary-layer thickness." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" min="0.0" max="10000.0" start="1.0"/>
+      <Real unit="m/s" min="0.0" max="10000.0" start="2.507141714295957"/>
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="smc_observer_omega" valueReference="35" description="smc: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="56.878232545894335"/>
     </ScalarVariable>
     <!-- index 37 -->
     <ScalarVariable name="mftsmc_alpha_ratio" valueReference="36" description="mftsmc: alpha of the ultra-local model as a multiple of 1/m." causality="parameter" variability="fixed" initial="exact">
@@ -289,11 +289,11 @@
     </ScalarVariable>
     <!-- index 38 -->
     <ScalarVariable name="mftsmc_filter_omega" valueReference="37" description="mftsmc: low-pass cut-off of the time-delay estimate of F." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="30.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="2.634547080982019"/>
     </ScalarVariable>
     <!-- index 39 -->
     <ScalarVariable name="mftsmc_beta" valueReference="38" description="mftsmc: terminal-surface gain beta of s = e + |e-dot|^r sgn(e-dot)/beta. Its SI unit, (m/s)^r/m with r = mftsmc_p/mftsmc_q, depends on those parameters and has no fixed FMI unit: declared dimensionless, applied to SI values." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.0" max="10000.0" start="1.5"/>
+      <Real unit="1" min="0.0" max="10000.0" start="1.4700325010786506"/>
     </ScalarVariable>
     <!-- index 40 -->
     <ScalarVariable name="mftsmc_p" valueReference="39" description="mftsmc: exponent numerator p (1 &lt; p/q &lt; 2)." causality="parameter" variability="fixed" initial="exact">
@@ -305,27 +305,27 @@
     </ScalarVariable>
     <!-- index 42 -->
     <ScalarVariable name="mftsmc_k" valueReference="41" description="mftsmc: reaching gain." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" min="0.0" max="10000.0" start="5.0"/>
+      <Real unit="m/s2" min="0.0" max="10000.0" start="4.240305732450661"/>
     </ScalarVariable>
     <!-- index 43 -->
     <ScalarVariable name="mftsmc_phi" valueReference="42" description="mftsmc: boundary layer on s." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0.0" max="10000.0" start="0.1"/>
+      <Real unit="m" min="0.0" max="10000.0" start="0.17424159596909736"/>
     </ScalarVariable>
     <!-- index 44 -->
     <ScalarVariable name="mftsmc_observer_omega" valueReference="43" description="mftsmc: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="60.56955334360737"/>
     </ScalarVariable>
     <!-- index 45 -->
     <ScalarVariable name="adfoc_c1" valueReference="44" description="adfoc: backstepping gain on e1." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="10000.0" start="2.0"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="2.605886667154946"/>
     </ScalarVariable>
     <!-- index 46 -->
     <ScalarVariable name="adfoc_c2" valueReference="45" description="adfoc: backstepping gain on e2." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="10000.0" start="3.0"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="8.223855466465528"/>
     </ScalarVariable>
     <!-- index 47 -->
     <ScalarVariable name="adfoc_lambda" valueReference="46" description="adfoc: weight of the fractional integral in the surface s = e2 + lambda D^(a-1) e2. Its SI unit, s^(a-1) with a = adfoc_order, depends on that parameter and has no fixed FMI unit: declared dimensionless, applied to SI values." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.0" max="1000.0" start="1.0"/>
+      <Real unit="1" min="0.0" max="1000.0" start="0.10308692176855283"/>
     </ScalarVariable>
     <!-- index 48 -->
     <ScalarVariable name="adfoc_order" valueReference="47" description="adfoc: fractional order a in (0, 1); the surface uses D^(a-1)." causality="parameter" variability="fixed" initial="exact">
@@ -333,15 +333,15 @@
     </ScalarVariable>
     <!-- index 49 -->
     <ScalarVariable name="adfoc_gamma" valueReference="48" description="adfoc: adaptation rate gamma of the switching gain, d(rho)/dt = gamma (|s| - sigma rho)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s2" min="0.0" max="1000000.0" start="5.0"/>
+      <Real unit="1/s2" min="0.0" max="1000000.0" start="0.32994584460617393"/>
     </ScalarVariable>
     <!-- index 50 -->
     <ScalarVariable name="adfoc_sigma" valueReference="49" description="adfoc: sigma-modification of the adaptive gain." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0.0" max="1000.0" start="0.05"/>
+      <Real unit="s" min="0.0" max="1000.0" start="0.15484223376167183"/>
     </ScalarVariable>
     <!-- index 51 -->
     <ScalarVariable name="adfoc_epsilon" valueReference="50" description="adfoc: width of the smooth switching function tanh(s/epsilon)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" min="0.0" max="1000.0" start="0.2"/>
+      <Real unit="m/s" min="0.0" max="1000.0" start="0.043753154592071554"/>
     </ScalarVariable>
     <!-- index 52 -->
     <ScalarVariable name="adfoc_rho0" valueReference="51" description="adfoc: initial switching gain." causality="parameter" variability="fixed" initial="exact">
@@ -349,7 +349,7 @@
     </ScalarVariable>
     <!-- index 53 -->
     <ScalarVariable name="adfoc_observer_omega" valueReference="52" description="adfoc: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="59.89406495824758"/>
     </ScalarVariable>
     <!-- index 54 -->
     <ScalarVariable name="x" valueReference="53" description="Measured position x, world frame (z up)." causality="input" variability="continuous">
@@ -533,15 +533,15 @@
     </ScalarVariable>
     <!-- index 99 -->
     <ScalarVariable name="pid_kp" valueReference="98" description="pid: proportional gain Kp ((s^2 + 8 s + 5)(s + 0.25) = s^3 + Kd s^2 + Kp s + Ki)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s2" min="0.0" max="10000.0" start="7.0"/>
+      <Real unit="1/s2" min="0.0" max="10000.0" start="30.97456753725438"/>
     </ScalarVariable>
     <!-- index 100 -->
     <ScalarVariable name="pid_integral_time" valueReference="99" description="pid: integral time Ti; the integral gain is Ki = pid_kp/Ti." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0.0" max="10000.0" start="5.6"/>
+      <Real unit="s" min="0.0" max="10000.0" start="1.3538076326718644"/>
     </ScalarVariable>
     <!-- index 101 -->
     <ScalarVariable name="pid_kd" valueReference="100" description="pid: derivative gain Kd (on the measured velocity; the reference enters through its own velocity)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="10000.0" start="8.25"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="8.998531877415665"/>
     </ScalarVariable>
     <!-- index 102 -->
     <ScalarVariable name="pid_tracking_time" valueReference="101" description="pid: anti-windup back-calculation time constant T_t (sqrt(Ti Td))." causality="parameter" variability="fixed" initial="exact">
@@ -553,7 +553,7 @@
     </ScalarVariable>
     <!-- index 104 -->
     <ScalarVariable name="pid_observer_omega" valueReference="103" description="pid: bandwidth of the velocity observer (the derivative filter)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="55.14530506129741"/>
     </ScalarVariable>
     <!-- index 105 -->
     <ScalarVariable name="rotor_thrust_min" valueReference="120" description="Minimum thrust of one rotor (inner_loop = cascaded; the plant&apos;s default)." causality="parameter" variability="fixed" initial="exact">
@@ -572,16 +572,16 @@
       <Real unit="s" min="0.0" max="1.0" start="0.02"/>
     </ScalarVariable>
     <!-- index 109 -->
-    <ScalarVariable name="rate_crossover" valueReference="124" description="Rate-loop crossover frequency (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="1000.0" start="30.0"/>
+    <ScalarVariable name="rate_crossover" valueReference="124" description="Rate-loop crossover frequency (inner_loop = cascaded). 0 (default): derived from the motor lag and the sample period, min(0.6/motor_time_constant, 0.06/sample_period) (30 rad/s for 20 ms rotors at 1 kHz)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 110 -->
-    <ScalarVariable name="rate_integral_omega" valueReference="125" description="Rate-loop integral corner: K_i = K_r omega_i (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="1000.0" start="3.0"/>
+    <ScalarVariable name="rate_integral_omega" valueReference="125" description="Rate-loop integral corner: K_i = K_r omega_i (inner_loop = cascaded). 0 (default): derived, rate_crossover/10; rate_integral_max = 0 switches the integrator off." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 111 -->
-    <ScalarVariable name="angle_gain" valueReference="126" description="Angle-loop gain: rate set-point per angle error (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="1000.0" start="7.5"/>
+    <ScalarVariable name="angle_gain" valueReference="126" description="Angle-loop gain: rate set-point per angle error (inner_loop = cascaded). 0 (default): derived, rate_crossover/4." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 112 -->
     <ScalarVariable name="max_tilt_rate" valueReference="127" description="Limit of the roll and pitch rate set-points (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
@@ -628,70 +628,102 @@
       <Real unit="1" min="0.001" max="10.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 123 -->
+    <ScalarVariable name="max_tilt_in_use" valueReference="186" description="The tilt limit in use: max_tilt, or its derived value when max_tilt = 0." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- index 124 -->
+    <ScalarVariable name="u1_max_in_use" valueReference="187" description="The total-thrust limit in use: u1_max, or 4 x rotor_thrust_max when u1_max = 0." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 125 -->
+    <ScalarVariable name="fz_min_in_use" valueReference="188" description="The minimum vertical force in use: fz_min, or 0.1 m g when fz_min = 0." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 126 -->
+    <ScalarVariable name="rate_crossover_in_use" valueReference="189" description="The rate-loop crossover in use: rate_crossover, or its derived value when rate_crossover = 0." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 127 -->
+    <ScalarVariable name="angle_gain_in_use" valueReference="190" description="The angle-loop gain in use: angle_gain, or rate_crossover/4 when angle_gain = 0." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="1/s"/>
+    </ScalarVariable>
+    <!-- index 128 -->
+    <ScalarVariable name="rate_integral_omega_in_use" valueReference="191" description="The rate-loop integral corner in use: rate_integral_omega, or rate_crossover/10 when rate_integral_omega = 0." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 129 -->
+    <ScalarVariable name="g_hat_min_in_use" valueReference="192" description="eso_rbf&apos;s lower bound of G-hat in use: g_hat_min, or 0.5/m when g_hat_min = 0." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="1/kg"/>
+    </ScalarVariable>
+    <!-- index 130 -->
+    <ScalarVariable name="g_hat_max_in_use" valueReference="193" description="eso_rbf&apos;s upper bound of G-hat in use: g_hat_max, or 2/m when g_hat_max = 0." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="1/kg"/>
+    </ScalarVariable>
+    <!-- index 131 -->
     <ScalarVariable name="algorithm" valueReference="0" description="The position-control law." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Algorithm" start="1"/>
     </ScalarVariable>
-    <!-- index 124 -->
+    <!-- index 132 -->
     <ScalarVariable name="trajectory" valueReference="1" description="The reference: a built-in trajectory of the paper (case1, case2, hover), or external (the inputs x_ref ... psi_ref, through reference_filter)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Trajectory" start="2"/>
     </ScalarVariable>
-    <!-- index 125 -->
+    <!-- index 133 -->
     <ScalarVariable name="adaptation" valueReference="2" description="eso_rbf: discretisation of the weight update (22); semi_implicit by default; erratum 10 gives the reason and the measured figures." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Adaptation" start="2"/>
     </ScalarVariable>
-    <!-- index 126 -->
+    <!-- index 134 -->
     <ScalarVariable name="rbf_nodes" valueReference="3" description="eso_rbf: number of Gaussian nodes (eq. 20)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="64" start="5"/>
     </ScalarVariable>
-    <!-- index 127 -->
+    <!-- index 135 -->
     <ScalarVariable name="mftsmc_filter_order" valueReference="4" description="mftsmc: order of the low-pass filter on the estimate of F (1 or 2)." causality="parameter" variability="fixed" initial="exact">
-      <Integer min="1" max="2" start="1"/>
+      <Integer min="1" max="2" start="2"/>
     </ScalarVariable>
-    <!-- index 128 -->
+    <!-- index 136 -->
     <ScalarVariable name="adfoc_memory_length" valueReference="5" description="adfoc: Gruenwald-Letnikov memory in samples (5000 = 5 s at 1 kHz)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="600000" start="5000"/>
     </ScalarVariable>
-    <!-- index 129 -->
-    <ScalarVariable name="inner_loop" valueReference="10" description="The attitude loop and rotor allocation: paper_pd (feedback-linearising PD, unlimited u2..u4) or cascaded (angle -&gt; rate loop, prioritised mixer into the rotor envelope)." causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="InnerLoop" start="1"/>
+    <!-- index 137 -->
+    <ScalarVariable name="inner_loop" valueReference="10" description="The attitude loop and rotor allocation: cascaded (default: angle -&gt; rate loop designed for the rotor lag, prioritised mixer into the rotor envelope) or paper_pd (the paper&apos;s feedback-linearising PD, u2..u4 unlimited by the rotors)." causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="InnerLoop" start="2"/>
     </ScalarVariable>
-    <!-- index 130 -->
+    <!-- index 138 -->
     <ScalarVariable name="adaptive_law" valueReference="20" description="eso_rbf: weight update: paper (eq. 22), e_modification (Narendra &amp; Annaswamy 1987) or normalized (Ioannou &amp; Sun 1996, ch. 8)." causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="AdaptiveLaw" start="1"/>
+      <Enumeration declaredType="AdaptiveLaw" start="3"/>
     </ScalarVariable>
-    <!-- index 131 -->
+    <!-- index 139 -->
     <ScalarVariable name="adfoc_fractional_method" valueReference="30" description="adfoc: evaluation of the Gruenwald-Letnikov sums: sum_of_exponentials (default; cost logarithmic in the memory, RMSE within 1e-9 of exact) or exact (linear in the memory)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="FractionalMethod" start="2"/>
     </ScalarVariable>
-    <!-- index 132 -->
+    <!-- index 140 -->
     <ScalarVariable name="reference_filter" valueReference="40" description="trajectory = external only (no effect on case1, case2, hover): third_order (default) takes the positions x_ref, y_ref, z_ref and derives velocity and acceleration with a type-3 tracking loop, ignoring vx_ref..az_ref; none uses x_ref..az_ref as given." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="ReferenceFilter" start="2"/>
     </ScalarVariable>
-    <!-- index 133 -->
+    <!-- index 141 -->
     <ScalarVariable name="frame" valueReference="41" description="Rotor layout the mixer allocates into (inner_loop = cascaded): plus (rotor 1 on +x, 2 on -y, 3 on -x, 4 on +y) or x (plus turned by -45 deg about z: 1 front-right, 2 rear-right, 3 rear-left, 4 front-left); must be the plant&apos;s frame." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Frame" start="1"/>
     </ScalarVariable>
-    <!-- index 134 -->
+    <!-- index 142 -->
     <ScalarVariable name="start_at_reference_velocity" valueReference="0" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 135 -->
+    <!-- index 143 -->
     <ScalarVariable name="ladrc_use_paper_gains" valueReference="1" description="ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 136 -->
+    <!-- index 144 -->
     <ScalarVariable name="ladrc_start_at_reference_velocity" valueReference="2" description="ladrc: start the ESO velocity at the reference velocity." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 137 -->
+    <!-- index 145 -->
     <ScalarVariable name="adfoc_steady_history" valueReference="3" description="adfoc: fill the fractional memory with the initial error at reset." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 138 -->
+    <!-- index 146 -->
     <ScalarVariable name="airmode" valueReference="10" description="Airmode: at low thrust the collective rises so roll/pitch are kept; off: only lowered at high thrust, roll/pitch scaled at low thrust (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 139 -->
+    <!-- index 147 -->
     <ScalarVariable name="weight_projection" valueReference="20" description="eso_rbf: project the weights onto the ball |W - W0| &lt;= weight_projection_radius after every update (Ioannou &amp; Sun 1996), with any adaptive_law." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
@@ -760,6 +792,14 @@
       <Unknown index="119"/>
       <Unknown index="120"/>
       <Unknown index="121"/>
+      <Unknown index="123"/>
+      <Unknown index="124"/>
+      <Unknown index="125"/>
+      <Unknown index="126"/>
+      <Unknown index="127"/>
+      <Unknown index="128"/>
+      <Unknown index="129"/>
+      <Unknown index="130"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorPlant"
-  guid="{3b55778d-aedf-b6e5-5381-0f4ab6cba604}"
+  guid="{f5a8eb77-32ab-1a7d-0937-05bcaab3d204}"
   description="Quadrotor dynamics of eq. (1) of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos;, with the paper&apos;s wind and payload disturbances, a cable-suspended payload, Dryden wind with drag, rotor lag and saturation, and sensor noise."
   author="The quadrotor-fmu authors"
   version="0.1.0"

@@ -35,6 +35,50 @@ fmi2::block! {
     }
 }
 
+const CALC: Kind = Kind::CalculatedParameter;
+
+fmi2::block! {
+    /// The vehicle-derived values in use, calculated when the FMU leaves initialization mode:
+    /// the parameter where it is set, its rule where it is left at 0 (docs/controller.md,
+    /// "Your vehicle"; [`ControllerParams::resolved`]).
+    #[derive(Copy)]
+    pub struct InUse {
+        /// Tilt limit in use, rad.
+        pub max_tilt_in_use: f64 = 186 => Variable::real(CALC, 0.0, "rad", "The tilt limit in use: max_tilt, or its derived value when max_tilt = 0."),
+        /// Total-thrust limit in use, N.
+        pub u1_max_in_use: f64 = 187 => Variable::real(CALC, 0.0, "N", "The total-thrust limit in use: u1_max, or 4 x rotor_thrust_max when u1_max = 0."),
+        /// Minimum vertical force in use, N.
+        pub fz_min_in_use: f64 = 188 => Variable::real(CALC, 0.0, "N", "The minimum vertical force in use: fz_min, or 0.1 m g when fz_min = 0."),
+        /// Rate-loop crossover in use, rad/s.
+        pub rate_crossover_in_use: f64 = 189 => Variable::real(CALC, 0.0, "rad/s", "The rate-loop crossover in use: rate_crossover, or its derived value when rate_crossover = 0."),
+        /// Angle-loop gain in use, 1/s.
+        pub angle_gain_in_use: f64 = 190 => Variable::real(CALC, 0.0, "1/s", "The angle-loop gain in use: angle_gain, or rate_crossover/4 when angle_gain = 0."),
+        /// Rate-loop integral corner in use, rad/s.
+        pub rate_integral_omega_in_use: f64 = 191 => Variable::real(CALC, 0.0, "rad/s", "The rate-loop integral corner in use: rate_integral_omega, or rate_crossover/10 when rate_integral_omega = 0."),
+        /// eso_rbf's lower Ĝ bound in use, 1/kg.
+        pub g_hat_min_in_use: f64 = 192 => Variable::real(CALC, 0.0, "1/kg", "eso_rbf's lower bound of G-hat in use: g_hat_min, or 0.5/m when g_hat_min = 0."),
+        /// eso_rbf's upper Ĝ bound in use, 1/kg.
+        pub g_hat_max_in_use: f64 = 193 => Variable::real(CALC, 0.0, "1/kg", "eso_rbf's upper bound of G-hat in use: g_hat_max, or 2/m when g_hat_max = 0."),
+    }
+}
+
+impl InUse {
+    /// The values in use of resolved controller parameters and the eso_rbf gains as set.
+    fn of(p: &ControllerParams, eso_rbf: &crate::control::eso_rbf::EsoRbfParams) -> InUse {
+        let g = eso_rbf.for_nominal_gain(1.0 / p.mass);
+        InUse {
+            max_tilt_in_use: p.allocation.max_tilt,
+            u1_max_in_use: p.allocation.u1_max,
+            fz_min_in_use: p.allocation.fz_min,
+            rate_crossover_in_use: p.cascade.rate_crossover,
+            angle_gain_in_use: p.cascade.angle_gain,
+            rate_integral_omega_in_use: p.cascade.rate_integral_omega,
+            g_hat_min_in_use: g.g_hat_min,
+            g_hat_max_in_use: g.g_hat_max,
+        }
+    }
+}
+
 /// Everything the controller is built from, as the importer set it.
 pub fn params_from(v: &Values) -> Result<(Algorithm, ControllerParams, AlgorithmParams), String> {
     let s = Setup::read(v)?;
@@ -58,8 +102,23 @@ fn write_outputs(o: &ControllerOutput, v: &mut Values) {
     o.write(v);
 }
 
+/// The name, title and reasons of the controller's preset configuration (the `preset` values
+/// of its declarations): the paper's configuration, which `scripts/fmutool xml` writes out as
+/// the parameter set `scripts/quadsim/parameter_sets/paper.json`.
+pub const PRESET: fmi2::model::PresetText = fmi2::model::PresetText {
+    name: "paper",
+    title: "The paper's configuration: its ESO-RBF law and gains, the feedback-linearising attitude PD with u2..u4 unlimited by the rotors, the 35 degree tilt and 30 N thrust limits, and the comparison laws' reference gains",
+    choices: &[
+        ("inner_loop", "paper_pd: the paper's simulations apply u1..u4 exactly and instantly, so its attitude loop (a feedback-linearising PD at att_omega = 20 rad/s) knows no rotor limits."),
+        ("limits", "max_tilt = 0.61 rad (35 degrees), u1_max = 30 N (about 2.5 m g for 1.2 kg) and fz_min = 1 N: the allocation limits the paper's tables are reproduced with (the paper gives none)."),
+        ("eso_rbf", "The paper's gains: omega_o = 20 (beta = 60, 1200, 8000), kp = 5, kd = 8, gamma = 1000 with adaptive_law = paper (eq. 22), G-hat projected onto [0.5/m, 2/m] = [0.4167, 1.667] 1/kg of the 1.2 kg vehicle (errata items 9 and 10)."),
+        ("baselines", "LADRC, SMC, MFTSMC, ADFOC and PID with their reference gains (each law's file in src/control/ says where they come from); MFTSMC with its published first-order filter at 30 rad/s, ADFOC with sigma = 0.05."),
+        ("cascade", "The cascaded loop's gains (rate crossover 30 rad/s, angle gain 7.5 1/s, integral corner 3 rad/s) are what the derived rule gives the paper's vehicle (20 ms rotors at 1 kHz), written out so that the set does not depend on the rule; they act only with inner_loop = cascaded."),
+    ],
+};
+
 /// The model's facts and its variable table: the setup, the measurement and reference inputs,
-/// the outputs.
+/// the outputs, the values in use.
 pub fn info() -> &'static ModelInfo {
     static INFO: OnceLock<ModelInfo> = OnceLock::new();
     INFO.get_or_init(|| {
@@ -69,6 +128,7 @@ pub fn info() -> &'static ModelInfo {
             Measurement::declare(&mut vars);
             ExternalReference::declare(&mut vars);
             ControllerOutput::declare(&mut vars);
+            InUse::declare(&mut vars);
             vars
         });
         ModelInfo {
@@ -129,7 +189,7 @@ pub struct ControllerModel {
 /// Builds the controller from the parameter values (validating every parameter).
 fn build(values: &Values) -> Result<Controller, String> {
     let (algorithm, controller, laws) = params_from(values)?;
-    controller.validate()?;
+    let controller = controller.resolved()?;
     let laws = build_laws(algorithm, &laws, &controller)?;
     Controller::new(controller, laws)
 }
@@ -202,6 +262,7 @@ impl Model for ControllerModel {
             p.dt
         ));
         self.dt = p.dt;
+        InUse::of(p, &params_from(values)?.2.eso_rbf).write(values);
         initial_outputs(p, start_time, values);
         self.controller = Some(controller);
         self.start_time = start_time;

@@ -141,9 +141,10 @@ fn outputs_stay_finite_and_within_limits_under_saturation() {
             t += 1e-3;
             let v = f.get_reals(&[vr("u1"), vr("phi_d"), vr("theta_d")]).1;
             assert!(v.iter().all(|x| x.is_finite()));
-            assert!((0.0..=30.0 + 1e-9).contains(&v[0]), "u1 = {}", v[0]);
+            // The derived limits of the default vehicle: u1_max = 4 x 8 N, max_tilt = pi/4.
+            assert!((0.0..=32.0 + 1e-9).contains(&v[0]), "u1 = {}", v[0]);
             let tilt = libm::acos(libm::cos(v[1]) * libm::cos(v[2]));
-            assert!(tilt <= 0.61 + 1e-6, "tilt {tilt}");
+            assert!(tilt <= std::f64::consts::FRAC_PI_4 + 1e-6, "tilt {tilt}");
         }
     }
 }

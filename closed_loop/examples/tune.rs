@@ -17,7 +17,7 @@ const DT: f64 = 1e-3;
 fn score(algorithm: Algorithm, laws: &AlgorithmParams) -> f64 {
     let cp = ControllerParams {
         trajectory: Trajectory::Case1,
-        ..ControllerParams::default()
+        ..ControllerParams::preset()
     };
     let Ok(l) = build_laws(algorithm, laws, &cp) else {
         return f64::INFINITY;
@@ -59,11 +59,11 @@ fn best<T: Copy + std::fmt::Debug>(
     grid: Vec<T>,
     apply: impl Fn(&mut AlgorithmParams, T),
 ) {
-    let default = score(algorithm, &AlgorithmParams::default());
+    let default = score(algorithm, &AlgorithmParams::preset());
     let mut results: Vec<(f64, T)> = grid
         .into_iter()
         .map(|g| {
-            let mut p = AlgorithmParams::default();
+            let mut p = AlgorithmParams::preset();
             apply(&mut p, g);
             (score(algorithm, &p), g)
         })
@@ -126,6 +126,6 @@ fn main() {
     });
     println!(
         "eso_rbf  (not tuned: the paper's gains) score {:.5} m",
-        score(Algorithm::EsoRbf, &AlgorithmParams::default())
+        score(Algorithm::EsoRbf, &AlgorithmParams::preset())
     );
 }

@@ -27,7 +27,7 @@ fn fly(
 ) -> Flight {
     let cp = ControllerParams {
         trajectory,
-        ..ControllerParams::default()
+        ..ControllerParams::preset()
     };
     let mut c = Controller::new(cp, build_laws(algorithm, laws, &cp).unwrap()).unwrap();
     let mut p = Plant::new(plant, 0.0).unwrap();
@@ -96,7 +96,7 @@ fn disturbed(payload: PayloadModel, onset: f64) -> PlantParams {
 
 #[test]
 fn every_algorithm_flies_case1_and_case2_with_bounded_error() {
-    let laws = AlgorithmParams::default();
+    let laws = AlgorithmParams::preset();
     for alg in Algorithm::ALL {
         for (traj, payload, onset) in [
             (Trajectory::Case1, PayloadModel::PaperCase1, 20.0),
@@ -140,7 +140,7 @@ fn every_algorithm_flies_case1_and_case2_with_bounded_error() {
 fn semi_implicit_adaptation_removes_the_explicit_limit_cycle() {
     let mut figures = Vec::new();
     for adaptation in [Adaptation::Explicit, Adaptation::SemiImplicit] {
-        let mut laws = AlgorithmParams::default();
+        let mut laws = AlgorithmParams::preset();
         laws.eso_rbf.adaptation = adaptation;
         let hover_plant = PlantParams {
             z0: 1.0,

@@ -141,7 +141,7 @@ fn eso_rbf_controller(traj: Trajectory, adaptation: Adaptation) -> Controller {
         traj,
         &EsoRbfParams {
             adaptation,
-            ..Default::default()
+            ..EsoRbfParams::preset()
         },
     )
 }
@@ -149,11 +149,11 @@ fn eso_rbf_controller(traj: Trajectory, adaptation: Adaptation) -> Controller {
 fn eso_rbf_controller_with(traj: Trajectory, lp: &EsoRbfParams) -> Controller {
     let p = ControllerParams {
         trajectory: traj,
-        ..Default::default()
+        ..ControllerParams::preset()
     };
     let laws = AlgorithmParams {
         eso_rbf: *lp,
-        ..AlgorithmParams::default()
+        ..AlgorithmParams::preset()
     };
     Controller::new(p, build_laws(Algorithm::EsoRbf, &laws, &p).unwrap()).unwrap()
 }
@@ -188,7 +188,7 @@ fn simulate(
     dist: Disturbance,
 ) -> Run {
     let dt = ctl.params().dt;
-    let p = EsoRbfParams::default();
+    let p = EsoRbfParams::preset();
     let mut v = Vehicle::new(dist, start);
     let (m, g) = (v.plant.params().m, v.plant.params().g);
     ctl.reset(&v.measure(), 0.0);
@@ -356,11 +356,11 @@ fn persist_round_trip_is_bit_identical() {
 fn external_reference_is_followed() {
     let p = ControllerParams {
         trajectory: Trajectory::External,
-        ..Default::default()
+        ..ControllerParams::preset()
     };
     let mut c = Controller::new(
         p,
-        build_laws(Algorithm::EsoRbf, &AlgorithmParams::default(), &p).unwrap(),
+        build_laws(Algorithm::EsoRbf, &AlgorithmParams::preset(), &p).unwrap(),
     )
     .unwrap();
     let mut s = Vehicle::new(UNDISTURBED, [0.0; 3]);
@@ -503,7 +503,7 @@ fn explicit_vs_semi_implicit_u1_std_and_time_on_bounds() {
                 let lp = EsoRbfParams {
                     adaptation,
                     gamma,
-                    ..Default::default()
+                    ..EsoRbfParams::preset()
                 };
                 let mut c = eso_rbf_controller_with(traj, &lp);
                 let r = simulate(&mut c, [0.0; 3], t_end, t_win, dist);
@@ -551,10 +551,10 @@ fn explicit_vs_semi_implicit_u1_std_and_time_on_bounds() {
 
 #[test]
 fn ladrc_controller_flies_case1() {
-    let p = ControllerParams::default();
+    let p = ControllerParams::preset();
     let laws = AlgorithmParams {
-        ladrc: LadrcParams::default(),
-        ..AlgorithmParams::default()
+        ladrc: LadrcParams::preset(),
+        ..AlgorithmParams::preset()
     };
     let mut c = Controller::new(p, build_laws(Algorithm::Ladrc, &laws, &p).unwrap()).unwrap();
     let r = simulate(
@@ -626,9 +626,9 @@ fn cascaded_inner_loop_keeps_every_rotor_in_the_envelope() {
     for alg in [Algorithm::EsoRbf, Algorithm::Ladrc, Algorithm::Pid] {
         let p = ControllerParams {
             inner_loop: InnerLoop::Cascaded,
-            ..Default::default()
+            ..ControllerParams::preset()
         };
-        let laws = build_laws(alg, &AlgorithmParams::default(), &p).unwrap();
+        let laws = build_laws(alg, &AlgorithmParams::preset(), &p).unwrap();
         let mut c = Controller::new(p, laws).unwrap();
         let mut v = Vehicle::new(
             Disturbance::payload(PayloadModel::PaperCase1, 10.0),

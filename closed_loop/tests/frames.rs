@@ -52,10 +52,10 @@ fn fly(
     let mut cp = ControllerParams {
         trajectory,
         inner_loop: InnerLoop::Cascaded,
-        ..ControllerParams::default()
+        ..ControllerParams::preset()
     };
     cp.rotor.frame = controller_frame(cf);
-    let laws = build_laws(Algorithm::EsoRbf, &AlgorithmParams::default(), &cp).unwrap();
+    let laws = build_laws(Algorithm::EsoRbf, &AlgorithmParams::preset(), &cp).unwrap();
     let mut c = Controller::new(cp, laws).unwrap();
     let mut p = Plant::new(
         PlantParams {

@@ -245,6 +245,20 @@ macro_rules! block {
             ];
         }
 
+        impl $name {
+            /// The model's preset configuration: each declaration's preset value where it has
+            /// one ([`Variable::preset`]($crate::variables::Variable::preset)), its start value
+            /// elsewhere; nested blocks likewise.
+            #[allow(unused_variables, unused_mut)]
+            pub fn preset() -> Self {
+                let mut own = Self::OWN.iter();
+                $name {
+                    $( $field: <$ty as $crate::block::Param>::start(&own.next().expect("one declaration per field").preset_start()), )*
+                    $($( $nfield: <$nty>::preset(), )*)?
+                }
+            }
+        }
+
         impl ::core::default::Default for $name {
             /// The start values of the declarations.
             #[allow(unused_variables, unused_mut)]

@@ -15,6 +15,15 @@ pub struct DefaultExperiment {
     pub step_size: f64,
 }
 
+/// The name, title and reasons (topic, sentence) of a model's preset configuration: the
+/// [`preset`](crate::variables::Variable::preset) values of its declarations, which the
+/// packager writes out as a parameter set.
+pub struct PresetText {
+    pub name: &'static str,
+    pub title: &'static str,
+    pub choices: &'static [(&'static str, &'static str)],
+}
+
 /// Static facts about a model.
 #[derive(Debug)]
 pub struct ModelInfo {

@@ -191,6 +191,10 @@ pub struct Variable {
     pub ty: Type,
     pub kind: Kind,
     pub description: &'static str,
+    /// The value in the model's preset configuration, when it differs from `start` (see
+    /// [`Variable::preset`]); in the unit of the variable, Integer/Enumeration values and
+    /// Booleans (0 or 1) as numbers.
+    pub preset: Option<f64>,
 }
 
 impl Variable {
@@ -211,6 +215,7 @@ impl Variable {
             },
             kind,
             description,
+            preset: None,
         }
     }
     pub const fn integer(kind: Kind, start: i32, description: &'static str) -> Self {
@@ -224,6 +229,7 @@ impl Variable {
             },
             kind,
             description,
+            preset: None,
         }
     }
     pub const fn enumeration(
@@ -238,6 +244,7 @@ impl Variable {
             ty: Type::Enumeration { ty, start },
             kind,
             description,
+            preset: None,
         }
     }
     /// An enumeration variable of a Rust enum declared with [`enumeration!`](crate::enumeration).
@@ -255,6 +262,7 @@ impl Variable {
             ty: Type::Boolean { start },
             kind,
             description,
+            preset: None,
         }
     }
     /// Lower bound (inclusive) of a Real or Integer variable.
@@ -274,6 +282,27 @@ impl Variable {
             _ => panic!("max() applies to Real and Integer variables only"),
         }
         self
+    }
+    /// The variable's value in the model's preset configuration: a second, named set of start
+    /// values that a model may declare beside its defaults (the controller's is the paper's
+    /// configuration). Blocks build it with `preset()`; the packager writes it out as a
+    /// parameter set. For Integer and Enumeration variables `v` is the integer, for Booleans
+    /// 0 or 1.
+    pub const fn preset(mut self, v: f64) -> Self {
+        self.preset = Some(v);
+        self
+    }
+    /// This declaration with its preset value as the start value (itself without a preset).
+    pub fn preset_start(&self) -> Variable {
+        let mut v = *self;
+        if let Some(p) = self.preset {
+            match &mut v.ty {
+                Type::Real { start, .. } => *start = p,
+                Type::Integer { start, .. } | Type::Enumeration { start, .. } => *start = p as i32,
+                Type::Boolean { start } => *start = p != 0.0,
+            }
+        }
+        v
     }
     /// Used by [`block!`](crate::block) to fill in the name and value reference.
     pub const fn named(mut self, name: &'static str, vr: u32) -> Self {

@@ -356,16 +356,17 @@ def undisturbed_error(sc: S.Scenario, duration: float, option: str = "--allow-un
 
 
 def load_scenario(name: str, params: str | None, vehicle: str | None = None) -> S.Scenario:
-    """The scenario with the vehicle ``--vehicle`` and then the parameter set ``--params``
-    applied (quadsim.vehicles: the precedence); UsageError if any is bad."""
+    """The scenario with the vehicle ``--vehicle`` and then the controller configuration: the
+    parameter set ``--params`` (or ``default``, the FMU's own start values) or, without it, the
+    one the scenario names (quadsim.vehicles: the precedence); UsageError if any is bad."""
     from . import parameter_sets as PS
     from . import vehicles as V
 
     try:
-        sc = S.load(name)
+        sc = S.load_file(name)
         if vehicle:
             sc = V.apply(sc, V.load(vehicle))
-        return PS.apply(sc, PS.load(params)) if params else sc
+        return PS.configure(sc, params)
     except S.ScenarioError as e:
         raise UsageError(str(e)) from None
 
@@ -375,9 +376,11 @@ def add_params_option(p) -> None:
 
     p.add_argument(
         "--params",
-        metavar="NAME|FILE",
-        help="fly with a parameter set on top of the scenario's parameters (before --set): "
-        f"{', '.join(PS.names())}, or a .json file (scripts/quadsim/parameter_sets/)",
+        metavar="NAME|FILE|default",
+        help="the controller configuration instead of the one the scenario names (case1-3: paper; the others: "
+        f"default): a parameter set ({', '.join(PS.names())}, or a .json file of the same shape, "
+        "scripts/quadsim/parameter_sets/) on top of the scenario's parameters (before --set), or default for the "
+        "FMU's own start values",
     )
 
 
@@ -405,9 +408,7 @@ def cmd_run(args, parser, argv) -> int:
     if n < 1 or abs(n * step - duration) > 1e-9 * max(1.0, duration):
         raise UsageError(f"--duration {duration:g} s must be a whole number (>= 1) of --step {step:g} s")
     sets = parse_sets(args.sets)
-    default_out = (
-        sc.name + (f"-{sc.vehicle}" if sc.vehicle else "") + (f"-{sc.parameter_set}" if sc.parameter_set else "")
-    )
+    default_out = sc.name + (f"-{sc.vehicle}" if sc.vehicle else "") + (f"-{args.params}" if args.params else "")
     out = check_run_out(args.out or os.path.join(ROOT, "results", default_out))
     if args.engine == "ssp" and args.coupling != "gauss-seidel":
         raise UsageError("--coupling applies to --engine master (the SSP engine is fmpy's Jacobi master)")

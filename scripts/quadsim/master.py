@@ -57,6 +57,9 @@ except Exception:  # pragma: no cover - fmpy ships the proxy for linux64
 
 STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
 COUPLINGS = ("gauss-seidel", "jacobi", "fmpy-jacobi")
+IN_USE = "_in_use"
+"""The suffix of the controller's calculated parameters: the value in use of a parameter that
+may be derived from the vehicle (``max_tilt_in_use``, ...)."""
 
 
 class FmuError(RuntimeError):
@@ -480,6 +483,9 @@ class Result:
     series: dict = field(default_factory=dict)
     wall_seconds: float = 0.0
     error: FmuError | None = None
+    in_use: dict = field(default_factory=dict)
+    """The controller's calculated parameters (``*_in_use``: the limits and gains it derived from
+    the vehicle), read once after initialisation, by name without the suffix."""
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.time if name == "time" else self.series[name]
@@ -550,6 +556,11 @@ class CoSimulation:
         p.set_values(plant_params or {})
         c.initialize(start, stop)
         p.initialize(start, stop)
+        in_use = {
+            v.name[: -len(IN_USE)]: c.get(v.name)
+            for v in c.md.modelVariables
+            if v.causality == "calculatedParameter" and v.name.endswith(IN_USE) and v.type == "Real"
+        }
 
         rec_p = list(self.to_controller) + [n for n in (record_plant or []) if n not in self.to_controller]
         rec_c = list(self.to_plant) + [n for n in (record_controller or []) if n not in self.to_plant]
@@ -642,7 +653,7 @@ class CoSimulation:
                     s.fmu.terminate()
                 except FMICallException:
                     pass
-        return Result(time=times, series=series, wall_seconds=wall, error=error)
+        return Result(time=times, series=series, wall_seconds=wall, error=error, in_use=in_use)
 
     def close(self) -> None:
         self.controller.close()

@@ -115,7 +115,11 @@ def effort(result, algorithm: str, duration: float, step: float, limits: dict | 
       ``g_hat_min`` or ``g_hat_max`` (relative tolerance 1e-12) or beyond.
 
     ``limits``: the controller's ``max_tilt``, ``g_hat_min``, ``g_hat_max``."""
-    limits = limits or {}
+    limits = dict(limits or {})
+    # A limit left at 0 is derived by the FMU from the vehicle: the value it used, when known.
+    for name, v in getattr(result, "in_use", {}).items():
+        if name in limits and not limits[name]:
+            limits[name] = v
     t = result.time
     keep = sample_mask(t, duration, step)
     idx = np.nonzero(keep)[0]

@@ -1,16 +1,19 @@
-"""Named controller/plant parameter sets, flown on top of any scenario (``--params NAME``).
+"""Named controller/plant parameter sets: the configuration a scenario is judged with, or any
+other one flown on top of it (``--params NAME|FILE|default``).
 
-A scenario fixes the flight (trajectory, disturbances, plant, seed) and the paper's gains; a
-parameter set is a documented alternative configuration of the FMUs -- for instance the inner
-loop and limits for real rotors, or the paper's literal configuration -- that anyone can fly on
-any scenario, so that a configuration is never a property of a scenario.
+A scenario fixes the flight (trajectory, disturbances, plant, seed) and names the controller
+configuration it is judged with (``configuration``: ``paper`` for the paper's cases, ``default``
+-- the controller FMU's own start values, the real-rotor configuration -- for the others); a
+parameter set is a documented configuration of the FMUs that anyone can fly on any scenario.
+``paper.json`` is generated from the controller's declarations (each parameter's preset value,
+``scripts/fmutool xml``); the others are written by hand.
 
 A parameter set file (``parameter_sets/NAME.json``) holds ``name``, ``title``, ``controller`` and
-``plant`` (parameters by name, enumerations by item name), optional ``algorithm_params``
-(``{algorithm: {"controller": {...}, "plant": {...}}}``) and ``choices`` (``{topic: sentence}``:
-why each value, and how it was chosen). Precedence, lowest first: the scenario's parameters,
-the scenario's per-algorithm parameters, the set's parameters, the set's per-algorithm
-parameters, then ``--set``.
+``plant`` (parameters by name, enumerations by item name), optional ``extends`` (another set,
+whose values these go on top of), optional ``algorithm_params`` (``{algorithm: {"controller":
+{...}, "plant": {...}}}``) and ``choices`` (``{topic: sentence}``: why each value, and how it was
+chosen). Precedence, lowest first: the scenario's parameters, the scenario's per-algorithm
+parameters, the set's parameters, the set's per-algorithm parameters, then ``--set``.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ import dataclasses
 import os
 from dataclasses import dataclass, field
 
-from .scenarios import Scenario, ScenarioError, algorithm_params_of, read_data_file
+from .scenarios import DEFAULT_CONFIGURATION, Scenario, ScenarioError, algorithm_params_of, read_data_file
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SET_DIR = os.path.join(HERE, "parameter_sets")
@@ -41,8 +44,12 @@ def names() -> list[str]:
     return sorted(f[:-5] for f in os.listdir(SET_DIR) if f.endswith(".json"))
 
 
-def load(name_or_path: str) -> ParameterSet:
-    """A parameter set by name (``realistic``) or by the path of a JSON file of the same shape."""
+def load(name_or_path: str, _seen: tuple = ()) -> ParameterSet:
+    """A parameter set by name (``realistic``) or by the path of a JSON file of the same shape.
+    A set with ``"extends": NAME`` is that set with its own values on top (per unit and per
+    algorithm)."""
+    if name_or_path == DEFAULT_CONFIGURATION:
+        raise ScenarioError(f"{DEFAULT_CONFIGURATION!r} is the FMU's own start values, not a parameter set")
     path, _, d = read_data_file(name_or_path, SET_DIR, "parameter set", names())
     where = os.path.basename(path)
     if not isinstance(d, dict) or not isinstance(d.get("name"), str):
@@ -53,6 +60,19 @@ def load(name_or_path: str) -> ParameterSet:
     if "algorithm" in d.get("controller", {}) or "seed" in d.get("plant", {}):
         raise ScenarioError(f"{where}: 'algorithm' and 'seed' are chosen per run, not in a parameter set")
     algp = algorithm_params_of(d, where)
+    base = d.get("extends")
+    if base is not None:
+        if not isinstance(base, str) or base in _seen or base == d["name"]:
+            raise ScenarioError(f"{where}: 'extends' names another parameter set (no cycles)")
+        b = load(base, (*_seen, d["name"]))
+        for unit in UNITS:
+            d[unit] = {**getattr(b, unit), **d.get(unit, {})}
+        merged = {a: {u: dict(v.get(u, {})) for u in UNITS} for a, v in b.algorithm_params.items()}
+        for a, v in algp.items():
+            mine = merged.setdefault(a, {u: {} for u in UNITS})
+            for u in UNITS:
+                mine[u].update(v.get(u, {}))
+        algp = merged
     return ParameterSet(
         name=d["name"],
         title=str(d.get("title", d["name"])),
@@ -62,6 +82,15 @@ def load(name_or_path: str) -> ParameterSet:
         choices=dict(d.get("choices", {})),
         path=os.path.abspath(path),
     )
+
+
+def configure(scenario: Scenario, configuration: str | None) -> Scenario:
+    """The scenario with a controller configuration: ``configuration`` (a set's name or file, or
+    ``default`` for the FMU's own start values) or, when None, the one the scenario names."""
+    chosen = scenario.configuration if configuration is None else configuration
+    if chosen == DEFAULT_CONFIGURATION:
+        return dataclasses.replace(scenario, parameter_set="")
+    return apply(scenario, load(chosen))
 
 
 def apply(scenario: Scenario, ps: ParameterSet | None) -> Scenario:

@@ -98,12 +98,13 @@ def onset_text(onset: float, file_onset: float | None) -> str:
 
 def configuration_text(coupling: str, parameter_set: str | None, sets: dict | None, vehicle: str | None = None) -> str:
     """How the FMUs were coupled and configured, the common end of every settings line: ``coupling
-    C, [vehicle (--vehicle): V, ]parameter set (--params): P, overrides (--set): O`` (the vehicle
-    only when one was flown)."""
+    C, [vehicle (--vehicle): V, ]configuration (--params): P, overrides (--set): O`` (the vehicle
+    only when one was flown; P is the parameter set flown, the scenario's own or ``--params``, or
+    ``default``: the FMU's start values)."""
     return (
         f"coupling {coupling}, "
         + (f"vehicle (--vehicle): {vehicle}, " if vehicle else "")
-        + f"parameter set (--params): {parameter_set or 'none'}, "
+        + f"configuration (--params): {parameter_set or 'default'}, "
         f"overrides (--set): {overrides_text(sets)}"
     )
 

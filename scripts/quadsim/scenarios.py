@@ -80,6 +80,9 @@ class Scenario:
     """The parameter set flown on top of the scenario's own parameters (quadsim.parameter_sets), or ""."""
     vehicle: str = ""
     """The vehicle whose parameters replace the scenario's own (quadsim.vehicles), or ""."""
+    configuration: str = "default"
+    """The controller configuration the scenario is judged with: a parameter set's name
+    (``paper`` for the paper's cases) or ``default``, the controller FMU's own start values."""
 
     def __post_init__(self) -> None:
         if self.file_onset is None:
@@ -196,8 +199,22 @@ def algorithm_params_of(d: dict, where: str) -> dict:
     return algp
 
 
-def load(name_or_path: str) -> Scenario:
-    """A scenario by name (``case1``) or by the path of a JSON file of the same shape."""
+DEFAULT_CONFIGURATION = "default"
+"""The configuration name that means the FMUs' own start values (no parameter set)."""
+
+
+def load(name_or_path: str, configuration: str | None = None) -> Scenario:
+    """A scenario by name (``case1``) or by the path of a JSON file of the same shape, flown with
+    its own ``configuration`` (the parameter set it names, or the FMU's defaults) or, when
+    ``configuration`` is given, with that one instead: a parameter set's name or file, or
+    ``default`` for the FMU's own start values (quadsim.parameter_sets)."""
+    from . import parameter_sets as PS
+
+    return PS.configure(load_file(name_or_path), configuration)
+
+
+def load_file(name_or_path: str) -> Scenario:
+    """The scenario as its file gives it, without the configuration it names."""
     path, raw, d = read_data_file(name_or_path, SCENARIO_DIR, "scenario", ordered_names())
     where = os.path.basename(path)
     if not isinstance(d, dict):
@@ -223,6 +240,9 @@ def load(name_or_path: str) -> Scenario:
     if not isinstance(ideal, str):
         raise ScenarioError(f"{where}: 'ideal' names a scenario")
     algp = algorithm_params_of(d, where)
+    configuration = d.get("configuration", DEFAULT_CONFIGURATION)
+    if not isinstance(configuration, str) or not configuration:
+        raise ScenarioError(f"{where}: 'configuration' names a parameter set or is {DEFAULT_CONFIGURATION!r}")
     return Scenario(
         name=str(d["name"]),
         title=str(d.get("title", d["name"])),
@@ -242,6 +262,7 @@ def load(name_or_path: str) -> Scenario:
         path=os.path.abspath(path),
         ideal=ideal,
         sha256=hashlib.sha256(raw).hexdigest(),
+        configuration=configuration,
     )
 
 

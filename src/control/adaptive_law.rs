@@ -274,7 +274,7 @@ mod tests {
                     let p = EsoRbfParams {
                         adaptation,
                         gamma,
-                        ..Default::default()
+                        ..EsoRbfParams::preset()
                     };
                     got.push(trajectory_hash(&p, axis));
                 }
@@ -309,7 +309,7 @@ mod tests {
                             adaptive_law: law_kind,
                             weight_projection,
                             adaptation,
-                            ..Default::default()
+                            ..EsoRbfParams::preset()
                         };
                         let mut law = EsoRbf::new(&p, &ctx(axis)).unwrap();
                         law.reset(0.0, &AxisReference::default());
@@ -332,11 +332,13 @@ mod tests {
                             assert!(u.is_finite(), "{law_kind:?} sample {k}: u = {u}");
                             let e = law.estimates();
                             assert!(
-                                e.gain >= p.g_hat_min && e.gain <= p.g_hat_max,
+                                e.gain >= p.for_nominal_gain(1.0 / 1.2).g_hat_min
+                                    && e.gain <= p.for_nominal_gain(1.0 / 1.2).g_hat_max,
                                 "{law_kind:?} {adaptation:?} sample {k}: Ĝ = {}",
                                 e.gain
                             );
-                            let bound = 2.0 * p.weight_norm_max + p.g_hat_max / H_NORM2_MIN.sqrt();
+                            let bound = 2.0 * p.weight_norm_max
+                                + p.for_nominal_gain(1.0 / 1.2).g_hat_max / H_NORM2_MIN.sqrt();
                             assert!(e.weight_norm.is_finite() && e.weight_norm <= bound);
                             let d: f64 = law
                                 .weights()
@@ -376,7 +378,7 @@ mod tests {
                 adaptive_law,
                 weight_projection,
                 gamma,
-                ..Default::default()
+                ..EsoRbfParams::preset()
             };
             trajectory_hash(&p, Axis::Z)
         };
@@ -404,7 +406,7 @@ mod tests {
                 let p = EsoRbfParams {
                     adaptive_law,
                     weight_projection,
-                    ..Default::default()
+                    ..EsoRbfParams::preset()
                 };
                 let mut law = EsoRbf::new(&p, &ctx(Axis::Z)).unwrap();
                 let (mut x, mut v, dt) = (0.0f64, 0.0f64, 1e-3);
@@ -444,7 +446,7 @@ mod tests {
         let p = EsoRbfParams {
             adaptive_law: AdaptiveLaw::EModification,
             weight_projection: true,
-            ..Default::default()
+            ..EsoRbfParams::preset()
         };
         let c = ctx(Axis::Z);
         let mut a = EsoRbf::new(&p, &c).unwrap();
@@ -475,7 +477,7 @@ mod tests {
 
     #[test]
     fn validation_of_the_new_parameters() {
-        let d = EsoRbfParams::default();
+        let d = EsoRbfParams::preset();
         for (p, msg) in [
             (
                 EsoRbfParams {

@@ -70,7 +70,12 @@
 //!
 //! # Parameters ([`AdfocParams`])
 //!
-//! | name | unit | default | meaning |
+//! **Defaults.** The FMU's start values of this law's gains are the committed tuning on real
+//! rotors (`scripts/quadsim/tuned/adfoc.json`: `scripts/fly tune all --params realistic`); the
+//! values in this table are the published ones, each parameter's preset (the parameter set
+//! `paper`).
+//!
+//! | name | unit | published | meaning |
 //! |---|---|---|---|
 //! | `adfoc_c1` | 1/s | 2 | backstepping gain on e1 |
 //! | `adfoc_c2` | 1/s | 3 | backstepping gain on e2 |
@@ -85,7 +90,7 @@
 //! | `adfoc_observer_omega` | rad/s | 40 | bandwidth of the velocity observer |
 //! | `adfoc_fractional_method` | – | sum_of_exponentials | how the two GL sums are evaluated: `sum_of_exponentials` ([`SoeBasis`], ~40 modes, cost logarithmic in the memory; weights within 5e−8, Case 1/2/3 RMSE within 4.6e−10 relative of `exact`) or `exact` (the sums over the whole memory, linear in it) |
 //!
-//! # Tuning procedure (how the defaults were chosen)
+//! # Tuning procedure (how the published values were chosen)
 //!
 //! 1. c1, c2 from the linear backstepping part: the errors obey
 //!    [ė1; ė2] = [[−c1, 1], [−1, −c2]] [e1; e2], characteristic s² + (c1 + c2)s + c1c2 + 1.
@@ -138,19 +143,19 @@ fmi2::block! {
     #[derive(Copy)]
     pub struct AdfocParams {
         /// Backstepping gain on e1, 1/s.
-        pub adfoc_c1: f64 = 44 => Variable::real(P, 2.0, "1/s", "adfoc: backstepping gain on e1.").min(0.0).max(10000.0),
+        pub adfoc_c1: f64 = 44 => Variable::real(P, 2.605886667154946, "1/s", "adfoc: backstepping gain on e1.").min(0.0).max(10000.0).preset(2.0),
         /// Backstepping gain on e2, 1/s.
-        pub adfoc_c2: f64 = 45 => Variable::real(P, 3.0, "1/s", "adfoc: backstepping gain on e2.").min(0.0).max(10000.0),
+        pub adfoc_c2: f64 = 45 => Variable::real(P, 8.223855466465528, "1/s", "adfoc: backstepping gain on e2.").min(0.0).max(10000.0).preset(3.0),
         /// Weight of the fractional integral in s, s^{a−1}.
-        pub adfoc_lambda: f64 = 46 => Variable::real(P, 1.0, DIMENSIONLESS, "adfoc: weight of the fractional integral in the surface s = e2 + lambda D^(a-1) e2. Its SI unit, s^(a-1) with a = adfoc_order, depends on that parameter and has no fixed FMI unit: declared dimensionless, applied to SI values.").min(0.0).max(1000.0),
+        pub adfoc_lambda: f64 = 46 => Variable::real(P, 0.10308692176855283, DIMENSIONLESS, "adfoc: weight of the fractional integral in the surface s = e2 + lambda D^(a-1) e2. Its SI unit, s^(a-1) with a = adfoc_order, depends on that parameter and has no fixed FMI unit: declared dimensionless, applied to SI values.").min(0.0).max(1000.0).preset(1.0),
         /// Fractional order a ∈ (0, 1).
         pub adfoc_order: f64 = 47 => Variable::real(P, 0.8, DIMENSIONLESS, "adfoc: fractional order a in (0, 1); the surface uses D^(a-1).").min(0.0).max(1.0),
         /// Adaptation rate γ, 1/s².
-        pub adfoc_gamma: f64 = 48 => Variable::real(P, 5.0, "1/s2", "adfoc: adaptation rate gamma of the switching gain, d(rho)/dt = gamma (|s| - sigma rho).").min(0.0).max(1000000.0),
+        pub adfoc_gamma: f64 = 48 => Variable::real(P, 0.32994584460617393, "1/s2", "adfoc: adaptation rate gamma of the switching gain, d(rho)/dt = gamma (|s| - sigma rho).").min(0.0).max(1000000.0).preset(5.0),
         /// σ-modification, s.
-        pub adfoc_sigma: f64 = 49 => Variable::real(P, 0.05, "s", "adfoc: sigma-modification of the adaptive gain.").min(0.0).max(1000.0),
+        pub adfoc_sigma: f64 = 49 => Variable::real(P, 0.15484223376167183, "s", "adfoc: sigma-modification of the adaptive gain.").min(0.0).max(1000.0).preset(0.05),
         /// Width of tanh(s/ε), m/s.
-        pub adfoc_epsilon: f64 = 50 => Variable::real(P, 0.2, "m/s", "adfoc: width of the smooth switching function tanh(s/epsilon).").min(0.0).max(1000.0),
+        pub adfoc_epsilon: f64 = 50 => Variable::real(P, 0.043753154592071554, "m/s", "adfoc: width of the smooth switching function tanh(s/epsilon).").min(0.0).max(1000.0).preset(0.2),
         /// Initial switching gain ρ̂(0), m/s².
         pub adfoc_rho0: f64 = 51 => Variable::real(P, 0.0, "m/s2", "adfoc: initial switching gain.").min(0.0).max(10000.0),
         /// GL memory in samples.
@@ -159,7 +164,7 @@ fmi2::block! {
         /// empty (lower terminal at the reset).
         pub adfoc_steady_history: bool = 3 => Variable::boolean(P, false, "adfoc: fill the fractional memory with the initial error at reset."),
         /// Velocity-observer bandwidth, rad/s.
-        pub adfoc_observer_omega: f64 = 52 => Variable::real(P, 40.0, "rad/s", "adfoc: bandwidth of the velocity observer.").min(0.0).max(10000.0),
+        pub adfoc_observer_omega: f64 = 52 => Variable::real(P, 59.89406495824758, "rad/s", "adfoc: bandwidth of the velocity observer.").min(0.0).max(10000.0).preset(40.0),
         /// How the GL sums are evaluated.
         pub adfoc_fractional_method: FractionalMethod = 30 => Variable::enumeration_of::<FractionalMethod>(P, 2, "adfoc: evaluation of the Gruenwald-Letnikov sums: sum_of_exponentials (default; cost logarithmic in the memory, RMSE within 1e-9 of exact) or exact (linear in the memory)."),
     }
@@ -455,7 +460,7 @@ mod tests {
     use crate::control::law::Axis;
 
     fn law(axis: Axis) -> Adfoc {
-        Adfoc::new(&AdfocParams::default(), &ctx(axis)).unwrap()
+        Adfoc::new(&AdfocParams::preset(), &ctx(axis)).unwrap()
     }
 
     /// ρ̂ grows while |s| is large (a 3 m initial error), never exceeds the σ-modification
@@ -464,7 +469,7 @@ mod tests {
     #[test]
     fn adaptive_gain_grows_then_stays_bounded() {
         let c = ctx(Axis::Z);
-        let p = AdfocParams::default();
+        let p = AdfocParams::preset();
         let mut l = law(Axis::Z);
         let reference = sine(1.0, 0.3, 0.0);
         let persistent = |t: f64| 3.0 + disturbance(t);
@@ -550,7 +555,7 @@ mod tests {
         for steady in [true, false] {
             let p = AdfocParams {
                 adfoc_steady_history: steady,
-                ..Default::default()
+                ..AdfocParams::preset()
             };
             let mut l = Adfoc::new(&p, &c).unwrap();
             let out = simulate(
@@ -580,7 +585,7 @@ mod tests {
     #[test]
     fn sum_of_exponentials_follows_the_exact_sums() {
         assert_eq!(
-            AdfocParams::default().adfoc_fractional_method,
+            AdfocParams::preset().adfoc_fractional_method,
             FractionalMethod::SumOfExponentials
         );
         let c = ctx(Axis::Z);
@@ -591,7 +596,7 @@ mod tests {
                 let p = AdfocParams {
                     adfoc_fractional_method: method,
                     adfoc_steady_history: steady,
-                    ..Default::default()
+                    ..AdfocParams::preset()
                 };
                 let mut l = Adfoc::new(&p, &c).unwrap();
                 let out = simulate(
@@ -633,7 +638,7 @@ mod tests {
         for (order, needle) in [(1.0, "adfoc_order = 1"), (1.5, "adfoc_order = 1.5")] {
             let p = AdfocParams {
                 adfoc_order: order,
-                ..Default::default()
+                ..AdfocParams::preset()
             };
             let e = p.validate().unwrap_err();
             assert!(e.contains(needle), "{e}");
@@ -642,7 +647,7 @@ mod tests {
         let p = AdfocParams {
             adfoc_rho0: 0.0,
             adfoc_lambda: 5.0,
-            ..Default::default()
+            ..AdfocParams::preset()
         };
         assert!(p.validate().is_ok());
         let e = Adfoc::new(&p, &ctx(Axis::X)).unwrap_err();
@@ -659,7 +664,7 @@ mod tests {
         };
         let p = |n| AdfocParams {
             adfoc_memory_length: n,
-            ..Default::default()
+            ..AdfocParams::preset()
         };
         if let Err(e) = Adfoc::new(&p(1000), &fast) {
             panic!("{e}");

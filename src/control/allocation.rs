@@ -26,14 +26,16 @@
 //! # Limits, in this order
 //!
 //! 1. **Vertical minimum.** A rotor thrust cannot pull down: `F_z` is raised to at least
-//!    `fz_min` (N, default 1 N ≈ 8.5 % of the nominal weight) so the direction stays defined.
-//! 2. **Tilt.** The angle between `F` and the vertical is limited to `max_tilt` (rad, default
-//!    0.61 rad ≈ 35°, leaving margin below the attitude model's singularities and a horizontal
-//!    acceleration of up to `g·tan 35° ≈ 6.9 m/s²`): the horizontal part is scaled down, keeping
-//!    its direction, to `|F_h| ≤ F_z tan(max_tilt)`. The vertical part has priority — altitude is
-//!    kept while the horizontal demand saturates.
-//! 3. **Thrust.** `u1` is clamped to `[u1_min, u1_max]` (N, defaults 0 and 30 N ≈ 2.5 mg for the
-//!    paper's 1.2 kg). The direction (hence `φ_d`, `θ_d`) is kept.
+//!    `fz_min` (N, derived by default: 10 % of the nominal weight) so the direction stays
+//!    defined.
+//! 2. **Tilt.** The angle between `F` and the vertical is limited to `max_tilt` (rad, derived by
+//!    default from the thrust-to-weight ratio, at most π/4; the paper's configuration uses
+//!    0.61 rad ≈ 35°, a horizontal acceleration of up to `g·tan 35° ≈ 6.9 m/s²`): the horizontal
+//!    part is scaled down, keeping its direction, to `|F_h| ≤ F_z tan(max_tilt)`. The vertical
+//!    part has priority — altitude is kept while the horizontal demand saturates.
+//! 3. **Thrust.** `u1` is clamped to `[u1_min, u1_max]` (N; `u1_max` derived by default as
+//!    what the four rotors give, the paper's configuration uses 30 N ≈ 2.5 mg for its 1.2 kg).
+//!    The direction (hence `φ_d`, `θ_d`) is kept.
 //!
 //! A non-finite demand component (which a law can only produce from absurd inputs) is treated
 //! as zero and huge ones are capped at ±[`FORCE_CAP`], so the allocation never emits NaN.
@@ -60,14 +62,17 @@ fmi2::block! {
     /// Limits of the allocation.
     #[derive(Copy)]
     pub struct AllocationParams {
-        /// Maximum angle between the thrust vector and the vertical, rad. Default 0.61 (≈ 35°).
-        pub max_tilt: f64 = 7 => Variable::real(P, 0.61, "rad", "Tilt limit of the commanded thrust vector (35 degrees).").min(0.0).max(1.5),
+        /// Maximum angle between the thrust vector and the vertical, rad. Default 0: derived
+        /// from the thrust-to-weight ratio ([`super::params::derived_tilt`]; π/4 for the
+        /// paper's vehicle with 4 × 8 N rotors).
+        pub max_tilt: f64 = 7 => Variable::real(P, 0.0, "rad", "Tilt limit of the commanded thrust vector, below 1.5 rad. 0 (default): derived from the thrust-to-weight ratio, the largest tilt at which the rotors still hold altitude with 25 % thrust to spare, at most pi/4 (45 degrees, PX4's MPC_TILTMAX_AIR); a vehicle whose derived limit would be below 15 degrees is refused.").min(0.0).max(1.5).preset(0.61),
         /// Minimum total thrust, N. Default 0.
         pub u1_min: f64 = 8 => Variable::real(P, 0.0, "N", "Minimum total thrust.").min(0.0),
-        /// Maximum total thrust, N. Default 30 (≈ 2.5 × the weight of the 1.2 kg vehicle).
-        pub u1_max: f64 = 9 => Variable::real(P, 30.0, "N", "Maximum total thrust (about 2.5 m g).").min(0.0),
-        /// Minimum vertical force demand, N (> 0). Default 1.
-        pub fz_min: f64 = 10 => Variable::real(P, 1.0, "N", "Minimum vertical thrust component kept by the tilt limit.").min(0.0),
+        /// Maximum total thrust, N. Default 0: derived, `4 × rotor_thrust_max` (32 N for the
+        /// paper's vehicle).
+        pub u1_max: f64 = 9 => Variable::real(P, 0.0, "N", "Maximum total thrust. 0 (default): derived, 4 x rotor_thrust_max (what the four rotors give).").min(0.0).preset(30.0),
+        /// Minimum vertical force demand, N (> 0). Default 0: derived, `0.1 m g`.
+        pub fz_min: f64 = 10 => Variable::real(P, 0.0, "N", "Minimum vertical thrust component kept by the tilt limit. 0 (default): derived, 0.1 m g.").min(0.0).preset(1.0),
     }
 }
 impl AllocationParams {
@@ -193,7 +198,7 @@ mod tests {
 
     #[test]
     fn exact_inversion_round_trip_inside_the_limits() {
-        let p = AllocationParams::default();
+        let p = AllocationParams::preset();
         let mut rng = Rng(0x1234_5678_9abc_def1);
         let mut n = 0;
         while n < 10_000 {
@@ -221,7 +226,7 @@ mod tests {
 
     #[test]
     fn tilt_and_thrust_limits_hold_at_extreme_inputs() {
-        let p = AllocationParams::default();
+        let p = AllocationParams::preset();
         let mut rng = Rng(42);
         let big = [0.0, 1e-3, 1.0, 50.0, 1e4, 1e12, 1e300, f64::INFINITY];
         for _ in 0..20_000 {
@@ -265,7 +270,7 @@ mod tests {
 
     #[test]
     fn validation_names_the_parameter() {
-        let ok = AllocationParams::default();
+        let ok = AllocationParams::preset();
         assert!(ok.validate().is_ok());
         let e = AllocationParams { u1_max: 0.0, ..ok }
             .validate()

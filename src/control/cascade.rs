@@ -1,8 +1,7 @@
 //! The inner loop that respects the actuators: a cascaded angle → rate attitude controller
 //! whose torques go through the prioritised rotor mixer ([`mixer`](super::mixer)), selected
-//! with `inner_loop = cascaded`. (`inner_loop = paper_pd`, the default, is the
-//! feedback-linearising PD of [`attitude`](super::attitude) with its unlimited allocation,
-//! bit-identical to the earlier releases.)
+//! with `inner_loop = cascaded`, the default. (`inner_loop = paper_pd`, the paper's configuration,
+//! is the feedback-linearising PD of [`attitude`](super::attitude) with its unlimited allocation.)
 //!
 //! # The design
 //!
@@ -44,11 +43,12 @@
 //! same crossovers leave 51° / 37° / 78°: the lag would eat the margin. For comparison, the
 //! `paper_pd` loop (`kp = 400`, `kd = 40`) on the same lagging plant has 36° at 34 rad/s.
 //!
-//! Behind it, the position loop of each law at its defaults (linearised on the small-angle x
+//! Behind it, the position loop of each law at its published gains (the preset; linearised on the small-angle x
 //! channel with the command filter and the attitude tracking response, broken at the force
 //! demand; Ĝ and ρ̂ frozen, the sliding laws inside their boundary layers — test
 //! `position_loop_margin_behind_the_attitude_loops`, which also prints the `paper_pd` loops and
-//! the `realistic` and tuned gains):
+//! the FMU's defaults, the tuned gains; `margins_for_each_vehicle` prints both loops for every
+//! vehicle file):
 //!
 //! | position law | crossover | phase margin | gain margin |
 //! |---|---|---|---|
@@ -58,6 +58,10 @@
 //! | mftsmc (small signal, \|ε̇\| < v0) | 82.5 rad/s | −112° | −24 dB |
 //! | adfoc (ρ̂ = ρ̂(0) = 0) | 9.00 rad/s | 95° | 12.1 dB |
 //! | pid | 7.75 rad/s | 66° | 11.8 dB |
+//!
+//! and at the FMU's defaults (the committed tuning), behind the same loop: eso_rbf 7.03 rad/s,
+//! 62°, 12.5 dB; ladrc 6.66 rad/s, 58°, 13.0 dB; smc 13.4 rad/s, 41°, 6.8 dB; adfoc 11.3 rad/s,
+//! 54°, 9.2 dB; pid 8.89 rad/s, 47°, 10.2 dB; mftsmc as below.
 //!
 //! MFTSMC's equivalent term, continued linearly below v0, is a velocity gain 1/(2h) = 500 1/s
 //! whatever its gains, so no gain set gives it 30° at small signals; by its describing function
@@ -91,10 +95,10 @@ fmi2::enumeration! {
     /// Which attitude loop and mixer run behind the position law.
     #[derive(Default)]
     InnerLoop, "inner_loop", "InnerLoop", "The attitude loop and rotor allocation behind the position law." {
-        /// The feedback-linearising PD of attitude.rs with the unlimited allocation (as before).
-        #[default]
-        PaperPd = 1, "paper_pd", "Feedback-linearising PD on the angles (att_omega, att_zeta), u2..u4 unlimited by the rotors (the earlier releases).";
+        /// The feedback-linearising PD of attitude.rs with the unlimited allocation (the paper's).
+        PaperPd = 1, "paper_pd", "Feedback-linearising PD on the angles (att_omega, att_zeta), u2..u4 unlimited by the rotors (the paper's configuration).";
         /// The cascaded angle -> rate loop with the prioritised rotor mixer.
+        #[default]
         Cascaded = 2, "cascaded", "Cascaded angle -> rate loop (PX4, Brescianini 2013) designed for the rotor lag, prioritised desaturating mixer into the rotor envelope.";
     }
 }
@@ -105,12 +109,13 @@ fmi2::block! {
     pub struct CascadeParams {
         /// Rotor (motor) time constant τ the rate loop is designed for, s. Default 0.02 (the plant's).
         pub motor_time_constant: f64 = 123 => Variable::real(P, 0.02, "s", "Rotor time constant the rate loop compensates (inner_loop = cascaded; the plant's default).").min(0.0).max(1.0),
-        /// Rate-loop crossover ω_c, rad/s (K_r = ω_c). Default 30.
-        pub rate_crossover: f64 = 124 => Variable::real(P, 30.0, "rad/s", "Rate-loop crossover frequency (inner_loop = cascaded).").min(0.0).max(1000.0),
-        /// Integral corner ω_i of the rate PI, rad/s (K_i = K_r ω_i). Default 3.
-        pub rate_integral_omega: f64 = 125 => Variable::real(P, 3.0, "rad/s", "Rate-loop integral corner: K_i = K_r omega_i (inner_loop = cascaded).").min(0.0).max(1000.0),
-        /// Angle-loop gain K_a, 1/s. Default 7.5 (ω_c/4).
-        pub angle_gain: f64 = 126 => Variable::real(P, 7.5, "1/s", "Angle-loop gain: rate set-point per angle error (inner_loop = cascaded).").min(0.0).max(1000.0),
+        /// Rate-loop crossover ω_c, rad/s (K_r = ω_c). Default 0: derived,
+        /// `min(0.6/τ, 0.06/T)` ([`derived`](CascadeParams::derived); 30 for τ = 20 ms).
+        pub rate_crossover: f64 = 124 => Variable::real(P, 0.0, "rad/s", "Rate-loop crossover frequency (inner_loop = cascaded). 0 (default): derived from the motor lag and the sample period, min(0.6/motor_time_constant, 0.06/sample_period) (30 rad/s for 20 ms rotors at 1 kHz).").min(0.0).max(1000.0).preset(30.0),
+        /// Integral corner ω_i of the rate PI, rad/s (K_i = K_r ω_i). Default 0: derived, ω_c/10.
+        pub rate_integral_omega: f64 = 125 => Variable::real(P, 0.0, "rad/s", "Rate-loop integral corner: K_i = K_r omega_i (inner_loop = cascaded). 0 (default): derived, rate_crossover/10; rate_integral_max = 0 switches the integrator off.").min(0.0).max(1000.0).preset(3.0),
+        /// Angle-loop gain K_a, 1/s. Default 0: derived, ω_c/4.
+        pub angle_gain: f64 = 126 => Variable::real(P, 0.0, "1/s", "Angle-loop gain: rate set-point per angle error (inner_loop = cascaded). 0 (default): derived, rate_crossover/4.").min(0.0).max(1000.0).preset(7.5),
         /// Limit of the roll and pitch rate set-points, rad/s. Default 4 (≈ 230°/s).
         pub max_tilt_rate: f64 = 127 => Variable::real(P, 4.0, "rad/s", "Limit of the roll and pitch rate set-points (inner_loop = cascaded).").min(0.0).max(100.0),
         /// Bound of the rate integrator's output, rad/s². Default 20.
@@ -118,7 +123,46 @@ fmi2::block! {
     }
 }
 
+/// The derived rate-loop crossover per unit of motor bandwidth: `ω_c = 0.6/τ`. The lead
+/// cancels the rotor pole `1/τ` and puts its own pole at `3/τ` ([`LEAD_RATIO`]); at `ω_c τ =
+/// 0.6` that pole costs `atan(0.2) ≈ 11°` of phase, which leaves the margins of the table in the
+/// module documentation (70° rate loop, 56° attitude) for any τ.
+pub const CROSSOVER_PER_MOTOR_BANDWIDTH: f64 = 0.6;
+/// The derived rate-loop crossover per unit of sample rate: `ω_c ≤ 0.06/T`. The zero-order hold
+/// and the sample of delay cost `1.5 ω_c T` rad of phase: 5° at this bound (60 rad/s at 1 kHz).
+pub const CROSSOVER_PER_SAMPLE_RATE: f64 = 0.06;
+/// Derived angle-loop gain per unit of rate crossover, `K_a = ω_c/4`: the angle loop four times
+/// slower than the rate loop it commands (Brescianini, Hehn & D'Andrea 2013 use 3–5).
+pub const ANGLE_GAIN_PER_CROSSOVER: f64 = 0.25;
+/// Derived integral corner per unit of rate crossover, `ω_i = ω_c/10`: a decade below the
+/// crossover, where the PI costs `atan(0.1) ≈ 6°`.
+pub const INTEGRAL_PER_CROSSOVER: f64 = 0.1;
+
 impl CascadeParams {
+    /// The gains with every 0 (derived) replaced by its rule, for the sample period `dt` (s):
+    /// `ω_c = min(0.6/τ, 0.06/T)` (`0.06/T` for τ = 0), `K_a = ω_c/4`, `ω_i = ω_c/10`. The rate
+    /// loop works in angular acceleration and [`CascadedAttitude`] turns it into u2..u4 through
+    /// the nominal inertias and arm (`u2 = (I_x/l) α_φ`, …), so with the vehicle's inertias and
+    /// arm declared the rule needs only the motor lag and the sample period.
+    pub fn derived(&self, dt: f64) -> CascadeParams {
+        let mut p = *self;
+        if p.rate_crossover == 0.0 {
+            let by_sample = CROSSOVER_PER_SAMPLE_RATE / dt;
+            p.rate_crossover = if p.motor_time_constant > 0.0 {
+                (CROSSOVER_PER_MOTOR_BANDWIDTH / p.motor_time_constant).min(by_sample)
+            } else {
+                by_sample
+            };
+        }
+        if p.angle_gain == 0.0 {
+            p.angle_gain = ANGLE_GAIN_PER_CROSSOVER * p.rate_crossover;
+        }
+        if p.rate_integral_omega == 0.0 {
+            p.rate_integral_omega = INTEGRAL_PER_CROSSOVER * p.rate_crossover;
+        }
+        p
+    }
+
     pub fn validate(&self) -> Result<(), String> {
         require_positive(
             "rate_crossover",
@@ -460,7 +504,7 @@ mod tests {
 
     #[test]
     fn margins_of_the_cascaded_attitude_loop() {
-        let p = CascadeParams::default();
+        let p = CascadeParams::preset().derived(1e-3);
         for (name, tau, extra) in [
             ("20 ms rotor lag, ZOH + one sample delay", 0.02, 1),
             ("20 ms rotor lag, ZOH only", 0.02, 0),
@@ -741,81 +785,41 @@ mod tests {
         };
         let adfoc = |p: AdfocParams| Box::new(move |a: &AxisLoop| adfoc_loop(&p, a)) as _;
         let pid = |p: PidParams| Box::new(move |a: &AxisLoop| pid_loop(&p, a)) as _;
+        // "defaults": the FMU's start values (the committed tuning); "paper": the preset (the
+        // paper's configuration); "realistic": the preset with realistic.json's filters.
         vec![
             (
                 "eso_rbf",
                 vec![
                     ("defaults", eso_rbf(EsoRbfParams::default())),
-                    // realistic.json keeps the paper's law and gains.
-                    ("realistic", eso_rbf(EsoRbfParams::default())),
-                    // tuned/eso_rbf.json (its gamma and adaptive_law act on Ĝ, frozen here).
-                    (
-                        "tuned",
-                        eso_rbf(EsoRbfParams {
-                            omega_o: 18.888201751870742,
-                            kp: 8.468050407748786,
-                            kd: 7.06279705350234,
-                            ..Default::default()
-                        }),
-                    ),
+                    ("paper", eso_rbf(EsoRbfParams::preset())),
                 ],
             ),
             (
                 "ladrc",
                 vec![
                     ("defaults", ladrc(LadrcParams::default())),
-                    ("realistic", ladrc(LadrcParams::default())),
-                    // tuned/ladrc.json
-                    (
-                        "tuned",
-                        ladrc(LadrcParams {
-                            omega_o: 18.595673330733838,
-                            omega_c: 3.2917921328850768,
-                            ..Default::default()
-                        }),
-                    ),
+                    ("paper", ladrc(LadrcParams::preset())),
                 ],
             ),
             (
                 "smc",
                 vec![
                     ("defaults", smc(SmcParams::default())),
-                    ("realistic", smc(SmcParams::default())),
-                    // tuned/smc.json
-                    (
-                        "tuned",
-                        smc(SmcParams {
-                            smc_lambda: 6.61849336067932,
-                            smc_k: 1.872839993946358,
-                            smc_eta: 10.66639125012858,
-                            smc_phi: 2.507141714295957,
-                            smc_observer_omega: 56.878232545894285,
-                        }),
-                    ),
+                    ("paper", smc(SmcParams::preset())),
                 ],
             ),
             (
                 "mftsmc",
                 vec![
                     ("defaults", mftsmc(MftsmcParams::default())),
-                    // realistic.json: mftsmc_filter_omega = 10.
+                    ("paper", mftsmc(MftsmcParams::preset())),
                     (
                         "realistic",
                         mftsmc(MftsmcParams {
                             mftsmc_filter_omega: 10.0,
-                            ..Default::default()
-                        }),
-                    ),
-                    // tuned/mftsmc.json
-                    (
-                        "tuned",
-                        mftsmc(MftsmcParams {
-                            mftsmc_filter_omega: 2.775485487702852,
-                            mftsmc_beta: 1.5536761578204386,
-                            mftsmc_k: 4.462656391120336,
-                            mftsmc_phi: 0.16209055734183503,
-                            mftsmc_observer_omega: 56.08483454938993,
-                            ..Default::default()
+                            mftsmc_filter_order: 2,
+                            ..MftsmcParams::preset()
                         }),
                     ),
                 ],
@@ -824,26 +828,13 @@ mod tests {
                 "adfoc",
                 vec![
                     ("defaults", adfoc(AdfocParams::default())),
+                    ("paper", adfoc(AdfocParams::preset())),
                     // realistic.json: adfoc_sigma = 1 (it acts on ρ̂, frozen here).
                     (
                         "realistic",
                         adfoc(AdfocParams {
                             adfoc_sigma: 1.0,
-                            ..Default::default()
-                        }),
-                    ),
-                    // tuned/adfoc.json (adfoc_gamma and adfoc_sigma act on ρ̂, frozen here).
-                    (
-                        "tuned",
-                        adfoc(AdfocParams {
-                            adfoc_c1: 1.9734853345979047,
-                            adfoc_c2: 9.749307881636998,
-                            adfoc_lambda: 0.10175454235725388,
-                            adfoc_gamma: 0.3673604945632492,
-                            adfoc_sigma: 0.19201233091580744,
-                            adfoc_epsilon: 0.020716897575196676,
-                            adfoc_observer_omega: 50.43003538075029,
-                            ..Default::default()
+                            ..AdfocParams::preset()
                         }),
                     ),
                 ],
@@ -852,18 +843,7 @@ mod tests {
                 "pid",
                 vec![
                     ("defaults", pid(PidParams::default())),
-                    ("realistic", pid(PidParams::default())),
-                    // tuned/pid.json
-                    (
-                        "tuned",
-                        pid(PidParams {
-                            pid_kp: 30.97456753725438,
-                            pid_integral_time: 1.3538076326718644,
-                            pid_kd: 8.998531877415665,
-                            pid_observer_omega: 55.14530506129741,
-                            ..Default::default()
-                        }),
-                    ),
+                    ("paper", pid(PidParams::preset())),
                 ],
             ),
         ]
@@ -873,30 +853,30 @@ mod tests {
     /// observers' bandwidths drop out at this break point.
     #[test]
     fn linearised_position_laws_reduce_to_their_textbook_forms() {
-        let ctx = axis_contexts(&ControllerParams::default())[0];
+        let ctx = axis_contexts(&ControllerParams::preset())[0];
         let w = 3.0;
         let s = C::new(0.0, w);
         let unit = AxisLoop::new(w, re(1.0));
         let close = |a: C, b: C| (a - b).norm() <= 1e-9 * b.norm().max(1.0);
         // eso_rbf: (kd s + kp)/s² (with P = 1 the ESO's estimates are exact).
-        let p = EsoRbfParams::default();
+        let p = EsoRbfParams::preset();
         assert!(close(eso_rbf_loop(&p, &unit), (s * p.kd + p.kp) / (s * s)));
         // ladrc: (2ω_c s + ω_c²)/s², the double pole at −ω_c.
-        let p = LadrcParams::default();
+        let p = LadrcParams::preset();
         let wc = p.omega_c;
         assert!(close(
             ladrc_loop(&p, &unit),
             (s * (2.0 * wc) + wc * wc) / (s * s)
         ));
         // smc: (λ s + (k + η/Φ)(s + λ))/s².
-        let p = SmcParams::default();
+        let p = SmcParams::preset();
         let kk = p.smc_k + p.smc_eta / p.smc_phi;
         assert!(close(
             smc_loop(&p, &unit),
             (s * p.smc_lambda + (s + p.smc_lambda) * kk) / (s * s)
         ));
         // mftsmc: (s/(2h) + k/Φ)/s²; the slope is 1/(2h) whatever β.
-        let p = MftsmcParams::default();
+        let p = MftsmcParams::preset();
         let slope = mftsmc_slope(&p, &ctx);
         assert!((slope * 2.0 * ctx.dt - 1.0).abs() < 1e-9, "{slope}");
         let beta = MftsmcParams {
@@ -910,7 +890,7 @@ mod tests {
         ));
         // adfoc without the fractional term: 1 + L = (s² + (c1 + c2)s + c1c2 + 1)/s², the
         // module docs' error polynomial; with it, + λ s^a (s + c1)/s².
-        let p = AdfocParams::default();
+        let p = AdfocParams::preset();
         let (c1, c2) = (p.adfoc_c1, p.adfoc_c2);
         let plain = AdfocParams {
             adfoc_lambda: 0.0,
@@ -942,7 +922,7 @@ mod tests {
         // pid: the closed-loop polynomial is s³ + Kd s² + Kp s + Ki (the module docs'),
         // (1 + L)(1 + 1/(T_t s)) = (s³ + Kd s² + Kp s + Ki)/s³, and without the
         // back-calculation (T_t → ∞) L is the textbook (Kd s² + Kp s + Ki)/s³.
-        let p = PidParams::default();
+        let p = PidParams::preset();
         let ki = p.pid_kp / p.pid_integral_time;
         let textbook = (s * s * p.pid_kd + s * p.pid_kp + ki) / (s * s * s);
         assert!(close(
@@ -960,7 +940,7 @@ mod tests {
         let faster = |x: f64| x * 10.0;
         let pairs: [(C, C); 6] = [
             {
-                let p = EsoRbfParams::default();
+                let p = EsoRbfParams::preset();
                 let q = EsoRbfParams {
                     omega_o: faster(p.omega_o),
                     ..p
@@ -968,7 +948,7 @@ mod tests {
                 (eso_rbf_loop(&p, &lagging), eso_rbf_loop(&q, &lagging))
             },
             {
-                let p = LadrcParams::default();
+                let p = LadrcParams::preset();
                 let q = LadrcParams {
                     omega_o: faster(p.omega_o),
                     ..p
@@ -976,7 +956,7 @@ mod tests {
                 (ladrc_loop(&p, &lagging), ladrc_loop(&q, &lagging))
             },
             {
-                let p = SmcParams::default();
+                let p = SmcParams::preset();
                 let q = SmcParams {
                     smc_observer_omega: faster(p.smc_observer_omega),
                     ..p
@@ -984,7 +964,7 @@ mod tests {
                 (smc_loop(&p, &lagging), smc_loop(&q, &lagging))
             },
             {
-                let p = MftsmcParams::default();
+                let p = MftsmcParams::preset();
                 let q = MftsmcParams {
                     mftsmc_observer_omega: faster(p.mftsmc_observer_omega),
                     mftsmc_filter_omega: faster(p.mftsmc_filter_omega),
@@ -997,7 +977,7 @@ mod tests {
                 )
             },
             {
-                let p = AdfocParams::default();
+                let p = AdfocParams::preset();
                 let q = AdfocParams {
                     adfoc_observer_omega: faster(p.adfoc_observer_omega),
                     ..p
@@ -1005,7 +985,7 @@ mod tests {
                 (adfoc_loop(&p, &lagging), adfoc_loop(&q, &lagging))
             },
             {
-                let p = PidParams::default();
+                let p = PidParams::preset();
                 let q = PidParams {
                     pid_observer_omega: faster(p.pid_observer_omega),
                     ..p
@@ -1025,7 +1005,7 @@ mod tests {
     /// parameter set and the tuned gains as well. One line per (law, attitude loop, gain set).
     #[test]
     fn position_loop_margin_behind_the_attitude_loops() {
-        let cp = ControllerParams::default();
+        let cp = ControllerParams::preset();
         let ctx = axis_contexts(&cp)[0];
         let filter = |w: f64| {
             let s = C::new(0.0, w);
@@ -1036,7 +1016,7 @@ mod tests {
             tau: 0.02,
             dt: 1e-3,
             extra: 1,
-            p: CascadeParams::default(),
+            p: CascadeParams::preset().derived(1e-3),
         };
         // The paper_pd loop (attitude.rs: kp = ω², kd = 2ζω, feed-forward rate and
         // acceleration), sampled alike.
@@ -1080,7 +1060,7 @@ mod tests {
         // MFTSMC above v0: what velocity gain its loop takes, and at which amplitude of ε̇ the
         // equivalent term has that gain (describing function; the sliding surface's own
         // |ε̇|^r term and the layer are left linear as above).
-        let p = MftsmcParams::default();
+        let p = MftsmcParams::preset();
         let k_max = mftsmc_slope(&p, &ctx);
         let v0 = Mftsmc::new(&p, &ctx).unwrap().linear_threshold();
         let a_max = mftsmc_amplitude_for_gain(&p, k_max);
@@ -1102,6 +1082,111 @@ mod tests {
             );
             assert!(k30 < k0 && k0 < k_max, "{k30} {k0} {k_max}");
         }
+    }
+
+    /// A number field of a flat JSON object (the vehicle files), by key.
+    fn json_number(text: &str, key: &str) -> f64 {
+        let at = text
+            .find(&format!("\"{key}\""))
+            .unwrap_or_else(|| panic!("no {key}"));
+        let rest = &text[at + key.len() + 2..];
+        let rest = rest[rest.find(':').expect("a colon") + 1..].trim_start();
+        let end = rest
+            .find(|c: char| !(c.is_ascii_digit() || "+-.eE".contains(c)))
+            .unwrap_or(rest.len());
+        rest[..end].parse().unwrap_or_else(|e| panic!("{key}: {e}"))
+    }
+
+    /// The margins of the derived attitude loop and of every law's position loop at its
+    /// defaults behind it, for each shipped vehicle (`vehicles/*.json`, the controller given the
+    /// mean of the rise and fall time constants as the vehicle loader does) and for one vehicle
+    /// of this test's own (a 0.5 kg racer with 30 ms rotors, not shipped), at the default 1 kHz.
+    /// The attitude loops need 45°, the position loops 30°, except MFTSMC's small-signal loop
+    /// (its documented limit, see `position_loop_margin_behind_the_attitude_loops`).
+    #[test]
+    fn margins_for_each_vehicle() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("vehicles");
+        let mut vehicles: Vec<(String, f64, f64)> = std::fs::read_dir(&dir)
+            .expect("vehicles/")
+            .filter_map(|e| {
+                let path = e.ok()?.path();
+                (path.extension()? == "json").then_some(path)
+            })
+            .map(|path| {
+                let text = std::fs::read_to_string(&path).unwrap();
+                let tau = 0.5
+                    * (json_number(&text, "motor_time_constant_up")
+                        + json_number(&text, "motor_time_constant_down"));
+                let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+                (name, json_number(&text, "mass"), tau)
+            })
+            .collect();
+        vehicles.sort_by(|a, b| a.0.cmp(&b.0));
+        assert!(vehicles.len() >= 3, "{vehicles:?}");
+        vehicles.push(("test-only 0.5 kg, 30 ms".into(), 0.5, 0.03));
+        let mut bad = Vec::new();
+        for (name, mass, tau) in vehicles {
+            let cp = ControllerParams {
+                mass,
+                cascade: CascadeParams {
+                    motor_time_constant: tau,
+                    ..CascadeParams::default()
+                },
+                ..ControllerParams::default()
+            };
+            let p = cp.cascade.derived(cp.dt);
+            let lp = Loop {
+                tau,
+                dt: cp.dt,
+                extra: 1,
+                p,
+            };
+            let (r, a, g) = (
+                margins(|w| lp.rate(w)),
+                margins(|w| lp.attitude(w)),
+                margins(|w| lp.angle(w)),
+            );
+            println!(
+                "vehicle {name:<24} tau {tau:.4} s: rate crossover {:.1} rad/s PM {:.1} deg; attitude PM {:.1} deg; angle crossover {:.2} rad/s PM {:.1} deg",
+                r.0, r.1, a.1, g.0, g.1
+            );
+            if !(r.1 >= 45.0 && a.1 >= 45.0 && g.1 >= 45.0) {
+                bad.push(format!("{name}: attitude {r:?} {a:?} {g:?}"));
+            }
+            let filter = |w: f64| {
+                let s = C::new(0.0, w);
+                let wn = cp.cmd_filter_omega;
+                re(wn * wn) / (s * s + s * (2.0 * cp.cmd_filter_zeta * wn) + wn * wn)
+            };
+            for (law, sets) in position_laws(axis_contexts(&cp)[0]) {
+                let (_, l) = &sets[0];
+                let m = margins(|w| l(&AxisLoop::new(w, filter(w) * lp.tracking(w))));
+                println!(
+                    "    position loop {law:<7} defaults: crossover {:6.2} rad/s  PM {:6.1} deg  GM {:5.1} dB",
+                    m.0, m.1, m.2
+                );
+                if law != "mftsmc" && (m.1.is_nan() || m.1 < 30.0) {
+                    bad.push(format!("{name} {law}: {m:?}"));
+                }
+            }
+        }
+        // The known shortfall: behind the slow attitude loop that 72 ms rotors allow (angle
+        // crossover 2.2 rad/s) the tuned smc, adfoc and pid position loops keep less than 30°,
+        // and smc behind 30 ms rotors; nothing caps a law's bandwidth below the attitude loop's.
+        let known = [
+            "crazyflie2 smc",
+            "crazyflie2 adfoc",
+            "crazyflie2 pid",
+            "test-only 0.5 kg, 30 ms smc",
+        ];
+        let short: Vec<&str> = bad
+            .iter()
+            .map(|b| b.split(':').next().unwrap_or(""))
+            .collect();
+        assert_eq!(
+            short, known,
+            "margins below 45° (attitude) or 30° (position): {bad:#?}"
+        );
     }
 
     fn run(c: &mut CascadedAttitude, cmd: &AttitudeCommand, s: &mut [f64; 6], n: usize) -> f64 {
@@ -1133,7 +1218,7 @@ mod tests {
         let mut c = CascadedAttitude::new(
             AttitudeParams::default(),
             RotorParams::default(),
-            CascadeParams::default(),
+            CascadeParams::preset(),
             1e-3,
         );
         let cmd = AttitudeCommand {
@@ -1147,7 +1232,7 @@ mod tests {
         }
         let i_after = c.integrators();
         println!("rate integrators after 5 s held in saturation: {i_after:?} rad/s²");
-        assert!(i_after[0].abs() <= CascadeParams::default().rate_integral_max);
+        assert!(i_after[0].abs() <= CascadeParams::preset().rate_integral_max);
         // Released from 0 rad: settles at 0.5 rad without a wind-up overshoot.
         let mut s = [0.0; 6];
         let mut peak: f64 = 0.0;
@@ -1167,7 +1252,7 @@ mod tests {
         let mut fresh = CascadedAttitude::new(
             AttitudeParams::default(),
             RotorParams::default(),
-            CascadeParams::default(),
+            CascadeParams::preset(),
             1e-3,
         );
         let mut s2 = [0.0; 6];
@@ -1183,7 +1268,7 @@ mod tests {
         // those 5 s: that state overshoots clearly, which is what the test guards against.
         let mut wound = fresh.clone();
         wound.reset();
-        wound.integ[0] = CascadeParams::default().rate_integral_max;
+        wound.integ[0] = CascadeParams::preset().rate_integral_max;
         let mut s3 = [0.0; 6];
         let mut peak3: f64 = 0.0;
         for _ in 0..2000 {
@@ -1199,7 +1284,7 @@ mod tests {
         let mut c = CascadedAttitude::new(
             AttitudeParams::default(),
             RotorParams::default(),
-            CascadeParams::default(),
+            CascadeParams::preset(),
             1e-3,
         );
         let cmd = AttitudeCommand {
@@ -1227,7 +1312,7 @@ mod tests {
         let mut c = CascadedAttitude::new(
             AttitudeParams::default(),
             RotorParams::default(),
-            CascadeParams::default(),
+            CascadeParams::preset(),
             dt,
         );
         // The first command initialises the model: no step yet.
@@ -1251,7 +1336,7 @@ mod tests {
         assert_eq!(c.realised_collective(5.0), 5.0);
         let p = CascadeParams {
             motor_time_constant: 0.0,
-            ..CascadeParams::default()
+            ..CascadeParams::preset()
         };
         let mut c0 =
             CascadedAttitude::new(AttitudeParams::default(), RotorParams::default(), p, dt);

@@ -93,10 +93,11 @@ pub struct Controller {
 }
 
 impl Controller {
-    /// Builds the controller from validated parameters and three laws (x, y, z) built with
+    /// Builds the controller from the parameters (the derived ones resolved, every one
+    /// validated: [`ControllerParams::resolved`]) and three laws (x, y, z) built with
     /// [`axis_contexts`]`(&params)`.
     pub fn new(params: ControllerParams, laws: [Box<dyn AxisLaw>; 3]) -> Result<Self, String> {
-        params.validate()?;
+        let params = params.resolved()?;
         let f = || CommandFilter::new(params.cmd_filter_omega, params.cmd_filter_zeta, params.dt);
         Ok(Controller {
             filters: [f(), f(), f()],
@@ -451,7 +452,7 @@ mod tests {
             dt: ctx[0].dt,
             mass: 1.0 / ctx[0].nominal_gain,
             gravity: ctx[2].gravity,
-            ..ControllerParams::default()
+            ..ControllerParams::preset()
         };
         build_laws(algorithm, &laws, &p)
     }
@@ -462,7 +463,7 @@ mod tests {
     ) -> Result<[Box<dyn AxisLaw>; 3], String> {
         let laws = AlgorithmParams {
             eso_rbf: *lp,
-            ..AlgorithmParams::default()
+            ..AlgorithmParams::preset()
         };
         laws_of(Algorithm::EsoRbf, laws, ctx)
     }
@@ -470,11 +471,11 @@ mod tests {
     fn eso_rbf_controller(traj: Trajectory, adaptation: Adaptation) -> Controller {
         let p = ControllerParams {
             trajectory: traj,
-            ..Default::default()
+            ..ControllerParams::preset()
         };
         let lp = EsoRbfParams {
             adaptation,
-            ..Default::default()
+            ..EsoRbfParams::preset()
         };
         Controller::new(p, eso_rbf_laws(&lp, &axis_contexts(&p)).unwrap()).unwrap()
     }
@@ -519,11 +520,11 @@ mod tests {
         for adaptation in Adaptation::ALL {
             let p = ControllerParams {
                 trajectory: Trajectory::External,
-                ..Default::default()
+                ..ControllerParams::preset()
             };
             let lp = EsoRbfParams {
                 adaptation,
-                ..Default::default()
+                ..EsoRbfParams::preset()
             };
             let mut laws: Vec<Controller> = vec![
                 Controller::new(p, eso_rbf_laws(&lp, &axis_contexts(&p)).unwrap()).unwrap(),
@@ -531,7 +532,7 @@ mod tests {
                     p,
                     laws_of(
                         Algorithm::Ladrc,
-                        AlgorithmParams::default(),
+                        AlgorithmParams::preset(),
                         &axis_contexts(&p),
                     )
                     .unwrap(),
@@ -580,7 +581,7 @@ mod tests {
 
     /// A controller of `algorithm` with default gains and these parameters.
     fn controller(algorithm: Algorithm, p: ControllerParams) -> Controller {
-        let laws = laws_of(algorithm, AlgorithmParams::default(), &axis_contexts(&p)).unwrap();
+        let laws = laws_of(algorithm, AlgorithmParams::preset(), &axis_contexts(&p)).unwrap();
         Controller::new(p, laws).unwrap()
     }
 
@@ -607,7 +608,7 @@ mod tests {
     /// one is said once.
     #[test]
     fn built_in_trajectories_ignore_the_reference_inputs_and_say_so_once() {
-        let p = ControllerParams::default();
+        let p = ControllerParams::preset();
         assert_eq!(p.trajectory, Trajectory::Case1);
         let mut quiet = controller(Algorithm::EsoRbf, p);
         let mut set = controller(Algorithm::EsoRbf, p);
@@ -650,7 +651,7 @@ mod tests {
         let external = |filter| ControllerParams {
             trajectory: Trajectory::External,
             reference_filter: filter,
-            ..Default::default()
+            ..ControllerParams::preset()
         };
         let p = external(ReferenceFilter::ThirdOrder);
         let positions = |k: usize| {
@@ -711,7 +712,7 @@ mod tests {
     fn the_reference_filter_state_round_trips() {
         let p = ControllerParams {
             trajectory: Trajectory::External,
-            ..Default::default()
+            ..ControllerParams::preset()
         };
         let ext = |k: usize| ExternalReference {
             x_ref: libm::sin(0.5 * k as f64 * 1e-3),
@@ -775,7 +776,7 @@ mod tests {
     fn point_mass_plant_driven_by_a_cmd_tracks_a_circle() {
         let p = ControllerParams {
             trajectory: Trajectory::External,
-            ..Default::default()
+            ..ControllerParams::preset()
         };
         for alg in [Algorithm::EsoRbf, Algorithm::Ladrc] {
             let mut c = controller(alg, p);
@@ -829,7 +830,7 @@ mod tests {
 
     #[test]
     fn validation_messages() {
-        let d = ControllerParams::default();
+        let d = ControllerParams::preset();
         assert!(d.validate().is_ok());
         let e = ControllerParams { dt: 0.0, ..d }.validate().unwrap_err();
         assert!(e.contains("sample_period = 0"), "{e}");
@@ -875,7 +876,7 @@ mod tests {
         let mut p = d;
         p.attitude.att_omega = -2.0;
         assert!(p.validate().unwrap_err().contains("att_omega = -2"));
-        let laws = eso_rbf_laws(&EsoRbfParams::default(), &axis_contexts(&d)).unwrap();
+        let laws = eso_rbf_laws(&EsoRbfParams::preset(), &axis_contexts(&d)).unwrap();
         assert!(Controller::new(ControllerParams { gravity: -9.8, ..d }, laws).is_err());
     }
 }

@@ -102,7 +102,8 @@
 //! Measured (seed 1): experiment mean |e| 0.244 / 0.033 / 0.014 m, `Ĝ` on a bound 40 / 33 / 6 %
 //! of the samples after the onset, std of the per-sample u1 difference 9.95 N; Case 1 RMSE
 //! 0.0734 / 0.0909 / 0.0109 m. The project's default differs only by `adaptation =
-//! semi_implicit` (errata item 10).
+//! semi_implicit` (errata item 10), and the FMU's defaults are the committed tuning (`--params paper`
+//! flies the paper's gains).
 
 use super::adaptive_law::{self, AdaptiveLaw};
 use super::eso::Eso;
@@ -127,17 +128,20 @@ fmi2::enumeration! {
 }
 
 fmi2::block! {
-    /// Parameters of the ESO-RBF law (the same on all three axes). `Default` = the paper's values.
+    /// Parameters of the ESO-RBF law (the same on all three axes). `Default` = the committed
+    /// tuning; `preset()` = the paper's values.
     #[derive(Copy)]
     pub struct EsoRbfParams {
-        /// Observer bandwidth ω_o, rad/s (β = 3ω, 3ω², ω³). Default 20 (β = 60, 1200, 8000).
-        pub omega_o: f64 = 18 => Variable::real(P, 20.0, "rad/s", "eso_rbf: ESO bandwidth; beta = 3w, 3w^2, w^3 (20: the paper's 60, 1200, 8000).").min(0.0).max(10000.0),
-        /// Position gain kp, 1/s². Default 5.
-        pub kp: f64 = 19 => Variable::real(P, 5.0, "1/s2", "eso_rbf: position gain kp of eq. (21).").min(0.0).max(10000.0),
-        /// Velocity gain kd, 1/s. Default 8.
-        pub kd: f64 = 20 => Variable::real(P, 8.0, "1/s", "eso_rbf: velocity gain kd of eq. (21).").min(0.0).max(10000.0),
-        /// Adaptation gain γ of eq. (22) (≥ 0; 0 freezes the weights). Default 1000.
-        pub gamma: f64 = 21 => Variable::real(P, 1000.0, DIMENSIONLESS, "eso_rbf: adaptation gain of eq. (22) (0 freezes the weights). Declared dimensionless: eq. (22) is not dimensionally homogeneous (its Xi solves eq. 29 with the identity, mixing m and m/s), so gamma is the paper's number applied to SI values.").min(0.0).max(1000000000.0),
+        /// Observer bandwidth ω_o, rad/s (β = 3ω, 3ω², ω³). Default: the tuned 18.9 (the paper's 20:
+        /// β = 60, 1200, 8000).
+        pub omega_o: f64 = 18 => Variable::real(P, 18.888201751870742, "rad/s", "eso_rbf: ESO bandwidth; beta = 3w, 3w^2, w^3 (the paper's 20: 60, 1200, 8000).").min(0.0).max(10000.0).preset(20.0),
+        /// Position gain kp, 1/s². Default: the tuned 8.47 (the paper's 5).
+        pub kp: f64 = 19 => Variable::real(P, 8.468050407748786, "1/s2", "eso_rbf: position gain kp of eq. (21).").min(0.0).max(10000.0).preset(5.0),
+        /// Velocity gain kd, 1/s. Default: the tuned 7.06 (the paper's 8).
+        pub kd: f64 = 20 => Variable::real(P, 7.06279705350234, "1/s", "eso_rbf: velocity gain kd of eq. (21).").min(0.0).max(10000.0).preset(8.0),
+        /// Adaptation gain γ of eq. (22) (≥ 0; 0 freezes the weights). Default: the tuned 0.141 with
+        /// `adaptive_law = normalized` (the paper's 1000 with `paper`).
+        pub gamma: f64 = 21 => Variable::real(P, 0.14105274349434438, DIMENSIONLESS, "eso_rbf: adaptation gain of eq. (22) (0 freezes the weights). Declared dimensionless: eq. (22) is not dimensionally homogeneous (its Xi solves eq. 29 with the identity, mixing m and m/s), so gamma is the paper's number applied to SI values.").min(0.0).max(1000000000.0).preset(1000.0),
         /// Number of Gaussian nodes (1 … 64). Default 5.
         pub rbf_nodes: usize = 3 => Variable::integer(P, 5, "eso_rbf: number of Gaussian nodes (eq. 20).").min(1.0).max(64.0),
         /// Centres evenly on `[−span, span]` (same value on both inputs). Default 1 (the paper's
@@ -145,17 +149,17 @@ fmi2::block! {
         pub rbf_centre_span: f64 = 22 as "rbf_center_span" => Variable::real(P, 1.0, DIMENSIONLESS, "eso_rbf: RBF centres evenly on [-span, span], the same on both inputs (1: the paper's c = -1, -0.5, 0, 0.5, 1). Declared dimensionless: it applies to q in m and to q-dot in m/s alike, as in the paper.").min(0.0).max(1000.0),
         /// Gaussian width b (> 0). Default 3.
         pub rbf_width: f64 = 23 => Variable::real(P, 3.0, DIMENSIONLESS, "eso_rbf: Gaussian width b of eq. (20). Declared dimensionless: it applies to q in m and to q-dot in m/s alike, as in the paper.").min(0.0).max(1000.0),
-        /// Lower bound of Ĝ, 1/kg. Default 0.5/1.2 = 0.41667.
-        pub g_hat_min: f64 = 24 => Variable::real(P, 0.5 / 1.2, "1/kg", "eso_rbf: lower bound of the projection of G-hat (0.5/m).").min(0.0),
-        /// Upper bound of Ĝ, 1/kg. Default 2/1.2 = 1.66667.
-        pub g_hat_max: f64 = 25 => Variable::real(P, 2.0 / 1.2, "1/kg", "eso_rbf: upper bound of the projection of G-hat (2/m).").min(0.0),
+        /// Lower bound of Ĝ, 1/kg. Default 0: derived, 0.5/m (0.41667 for 1.2 kg).
+        pub g_hat_min: f64 = 24 => Variable::real(P, 0.0, "1/kg", "eso_rbf: lower bound of the projection of G-hat. 0 (default): derived, 0.5/m.").min(0.0),
+        /// Upper bound of Ĝ, 1/kg. Default 0: derived, 2/m (1.66667 for 1.2 kg).
+        pub g_hat_max: f64 = 25 => Variable::real(P, 0.0, "1/kg", "eso_rbf: upper bound of the projection of G-hat. 0 (default): derived, 2/m.").min(0.0),
         /// Cap on ‖Ŵ‖, 1/kg. Default 100.
         pub weight_norm_max: f64 = 26 => Variable::real(P, 100.0, "1/kg", "eso_rbf: cap on the norm of the network weights.").min(0.0),
         /// Discretisation of the weight update. Default semi-implicit.
         pub adaptation: Adaptation = 2 => Variable::enumeration_of::<Adaptation>(P, 2, "eso_rbf: discretisation of the weight update (22); semi_implicit by default; erratum 10 gives the reason and the measured figures."),
         /// The weight update: eq. (22) or a robust version ([`super::adaptive_law`]). Default
-        /// `paper`.
-        pub adaptive_law: AdaptiveLaw = 20 => Variable::enumeration_of::<AdaptiveLaw>(P, 1, "eso_rbf: weight update: paper (eq. 22), e_modification (Narendra & Annaswamy 1987) or normalized (Ioannou & Sun 1996, ch. 8)."),
+        /// `normalized` (the committed tuning; the paper's is `paper`).
+        pub adaptive_law: AdaptiveLaw = 20 => Variable::enumeration_of::<AdaptiveLaw>(P, 3, "eso_rbf: weight update: paper (eq. 22), e_modification (Narendra & Annaswamy 1987) or normalized (Ioannou & Sun 1996, ch. 8).").preset(1.0),
         /// e-modification leakage weight ν (unit N·kg; used with `adaptive_law =
         /// e_modification`). Default 100.
         pub e_modification_nu: f64 = 160 => Variable::real(P, 100.0, "N.kg", "eso_rbf: e-modification leakage weight nu: W' = -gamma*(s*u*h + nu*|s|*(W - W0)) (adaptive_law = e_modification).").min(0.0).max(1000000000.0),
@@ -177,7 +181,24 @@ fmi2::block! {
 /// Maximum number of RBF nodes accepted.
 pub const MAX_RBF_NODES: usize = 64;
 
+/// The derived projection bounds of Ĝ as multiples of the nominal gain `1/m`: `[0.5/m, 2/m]`
+/// (errata item 9), so the bounds follow the declared mass.
+pub const G_HAT_BOUNDS_PER_NOMINAL: [f64; 2] = [0.5, 2.0];
+
 impl EsoRbfParams {
+    /// The parameters with a 0 (derived) `g_hat_min`, `g_hat_max` set to `0.5/m`, `2/m` for the
+    /// nominal gain `b0 = 1/m` (1/kg).
+    pub fn for_nominal_gain(&self, b0: f64) -> EsoRbfParams {
+        let mut p = *self;
+        if p.g_hat_min == 0.0 {
+            p.g_hat_min = G_HAT_BOUNDS_PER_NOMINAL[0] * b0;
+        }
+        if p.g_hat_max == 0.0 {
+            p.g_hat_max = G_HAT_BOUNDS_PER_NOMINAL[1] * b0;
+        }
+        p
+    }
+
     /// Checks every parameter; the message names the parameter and its value.
     pub fn validate(&self) -> Result<(), String> {
         let reals = [
@@ -251,14 +272,21 @@ impl EsoRbfParams {
                 "the Gaussian width must be positive",
             );
         }
-        if self.g_hat_min <= 0.0 {
+        if self.g_hat_min < 0.0 {
             return bad(
                 "g_hat_min",
                 self.g_hat_min,
-                "the lower bound of the gain estimate must be positive (the law divides by it)",
+                "the lower bound of the gain estimate must be positive (the law divides by it), or 0 to derive it as 0.5/m",
             );
         }
-        if self.g_hat_min >= self.g_hat_max {
+        if self.g_hat_max < 0.0 {
+            return bad(
+                "g_hat_max",
+                self.g_hat_max,
+                "the upper bound of the gain estimate must be positive, or 0 to derive it as 2/m",
+            );
+        }
+        if self.g_hat_min > 0.0 && self.g_hat_max > 0.0 && self.g_hat_min >= self.g_hat_max {
             return Err(format!(
                 "Parameter g_hat_max = {} is invalid: it must exceed g_hat_min = {}.",
                 self.g_hat_max, self.g_hat_min
@@ -380,6 +408,13 @@ impl EsoRbf {
     pub fn new(params: &EsoRbfParams, ctx: &AxisContext) -> Result<EsoRbf, String> {
         params.validate()?;
         validate_context(ctx)?;
+        let params = &params.for_nominal_gain(ctx.nominal_gain);
+        if params.g_hat_min >= params.g_hat_max {
+            return Err(format!(
+                "Parameter g_hat_max = {} is invalid: it must exceed g_hat_min = {} (0 derives them as 2/m and 0.5/m).",
+                params.g_hat_max, params.g_hat_min
+            ));
+        }
         if ctx.nominal_gain < params.g_hat_min || ctx.nominal_gain > params.g_hat_max {
             return Err(format!(
                 "The nominal input gain {} 1/kg of axis {} lies outside [g_hat_min, g_hat_max] = [{}, {}] 1/kg; widen the bounds or check the nominal mass.",
@@ -637,7 +672,7 @@ mod tests {
         for adaptation in Adaptation::ALL {
             let p = EsoRbfParams {
                 adaptation,
-                ..Default::default()
+                ..EsoRbfParams::preset()
             };
             for axis in Axis::ALL {
                 let mut law = EsoRbf::new(&p, &ctx(axis)).unwrap();
@@ -669,7 +704,7 @@ mod tests {
         for (i, adaptation) in Adaptation::ALL.into_iter().enumerate() {
             let p = EsoRbfParams {
                 adaptation,
-                ..Default::default()
+                ..EsoRbfParams::preset()
             };
             let mut law = EsoRbf::new(&p, &ctx(Axis::Z)).unwrap();
             let r = AxisReference {
@@ -724,7 +759,7 @@ mod tests {
                 &EsoRbfParams {
                     adaptation,
                     gamma,
-                    ..Default::default()
+                    ..EsoRbfParams::preset()
                 },
                 &c,
             )
@@ -754,7 +789,7 @@ mod tests {
         for adaptation in Adaptation::ALL {
             let p = EsoRbfParams {
                 adaptation,
-                ..Default::default()
+                ..EsoRbfParams::preset()
             };
             let mut law = EsoRbf::new(&p, &ctx(Axis::Z)).unwrap();
             law.reset(0.0, &AxisReference::default());
@@ -774,20 +809,22 @@ mod tests {
                 assert!(u.is_finite(), "sample {k}: u = {u}");
                 let e = law.estimates();
                 assert!(
-                    e.gain >= p.g_hat_min && e.gain <= p.g_hat_max,
+                    e.gain >= p.for_nominal_gain(1.0 / 1.2).g_hat_min
+                        && e.gain <= p.for_nominal_gain(1.0 / 1.2).g_hat_max,
                     "sample {k}: Ĝ = {}",
                     e.gain
                 );
                 // Cap, then at most one correction along h of norm ≤ cap + Ĝ_max/‖h‖.
-                let bound = 2.0 * p.weight_norm_max + p.g_hat_max / H_NORM2_MIN.sqrt();
+                let bound = 2.0 * p.weight_norm_max
+                    + p.for_nominal_gain(1.0 / 1.2).g_hat_max / H_NORM2_MIN.sqrt();
                 assert!(
                     e.weight_norm.is_finite() && e.weight_norm <= bound,
                     "{}",
                     e.weight_norm
                 );
                 assert!(law.weights().iter().all(|w| w.is_finite()));
-                seen_min |= e.gain == p.g_hat_min;
-                seen_max |= e.gain == p.g_hat_max;
+                seen_min |= e.gain == p.for_nominal_gain(1.0 / 1.2).g_hat_min;
+                seen_max |= e.gain == p.for_nominal_gain(1.0 / 1.2).g_hat_max;
                 // The applied force is limited, as the allocation would.
                 law.applied(u.clamp(0.0, 30.0));
                 assert!(law.eso.z().iter().all(|z| z.is_finite()));
@@ -810,7 +847,7 @@ mod tests {
         for adaptation in Adaptation::ALL {
             let p = EsoRbfParams {
                 adaptation,
-                ..Default::default()
+                ..EsoRbfParams::preset()
             };
             let mut law = EsoRbf::new(&p, &ctx(Axis::Z)).unwrap();
             let (mut x, mut v) = (0.0, 0.0);
@@ -850,7 +887,7 @@ mod tests {
     /// enumeration round-trips.
     #[test]
     fn validation_of_the_projection_interval() {
-        let d = EsoRbfParams::default();
+        let d = EsoRbfParams::preset();
         assert!(d.validate().is_ok());
         let e = EsoRbfParams {
             g_hat_min: 2.0,
@@ -887,7 +924,7 @@ mod tests {
 
     #[test]
     fn xi_is_the_lyapunov_solution() {
-        let law = EsoRbf::new(&EsoRbfParams::default(), &ctx(Axis::X)).unwrap();
+        let law = EsoRbf::new(&EsoRbfParams::preset(), &ctx(Axis::X)).unwrap();
         let (a, b) = law.xi();
         assert!((a - 0.1).abs() < 1e-14 && (b - 0.075).abs() < 1e-14);
     }

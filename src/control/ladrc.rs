@@ -14,7 +14,9 @@
 //! measured position instead), closed-loop poles at `−ω_c` (double), and the disturbance
 //! estimate cancelled with the *fixed* gain `b0`.
 //!
-//! **Gains.** The paper's reference 38 gives no LADRC gains (errata item 11). Default
+//! **Gains.** The FMU's defaults are the committed tuning on real rotors
+//! (`scripts/quadsim/tuned/ladrc.json`). The paper's reference 38 gives no LADRC gains (errata
+//! item 11); the published configuration (the preset, parameter set `paper`) has
 //! `ω_c = √5 ≈ 2.236 rad/s`: `ω_c² = kp = 5`, the same natural frequency `√kp` as the paper's
 //! PD `s² + 8s + 5` (which is over-damped, ζ = 1.79), critically damped instead. With
 //! `use_paper_gains = true` the law uses `kp = 5`, `kd = 8` in place of `ω_c²`, `2ω_c` — then the
@@ -33,10 +35,10 @@ fmi2::block! {
     /// Parameters of the LADRC law (the same on all three axes).
     #[derive(Copy)]
     pub struct LadrcParams {
-        /// Observer bandwidth ω_o, rad/s. Default 20 (as the paper's ESO).
-        pub omega_o: f64 = 27 as "ladrc_omega_o" => Variable::real(P, 20.0, "rad/s", "ladrc: ESO bandwidth.").min(0.0).max(10000.0),
-        /// Controller bandwidth ω_c, rad/s. Default √5 ≈ 2.236.
-        pub omega_c: f64 = 28 as "ladrc_omega_c" => Variable::real(P, 2.236_067_977_499_79, "rad/s", "ladrc: controller bandwidth (sqrt(5): the same kp = 5 as the paper's law).").min(0.0).max(10000.0),
+        /// Observer bandwidth ω_o, rad/s. Default: the tuned 18.6 (preset 20, as the paper's ESO).
+        pub omega_o: f64 = 27 as "ladrc_omega_o" => Variable::real(P, 18.595673330733838, "rad/s", "ladrc: ESO bandwidth.").min(0.0).max(10000.0).preset(20.0),
+        /// Controller bandwidth ω_c, rad/s. Default: the tuned 3.29 (preset √5 ≈ 2.236).
+        pub omega_c: f64 = 28 as "ladrc_omega_c" => Variable::real(P, 3.2917921328850768, "rad/s", "ladrc: controller bandwidth (the paper's configuration: sqrt(5), the same kp = 5 as the paper's law).").min(0.0).max(10000.0).preset(2.236_067_977_499_79),
         /// Use `kp`, `kd` instead of `ω_c²`, `2ω_c`. Default false.
         pub use_paper_gains: bool = 1 as "ladrc_use_paper_gains" => Variable::boolean(P, false, "ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c."),
         /// Position gain used with `use_paper_gains`, 1/s². Default 5.
@@ -224,7 +226,7 @@ mod tests {
     fn eso_removes_a_constant_disturbance_and_paper_gains_differ() {
         // From the ground to 1 m, then a constant 2 m/s² disturbance from t = 5 s: the ESO
         // removes it, so the final error is ~0.
-        let mut law = Ladrc::new(&LadrcParams::default(), &ctx()).unwrap();
+        let mut law = Ladrc::new(&LadrcParams::preset(), &ctx()).unwrap();
         law.reset(0.0, &AxisReference::default());
         let (_, e) = run(&mut law, 15_000, 2.0);
         assert!(e.abs() < 1e-3, "final error {e}");
@@ -233,14 +235,14 @@ mod tests {
         let mut lp = Ladrc::new(
             &LadrcParams {
                 use_paper_gains: true,
-                ..Default::default()
+                ..LadrcParams::preset()
             },
             &ctx(),
         )
         .unwrap();
         lp.reset(0.0, &AxisReference::default());
         let (u_paper, _) = run(&mut lp, 2000, 0.0);
-        let mut ld = Ladrc::new(&LadrcParams::default(), &ctx()).unwrap();
+        let mut ld = Ladrc::new(&LadrcParams::preset(), &ctx()).unwrap();
         ld.reset(0.0, &AxisReference::default());
         let (u_def, _) = run(&mut ld, 2000, 0.0);
         assert!(u_paper.iter().zip(&u_def).any(|(a, b)| (a - b).abs() > 0.1));

@@ -56,7 +56,12 @@
 //!
 //! # Parameters ([`MftsmcParams`])
 //!
-//! | name | unit | default | meaning |
+//! **Defaults.** The FMU's start values of this law's gains are the committed tuning on real
+//! rotors (`scripts/quadsim/tuned/mftsmc.json`: `scripts/fly tune all --params realistic`); the
+//! values in this table are the published ones, each parameter's preset (the parameter set
+//! `paper`).
+//!
+//! | name | unit | published | meaning |
 //! |---|---|---|---|
 //! | `mftsmc_alpha_ratio` | – | 1 | α / b0: the ultra-local model's input gain relative to the nominal 1/m |
 //! | `mftsmc_filter_omega` | rad/s | 30 | cut-off of the low-pass filter on F̂ |
@@ -67,7 +72,7 @@
 //! | `mftsmc_phi` | m | 0.1 | boundary layer Φ on s |
 //! | `mftsmc_observer_omega` | rad/s | 40 | bandwidth of the velocity observer |
 //!
-//! # Tuning procedure (how the defaults were chosen)
+//! # Tuning procedure (how the published values were chosen)
 //!
 //! 1. α = b0 (ratio 1): the TDE is stable for 0 < b_true/α < 2; the nominal value is the
 //!    natural choice (tested with the vehicle 20 % heavier than the model: max error 0.066 m
@@ -104,22 +109,22 @@ fmi2::block! {
         /// α / b0, dimensionless.
         pub mftsmc_alpha_ratio: f64 = 36 => Variable::real(P, 1.0, DIMENSIONLESS, "mftsmc: alpha of the ultra-local model as a multiple of 1/m.").min(0.0).max(1000.0),
         /// Low-pass cut-off on F̂, rad/s.
-        pub mftsmc_filter_omega: f64 = 37 => Variable::real(P, 30.0, "rad/s", "mftsmc: low-pass cut-off of the time-delay estimate of F.").min(0.0).max(10000.0),
+        pub mftsmc_filter_omega: f64 = 37 => Variable::real(P, 2.634547080982019, "rad/s", "mftsmc: low-pass cut-off of the time-delay estimate of F.").min(0.0).max(10000.0).preset(30.0),
         /// Order of the low-pass filter on F̂: 1 (the published first-order filter) or 2 (two
         /// identical first-order stages, for noisy position measurements).
-        pub mftsmc_filter_order: u32 = 4 => Variable::integer(P, 1, "mftsmc: order of the low-pass filter on the estimate of F (1 or 2).").min(1.0).max(2.0),
+        pub mftsmc_filter_order: u32 = 4 => Variable::integer(P, 2, "mftsmc: order of the low-pass filter on the estimate of F (1 or 2).").min(1.0).max(2.0).preset(1.0),
         /// Terminal-surface gain β, (m/s)^{p/q}/m.
-        pub mftsmc_beta: f64 = 38 => Variable::real(P, 1.5, DIMENSIONLESS, "mftsmc: terminal-surface gain beta of s = e + |e-dot|^r sgn(e-dot)/beta. Its SI unit, (m/s)^r/m with r = mftsmc_p/mftsmc_q, depends on those parameters and has no fixed FMI unit: declared dimensionless, applied to SI values.").min(0.0).max(10000.0),
+        pub mftsmc_beta: f64 = 38 => Variable::real(P, 1.4700325010786506, DIMENSIONLESS, "mftsmc: terminal-surface gain beta of s = e + |e-dot|^r sgn(e-dot)/beta. Its SI unit, (m/s)^r/m with r = mftsmc_p/mftsmc_q, depends on those parameters and has no fixed FMI unit: declared dimensionless, applied to SI values.").min(0.0).max(10000.0).preset(1.5),
         /// Exponent numerator p.
         pub mftsmc_p: f64 = 39 => Variable::real(P, 5.0, DIMENSIONLESS, "mftsmc: exponent numerator p (1 < p/q < 2).").min(0.0).max(1000.0),
         /// Exponent denominator q.
         pub mftsmc_q: f64 = 40 => Variable::real(P, 3.0, DIMENSIONLESS, "mftsmc: exponent denominator q.").min(0.0).max(1000.0),
         /// Reaching gain k, m/s².
-        pub mftsmc_k: f64 = 41 => Variable::real(P, 5.0, "m/s2", "mftsmc: reaching gain.").min(0.0).max(10000.0),
+        pub mftsmc_k: f64 = 41 => Variable::real(P, 4.240305732450661, "m/s2", "mftsmc: reaching gain.").min(0.0).max(10000.0).preset(5.0),
         /// Boundary layer Φ on s, m.
-        pub mftsmc_phi: f64 = 42 => Variable::real(P, 0.1, "m", "mftsmc: boundary layer on s.").min(0.0).max(10000.0),
+        pub mftsmc_phi: f64 = 42 => Variable::real(P, 0.17424159596909736, "m", "mftsmc: boundary layer on s.").min(0.0).max(10000.0).preset(0.1),
         /// Velocity-observer bandwidth, rad/s.
-        pub mftsmc_observer_omega: f64 = 43 => Variable::real(P, 40.0, "rad/s", "mftsmc: bandwidth of the velocity observer.").min(0.0).max(10000.0),
+        pub mftsmc_observer_omega: f64 = 43 => Variable::real(P, 60.56955334360737, "rad/s", "mftsmc: bandwidth of the velocity observer.").min(0.0).max(10000.0).preset(40.0),
     }
 }
 impl MftsmcParams {
@@ -384,7 +389,7 @@ mod tests {
     use crate::control::law::Axis;
 
     fn law(axis: Axis) -> Mftsmc {
-        Mftsmc::new(&MftsmcParams::default(), &ctx(axis)).unwrap()
+        Mftsmc::new(&MftsmcParams::preset(), &ctx(axis)).unwrap()
     }
 
     /// Holds hover on the toy for 5 s; returns the largest |u − hover| after 1 s.
@@ -452,7 +457,7 @@ mod tests {
     #[test]
     fn reaches_the_boundary_layer_in_finite_time_and_stays() {
         let c = ctx(Axis::Z);
-        let p = MftsmcParams::default();
+        let p = MftsmcParams::preset();
         let mut l = law(Axis::Z);
         let reference = constant(-5.0);
         let mut toy = Toy::new(&c, 0.0, 0.0);
@@ -495,7 +500,7 @@ mod tests {
         for order in [1, 2] {
             let p = MftsmcParams {
                 mftsmc_filter_order: order,
-                ..Default::default()
+                ..MftsmcParams::preset()
             };
             let mut l = Mftsmc::new(&p, &c).unwrap();
             let r = constant(0.0)(0.0);
@@ -543,12 +548,12 @@ mod tests {
             (|p| p.mftsmc_q = 1.0, "p/q = 5"),
         ];
         for (modify, needle) in cases {
-            let mut p = MftsmcParams::default();
+            let mut p = MftsmcParams::preset();
             modify(&mut p);
             let e = p.validate().unwrap_err();
             assert!(e.contains(needle), "{e}");
             assert!(Mftsmc::new(&p, &ctx(Axis::X)).is_err());
         }
-        assert!(MftsmcParams::default().validate().is_ok());
+        assert!(MftsmcParams::preset().validate().is_ok());
     }
 }

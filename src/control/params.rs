@@ -44,8 +44,9 @@ fmi2::block! {
         /// Bandwidth ω of the reference filter, rad/s: all three poles at −ω. Default 10
         /// (the measurements behind it are in [`super::reference_filter`]).
         pub reference_filter_bandwidth: f64 = 180 => Variable::real(P, 10.0, "rad/s", "reference_filter = third_order: the tracking loop's three poles at -bandwidth. Constant-acceleration motion is followed without steady lag; otherwise the derived acceleration is off by about 3*jerk/bandwidth and the velocity by 3*jerk/bandwidth^2 (the 2 m circle at 0.5 rad/s: 0.075 m/s2 and 7.5 mm/s at 10 rad/s). A position step overshoots by 21 %, with peak velocity 0.80*bandwidth and acceleration 0.23*bandwidth^2 per metre of step.").min(0.0).max(10000.0),
-        /// The attitude loop and rotor allocation. Default paper_pd (as before).
-        pub inner_loop: InnerLoop = 10 => Variable::enumeration_of::<InnerLoop>(P, 1, "The attitude loop and rotor allocation: paper_pd (feedback-linearising PD, unlimited u2..u4) or cascaded (angle -> rate loop, prioritised mixer into the rotor envelope)."),
+        /// The attitude loop and rotor allocation. Default cascaded (real rotors); the paper's
+        /// configuration uses paper_pd.
+        pub inner_loop: InnerLoop = 10 => Variable::enumeration_of::<InnerLoop>(P, 2, "The attitude loop and rotor allocation: cascaded (default: angle -> rate loop designed for the rotor lag, prioritised mixer into the rotor envelope) or paper_pd (the paper's feedback-linearising PD, u2..u4 unlimited by the rotors).").preset(1.0),
     }
     nested {
         /// Tilt and thrust limits.
@@ -58,7 +59,91 @@ fmi2::block! {
         pub cascade: CascadeParams,
     }
 }
+/// Thrust kept in reserve at the derived tilt limit: at `max_tilt` the rotors still hold
+/// altitude with `u1_max cos(max_tilt) = 1.25 m g`, i.e. 25 % of the weight to spare for climbing
+/// and for the roll/pitch torque the mixer must fit beside the collective.
+pub const TILT_THRUST_MARGIN: f64 = 1.25;
+/// The largest derived tilt limit, rad: π/4 (45°, PX4's `MPC_TILTMAX_AIR`).
+pub const TILT_MAX_DERIVED: f64 = std::f64::consts::FRAC_PI_4;
+/// The smallest tilt limit a vehicle may be derived to, rad: π/12 (15°, a horizontal
+/// acceleration of `g tan 15° ≈ 2.6 m/s²`). A vehicle whose rotors cannot hold altitude with the
+/// margin at this tilt (thrust/weight below `1.25/cos 15° ≈ 1.29`) is refused.
+pub const TILT_MIN_DERIVED: f64 = std::f64::consts::PI / 12.0;
+/// The derived minimum vertical force, as a share of the nominal weight `m g`.
+pub const FZ_MIN_SHARE: f64 = 0.1;
+
+/// The derived tilt limit, rad, for a total thrust limit `u1_max` (N) and a weight `m g` (N):
+/// `min(π/4, acos(1.25 m g / u1_max))`; an error naming the numbers when that is below π/12.
+pub fn derived_tilt(u1_max: f64, weight: f64) -> Result<f64, String> {
+    let c = TILT_THRUST_MARGIN * weight / u1_max;
+    // NaN (a non-finite thrust or weight) is refused too.
+    if c.is_nan() || c >= libm::cos(TILT_MIN_DERIVED) {
+        return Err(format!(
+            "The vehicle cannot fly safely: its rotors give u1_max = {u1_max} N against the weight m g = {weight} N (thrust/weight {:.3}); holding altitude with {:.0} % thrust to spare at a tilt of at least {:.0} degrees needs thrust/weight {:.3} or more. Declare stronger rotors (rotor_thrust_max) or a lighter vehicle (m), or set max_tilt yourself.",
+            u1_max / weight,
+            (TILT_THRUST_MARGIN - 1.0) * 100.0,
+            TILT_MIN_DERIVED.to_degrees(),
+            TILT_THRUST_MARGIN / libm::cos(TILT_MIN_DERIVED),
+        ));
+    }
+    Ok(libm::acos(c).min(TILT_MAX_DERIVED))
+}
+
 impl ControllerParams {
+    /// The parameters with every vehicle-derived value that is 0 (the default: "derived")
+    /// replaced by its rule, then validated:
+    ///
+    /// - `u1_max = 4 rotor_thrust_max` (what the four rotors give);
+    /// - `fz_min = 0.1 m g`;
+    /// - `max_tilt` by [`derived_tilt`] from `u1_max` and `m g`;
+    /// - the cascaded loop's `rate_crossover`, `angle_gain` and `rate_integral_omega` by
+    ///   [`CascadeParams::derived`](super::cascade::CascadeParams::derived) from
+    ///   `motor_time_constant` and the sample period.
+    ///
+    /// (The eso_rbf bounds `g_hat_min`, `g_hat_max` are derived from `1/m` by the law itself.)
+    /// Refuses, with the numbers, a vehicle whose rotors cannot fly it: a derived tilt below
+    /// 15°, or (inner_loop = cascaded) a `u1_max` beyond what the rotors give. Applying it
+    /// twice gives the same parameters.
+    pub fn resolved(&self) -> Result<ControllerParams, String> {
+        let mut p = *self;
+        for (n, v) in [
+            ("m", p.mass),
+            ("g", p.gravity),
+            ("rotor_thrust_max", p.rotor.rotor_thrust_max),
+            ("u1_max", p.allocation.u1_max),
+            ("max_tilt", p.allocation.max_tilt),
+            ("fz_min", p.allocation.fz_min),
+        ] {
+            require(v.is_finite(), n, v, "it must be a finite number.")?;
+        }
+        p.rotor.validate()?;
+        let weight = p.mass * p.gravity;
+        let rotors = 4.0 * p.rotor.rotor_thrust_max;
+        if p.allocation.u1_max == 0.0 {
+            p.allocation.u1_max = rotors;
+        } else if p.inner_loop == InnerLoop::Cascaded && p.allocation.u1_max > rotors {
+            return Err(format!(
+                "Parameter u1_max = {} is invalid: with inner_loop = cascaded it cannot exceed what the four rotors give, 4 x rotor_thrust_max = {rotors} N (0 derives it).",
+                p.allocation.u1_max
+            ));
+        }
+        if p.allocation.fz_min == 0.0 {
+            p.allocation.fz_min = FZ_MIN_SHARE * p.mass * p.gravity;
+            if p.allocation.fz_min.is_nan() || p.allocation.fz_min <= 0.0 {
+                return Err(format!(
+                    "Parameter g = {} is invalid with fz_min = 0: fz_min is derived as 0.1 m g = {} N, which must be positive; give a positive g or set fz_min yourself.",
+                    p.gravity, p.allocation.fz_min
+                ));
+            }
+        }
+        if p.allocation.max_tilt == 0.0 && p.allocation.u1_max > 0.0 {
+            p.allocation.max_tilt = derived_tilt(p.allocation.u1_max, weight)?;
+        }
+        p.cascade = p.cascade.derived(p.dt);
+        p.validate()?;
+        Ok(p)
+    }
+
     /// Checks every parameter; the message is a full sentence naming parameter and value.
     pub fn validate(&self) -> Result<(), String> {
         for (n, v) in [
@@ -136,4 +221,107 @@ pub fn axis_contexts(p: &ControllerParams) -> [AxisContext; 3] {
         nominal_gain: 1.0 / p.mass,
         gravity: if axis == Axis::Z { p.gravity } else { 0.0 },
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::algorithms::{build_laws, Algorithm, AlgorithmParams};
+    use crate::control::controller::Controller;
+
+    /// The paper's vehicle: the derived values the documentation's table gives.
+    #[test]
+    fn the_paper_vehicle_derives_the_documented_limits_and_gains() {
+        let p = ControllerParams::default().resolved().unwrap();
+        assert_eq!(p.allocation.u1_max, 32.0);
+        assert_eq!(p.allocation.fz_min, 0.1 * 1.2 * 9.8);
+        assert_eq!(p.allocation.max_tilt, std::f64::consts::FRAC_PI_4);
+        assert_eq!(
+            (
+                p.cascade.rate_crossover,
+                p.cascade.angle_gain,
+                p.cascade.rate_integral_omega
+            ),
+            (30.0, 7.5, 3.0)
+        );
+        assert_eq!(p.inner_loop, InnerLoop::Cascaded);
+        // Idempotent, and what the user sets is kept.
+        assert_eq!(p.resolved().unwrap(), p);
+        let mut mine = ControllerParams::default();
+        mine.allocation.max_tilt = 0.5;
+        mine.cascade.rate_crossover = 20.0;
+        let r = mine.resolved().unwrap();
+        assert_eq!(
+            (r.allocation.max_tilt, r.cascade.rate_crossover),
+            (0.5, 20.0)
+        );
+        assert_eq!(r.cascade.angle_gain, 5.0);
+    }
+
+    /// A 0.52 kg vehicle with its own rotors is accepted by every law (the Ĝ bounds follow 1/m);
+    /// one whose rotors barely lift it is refused with its numbers.
+    #[test]
+    fn a_light_vehicle_flies_and_an_unflyable_one_is_refused() {
+        let mut light = ControllerParams {
+            mass: 0.52,
+            ..ControllerParams::default()
+        };
+        light.rotor.rotor_thrust_max = 3.0;
+        light.attitude.ix = 0.004;
+        light.attitude.iy = 0.004;
+        light.attitude.iz = 0.007;
+        light.attitude.arm_length = 0.11;
+        for alg in Algorithm::ALL {
+            let laws = build_laws(alg, &AlgorithmParams::default(), &light).unwrap();
+            Controller::new(light, laws).unwrap_or_else(|e| panic!("{}: {e}", alg.name()));
+        }
+        let r = light.resolved().unwrap();
+        assert_eq!(r.allocation.u1_max, 12.0);
+        // acos(1.25 * 0.52 * 9.8 / 12) = 58°: capped at 45°.
+        assert_eq!(r.allocation.max_tilt, std::f64::consts::FRAC_PI_4);
+        // Thrust/weight 1.2: below 1.25/cos 15° = 1.294.
+        let heavy = ControllerParams {
+            mass: 2.0,
+            rotor: RotorParams {
+                rotor_thrust_max: 0.3 * 2.0 * 9.8,
+                ..light.rotor
+            },
+            ..light
+        };
+        let e = heavy.resolved().unwrap_err();
+        assert!(
+            e.contains("cannot fly safely") && e.contains("thrust/weight 1.200"),
+            "{e}"
+        );
+        // Between the two: thrust/weight 1.4 gives acos(1.25/1.4) = 26.8°.
+        let marginal = ControllerParams {
+            rotor: RotorParams {
+                rotor_thrust_max: 0.35 * 2.0 * 9.8,
+                ..light.rotor
+            },
+            ..heavy
+        };
+        let t = marginal.resolved().unwrap().allocation.max_tilt;
+        assert!((t - libm::acos(1.25 / 1.4)).abs() < 1e-12, "{t}");
+        // With the cascaded loop, a u1_max beyond the rotors is refused.
+        let mut beyond = ControllerParams::default();
+        beyond.allocation.u1_max = 40.0;
+        assert!(beyond.resolved().unwrap_err().contains("u1_max = 40"));
+    }
+
+    /// The derived inner loop of slower and faster rotors, and of a faster sample rate.
+    #[test]
+    fn the_inner_loop_follows_the_motor_lag() {
+        let at = |tau: f64, dt: f64| {
+            CascadeParams {
+                motor_time_constant: tau,
+                ..CascadeParams::default()
+            }
+            .derived(dt)
+        };
+        assert_eq!(at(0.072, 1e-3).rate_crossover, 0.6 / 0.072);
+        assert_eq!(at(0.005, 1e-3).rate_crossover, 60.0);
+        assert_eq!(at(0.0, 1e-3).rate_crossover, 60.0);
+        assert_eq!(at(0.005, 2e-4).rate_crossover, 120.0);
+    }
 }

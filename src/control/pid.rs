@@ -38,7 +38,7 @@
 //! filter, with N = ω·Td = 40 · 1.18 ≈ 47 (second order, and fed with the applied control so it
 //! has no lag with respect to it).
 //!
-//! # Parameters ([`PidParams`]) and how the defaults were chosen
+//! # Parameters ([`PidParams`]) and how the published values were chosen
 //!
 //! The project's rule (README, "How the comparison controllers are tuned"): *match the linear
 //! error dynamics to the paper's kp = 5, kd = 8 class*, never tune on the test scenarios. With
@@ -56,7 +56,12 @@
 //! kp = 5, kd = 8) and −0.25 (integral).** T_i = Kp/Ki = 5.6 s, T_d = Kd/Kp = 1.179 s, so
 //! Åström's T_t = √(T_i T_d) = 2.57 s (between T_d and T_i, as the rule requires).
 //!
-//! | name | unit | default | meaning |
+//! **Defaults.** The FMU's start values of this law's gains are the committed tuning on real
+//! rotors (`scripts/quadsim/tuned/pid.json`: `scripts/fly tune all --params realistic`); the
+//! values in this table are the published ones, each parameter's preset (the parameter set
+//! `paper`).
+//!
+//! | name | unit | published | meaning |
 //! |---|---|---|---|
 //! | `pid_kp` | 1/s² | 7 | proportional gain Kp |
 //! | `pid_integral_time` | s | 5.6 | integral time T_i, Ki = Kp/T_i = 1.25 1/s³ (10000: practically PD) |
@@ -86,17 +91,17 @@ fmi2::block! {
     #[derive(Copy)]
     pub struct PidParams {
         /// Proportional gain Kp, 1/s².
-        pub pid_kp: f64 = 98 => Variable::real(P, 7.0, "1/s2", "pid: proportional gain Kp ((s^2 + 8 s + 5)(s + 0.25) = s^3 + Kd s^2 + Kp s + Ki).").min(0.0).max(10000.0),
+        pub pid_kp: f64 = 98 => Variable::real(P, 30.97456753725438, "1/s2", "pid: proportional gain Kp ((s^2 + 8 s + 5)(s + 0.25) = s^3 + Kd s^2 + Kp s + Ki).").min(0.0).max(10000.0).preset(7.0),
         /// Integral time T_i (Ki = Kp/T_i), s.
-        pub pid_integral_time: f64 = 99 => Variable::real(P, 5.6, "s", "pid: integral time Ti; the integral gain is Ki = pid_kp/Ti.").min(0.0).max(10000.0),
+        pub pid_integral_time: f64 = 99 => Variable::real(P, 1.3538076326718644, "s", "pid: integral time Ti; the integral gain is Ki = pid_kp/Ti.").min(0.0).max(10000.0).preset(5.6),
         /// Derivative gain Kd, 1/s.
-        pub pid_kd: f64 = 100 => Variable::real(P, 8.25, "1/s", "pid: derivative gain Kd (on the measured velocity; the reference enters through its own velocity).").min(0.0).max(10000.0),
+        pub pid_kd: f64 = 100 => Variable::real(P, 8.998531877415665, "1/s", "pid: derivative gain Kd (on the measured velocity; the reference enters through its own velocity).").min(0.0).max(10000.0).preset(8.25),
         /// Back-calculation tracking time constant T_t, s.
         pub pid_tracking_time: f64 = 101 => Variable::real(P, 2.57, "s", "pid: anti-windup back-calculation time constant T_t (sqrt(Ti Td)).").min(0.0).max(10000.0),
         /// Bound on the integral term, m/s².
         pub pid_integral_limit: f64 = 102 => Variable::real(P, 8.0, "m/s2", "pid: bound on the magnitude of the integral term.").min(0.0).max(10000.0),
         /// Velocity-observer bandwidth, rad/s.
-        pub pid_observer_omega: f64 = 103 => Variable::real(P, 40.0, "rad/s", "pid: bandwidth of the velocity observer (the derivative filter).").min(0.0).max(10000.0),
+        pub pid_observer_omega: f64 = 103 => Variable::real(P, 55.14530506129741, "rad/s", "pid: bandwidth of the velocity observer (the derivative filter).").min(0.0).max(10000.0).preset(40.0),
     }
 }
 
@@ -266,7 +271,7 @@ mod tests {
     /// The documented closed-loop roots: the defaults factor as (s² + 8s + 5)(s + 0.25).
     #[test]
     fn defaults_are_the_papers_pd_roots_times_an_integral_root() {
-        let p = PidParams::default();
+        let p = PidParams::preset();
         let ki = p.pid_kp / p.pid_integral_time;
         let c = 0.25;
         assert!((p.pid_kd - (8.0 + c)).abs() < 1e-12);
@@ -287,7 +292,7 @@ mod tests {
     #[test]
     fn integral_action_removes_a_constant_disturbance() {
         let c = ctx(Axis::X);
-        let mut l = Pid::new(&PidParams::default(), &c).unwrap();
+        let mut l = Pid::new(&PidParams::preset(), &c).unwrap();
         let out = simulate(
             &mut l,
             &c,
@@ -304,7 +309,7 @@ mod tests {
             l.integral()
         );
         assert!(e < 1e-3, "{e}");
-        let p = PidParams::default();
+        let p = PidParams::preset();
         let want = -3.0 * (1.0 + 2.0 * p.pid_kd / p.pid_observer_omega);
         assert!(
             (l.integral() - want).abs() < 1e-2,
@@ -323,7 +328,7 @@ mod tests {
             let p = PidParams {
                 pid_tracking_time: tt,
                 pid_integral_limit: 1e6,
-                ..Default::default()
+                ..PidParams::preset()
             };
             let mut l = Pid::new(&p, &c).unwrap();
             let r = constant(1.0)(0.0);
@@ -335,7 +340,7 @@ mod tests {
             }
             (l.integral(), u * c.nominal_gain)
         };
-        let p = PidParams::default();
+        let p = PidParams::preset();
         let ((tracked, excess), (untracked, _)) = (run(p.pid_tracking_time), run(1e4));
         eprintln!("PID 20 s held at 0 N with a 1 m error: I = {tracked:.3} m/s² (command {excess:.3} m/s² above the limit) with T_t = {} s, I = {untracked:.3} m/s² without tracking", p.pid_tracking_time);
         let ki = p.pid_kp / p.pid_integral_time;
@@ -349,7 +354,7 @@ mod tests {
     fn validate_checks_the_hurwitz_condition() {
         let p = PidParams {
             pid_integral_time: 0.1,
-            ..Default::default()
+            ..PidParams::preset()
         };
         let e = p.validate().unwrap_err();
         assert!(
@@ -359,7 +364,7 @@ mod tests {
         // Practically PD.
         assert!(PidParams {
             pid_integral_time: 10000.0,
-            ..Default::default()
+            ..PidParams::preset()
         }
         .validate()
         .is_ok());

@@ -22,7 +22,12 @@
 //!
 //! # Parameters ([`SmcParams`])
 //!
-//! | name | unit | default | meaning |
+//! **Defaults.** The FMU's start values of this law's gains are the committed tuning on real
+//! rotors (`scripts/quadsim/tuned/smc.json`: `scripts/fly tune all --params realistic`); the
+//! values in this table are the published ones, each parameter's preset (the parameter set
+//! `paper`).
+//!
+//! | name | unit | published | meaning |
 //! |---|---|---|---|
 //! | `smc_lambda` | 1/s | 2.5 | surface slope λ: the error decays as e^{−λt} on the surface |
 //! | `smc_k` | 1/s | 3 | linear reaching gain k |
@@ -30,7 +35,7 @@
 //! | `smc_phi` | m/s | 1 | boundary-layer thickness Φ (sat instead of sgn) |
 //! | `smc_observer_omega` | rad/s | 40 | bandwidth of the velocity observer |
 //!
-//! # Tuning procedure (how the defaults were chosen)
+//! # Tuning procedure (how the published values were chosen)
 //!
 //! 1. λ: the sliding dynamics ė = −λe set the tracking bandwidth. The paper's PD law
 //!    (kp = 5, kd = 8) has closed-loop poles −0.7 and −7.3; λ = 2.5 rad/s sits between them.
@@ -59,15 +64,15 @@ fmi2::block! {
     #[derive(Copy)]
     pub struct SmcParams {
         /// Sliding-surface slope λ, 1/s.
-        pub smc_lambda: f64 = 31 => Variable::real(P, 2.5, "1/s", "smc: sliding-surface slope.").min(0.0).max(10000.0),
+        pub smc_lambda: f64 = 31 => Variable::real(P, 6.61849336067932, "1/s", "smc: sliding-surface slope.").min(0.0).max(10000.0).preset(2.5),
         /// Linear reaching gain k, 1/s.
-        pub smc_k: f64 = 32 => Variable::real(P, 3.0, "1/s", "smc: linear reaching gain.").min(0.0).max(10000.0),
+        pub smc_k: f64 = 32 => Variable::real(P, 1.872839993946358, "1/s", "smc: linear reaching gain.").min(0.0).max(10000.0).preset(3.0),
         /// Switching gain η, m/s².
-        pub smc_eta: f64 = 33 => Variable::real(P, 8.0, "m/s2", "smc: switching gain (above the largest expected disturbance).").min(0.0).max(10000.0),
+        pub smc_eta: f64 = 33 => Variable::real(P, 10.666391250128578, "m/s2", "smc: switching gain (above the largest expected disturbance).").min(0.0).max(10000.0).preset(8.0),
         /// Boundary-layer thickness Φ, m/s.
-        pub smc_phi: f64 = 34 => Variable::real(P, 1.0, "m/s", "smc: boundary-layer thickness.").min(0.0).max(10000.0),
+        pub smc_phi: f64 = 34 => Variable::real(P, 2.507141714295957, "m/s", "smc: boundary-layer thickness.").min(0.0).max(10000.0).preset(1.0),
         /// Velocity-observer bandwidth, rad/s.
-        pub smc_observer_omega: f64 = 35 => Variable::real(P, 40.0, "rad/s", "smc: bandwidth of the velocity observer.").min(0.0).max(10000.0),
+        pub smc_observer_omega: f64 = 35 => Variable::real(P, 56.878232545894335, "rad/s", "smc: bandwidth of the velocity observer.").min(0.0).max(10000.0).preset(40.0),
     }
 }
 impl SmcParams {
@@ -232,7 +237,7 @@ mod tests {
     use crate::control::law::Axis;
 
     fn law(axis: Axis) -> Smc {
-        Smc::new(&SmcParams::default(), &ctx(axis)).unwrap()
+        Smc::new(&SmcParams::preset(), &ctx(axis)).unwrap()
     }
 
     /// From a 5 m step the sliding variable enters |s| ≤ Φ in finite time and stays within
@@ -240,7 +245,7 @@ mod tests {
     #[test]
     fn reaches_the_boundary_layer_in_finite_time_and_stays() {
         let c = ctx(Axis::Z);
-        let p = SmcParams::default();
+        let p = SmcParams::preset();
         let mut l = law(Axis::Z);
         let reference = constant(5.0);
         let mut reached: Option<f64> = None;

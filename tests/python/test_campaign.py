@@ -399,18 +399,22 @@ def test_committed_tuned_gains_are_complete(controller_fmu):
             assert (v in g.choices) if g.choices else (g.low <= v <= g.high)
 
 
-def test_the_margin_test_uses_the_committed_tuned_gains(controller_fmu):
-    """src/control/cascade.rs's position-loop margin test types the tuned gains in (the crate has
-    no JSON reader): every tuned number the linearised laws use must be the committed one, so a
-    new tuning cannot leave the printed margins behind. (eso_rbf's gamma and adaptive_law act on
-    G-hat, which the linearisation freezes.)"""
+def test_the_fmus_defaults_are_the_committed_tuned_gains(controller_fmu):
+    """The controller FMU's start values of every law's gains are the committed tuning
+    (scripts/quadsim/tuned/ALGORITHM.json), number for number, so a new tuning cannot leave the
+    FMU's defaults behind."""
     from quadsim.campaign.compare import TUNED_DIR
 
-    src = (ROOT / "src" / "control" / "cascade.rs").read_text()
+    md = modeldesc.model_description(controller_fmu)
+    by_name = {v.name: v for v in md.modelVariables}
     for a in modeldesc.algorithm_names(controller_fmu):
         for name, v in T.load_tuned(TUNED_DIR, a)["gains"].items():
-            if isinstance(v, float) and not (a == "eso_rbf" and name == "gamma"):
-                assert repr(v) in src, f"{a}.{name} = {v!r} is not the value in cascade.rs's margin test"
+            var = by_name[name]
+            if var.type == "Enumeration":
+                start = next(i.name for i in var.declaredType.items if int(i.value) == int(var.start))
+                assert start == v, f"{a}.{name}: the FMU's start value {start} is not the tuned {v}"
+            else:
+                assert float(var.start) == v, f"{a}.{name}: the FMU's start value {var.start} is not the tuned {v!r}"
 
 
 def test_a_tune_stopped_by_sigint_resumes_to_the_files_of_an_uninterrupted_one(tmp_path):

@@ -261,7 +261,7 @@ def test_overrides_coupling_and_onset_are_in_every_header_and_report(tmp_path, c
     assert cli.main([*args, "--no-figures", "--quiet"]) == 0
     cap = capsys.readouterr()
     assert (
-        "onset 20 s, engine master, coupling gauss-seidel, parameter set (--params): none, overrides (--set): none"
+        "onset 20 s, engine master, coupling gauss-seidel, configuration (--params): paper, overrides (--set): none"
         in cap.out.splitlines()[1]
     )
     assert "moved" not in (tmp_path / "o2" / "report.md").read_text().split("## Results")[0]

@@ -1,10 +1,14 @@
-"""The packaged controller and plant FMUs flying the paper's cases through fmpy (our master)."""
+"""The packaged controller and plant FMUs flying the paper's cases through fmpy (our master), with
+the paper's configuration (the parameter set ``paper``: the controller's preset values)."""
 
 import numpy as np
 import pytest
 
 from quadsim import modeldesc
+from quadsim import parameter_sets as PS
 from quadsim.master import CoSimulation
+
+PAPER = PS.load("paper").controller
 
 ALGORITHMS = modeldesc.algorithm_names()  # the controller FMU's, in its order
 CASES = {
@@ -25,7 +29,7 @@ def fly(sim, algorithm, case, duration=60.0):
     r = sim.run(
         duration,
         1e-3,
-        controller_params={"algorithm": algorithm, "trajectory": traj},
+        controller_params={**PAPER, "algorithm": algorithm, "trajectory": traj},
         plant_params={"payload_model": payload, "wind_model": "paper_white_noise", "disturbance_onset": onset},
         record_plant=["x_true", "y_true", "z_true"],
         record_controller=["x_d", "y_d", "z_d"],

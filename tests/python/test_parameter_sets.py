@@ -34,7 +34,12 @@ def test_precedence_scenario_set_algorithm_then_command_line(tmp_path) -> None:
             }
         )
     )
-    sc = PS.apply(S.load("case1_realistic"), PS.load(str(f)))
+    # A scenario with a per-algorithm value of its own.
+    base = json.loads(open(S.load_file("case1_realistic").path).read())
+    base["algorithm_params"] = {"mftsmc": {"controller": {"mftsmc_filter_order": 2}}}
+    g = tmp_path / "s.json"
+    g.write_text(json.dumps(base))
+    sc = PS.apply(S.load(str(g)), PS.load(str(f)))
     assert sc.parameter_set == "t"
     cp, pp = sc.parameters("eso_rbf", 7)
     assert cp["kp"] == 4.0 and pp["measurement_noise"] is False and pp["seed"] == 7
@@ -44,7 +49,7 @@ def test_precedence_scenario_set_algorithm_then_command_line(tmp_path) -> None:
     assert sc.parameters("ladrc")[0]["kp"] == 3.0
     assert sc.parameters("ladrc", sets={"controller": {"kp": 2.0}})[0]["kp"] == 2.0
     # The scenario itself is unchanged.
-    assert S.load("case1_realistic").parameters("mftsmc")[0]["mftsmc_filter_order"] == 2
+    assert S.load(str(g)).parameters("mftsmc")[0]["mftsmc_filter_order"] == 2
 
 
 def test_unknown_set_and_bad_values_are_refused_in_one_line(

@@ -25,10 +25,13 @@ RECORD_CONTROLLER = runner.RECORD["controller"]
 
 @pytest.mark.parametrize("name", sorted(REALISTIC))
 def test_realistic_scenario_is_the_ideal_one_with_rotors_and_noise(name) -> None:
-    sc = scenarios.load(name)
-    ideal = scenarios.load(REALISTIC[name])
-    experiment = scenarios.load("experiment")
+    sc = scenarios.load_file(name)
+    ideal = scenarios.load_file(REALISTIC[name])
+    experiment = scenarios.load_file("experiment")
     assert sc.ideal == ideal.name
+    # The paper's cases are judged with the paper's configuration, their realistic variants with
+    # the FMU's own defaults, which stand for real flight.
+    assert (ideal.configuration, sc.configuration) == ("paper", "default")
     assert sc.paper == {} and sc.metric == "rmse"
     for key in ("duration", "step", "seed", "onset", "controller", "paper_algorithms"):
         assert getattr(sc, key) == getattr(ideal, key), key
@@ -37,9 +40,9 @@ def test_realistic_scenario_is_the_ideal_one_with_rotors_and_noise(name) -> None
         expected.update(FAULT)
     assert sc.plant == expected
     assert sc.plant["measurement_noise"] is True
-    # the experiment's sensor-driven choice for mftsmc, nothing else per algorithm
-    assert sc.algorithm_params == experiment.algorithm_params
-    for topic in ("realistic", "rotors", "measurement_noise", "mftsmc_filter"):
+    # nothing per algorithm: the controller's choices are the configuration's
+    assert sc.algorithm_params == experiment.algorithm_params == {}
+    for topic in ("realistic", "rotors", "measurement_noise", "configuration"):
         assert len(sc.choices.get(topic, "")) > 40, topic
     if name == "case1_rotor_fault":
         assert "30 s" in sc.choices["fault"] and "70 %" in sc.choices["fault"]
@@ -66,7 +69,10 @@ def test_three_seconds_of_case1_realistic_do_not_lose_the_vehicle(sim, controlle
     assert np.all((f >= 0.0) & (f <= 8.0))  # first-order rotors: achieved within the limits
     assert np.all(np.isin(r["rotors_at_limit"], [0.0, 1.0, 2.0, 3.0, 4.0]))
     limits = runner.controller_limits(modeldesc.model_description(controller_fmu), cp)
-    assert limits["max_tilt"] == pytest.approx(0.61)
+    # Derived by the FMU from the vehicle (0: derived), and reported after initialisation.
+    assert limits["max_tilt"] == 0.0
+    assert r.in_use["max_tilt"] == pytest.approx(math.pi / 4)
+    assert r.in_use["g_hat_min"] == pytest.approx(0.5 / 1.2) and r.in_use["u1_max"] == 32.0
     m = metrics.compute(r, algorithm, 3.0, sc.step, 1.0, limits)
     for key in metrics.EFFORT_KEYS:
         assert key in m

@@ -27,6 +27,7 @@ import numpy as np
 import pytest
 
 import reference_impl as ref
+from quadsim import parameter_sets as PS
 from quadsim.master import CoSimulation
 
 DURATION = 4.0
@@ -65,7 +66,7 @@ def fmu_runs(controller_fmu, plant_fmu):
             res = sim.run(
                 DURATION,
                 1e-3,
-                controller_params={"algorithm": "eso_rbf", "trajectory": "case2"},
+                controller_params={**PS.load("paper").controller, "algorithm": "eso_rbf", "trajectory": "case2"},
                 plant_params=plant_params,
                 record_plant=["wind_acc_x", "wind_acc_y", "wind_acc_z", "wind_x", "wind_y", "wind_z"],
             )

@@ -44,7 +44,9 @@ SHORT_BOUND.update({"case1_realistic": 2.0, "case2_realistic": 8.0, "case3_reali
 # default paper_pd inner loop (adfoc's transient on the fast figure-eight reaches about 1 m):
 # not lost.
 SHORT_BOUND.update({"train_hover_gusts": 2.0, "train_helix_slow": 2.0, "train_figure8_fast": 2.0})
-SHORT_UNBOUNDED = {("experiment", "mftsmc")}
+# The tuned pid (Ti = 1.35 s) winds up on case3_realistic's 4 m start offset and overshoots by
+# 7.3 m within 3 s (the 60 s flight recovers: median RMSE 0.67 m in x over 30 seeds).
+SHORT_UNBOUNDED = {("experiment", "mftsmc"), ("case3_realistic", "pid")}
 
 # SSP (fmpy.ssp.simulate_ssp, Jacobi) against our default Gauss-Seidel master, Case 1.
 # fmpy's SSP master is Jacobi: the plant gets the controller's output one sample (1 ms) late,

@@ -13,5 +13,6 @@ pub mod docs;
 pub mod licenses;
 pub mod macho;
 pub mod package;
+pub mod preset;
 pub mod vrs;
 pub mod xml;

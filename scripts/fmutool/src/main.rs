@@ -1,8 +1,10 @@
 //! `fmutool`: the packager of the two FMUs.
 //!
 //! ```text
-//! fmutool xml [--check]                       write (or check) modelDescription/*.xml and
-//!                                             append new variables to modelDescription/*.vrs
+//! fmutool xml [--check]                       write (or check) modelDescription/*.xml,
+//!                                             append new variables to modelDescription/*.vrs,
+//!                                             and write (or check) the controller's preset as
+//!                                             scripts/quadsim/parameter_sets/paper.json
 //! fmutool package --lib-dir PLATFORM=DIR... --out DIR
 //!                                             build/fmu/<id>.fmu with each platform's library
 //!                                             from DIR (cargo's file name: lib<crate>.so,
@@ -96,6 +98,30 @@ fn main() -> ExitCode {
                     eprintln!("{}: {v}", list_path.display());
                     stale = true;
                 }
+            }
+            // The controller's preset (the paper's configuration) as a parameter set.
+            let preset = quadrotor_controller::fmu::PRESET;
+            let set_path = root()
+                .join("scripts/quadsim/parameter_sets")
+                .join(format!("{}.json", preset.name));
+            let want = fmutool::preset::parameter_set(
+                quadrotor_controller::fmu::info(),
+                "controller",
+                &preset,
+            );
+            if check {
+                if std::fs::read_to_string(&set_path).unwrap_or_default() != want {
+                    eprintln!(
+                        "{} is out of date; run scripts/fmutool xml",
+                        set_path.display()
+                    );
+                    stale = true;
+                }
+            } else if let Err(e) = std::fs::write(&set_path, want) {
+                eprintln!("fmutool: cannot write {}: {e}", set_path.display());
+                return ExitCode::FAILURE;
+            } else {
+                println!("wrote {}", set_path.display());
             }
             if stale {
                 ExitCode::FAILURE

@@ -7,8 +7,10 @@ on each of the paper's claims.
                         [--workers K | --scheduler ADDRESS]
                         [--out DIR] [--resume] [--no-figures] [--quiet]
 
-``--gains``: ``default`` (the scenario's gains: the paper's for eso_rbf, the FMU's for the
-baselines, with ``--params`` on top), ``tuned`` (``scripts/quadsim/tuned/ALGORITHM.json``, the
+Every scenario is flown with one controller configuration, ``--params`` (default ``default``: the
+controller FMU's own start values, whatever configuration a scenario names for its own table).
+``--gains``: ``default`` (the gains of that configuration: the FMU's committed tuning with
+``--params default``, the published ones with ``--params paper`` or ``realistic``), ``tuned`` (``scripts/quadsim/tuned/ALGORITHM.json``, the
 committed output of ``scripts/fly tune``) or ``tuned:DIR`` (another tuning folder); several,
 comma-separated (default ``default,tuned``). Tuned gains are refused with another ``--params``
 than they were tuned with. ``--vehicle`` flies every scenario with a vehicle's parameters
@@ -569,7 +571,9 @@ def main(args, argv: list) -> int:
     names = [n.strip() for n in (args.scenarios or ",".join(S.test_names())).split(",") if n.strip()]
     if not names:
         raise cli.UsageError("--scenarios needs at least one scenario")
-    scenarios = [cli.load_scenario(n, args.params, getattr(args, "vehicle", None)) for n in names]
+    # One configuration for every scenario, so that "default" gains mean the same everywhere.
+    configuration = args.params or S.DEFAULT_CONFIGURATION
+    scenarios = [cli.load_scenario(n, configuration, getattr(args, "vehicle", None)) for n in names]
     for sc in scenarios:
         if S.is_training(sc.name):
             raise cli.UsageError(f"{sc.name} is a training scenario (scripts/fly tune): no comparison reports on it")

@@ -604,9 +604,38 @@ def ship_fmus(client, paths: tuple, hashes: tuple) -> None:
     client.register_plugin(sweep_ship.SweepShipment(code_hash, files, fmus, native), name=sweep_ship.PLUGIN_NAME)
 
 
+class _LineProgress:
+    """Progress for a log file or pipe: one plain line at every tenth of the flights (a bar's
+    carriage-return redraws would pile up in the file)."""
+
+    def __init__(self, total: int, desc: str) -> None:
+        self.total, self.desc, self.n, self.postfix = max(total, 1), desc, 0, ""
+        self._next = 1
+        self._t0 = time.monotonic()
+
+    def update(self, k: int = 1) -> None:
+        self.n += k
+        while self._next <= 10 and self.n * 10 >= self._next * self.total:
+            rate = self.n / max(time.monotonic() - self._t0, 1e-9)
+            print(
+                f"{self.desc}: {self.n}/{self.total} flights ({10 * self._next} %, {rate:.2f} flight/s){self.postfix}",
+                file=sys.stderr,
+            )
+            self._next += 1
+
+    def set_postfix_str(self, s: str, refresh: bool = True) -> None:
+        self.postfix = f", {s}"
+
+    def close(self) -> None:
+        pass
+
+
 def _progress(total: int, desc: str, enabled: bool) -> Any:
+    """A progress bar on a terminal; on a file or pipe, a line at every tenth (None: quiet)."""
     if not enabled:
         return None
+    if not sys.stderr.isatty():
+        return _LineProgress(total, desc)
     from tqdm import tqdm
 
     return tqdm(
@@ -746,7 +775,7 @@ FIELD_NAMES = {
     "scenario_sha256": "scenario file content (SHA-256)",
     "scenario_onset": "onset in the scenario file",
     "vehicle": "vehicle (--vehicle)",
-    "parameter_set": "parameter set (--params)",
+    "parameter_set": "configuration (--params)",
     "algorithms": "algorithms (--algorithms)",
     "duration": "duration (--duration)",
     "step": "step (--step)",

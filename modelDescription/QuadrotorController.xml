@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{4633c3c0-14b2-fd1a-477c-37eebc3d1543}"
+  guid="{1589fbf8-f6e4-c64c-063c-e771b023245b}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   author="The quadrotor-fmu authors"
   version="0.1.0"
@@ -604,8 +604,8 @@
       <Real unit="1/kg" min="0.0" max="1000.0" start="0.25"/>
     </ScalarVariable>
     <!-- index 117 -->
-    <ScalarVariable name="reference_filter_bandwidth" valueReference="180" description="reference_filter = third_order: the tracking loop&apos;s three poles at -bandwidth. Constant-acceleration motion is followed without steady lag; otherwise the derived acceleration is off by about 3*jerk/bandwidth and the velocity by 3*jerk/bandwidth^2 (the 2 m circle at 0.5 rad/s: 0.075 m/s2 and 7.5 mm/s at 10 rad/s). A position step overshoots by 21 %, with peak velocity 0.80*bandwidth and acceleration 0.23*bandwidth^2 per metre of step." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="10.0"/>
+    <ScalarVariable name="reference_filter_bandwidth" valueReference="180" description="reference_filter = third_order: the tracking loop&apos;s three poles at -bandwidth. Constant-acceleration motion is followed without steady lag; otherwise the derived acceleration is off by about 3*jerk/bandwidth and the velocity by 3*jerk/bandwidth^2 (a lemniscate with a 1.5 rad/s component of 1 m: 0.34 m/s2 and 11 mm/s at 30 rad/s). A position step overshoots by 21 %, with peak velocity 0.80*bandwidth and acceleration 0.23*bandwidth^2 per metre of step: shape steps and waypoints before the FMU, or use reference_filter = none." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="10000.0" start="30.0"/>
     </ScalarVariable>
     <!-- index 118 -->
     <ScalarVariable name="a_cmd_x" valueReference="181" description="Commanded acceleration x of the position law, world frame: u1*b3(phi_d, theta_d, psi_d)/m - g*e_z with the allocation&apos;s thrust and unfiltered desired angles (after the tilt and thrust limits), gravity excluded (0 at hover); drives a point-mass plant x&apos;&apos; = a_cmd." causality="output" variability="discrete" initial="calculated">

@@ -24,19 +24,23 @@
 //! steady lag** in position, velocity or acceleration (a chain of low-pass filters lags a ramp
 //! by the sum of its time constants). What remains is proportional to the jerk `r⃛`: the
 //! velocity error is `(s + 3ω)·E ≈ 3 r⃛/ω²` and the acceleration error `(s² + 3ωs + 3ω²)·E ≈
-//! 3 r⃛/ω`. On the 2 m circle at ν = 0.5 rad/s (jerk 0.25 m/s³) and the default ω = 10 rad/s:
-//! 0.25 mm, 7.5 mm/s and 0.075 m/s² (of the circle's 0.5 m/s²).
+//! 3 r⃛/ω`. On a lemniscate `x = 2 sin(0.75 t)`, `y = sin(1.5 t)`, `z = 1 + 0.3 sin(1.5 t)` m (jerk
+//! up to 3.4 m/s³ on y) and the default ω = 30 rad/s: 0.34 m/s² of the 2.25 m/s² and 11 mm/s.
 //!
-//! Measured on that circle through fmpy, on the plant FMU, maximum position error over
-//! 10–30 s (eso_rbf / ladrc; the test `test_external_reference.py` flies it): `none` with
-//! positions only 1.29 / 0.85 m; `none` with the exact velocity and acceleration connected
-//! 0.0017 / 0.0030 m; `third_order` at ω = 2, 5, 10, 20, 40 rad/s: 0.27 / 0.24, 0.052 / 0.058,
-//! 0.019 / 0.024, 0.0083 / 0.0115, 0.0035 / 0.0056 m. The default ω = 10 rad/s (half the ESO's
-//! 20 rad/s) keeps a factor of four below the 0.1 m the issue asks for.
+//! Measured on that lemniscate through fmpy on the plant FMU with real rotors (20 ms, 0–8 N) and
+//! sensor noise (seed 1), every law at its defaults, RMSE per axis over 10–30 s (the test
+//! `test_external_reference.py` flies it): at ω = 30 rad/s the worst is eso_rbf's y, 0.033 m
+//! (ladrc 0.032, mftsmc 0.016, pid 0.015, adfoc 0.012, smc 0.011 m; x and z below 0.011 m); at
+//! ω = 10 rad/s eso_rbf's y is 0.107 m and ladrc's 0.099 m: the acceleration lag, `3 r⃛/ω`,
+//! is then 1 m/s². On the 2 m circle at 0.5 rad/s with ideal rotors, maximum position error
+//! over 10–30 s (eso_rbf / ladrc, the published gains): `none` with positions only 1.29 /
+//! 0.85 m; `none` with the exact velocity and acceleration connected 0.0017 / 0.0030 m;
+//! `third_order` at ω = 2, 5, 10, 20, 40 rad/s: 0.27 / 0.24, 0.052 / 0.058, 0.019 / 0.024,
+//! 0.0083 / 0.0115, 0.0035 / 0.0056 m.
 //!
 //! The price of type 3 is the response to a *step*: z1 overshoots by 20.6 % (at t = 1.27/ω), the
-//! velocity peaks at 0.80·ω and the acceleration at 0.23·ω² per metre of step (ω = 10: 8 m/s
-//! and 23 m/s², beyond the allocation's tilt and thrust limits, which then shape the flight).
+//! velocity peaks at 0.80·ω and the acceleration at 0.23·ω² per metre of step (ω = 30: 24 m/s
+//! and 207 m/s², far beyond the allocation's tilt and thrust limits, which then shape the flight).
 //! Measured with eso_rbf on the plant FMU (a 1 m step at hover, maximum overshoot and time to
 //! stay within 5 %): in z 0 % / 1.7 s at ω = 10 (44 % / 1.5 s at ω = 5, where nothing saturates;
 //! 0 % / 2.3 s with `none`); in x, where the law's slow pole dominates, 0 % / 4.4 s (4.0 s with

@@ -43,6 +43,24 @@ fn description_path(info: &ModelInfo) -> PathBuf {
         .join(format!("{}.xml", info.model_identifier))
 }
 
+/// A generated file: with `check`, whether `path` holds `want` (a line on stderr if not);
+/// otherwise writes it (`Ok(true)`), or says why it could not (`Err`, the exit code).
+fn generated(path: &Path, want: &str, check: bool) -> Result<bool, ExitCode> {
+    if check {
+        let fresh = std::fs::read_to_string(path).unwrap_or_default() == want;
+        if !fresh {
+            eprintln!("{} is out of date; run scripts/fmutool xml", path.display());
+        }
+        return Ok(fresh);
+    }
+    if let Err(e) = std::fs::write(path, want) {
+        eprintln!("fmutool: cannot write {}: {e}", path.display());
+        return Err(ExitCode::FAILURE);
+    }
+    println!("wrote {}", path.display());
+    Ok(true)
+}
+
 fn usage(msg: &str) -> ExitCode {
     eprintln!(
         "fmutool: {msg} (usage: fmutool xml [--check] | fmutool package --lib-dir PLATFORM=DIR... --out DIR)"
@@ -62,18 +80,9 @@ fn main() -> ExitCode {
             let mut stale = false;
             for (info, _) in models() {
                 let path = description_path(info);
-                let want = xml::model_description(info);
-                if check {
-                    let have = std::fs::read_to_string(&path).unwrap_or_default();
-                    if have != want {
-                        eprintln!("{} is out of date; run scripts/fmutool xml", path.display());
-                        stale = true;
-                    }
-                } else if let Err(e) = std::fs::write(&path, want) {
-                    eprintln!("fmutool: cannot write {}: {e}", path.display());
-                    return ExitCode::FAILURE;
-                } else {
-                    println!("wrote {}", path.display());
+                match generated(&path, &xml::model_description(info), check) {
+                    Ok(fresh) => stale |= !fresh,
+                    Err(code) => return code,
                 }
                 // The released value references: appended to, never rewritten.
                 let list_path = path.with_extension("vrs");
@@ -109,19 +118,9 @@ fn main() -> ExitCode {
                 "controller",
                 &preset,
             );
-            if check {
-                if std::fs::read_to_string(&set_path).unwrap_or_default() != want {
-                    eprintln!(
-                        "{} is out of date; run scripts/fmutool xml",
-                        set_path.display()
-                    );
-                    stale = true;
-                }
-            } else if let Err(e) = std::fs::write(&set_path, want) {
-                eprintln!("fmutool: cannot write {}: {e}", set_path.display());
-                return ExitCode::FAILURE;
-            } else {
-                println!("wrote {}", set_path.display());
+            match generated(&set_path, &want, check) {
+                Ok(fresh) => stale |= !fresh,
+                Err(code) => return code,
             }
             if stale {
                 ExitCode::FAILURE

@@ -290,7 +290,10 @@ def test_tiny_compare_writes_the_documented_shape(tiny_compare):
         assert v["claim"] and v["evidence"]
     csv_lines = (out / "flights.csv").read_text().splitlines()
     assert len(csv_lines) == 1 + 2 * 2 * 2 * 2
-    assert (out / "case1.png").stat().st_size > 0 and "## Verdicts" in (out / "report.md").read_text()
+    report = (out / "report.md").read_text()
+    assert (out / "case1.png").stat().st_size > 0 and "## Verdicts" in report
+    # The report says why no verdict can be significant, not only the console.
+    assert "with 2 seeds no claim can be significant" in report
     assert "Verdicts:" in r.stdout
 
 

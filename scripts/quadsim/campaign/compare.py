@@ -422,13 +422,19 @@ def summary_text(doc: dict) -> str:
                 )
     lines.append("Verdicts:")
     if doc["seeds"] < MIN_SEEDS_FOR_A_VERDICT:
-        lines.append(
-            f"  (with {doc['seeds']} seeds no claim can be significant: the signed-rank test's smallest two-sided p is "
-            f"2/2^{doc['seeds']} = {2 / 2 ** doc['seeds']:.3g} before Holm's correction; use --seeds 30)"
-        )
+        lines.append(f"  ({too_few_seeds(doc['seeds'])})")
     for v in doc["verdicts"]:
         lines.append(f"  [{v['gains']}] {v['claim']}: {v['result']}")
     return "\n".join(lines)
+
+
+def too_few_seeds(seeds: int) -> str:
+    """Why no verdict of a comparison with fewer than MIN_SEEDS_FOR_A_VERDICT seeds can be
+    significant, in one sentence."""
+    return (
+        f"with {seeds} seeds no claim can be significant: the signed-rank test's smallest two-sided p is "
+        f"2/2^{seeds} = {2 / 2**seeds:.3g} before Holm's correction; use --seeds 30"
+    )
 
 
 def write_report(out: str, doc: dict, scenarios: list, figures: list) -> None:
@@ -437,13 +443,18 @@ def write_report(out: str, doc: dict, scenarios: list, figures: list) -> None:
         "",
         f"{doc['seeds']} seeds per scenario, gains: {', '.join(doc['gains'])}"
         + (f", vehicle `{doc['vehicle']}`" if doc.get("vehicle") else "")
-        + (f", parameter set `{doc['parameter_set']}`" if doc.get("parameter_set") else "")
+        + f", configuration `{doc.get('parameter_set') or 'default'}`"
         + ".",
         "",
         f"Statistics: {doc['statistics']}.",
         "",
         "## Verdicts",
         "",
+        *(
+            [f'**Every verdict below is "not significant" by construction:** {too_few_seeds(doc["seeds"])}.', ""]
+            if doc["seeds"] < MIN_SEEDS_FOR_A_VERDICT
+            else []
+        ),
         *verdict_table(doc["verdicts"]),
         "",
     ]

@@ -1,4 +1,4 @@
-//! The baselines' tuning procedure (issue 5): each algorithm's main gains on a grid, flown on the
+//! The baselines' tuning procedure: each algorithm's main gains on a grid, flown on the
 //! paper's Case 1 *without* disturbance (so no baseline is tuned on the test disturbances),
 //! scored by the RMSE of the position error summed over the three axes after the first 5 s.
 //! The best grid point of each algorithm is printed; the defaults in the FMU are frozen from it.

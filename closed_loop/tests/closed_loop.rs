@@ -119,7 +119,7 @@ fn every_algorithm_flies_case1_and_case2_with_bounded_error() {
                 worst
             );
             // Sanity bounds: the paper's method within 0.5 m of the reference after the first
-            // 5 s (issue 4's bound); every law within 1 m, half the 2 m at which the tools call
+            // 5 s (a sanity bound, not the paper's numbers); every law within 1 m, half the 2 m at which the tools call
             // a flight lost. (pid, the paper-class PID without a disturbance estimate, measures
             // 0.74 m in Case 1: the 5 m/s^2 wind over its kp = 7 1/s^2.)
             let bound = if alg == Algorithm::EsoRbf { 0.5 } else { 1.0 };

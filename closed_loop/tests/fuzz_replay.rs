@@ -1,4 +1,4 @@
-//! Replays the fuzz corpus and every past crash input of the six fuzz targets (fuzz/, issue 17)
+//! Replays the fuzz corpus and every past crash input of the six fuzz targets (fuzz/)
 //! on the stable toolchain: every file of `fuzz/corpus/<target>/` and `fuzz/regressions/<target>/`
 //! goes through the same target logic (`fuzz/src/harness.rs`) that the libFuzzer binaries run,
 //! so a fixed crash stays fixed without nightly or AddressSanitizer.

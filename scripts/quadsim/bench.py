@@ -787,7 +787,7 @@ def scaling(table, raw, n_runs, duration, reps) -> None:
             r.close()
     raw["scaling"].update({"dask_error": dask_error, "results": res})
     if "Dask sweep" in res and "process pool" in res:
-        # Issue 15: the Dask path against a plain process pool on the same flights, batch by batch
+        # The Dask path against a plain process pool on the same flights, batch by batch
         # (each Dask batch and the pool batch right after it).
         for w in (1, 2):
             dr, pr = res["Dask sweep"][w]["rps"], res["process pool"][w]["rps"]

@@ -1,4 +1,4 @@
-//! Robust versions of the weight update (22) of the ESO-RBF law (issue 13), selected by the
+//! Robust versions of the weight update (22) of the ESO-RBF law, selected by the
 //! `adaptive_law` parameter, and an optional parameter-space projection of the weights.
 //!
 //! Notation as in [`super::eso_rbf`]: per axis `s = QᵀΞΘ = Ξ12 q + Ξ22 q̇` (m·s), `h = h([q, q̇])`

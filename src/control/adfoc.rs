@@ -654,7 +654,7 @@ mod tests {
         assert!(e.contains("adfoc_lambda = 5"), "{e}");
     }
 
-    /// Issue 17 (the parameter fuzz target's step-cost bound): the longest memory at the
+    /// The parameter fuzz target's step-cost bound: the longest memory at the
     /// shortest sample period made one 1 ms step sum 6·10^8 terms per axis (seconds per step).
     #[test]
     fn memory_times_sample_rate_is_bounded() {

@@ -77,7 +77,7 @@
 //! γ = 100) and on z its small oscillations about `b0` modulate `u1`. The figures are printed by
 //! `closed_loop/tests/controller.rs`'s `explicit_vs_semi_implicit_u1_std_and_time_on_bounds` test.
 //!
-//! # Robust weight updates (issue 13)
+//! # Robust weight updates
 //!
 //! `adaptive_law` selects eq. (22) (`paper`, the default) or a robust version, `e_modification`
 //! or `normalized`; `weight_projection` adds a projection of the weights onto the ball

@@ -19,7 +19,7 @@ fmi2::block! {
     pub struct ControllerParams {
         /// Controller sample period, s. Default 1e-3 (1 kHz). At least 1e-5 s (100 kHz): a
         /// communication step costs one sample per period, and a faster position controller
-        /// has no use; the fuzzer (issue 17) found 1e-6 s making a 1 ms step 1000 samples.
+        /// has no use; the fuzzer found 1e-6 s making a 1 ms step 1000 samples.
         pub dt: f64 = 0 as "sample_period" => Variable::real(P, 1e-3, "s", "Controller sample period, 1e-5 to 0.1 s (at least 1e-5 s: each communication step costs one sample per period).").min(1e-5).max(0.1),
         /// Nominal vehicle mass, kg (Table 1). Default 1.2. Sets the nominal gain `1/m` of every law.
         pub mass: f64 = 1 as "m" => Variable::real(P, 1.2, "kg", "Nominal mass (Table 1): the nominal gain 1/m of every law and the hover trim.").min(1e-06),

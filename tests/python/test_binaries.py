@@ -1,4 +1,4 @@
-"""The shared libraries inside the packaged FMUs are portable and small (issue 16).
+"""The shared libraries inside the packaged FMUs are portable and small.
 
 Every FMU of build/fmu/*.fmu holds one library per platform, and each
 - exports (defines, visibly) the 34 FMI 2.0 co-simulation functions and no other symbol;

@@ -1,4 +1,4 @@
-"""Tuning and comparison campaigns (issue 14): ``scripts/fly tune``, ``scripts/fly compare`` and
+"""Tuning and comparison campaigns: ``scripts/fly tune``, ``scripts/fly compare`` and
 their statistics.
 
 The tunes fly one training scenario with one seed at budget 3; the comparisons fly copies of

@@ -1,4 +1,4 @@
-"""The command line never loses or fakes a result (issue 16, item 5), and the fmpy API's errors.
+"""The command line never loses or fakes a result, and the fmpy API's errors.
 
 Regression tests, one per finding of the issue: a failed run leaves the previous results as they
 were; ``--set`` values are checked against the model descriptions before flying; ``--resume``

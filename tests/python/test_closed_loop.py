@@ -40,7 +40,7 @@ def fly(sim, algorithm, case, duration=60.0):
 
 
 def test_case2_stays_within_half_a_metre_after_5_s(sim) -> None:
-    # Issue 4's sanity bound for the paper's method (not the paper's numbers).
+    # A sanity bound for the paper's method (not the paper's numbers).
     t, err = fly(sim, "eso_rbf", "case2")
     assert t[-1] == pytest.approx(60.0)
     assert np.all(np.isfinite(err))

@@ -1,4 +1,4 @@
-"""Our two FMUs in other importers (issue 9): libcosim (libcosimpy), ecos (ecospy) and a single
+"""Our two FMUs in other importers: libcosim (libcosimpy), ecos (ecospy) and a single
 container FMU (fmu-manipulation-toolbox) flown in fmpy.simulate_fmu.
 
 Every run flies a short Case 2 (controller ``trajectory = case2``; the plant undisturbed, or with

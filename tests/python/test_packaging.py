@@ -1,4 +1,4 @@
-"""What a stranger gets in each packaged FMU besides the binary (issue 16): the licence, the
+"""What a stranger gets in each packaged FMU besides the binary: the licence, the
 authorship in the model description, and a documentation page whose links all stay inside the FMU.
 """
 

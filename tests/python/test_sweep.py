@@ -1,4 +1,4 @@
-"""Monte Carlo sweeps on Dask (issue 7): ``scripts/fly sweep`` / ``quadsim.sweep``.
+"""Monte Carlo sweeps on Dask: ``scripts/fly sweep`` / ``quadsim.sweep``.
 
 "The same runs.csv" means the same after sorting (the sweep writes it sorted) with the
 wall_seconds column dropped: it is a measurement, different on every flight. Every other file

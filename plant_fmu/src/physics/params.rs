@@ -120,7 +120,7 @@ pub struct PlantParams {
     /// globally) far below anything a controller can see, and a 1 ms communication step is
     /// exactly 10 substeps. Substeps sit on the absolute grid `start_time + k·solver_step`.
     /// At least 1e-6 s: a step costs one RK4 substep per solver_step, and below 1e-6 s the
-    /// rounding of t + h dominates RK4's error anyway (the fuzzer, issue 17, found 1.1e-7 s
+    /// rounding of t + h dominates RK4's error anyway (the fuzzer found 1.1e-7 s
     /// making a 0.5 ms step 4500 substeps).
     pub solver_step: f64 = 18 => Variable::real(P, 1e-4, "s", "Internal fixed RK4 step on the absolute grid start + k*solver_step (1e-4 s: omega*h <= 0.015 for the attitude loop and the cable mode; a 1 ms step is 10 substeps; at least 1e-6 s).").min(1e-6).max(0.1),
 

@@ -1,4 +1,4 @@
-"""Tuning and comparison campaigns (issue 14): ``scripts/fly tune`` and ``scripts/fly compare``.
+"""Tuning and comparison campaigns: ``scripts/fly tune`` and ``scripts/fly compare``.
 
 * :mod:`quadsim.campaign.flights` -- a campaign's flights, their cache (resume) and where they fly
   (in this process or on Dask, through the sweep's workers);

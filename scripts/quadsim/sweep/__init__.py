@@ -1,4 +1,4 @@
-"""Monte Carlo robustness campaigns on Dask (issue 7): ``scripts/fly sweep``.
+"""Monte Carlo robustness campaigns on Dask: ``scripts/fly sweep``.
 
 The subpackage's modules:
 

@@ -1,4 +1,4 @@
-"""Monte Carlo robustness campaigns (issue 7): many seeded flights per controller, on Dask.
+"""Monte Carlo robustness campaigns: many seeded flights per controller, on Dask.
 
     scripts/fly sweep SCENARIO --runs N [--algorithms A,B|all] [--vary UNIT.NAME=LOW:HIGH ...]
                      [--set UNIT.NAME=VALUE ...] [--duration S] [--step S] [--seed N]

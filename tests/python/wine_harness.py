@@ -164,20 +164,38 @@ class Wine:
         env.pop("DISPLAY", None)
         return env
 
+    def wineserver(self, *args: str, timeout: float = 120.0) -> None:
+        """Runs ``wineserver ARGS`` for this prefix (``-w``: wait until it has exited, which is
+        when it has written the registry; ``-k``: kill it), when a wineserver is installed."""
+        server = shutil.which("wineserver") or next(
+            (p for p in ("/usr/lib/wine/wineserver64", "/usr/lib/wine/wineserver") if os.access(p, os.X_OK)), None
+        )
+        if server is not None:
+            subprocess.run([server, *args], env=self.env(), capture_output=True, timeout=timeout)
+
     def boot(self, timeout: float = 300.0) -> None:
-        """Creates the prefix when it is new (``wineboot --init``; the first start of Wine in it takes tens of seconds)."""
-        self.prefix.mkdir(parents=True, exist_ok=True)
+        """Creates the prefix when it is new (``wineboot --init``; the first start of Wine in it
+        takes tens of seconds). A first attempt that fails (Wine 8 now and then cannot load
+        kernel32.dll into a prefix it is still creating, status 53) is retried once in a fresh
+        prefix; both attempts' messages are in the error."""
         if (self.prefix / "system.reg").is_file() and (self.prefix / "dosdevices" / "z:").exists():
             return
         t0 = time.perf_counter()
-        done = subprocess.run(
-            [self.loader, "wineboot", "--init"], env=self.env(), capture_output=True, text=True, timeout=timeout
-        )
-        self.boot_seconds = time.perf_counter() - t0
-        if done.returncode != 0 or not (self.prefix / "system.reg").is_file():
-            raise HarnessError(
-                f"wineboot --init in {self.prefix} failed with status {done.returncode}: {done.stderr.strip()[-2000:]}"
+        failures = []
+        for attempt in (1, 2):
+            self.prefix.mkdir(parents=True, exist_ok=True)
+            done = subprocess.run(
+                [self.loader, "wineboot", "--init"], env=self.env(), capture_output=True, text=True, timeout=timeout
             )
+            self.wineserver("-w", timeout=timeout)
+            if done.returncode == 0 and (self.prefix / "system.reg").is_file():
+                break
+            failures.append(f"attempt {attempt}: status {done.returncode}: {done.stderr.strip()[-1000:]}")
+            self.wineserver("-k")
+            shutil.rmtree(self.prefix, ignore_errors=True)
+        else:
+            raise HarnessError(f"wineboot --init in {self.prefix} failed twice: " + " | ".join(failures))
+        self.boot_seconds = time.perf_counter() - t0
         z = self.prefix / "dosdevices" / "z:"
         if not z.exists() or z.resolve() != pathlib.Path("/"):
             raise HarnessError(f"the Wine prefix {self.prefix} has no drive Z: for the root directory ({z}).")

@@ -189,8 +189,17 @@ pub struct ControllerModel {
 /// Builds the controller from the parameter values (validating every parameter).
 fn build(values: &Values) -> Result<Controller, String> {
     let (algorithm, controller, laws) = params_from(values)?;
+    build_from(algorithm, controller, &laws)
+}
+
+/// [`build`] from the parameters already read.
+fn build_from(
+    algorithm: Algorithm,
+    controller: ControllerParams,
+    laws: &AlgorithmParams,
+) -> Result<Controller, String> {
     let controller = controller.resolved()?;
-    let laws = build_laws(algorithm, &laws, &controller)?;
+    let laws = build_laws(algorithm, laws, &controller)?;
     Controller::new(controller, laws)
 }
 
@@ -253,16 +262,17 @@ impl Model for ControllerModel {
         start_time: f64,
         ctx: &Context<'_>,
     ) -> Result<(), String> {
-        let controller = build(values)?;
+        let (algorithm, controller, laws) = params_from(values)?;
+        let controller = build_from(algorithm, controller, &laws)?;
         let p = controller.params();
         ctx.notice(&format!(
             "QuadrotorController initialized at t = {start_time} s: algorithm = {}, trajectory = {}, sample period = {} s.",
-            params_from(values)?.0.name(),
+            algorithm.name(),
             p.trajectory.name(),
             p.dt
         ));
         self.dt = p.dt;
-        InUse::of(p, &params_from(values)?.2.eso_rbf).write(values);
+        InUse::of(p, &laws.eso_rbf).write(values);
         initial_outputs(p, start_time, values);
         self.controller = Some(controller);
         self.start_time = start_time;

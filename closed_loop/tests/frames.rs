@@ -12,8 +12,9 @@
 use quadrotor_controller::control::algorithms::{build_laws, Algorithm, AlgorithmParams};
 use quadrotor_controller::control::cascade::InnerLoop;
 use quadrotor_controller::control::controller::{Controller, ControllerParams, ExternalReference};
-use quadrotor_controller::control::mixer::Frame as ControllerFrame;
+use quadrotor_controller::control::mixer::{self, Frame as ControllerFrame, RotorParams};
 use quadrotor_controller::control::trajectory::Trajectory;
+use quadrotor_plant::physics::rng::Stream;
 use quadrotor_plant::physics::{rotors, Frame, PayloadModel, Plant, PlantParams, RotorModel};
 
 const DT: f64 = 1e-3;
@@ -166,5 +167,70 @@ fn a_frame_mismatch_clips_rotors_the_matched_mixer_keeps_inside() {
         assert!(matched.max_error < 0.05, "{matched:?}");
         // The mismatched one does (and the flight still recovers here: the clipping is short).
         assert!(mismatched.clipped > 0, "{mismatched:?}");
+    }
+}
+
+/// The two crates' rotor geometry is one: the plant's unmix recovers the mixer's rotor thrusts
+/// from the u1..u4 it commands (random demands from far inside to a million times beyond each
+/// envelope), and the controller's mix inverts the plant's unmix, in both layouts.
+#[test]
+fn the_plants_unmix_inverts_the_controllers_mixer() {
+    let rng = Stream::new(7, 0x6d69_7865);
+    let mut draw = 0i64;
+    let mut next = |lo: f64, hi: f64| {
+        draw += 1;
+        lo + (hi - lo) * rng.uniform(draw)
+    };
+    for frame in [Frame::Plus, Frame::X] {
+        let cf = controller_frame(frame);
+        // (min, max, yaw coefficient, airmode): the default envelope with and without airmode,
+        // a narrow one and a strong yaw.
+        for (lo, hi, k, airmode) in [
+            (0.0, 8.0, 0.016, false),
+            (0.5, 4.0, 0.05, true),
+            (0.0, 8.0, 0.016, true),
+            (1.0, 1.5, 0.01, false),
+        ] {
+            let p = RotorParams {
+                rotor_thrust_min: lo,
+                rotor_thrust_max: hi,
+                rotor_yaw_coefficient: k,
+                airmode,
+                frame: cf,
+            };
+            for n in 0..50_000 {
+                let scale: f64 = [0.1, 1.0, 10.0, 100.0, 1e6][n % 5];
+                let u = [
+                    next(-0.2, 1.2) * 4.0 * hi * scale.min(10.0),
+                    next(-1.0, 1.0) * scale,
+                    next(-1.0, 1.0) * scale,
+                    next(-1.0, 1.0) * scale * 0.05,
+                ];
+                let m = mixer::desaturate(u, &p);
+                let back = rotors::unmix(&m.u, frame, k);
+                for i in 0..4 {
+                    assert!(
+                        (back[i] - m.f[i]).abs() < 1e-9,
+                        "{frame:?} {u:?}: {back:?} vs {:?}",
+                        m.f
+                    );
+                }
+            }
+        }
+        let k = 0.016;
+        for u in [
+            [11.76, 0.0, 0.0, 0.0],
+            [10.0, 0.3, -0.2, 0.01],
+            [0.0, -1.0, 2.0, -0.05],
+            [5.0, 0.7, 0.7, 0.02],
+        ] {
+            let back = mixer::mix(&rotors::unmix(&u, frame, k), cf, k);
+            for i in 0..4 {
+                assert!(
+                    (back[i] - u[i]).abs() < 1e-12,
+                    "{frame:?}: {u:?} -> {back:?}"
+                );
+            }
+        }
     }
 }

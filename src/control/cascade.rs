@@ -593,6 +593,13 @@ mod tests {
         }
     }
 
+    /// The attitude command filter at ω: ω_n²/(s² + 2ζω_n s + ω_n²), s = jω.
+    fn command_filter(cp: &ControllerParams, w: f64) -> C {
+        let s = C::new(0.0, w);
+        let wn = cp.cmd_filter_omega;
+        re(wn * wn) / (s * s + s * (2.0 * cp.cmd_filter_zeta * wn) + wn * wn)
+    }
+
     fn re(x: f64) -> C {
         C::new(x, 0.0)
     }
@@ -1007,11 +1014,7 @@ mod tests {
     fn position_loop_margin_behind_the_attitude_loops() {
         let cp = ControllerParams::preset();
         let ctx = axis_contexts(&cp)[0];
-        let filter = |w: f64| {
-            let s = C::new(0.0, w);
-            let wn = cp.cmd_filter_omega;
-            re(wn * wn) / (s * s + s * (2.0 * cp.cmd_filter_zeta * wn) + wn * wn)
-        };
+        let filter = |w: f64| command_filter(&cp, w);
         let lp = Loop {
             tau: 0.02,
             dt: 1e-3,
@@ -1153,11 +1156,7 @@ mod tests {
             if !(r.1 >= 45.0 && a.1 >= 45.0 && g.1 >= 45.0) {
                 bad.push(format!("{name}: attitude {r:?} {a:?} {g:?}"));
             }
-            let filter = |w: f64| {
-                let s = C::new(0.0, w);
-                let wn = cp.cmd_filter_omega;
-                re(wn * wn) / (s * s + s * (2.0 * cp.cmd_filter_zeta * wn) + wn * wn)
-            };
+            let filter = |w: f64| command_filter(&cp, w);
             for (law, sets) in position_laws(axis_contexts(&cp)[0]) {
                 let (_, l) = &sets[0];
                 let m = margins(|w| l(&AxisLoop::new(w, filter(w) * lp.tracking(w))));

@@ -246,32 +246,6 @@ mod tests {
 
     const FRAMES: [Frame; 2] = [Frame::Plus, Frame::X];
 
-    /// The plant's unmix (rotors.rs), to check the plant gets exactly our rotor thrusts.
-    fn unmix(u: &[f64; 4], frame: Frame, k: f64) -> [f64; 4] {
-        match frame {
-            Frame::Plus => {
-                let yaw = u[3] / k;
-                let s13 = 0.5 * (u[0] + yaw);
-                let s24 = 0.5 * (u[0] - yaw);
-                [
-                    0.5 * (s13 - u[2]),
-                    0.5 * (s24 - u[1]),
-                    0.5 * (s13 + u[2]),
-                    0.5 * (s24 + u[1]),
-                ]
-            }
-            Frame::X => {
-                let (a, b, y) = (u[1] / FRAC_1_SQRT_2, u[2] / FRAC_1_SQRT_2, u[3] / k);
-                [
-                    0.25 * (u[0] - a - b + y),
-                    0.25 * (u[0] - a + b - y),
-                    0.25 * (u[0] + a + b + y),
-                    0.25 * (u[0] + a - b - y),
-                ]
-            }
-        }
-    }
-
     /// The plus frame's closed form as a plus-only mixer writes it (roll/pitch from u2, u3
     /// directly), the reference the frame-generic [`desaturate`] must match bit for bit.
     fn plus_closed_form(u: [f64; 4], p: &RotorParams) -> Mix {
@@ -378,15 +352,8 @@ mod tests {
                             m.f
                         );
                     }
-                    // The plant recovers the same rotor thrusts from u1..u4.
-                    let back = unmix(&m.u, frame, p.rotor_yaw_coefficient);
-                    for i in 0..4 {
-                        assert!(
-                            (back[i] - m.f[i]).abs() < 1e-9,
-                            "{frame:?} {u:?}: {back:?} vs {:?}",
-                            m.f
-                        );
-                    }
+                    // That the plant recovers the same rotor thrusts from u1..u4 is checked
+                    // with the plant's own unmix in closed_loop/tests/frames.rs.
                     // Inside the envelope nothing changes.
                     if !(m.roll_pitch_limited || m.thrust_limited || m.yaw_limited) {
                         for (got, want) in m.u.iter().zip(&u) {
@@ -434,27 +401,6 @@ mod tests {
                         want.yaw_limited
                     )
                 );
-            }
-        }
-    }
-
-    #[test]
-    fn mix_and_unmix_round_trip_in_both_frames() {
-        let k = 0.016;
-        for frame in FRAMES {
-            for u in [
-                [11.76, 0.0, 0.0, 0.0],
-                [10.0, 0.3, -0.2, 0.01],
-                [0.0, -1.0, 2.0, -0.05],
-                [5.0, 0.7, 0.7, 0.02],
-            ] {
-                let back = mix(&unmix(&u, frame, k), frame, k);
-                for i in 0..4 {
-                    assert!(
-                        (back[i] - u[i]).abs() < 1e-12,
-                        "{frame:?}: {u:?} -> {back:?}"
-                    );
-                }
             }
         }
     }

@@ -503,6 +503,12 @@ class CoSimulation:
         c_out = self.controller.names("output")
         # Controller inputs fed by plant outputs of the same name (the rest keep their values,
         # e.g. the external reference inputs); plant inputs fed by controller outputs.
+        # The controller's values in use (calculated parameters), read after each initialisation.
+        self.in_use_names = [
+            v.name
+            for v in self.controller.md.modelVariables
+            if v.causality == "calculatedParameter" and v.name.endswith(IN_USE) and v.type == "Real"
+        ]
         self.to_controller = [n for n in c_in if n in p_out]
         self.to_plant = [n for n in p_in if n in c_out]
         if not self.to_controller or not self.to_plant:
@@ -556,11 +562,7 @@ class CoSimulation:
         p.set_values(plant_params or {})
         c.initialize(start, stop)
         p.initialize(start, stop)
-        in_use = {
-            v.name[: -len(IN_USE)]: c.get(v.name)
-            for v in c.md.modelVariables
-            if v.causality == "calculatedParameter" and v.name.endswith(IN_USE) and v.type == "Real"
-        }
+        in_use = {name[: -len(IN_USE)]: c.get(name) for name in self.in_use_names}
 
         rec_p = list(self.to_controller) + [n for n in (record_plant or []) if n not in self.to_controller]
         rec_c = list(self.to_plant) + [n for n in (record_controller or []) if n not in self.to_plant]

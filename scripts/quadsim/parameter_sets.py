@@ -22,11 +22,19 @@ import dataclasses
 import os
 from dataclasses import dataclass, field
 
-from .scenarios import DEFAULT_CONFIGURATION, Scenario, ScenarioError, algorithm_params_of, read_data_file
+from .scenarios import (
+    DEFAULT_CONFIGURATION,
+    UNITS,
+    Scenario,
+    ScenarioError,
+    algorithm_params_of,
+    merged_algorithm_params,
+    overlaid,
+    read_data_file,
+)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SET_DIR = os.path.join(HERE, "parameter_sets")
-UNITS = ("controller", "plant")
 
 
 @dataclass
@@ -67,12 +75,7 @@ def load(name_or_path: str, _seen: tuple = ()) -> ParameterSet:
         b = load(base, (*_seen, d["name"]))
         for unit in UNITS:
             d[unit] = {**getattr(b, unit), **d.get(unit, {})}
-        merged = {a: {u: dict(v.get(u, {})) for u in UNITS} for a, v in b.algorithm_params.items()}
-        for a, v in algp.items():
-            mine = merged.setdefault(a, {u: {} for u in UNITS})
-            for u in UNITS:
-                mine[u].update(v.get(u, {}))
-        algp = merged
+        algp = merged_algorithm_params(b.algorithm_params, algp)
     return ParameterSet(
         name=d["name"],
         title=str(d.get("title", d["name"])),
@@ -98,23 +101,4 @@ def apply(scenario: Scenario, ps: ParameterSet | None) -> Scenario:
     parameters follow the precedence of the module docstring; ``parameter_set`` names the set."""
     if ps is None:
         return scenario
-    units = {"controller": dict(scenario.controller), "plant": dict(scenario.plant)}
-    algp: dict = {a: {u: dict(v.get(u, {})) for u in UNITS} for a, v in scenario.algorithm_params.items()}
-    for unit in UNITS:
-        given = getattr(ps, unit)
-        units[unit].update(given)
-        # The set's general values win over the scenario's per-algorithm ones of the same name.
-        for extra in algp.values():
-            for name in given:
-                extra[unit].pop(name, None)
-    for alg, extra in ps.algorithm_params.items():
-        mine = algp.setdefault(alg, {u: {} for u in UNITS})
-        for unit in UNITS:
-            mine[unit].update(extra.get(unit, {}))
-    return dataclasses.replace(
-        scenario,
-        controller=units["controller"],
-        plant=units["plant"],
-        algorithm_params=algp,
-        parameter_set=ps.name,
-    )
+    return overlaid(scenario, {u: getattr(ps, u) for u in UNITS}, ps.algorithm_params, parameter_set=ps.name)

@@ -21,6 +21,7 @@ A scenario file holds (see ``scenarios/case1.json``):
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import math
@@ -187,6 +188,40 @@ def read_data_file(name_or_path: str, directory: str, what: str, known: list[str
         return path, raw, json.loads(raw)
     except (OSError, json.JSONDecodeError, UnicodeDecodeError) as e:
         raise ScenarioError(f"{path}: cannot read the {what}: {e}") from None
+
+
+UNITS = ("controller", "plant")
+"""The two FMUs whose parameters a scenario, a parameter set or a vehicle gives."""
+
+
+def merged_algorithm_params(base: dict, extra: dict) -> dict:
+    """Per-algorithm parameters (``{algorithm: {unit: {name: value}}}``): ``extra``'s over
+    ``base``'s, in new dictionaries."""
+    out = {a: {u: dict(v.get(u, {})) for u in UNITS} for a, v in base.items()}
+    for a, v in extra.items():
+        mine = out.setdefault(a, {u: {} for u in UNITS})
+        for u in UNITS:
+            mine[u].update(v.get(u, {}))
+    return out
+
+
+def overlaid(scenario: Scenario, general: dict, per_algorithm: dict | None = None, **fields: Any) -> Scenario:
+    """A new Scenario (the original is not changed) with ``general`` (``{unit: {name: value}}``)
+    over its parameters -- a name given there also replaces the scenario's per-algorithm value
+    of that name -- and then ``per_algorithm`` over its per-algorithm parameters; ``fields`` are
+    set on it (which parameter set or vehicle it flies)."""
+    units = {u: {**getattr(scenario, u), **general.get(u, {})} for u in UNITS}
+    own = {
+        a: {u: {k: x for k, x in v.get(u, {}).items() if k not in general.get(u, {})} for u in UNITS}
+        for a, v in scenario.algorithm_params.items()
+    }
+    return dataclasses.replace(
+        scenario,
+        controller=units["controller"],
+        plant=units["plant"],
+        algorithm_params=merged_algorithm_params(own, per_algorithm or {}),
+        **fields,
+    )
 
 
 def algorithm_params_of(d: dict, where: str) -> dict:

@@ -51,14 +51,13 @@ gains: a vehicle those limits do not suit is refused by the controller FMU's own
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from .scenarios import Scenario, ScenarioError, read_data_file
+from .scenarios import Scenario, ScenarioError, overlaid, read_data_file
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 VEHICLE_DIR = os.path.normpath(os.path.join(HERE, "..", "..", "vehicles"))
@@ -312,18 +311,4 @@ def apply(scenario: Scenario, vehicle: Vehicle | None) -> Scenario:
     ``vehicle`` names it."""
     if vehicle is None:
         return scenario
-    given = vehicle.parameters()
-    units = {"controller": dict(scenario.controller), "plant": dict(scenario.plant)}
-    algp: dict = {
-        a: {u: {k: x for k, x in v.get(u, {}).items() if k not in given[u]} for u in units}
-        for a, v in scenario.algorithm_params.items()
-    }
-    for unit in units:
-        units[unit].update(given[unit])
-    return dataclasses.replace(
-        scenario,
-        controller=units["controller"],
-        plant=units["plant"],
-        algorithm_params=algp,
-        vehicle=vehicle.name,
-    )
+    return overlaid(scenario, vehicle.parameters(), vehicle=vehicle.name)

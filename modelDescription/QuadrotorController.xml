@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{1589fbf8-f6e4-c64c-063c-e771b023245b}"
+  guid="{5ec1b37b-d361-1e22-b527-171864159b85}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   author="The quadrotor-fmu authors"
   version="0.1.0"
@@ -544,8 +544,8 @@
       <Real unit="1/s" min="0.0" max="10000.0" start="8.998531877415665"/>
     </ScalarVariable>
     <!-- index 102 -->
-    <ScalarVariable name="pid_tracking_time" valueReference="101" description="pid: anti-windup back-calculation time constant T_t (sqrt(Ti Td))." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0.0" max="10000.0" start="2.57"/>
+    <ScalarVariable name="pid_tracking_time" valueReference="101" description="pid: anti-windup back-calculation time constant T_t. 0 (default): derived, sqrt(Ti Td) with Td = pid_kd/pid_kp (Astrom&apos;s rule)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 103 -->
     <ScalarVariable name="pid_integral_limit" valueReference="102" description="pid: bound on the magnitude of the integral term." causality="parameter" variability="fixed" initial="exact">
@@ -660,70 +660,82 @@
       <Real unit="1/kg"/>
     </ScalarVariable>
     <!-- index 131 -->
+    <ScalarVariable name="position_time_scale" valueReference="194" description="Time scale s of the position laws, 0 &lt; s &lt;= 1: every law runs s times slower than its gains say (its linear poles, crossover and filters times s, its linear margins unchanged), to keep it below a slow attitude loop. 1 (default): as tuned. 0: derived, min(1, rate_crossover/30 rad/s) with inner_loop = cascaded -- 30 rad/s is the attitude loop the committed gains were tuned behind (20 ms rotors) -- and 1 with inner_loop = paper_pd. The laws&apos; nonlinear terms with absolute units (MFTSMC&apos;s rate clamp, eso_rbf&apos;s RBF centres and normalisation force) are not scaled, so a scaled law is not its own flight slowed down: see the documentation before using it." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="1.0" start="1.0"/>
+    </ScalarVariable>
+    <!-- index 132 -->
+    <ScalarVariable name="position_time_scale_in_use" valueReference="195" description="The position laws&apos; time scale in use: position_time_scale, or min(1, rate_crossover_in_use/30 rad/s) when it is 0 (inner_loop = cascaded; 1 with paper_pd)." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 133 -->
+    <ScalarVariable name="pid_tracking_time_in_use" valueReference="196" description="pid&apos;s anti-windup time constant in use: pid_tracking_time, or sqrt(Ti Td) of pid&apos;s gains when it is 0." causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <!-- index 134 -->
     <ScalarVariable name="algorithm" valueReference="0" description="The position-control law." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Algorithm" start="1"/>
     </ScalarVariable>
-    <!-- index 132 -->
+    <!-- index 135 -->
     <ScalarVariable name="trajectory" valueReference="1" description="The reference: a built-in trajectory of the paper (case1, case2, hover), or external (the inputs x_ref ... psi_ref, through reference_filter)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Trajectory" start="2"/>
     </ScalarVariable>
-    <!-- index 133 -->
+    <!-- index 136 -->
     <ScalarVariable name="adaptation" valueReference="2" description="eso_rbf: discretisation of the weight update (22); semi_implicit by default; erratum 10 gives the reason and the measured figures." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Adaptation" start="2"/>
     </ScalarVariable>
-    <!-- index 134 -->
+    <!-- index 137 -->
     <ScalarVariable name="rbf_nodes" valueReference="3" description="eso_rbf: number of Gaussian nodes (eq. 20)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="64" start="5"/>
     </ScalarVariable>
-    <!-- index 135 -->
+    <!-- index 138 -->
     <ScalarVariable name="mftsmc_filter_order" valueReference="4" description="mftsmc: order of the low-pass filter on the estimate of F (1 or 2)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="2"/>
     </ScalarVariable>
-    <!-- index 136 -->
+    <!-- index 139 -->
     <ScalarVariable name="adfoc_memory_length" valueReference="5" description="adfoc: Gruenwald-Letnikov memory in samples (5000 = 5 s at 1 kHz)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="600000" start="5000"/>
     </ScalarVariable>
-    <!-- index 137 -->
+    <!-- index 140 -->
     <ScalarVariable name="inner_loop" valueReference="10" description="The attitude loop and rotor allocation: cascaded (default: angle -&gt; rate loop designed for the rotor lag, prioritised mixer into the rotor envelope) or paper_pd (the paper&apos;s feedback-linearising PD, u2..u4 unlimited by the rotors)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="InnerLoop" start="2"/>
     </ScalarVariable>
-    <!-- index 138 -->
+    <!-- index 141 -->
     <ScalarVariable name="adaptive_law" valueReference="20" description="eso_rbf: weight update: paper (eq. 22), e_modification (Narendra &amp; Annaswamy 1987) or normalized (Ioannou &amp; Sun 1996, ch. 8)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="AdaptiveLaw" start="3"/>
     </ScalarVariable>
-    <!-- index 139 -->
+    <!-- index 142 -->
     <ScalarVariable name="adfoc_fractional_method" valueReference="30" description="adfoc: evaluation of the Gruenwald-Letnikov sums: sum_of_exponentials (default; cost logarithmic in the memory, RMSE within 1e-9 of exact) or exact (linear in the memory)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="FractionalMethod" start="2"/>
     </ScalarVariable>
-    <!-- index 140 -->
+    <!-- index 143 -->
     <ScalarVariable name="reference_filter" valueReference="40" description="trajectory = external only (no effect on case1, case2, hover): third_order (default) takes the positions x_ref, y_ref, z_ref and derives velocity and acceleration with a type-3 tracking loop, ignoring vx_ref..az_ref; none uses x_ref..az_ref as given." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="ReferenceFilter" start="2"/>
     </ScalarVariable>
-    <!-- index 141 -->
+    <!-- index 144 -->
     <ScalarVariable name="frame" valueReference="41" description="Rotor layout the mixer allocates into (inner_loop = cascaded): plus (rotor 1 on +x, 2 on -y, 3 on -x, 4 on +y) or x (plus turned by -45 deg about z: 1 front-right, 2 rear-right, 3 rear-left, 4 front-left); must be the plant&apos;s frame." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Frame" start="1"/>
     </ScalarVariable>
-    <!-- index 142 -->
+    <!-- index 145 -->
     <ScalarVariable name="start_at_reference_velocity" valueReference="0" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 143 -->
+    <!-- index 146 -->
     <ScalarVariable name="ladrc_use_paper_gains" valueReference="1" description="ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 144 -->
+    <!-- index 147 -->
     <ScalarVariable name="ladrc_start_at_reference_velocity" valueReference="2" description="ladrc: start the ESO velocity at the reference velocity." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 145 -->
+    <!-- index 148 -->
     <ScalarVariable name="adfoc_steady_history" valueReference="3" description="adfoc: fill the fractional memory with the initial error at reset." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 146 -->
+    <!-- index 149 -->
     <ScalarVariable name="airmode" valueReference="10" description="Airmode: at low thrust the collective rises so roll/pitch are kept; off: only lowered at high thrust, roll/pitch scaled at low thrust (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 147 -->
+    <!-- index 150 -->
     <ScalarVariable name="weight_projection" valueReference="20" description="eso_rbf: project the weights onto the ball |W - W0| &lt;= weight_projection_radius after every update (Ioannou &amp; Sun 1996), with any adaptive_law." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
@@ -800,6 +812,8 @@
       <Unknown index="128"/>
       <Unknown index="129"/>
       <Unknown index="130"/>
+      <Unknown index="132"/>
+      <Unknown index="133"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

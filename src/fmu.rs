@@ -14,7 +14,7 @@ use crate::control::controller::{
     Controller, ControllerOutput, ControllerParams, ExternalReference, Measurement,
 };
 use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
-use fmi2::variables::{Kind, Values, Variable};
+use fmi2::variables::{Kind, Values, Variable, DIMENSIONLESS};
 use fmi2::{Block, Context, DefaultExperiment, Model, ModelInfo};
 use std::sync::OnceLock;
 
@@ -59,13 +59,17 @@ fmi2::block! {
         pub g_hat_min_in_use: f64 = 192 => Variable::real(CALC, 0.0, "1/kg", "eso_rbf's lower bound of G-hat in use: g_hat_min, or 0.5/m when g_hat_min = 0."),
         /// eso_rbf's upper Ĝ bound in use, 1/kg.
         pub g_hat_max_in_use: f64 = 193 => Variable::real(CALC, 0.0, "1/kg", "eso_rbf's upper bound of G-hat in use: g_hat_max, or 2/m when g_hat_max = 0."),
+        /// Position laws' time scale in use, dimensionless.
+        pub position_time_scale_in_use: f64 = 195 => Variable::real(CALC, 0.0, DIMENSIONLESS, "The position laws' time scale in use: position_time_scale, or min(1, rate_crossover_in_use/30 rad/s) when it is 0 (inner_loop = cascaded; 1 with paper_pd)."),
+        /// pid's back-calculation time constant in use, s.
+        pub pid_tracking_time_in_use: f64 = 196 => Variable::real(CALC, 0.0, "s", "pid's anti-windup time constant in use: pid_tracking_time, or sqrt(Ti Td) of pid's gains when it is 0."),
     }
 }
 
 impl InUse {
-    /// The values in use of resolved controller parameters and the eso_rbf gains as set.
-    fn of(p: &ControllerParams, eso_rbf: &crate::control::eso_rbf::EsoRbfParams) -> InUse {
-        let g = eso_rbf.for_nominal_gain(1.0 / p.mass);
+    /// The values in use of resolved controller parameters and the laws' gains as set.
+    fn of(p: &ControllerParams, laws: &AlgorithmParams) -> InUse {
+        let g = laws.eso_rbf.for_nominal_gain(1.0 / p.mass);
         InUse {
             max_tilt_in_use: p.allocation.max_tilt,
             u1_max_in_use: p.allocation.u1_max,
@@ -75,6 +79,8 @@ impl InUse {
             rate_integral_omega_in_use: p.cascade.rate_integral_omega,
             g_hat_min_in_use: g.g_hat_min,
             g_hat_max_in_use: g.g_hat_max,
+            position_time_scale_in_use: p.position_time_scale,
+            pid_tracking_time_in_use: laws.pid.tracking_time(),
         }
     }
 }
@@ -272,7 +278,7 @@ impl Model for ControllerModel {
             p.dt
         ));
         self.dt = p.dt;
-        InUse::of(p, &laws.eso_rbf).write(values);
+        InUse::of(p, &laws).write(values);
         initial_outputs(p, start_time, values);
         self.controller = Some(controller);
         self.start_time = start_time;

@@ -13,6 +13,7 @@
 
 use super::controller::{axis_contexts, ControllerParams};
 use super::law::{AxisContext, AxisLaw};
+use super::time_scale::{scaled_context, TimeScaled};
 use super::{adfoc, eso_rbf, ladrc, mftsmc, smc};
 
 /// Generates the enumeration, the parameter blocks and the builder from the rows.
@@ -38,16 +39,24 @@ macro_rules! algorithms {
         }
 
         /// The three axis laws of `algorithm`, built for the controller's sample period and
-        /// nominal model. Fails with the law's own message for an invalid gain.
+        /// nominal model, and flown at the position time scale in use
+        /// ([`super::time_scale`]; unwrapped at 1). Fails with the law's own message for an
+        /// invalid gain.
         pub fn build_laws(
             algorithm: Algorithm,
             p: &AlgorithmParams,
             controller: &ControllerParams,
         ) -> Result<[Box<dyn AxisLaw>; 3], String> {
-            let ctx = axis_contexts(controller);
-            match algorithm {
+            let scale = controller.position_time_scale_in_use();
+            let ctx = axis_contexts(controller).map(|c| if scale == 1.0 { c } else { scaled_context(&c, scale) });
+            let laws = match algorithm {
                 $( Algorithm::$variant => per_axis(&p.$field, &ctx, $new), )+
-            }
+            }?;
+            Ok(if scale == 1.0 {
+                laws
+            } else {
+                laws.map(|law| Box::new(TimeScaled::new(law, scale)) as Box<dyn AxisLaw>)
+            })
         }
     };
 }

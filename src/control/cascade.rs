@@ -391,6 +391,7 @@ mod tests {
     use crate::control::params::{axis_contexts, ControllerParams};
     use crate::control::pid::PidParams;
     use crate::control::smc::SmcParams;
+    use crate::control::time_scale::scaled_context;
     use nalgebra::{Complex, Matrix3, Vector3};
 
     type C = Complex<f64>;
@@ -766,7 +767,7 @@ mod tests {
     fn pid_loop(p: &PidParams, a: &AxisLoop) -> C {
         let (_, v) = velocity_observer(a, p.pid_observer_omega);
         let ki = p.pid_kp / p.pid_integral_time;
-        let tt = p.pid_tracking_time;
+        let tt = p.tracking_time();
         let (e, de) = (-a.y, -v);
         let u = (e * p.pid_kp + de * p.pid_kd + (e * ki + a.applied / tt) / a.s)
             / (re(1.0) + re(1.0) / (a.s * tt));
@@ -1127,7 +1128,7 @@ mod tests {
         vehicles.sort_by(|a, b| a.0.cmp(&b.0));
         assert!(vehicles.len() >= 3, "{vehicles:?}");
         vehicles.push(("test-only 0.5 kg, 30 ms".into(), 0.5, 0.03));
-        let mut bad = Vec::new();
+        let (mut bad, mut short) = (Vec::new(), Vec::new());
         for (name, mass, tau) in vehicles {
             let cp = ControllerParams {
                 mass,
@@ -1157,34 +1158,50 @@ mod tests {
                 bad.push(format!("{name}: attitude {r:?} {a:?} {g:?}"));
             }
             let filter = |w: f64| command_filter(&cp, w);
-            for (law, sets) in position_laws(axis_contexts(&cp)[0]) {
-                let (_, l) = &sets[0];
-                let m = margins(|w| l(&AxisLoop::new(w, filter(w) * lp.tracking(w))));
-                println!(
-                    "    position loop {law:<7} defaults: crossover {:6.2} rad/s  PM {:6.1} deg  GM {:5.1} dB",
-                    m.0, m.1, m.2
-                );
-                if law != "mftsmc" && (m.1.is_nan() || m.1 < 30.0) {
-                    bad.push(format!("{name} {law}: {m:?}"));
+            // The laws at the FMU's default time scale (1) and at the derived one
+            // (position_time_scale = 0, time_scale.rs): at ω a law flown at scale s sees its own
+            // axis at ω/s — u' = u/s² and u'_applied = u_applied/s² keep their ratio, and x per
+            // u' is that ratio over (jω/s)².
+            let derived = ControllerParams {
+                position_time_scale: 0.0,
+                ..cp
+            }
+            .position_time_scale_in_use();
+            for (label, scale, out) in [
+                ("defaults", cp.position_time_scale_in_use(), &mut short),
+                ("derived ", derived, &mut bad),
+            ] {
+                let ctx = scaled_context(&axis_contexts(&cp)[0], scale);
+                for (law, sets) in position_laws(ctx) {
+                    let (_, l) = &sets[0];
+                    let m = margins(|w| l(&AxisLoop::new(w / scale, filter(w) * lp.tracking(w))));
+                    println!(
+                        "    position loop {law:<7} {label} time scale {scale:.3}: crossover {:6.2} rad/s  PM {:6.1} deg  GM {:5.1} dB",
+                        m.0, m.1, m.2
+                    );
+                    if law != "mftsmc" && (m.1.is_nan() || m.1 < 30.0) {
+                        out.push(format!("{name} {law}"));
+                    }
                 }
             }
         }
-        // The known shortfall: behind the slow attitude loop that 72 ms rotors allow (angle
-        // crossover 2.2 rad/s) the tuned smc, adfoc and pid position loops keep less than 30°,
-        // and smc behind 30 ms rotors; nothing caps a law's bandwidth below the attitude loop's.
-        let known = [
-            "crazyflie2 smc",
-            "crazyflie2 adfoc",
-            "crazyflie2 pid",
-            "test-only 0.5 kg, 30 ms smc",
-        ];
-        let short: Vec<&str> = bad
-            .iter()
-            .map(|b| b.split(':').next().unwrap_or(""))
-            .collect();
-        assert_eq!(
-            short, known,
+        // At the derived time scale every vehicle keeps the margins: behind a slow attitude
+        // loop (72 ms rotors: angle crossover 2.2 rad/s) it slows every law with it.
+        assert!(
+            bad.is_empty(),
             "margins below 45° (attitude) or 30° (position): {bad:#?}"
+        );
+        // At the default scale 1 the tuned smc, adfoc and pid keep less than 30° behind 72 ms
+        // rotors, and smc behind 30 ms ones (the default stays 1: flown, those vehicles fare
+        // better unscaled; docs/controller.md, "Position laws behind a slow attitude loop").
+        assert_eq!(
+            short,
+            [
+                "crazyflie2 smc",
+                "crazyflie2 adfoc",
+                "crazyflie2 pid",
+                "test-only 0.5 kg, 30 ms smc"
+            ]
         );
     }
 

@@ -32,6 +32,7 @@ pub mod mixer;
 pub mod params;
 pub mod reference_filter;
 pub mod signals;
+pub mod time_scale;
 pub mod trajectory;
 
 // Every algorithm of the registry through the same tests.

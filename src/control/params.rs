@@ -8,6 +8,7 @@ use super::cascade::{CascadeParams, InnerLoop};
 use super::law::{require, Axis, AxisContext};
 use super::mixer::RotorParams;
 use super::reference_filter::{check_bandwidth, ReferenceFilter};
+use super::time_scale::derived_scale;
 use super::trajectory::{check_speed, Trajectory, SPEED_MAX, SPEED_MIN};
 use fmi2::variables::{Kind, Variable, DIMENSIONLESS};
 
@@ -46,6 +47,12 @@ fmi2::block! {
         pub reference_filter_bandwidth: f64 = 180 => Variable::real(P, 30.0, "rad/s", "reference_filter = third_order: the tracking loop's three poles at -bandwidth. Constant-acceleration motion is followed without steady lag; otherwise the derived acceleration is off by about 3*jerk/bandwidth and the velocity by 3*jerk/bandwidth^2 (a lemniscate with a 1.5 rad/s component of 1 m: 0.34 m/s2 and 11 mm/s at 30 rad/s). A position step overshoots by 21 %, with peak velocity 0.80*bandwidth and acceleration 0.23*bandwidth^2 per metre of step: shape steps and waypoints before the FMU, or use reference_filter = none.").min(0.0).max(10000.0),
         /// The attitude loop and rotor allocation. Default cascaded (real rotors); the paper's
         /// configuration uses paper_pd.
+        /// Time scale `s` of the position laws, dimensionless, `0 < s ≤ 1` ([`super::time_scale`]):
+        /// each law is flown `s` times slower than its gains say, to keep its bandwidth below a
+        /// slow attitude loop's. Default 1 (as tuned); 0: derived, `min(1, rate_crossover/30
+        /// rad/s)` with inner_loop = cascaded (30 rad/s: the attitude loop the gains were tuned
+        /// behind), 1 with paper_pd.
+        pub position_time_scale: f64 = 194 => Variable::real(P, 1.0, DIMENSIONLESS, "Time scale s of the position laws, 0 < s <= 1: every law runs s times slower than its gains say (its linear poles, crossover and filters times s, its linear margins unchanged), to keep it below a slow attitude loop. 1 (default): as tuned. 0: derived, min(1, rate_crossover/30 rad/s) with inner_loop = cascaded -- 30 rad/s is the attitude loop the committed gains were tuned behind (20 ms rotors) -- and 1 with inner_loop = paper_pd. The laws' nonlinear terms with absolute units (MFTSMC's rate clamp, eso_rbf's RBF centres and normalisation force) are not scaled, so a scaled law is not its own flight slowed down: see the documentation before using it.").min(0.0).max(1.0),
         pub inner_loop: InnerLoop = 10 => Variable::enumeration_of::<InnerLoop>(P, 2, "The attitude loop and rotor allocation: cascaded (default: angle -> rate loop designed for the rotor lag, prioritised mixer into the rotor envelope) or paper_pd (the paper's feedback-linearising PD, u2..u4 unlimited by the rotors).").preset(1.0),
     }
     nested {
@@ -98,7 +105,9 @@ impl ControllerParams {
     /// - `max_tilt` by [`derived_tilt`] from `u1_max` and `m g`;
     /// - the cascaded loop's `rate_crossover`, `angle_gain` and `rate_integral_omega` by
     ///   [`CascadeParams::derived`](super::cascade::CascadeParams::derived) from
-    ///   `motor_time_constant` and the sample period.
+    ///   `motor_time_constant` and the sample period;
+    /// - `position_time_scale` by [`derived_scale`] from the rate crossover (inner_loop =
+    ///   cascaded; 1 with paper_pd).
     ///
     /// (The eso_rbf bounds `g_hat_min`, `g_hat_max` are derived from `1/m` by the law itself.)
     /// Refuses, with the numbers, a vehicle whose rotors cannot fly it: a derived tilt below
@@ -140,8 +149,22 @@ impl ControllerParams {
             p.allocation.max_tilt = derived_tilt(p.allocation.u1_max, weight)?;
         }
         p.cascade = p.cascade.derived(p.dt);
+        p.position_time_scale = p.position_time_scale_in_use();
         p.validate()?;
         Ok(p)
+    }
+
+    /// The position laws' time scale in use: `position_time_scale`, or where it is 0
+    /// [`derived_scale`] of the (derived) rate crossover with inner_loop = cascaded and 1 with
+    /// paper_pd.
+    pub fn position_time_scale_in_use(&self) -> f64 {
+        if self.position_time_scale != 0.0 {
+            return self.position_time_scale;
+        }
+        match self.inner_loop {
+            InnerLoop::Cascaded => derived_scale(self.cascade.derived(self.dt).rate_crossover),
+            InnerLoop::PaperPd => 1.0,
+        }
     }
 
     /// Checks every parameter; the message is a full sentence naming parameter and value.
@@ -189,6 +212,12 @@ impl ControllerParams {
             "cmd_filter_zeta",
             self.cmd_filter_zeta,
             "the command-filter damping must be positive.",
+        )?;
+        require(
+            (0.0..=1.0).contains(&self.position_time_scale),
+            "position_time_scale",
+            self.position_time_scale,
+            "the position laws' time scale must lie in (0, 1], or be 0 to derive it.",
         )?;
         check_bandwidth(self.reference_filter_bandwidth)?;
         check_speed(self.trajectory_speed)?;

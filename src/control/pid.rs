@@ -66,7 +66,7 @@
 //! | `pid_kp` | 1/s² | 7 | proportional gain Kp |
 //! | `pid_integral_time` | s | 5.6 | integral time T_i, Ki = Kp/T_i = 1.25 1/s³ (10000: practically PD) |
 //! | `pid_kd` | 1/s | 8.25 | derivative gain Kd |
-//! | `pid_tracking_time` | s | 2.57 | back-calculation time constant T_t |
+//! | `pid_tracking_time` | s | 2.57 | back-calculation time constant T_t (start value 0: √(T_i T_d) of the gains in use) |
 //! | `pid_integral_limit` | m/s² | 8 | bound on |I|: the disturbance bound SMC's η is sized to (wind 5 + payload 3) |
 //! | `pid_observer_omega` | rad/s | 40 | bandwidth of the velocity observer (≈ 5× the fastest root) |
 //!
@@ -96,8 +96,9 @@ fmi2::block! {
         pub pid_integral_time: f64 = 99 => Variable::real(P, 1.3538076326718644, "s", "pid: integral time Ti; the integral gain is Ki = pid_kp/Ti.").min(0.0).max(10000.0).preset(5.6),
         /// Derivative gain Kd, 1/s.
         pub pid_kd: f64 = 100 => Variable::real(P, 8.998531877415665, "1/s", "pid: derivative gain Kd (on the measured velocity; the reference enters through its own velocity).").min(0.0).max(10000.0).preset(8.25),
-        /// Back-calculation tracking time constant T_t, s.
-        pub pid_tracking_time: f64 = 101 => Variable::real(P, 2.57, "s", "pid: anti-windup back-calculation time constant T_t (sqrt(Ti Td)).").min(0.0).max(10000.0),
+        /// Back-calculation tracking time constant T_t, s; 0 = derived, √(T_i T_d)
+        /// ([`PidParams::tracking_time`]).
+        pub pid_tracking_time: f64 = 101 => Variable::real(P, 0.0, "s", "pid: anti-windup back-calculation time constant T_t. 0 (default): derived, sqrt(Ti Td) with Td = pid_kd/pid_kp (Astrom's rule).").min(0.0).max(10000.0).preset(2.57),
         /// Bound on the integral term, m/s².
         pub pid_integral_limit: f64 = 102 => Variable::real(P, 8.0, "m/s2", "pid: bound on the magnitude of the integral term.").min(0.0).max(10000.0),
         /// Velocity-observer bandwidth, rad/s.
@@ -106,6 +107,17 @@ fmi2::block! {
 }
 
 impl PidParams {
+    /// The back-calculation time constant in use, s: `pid_tracking_time`, or where it is 0
+    /// Åström's `T_t = √(T_i T_d)`, `T_d = Kd/Kp` — between the derivative and the integral
+    /// time, so the integrator is bled as fast as the loop can follow and no faster.
+    pub fn tracking_time(&self) -> f64 {
+        if self.pid_tracking_time == 0.0 {
+            libm::sqrt(self.pid_integral_time * self.pid_kd / self.pid_kp)
+        } else {
+            self.pid_tracking_time
+        }
+    }
+
     /// Checks every parameter; the message names the first bad one and its value.
     pub fn validate(&self) -> Result<(), String> {
         require_positive(
@@ -135,10 +147,11 @@ impl PidParams {
                 self.pid_kd
             ),
         )?;
-        require_positive(
+        require(
+            self.pid_tracking_time.is_finite() && self.pid_tracking_time >= 0.0,
             "pid_tracking_time",
             self.pid_tracking_time,
-            "the anti-windup tracking time constant must be a positive number of seconds.",
+            "the anti-windup tracking time constant must be a positive number of seconds, or 0 to derive it as sqrt(Ti Td).",
         )?;
         require_positive(
             "pid_integral_limit",
@@ -159,6 +172,8 @@ pub struct Pid {
     integral: f64,
     /// Last commanded control, N.
     u: f64,
+    /// Back-calculation time constant in use, s ([`PidParams::tracking_time`]).
+    tracking_time: f64,
 }
 
 fmi2::persist_fields!(Pid {
@@ -183,6 +198,7 @@ impl Pid {
             ),
             integral: 0.0,
             u: 0.0,
+            tracking_time: params.tracking_time(),
         };
         law.reset(0.0, &AxisReference::default());
         Ok(law)
@@ -240,7 +256,7 @@ impl AxisLaw for Pid {
         if u_applied.is_finite() {
             self.observer.applied(u_applied);
             let deficit = self.ctx.nominal_gain * (u_applied - self.u);
-            self.integrate(self.ctx.dt * deficit / self.params.pid_tracking_time);
+            self.integrate(self.ctx.dt * deficit / self.tracking_time);
         }
     }
 

@@ -73,6 +73,7 @@ def test_three_seconds_of_case1_realistic_do_not_lose_the_vehicle(sim, controlle
     assert limits["max_tilt"] == 0.0
     assert r.in_use["max_tilt"] == pytest.approx(math.pi / 4)
     assert r.in_use["g_hat_min"] == pytest.approx(0.5 / 1.2) and r.in_use["u1_max"] == 32.0
+    assert r.in_use["position_time_scale"] == 1.0  # 20 ms rotors: the attitude loop the gains were tuned behind
     m = metrics.compute(r, algorithm, 3.0, sc.step, 1.0, limits)
     for key in metrics.EFFORT_KEYS:
         assert key in m

@@ -240,3 +240,36 @@ def test_every_vehicle_flies_in_the_plant(name, tmp_path, monkeypatch, controlle
     doc = json.loads((out / "metrics.json").read_text())
     assert doc["vehicle"] == name and doc["errors"] == {}
     assert doc["plant_parameters"]["m"] == V.load(name).fields["mass"]
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_the_defaults_derive_each_vehicles_loops(name, controller_fmu, plant_fmu) -> None:
+    """With only the vehicle declared, the controller reports the values it derived: the rate
+    crossover 0.6/tau (tau the mean of rise and fall); and, asked to derive it (0), the position
+    laws' time scale min(1, crossover/30 rad/s) -- 1 for the 20 ms class, 0.278 behind the
+    Crazyflie's 72 ms rotors."""
+    from quadsim import runner
+    from quadsim.master import CoSimulation
+
+    sc = cli.load_scenario("case1_realistic", None, name)
+    cp, pp = sc.parameters("pid")
+    f = V.load(name).fields
+    tau = 0.5 * (f["motor_time_constant_up"] + f["motor_time_constant_down"])
+    sim = CoSimulation(controller_fmu, plant_fmu)
+    rec = {"record_plant": runner.RECORD["plant"], "record_controller": runner.RECORD["controller"]}
+    try:
+        r = sim.run(0.01, sc.step, cp, pp, **rec)
+        derived = sim.run(0.01, sc.step, {**cp, "position_time_scale": 0.0}, pp, **rec)
+    finally:
+        sim.close()
+    assert r.error is None and derived.error is None, (r.error, derived.error)
+    assert r.in_use["position_time_scale"] == 1.0
+    crossover = min(0.6 / tau, 0.06 / 1e-3)
+    assert r.in_use["rate_crossover"] == pytest.approx(crossover, rel=1e-12)
+    assert derived.in_use["position_time_scale"] == pytest.approx(min(1.0, crossover / 30.0), rel=1e-12)
+    assert r.in_use["u1_max"] == pytest.approx(4 * f["rotor_thrust_max"], rel=1e-12)
+    kp, ti, kd = (cp.get(k) for k in ("pid_kp", "pid_integral_time", "pid_kd"))
+    if kp is not None:
+        assert r.in_use["pid_tracking_time"] == pytest.approx((ti * kd / kp) ** 0.5, rel=1e-12)
+    else:  # the FMU's own gains: the tracking time is derived from them, between T_d and T_i
+        assert 0.1 < r.in_use["pid_tracking_time"] < 2.0

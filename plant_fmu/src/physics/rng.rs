@@ -73,15 +73,106 @@ impl Stream {
         2.0 * self.uniform(index) - 1.0
     }
 
-    /// Standard normal sample `index` (Box–Muller, cosine branch only so that each index
-    /// owns its two uniforms: samples 2·index and 2·index + 1 of the stream).
+    /// Standard normal sample `index`: the normal quantile ([`normal_quantile`]) of the
+    /// stream's sample `index` taken as a uniform on the open interval (0, 1), one uniform per
+    /// Gaussian. Inversion instead of Box–Muller: 85 % of the samples cost a rational function
+    /// and no logarithm or cosine, and each index still owns its own draw (|n| ≤ 8.3).
     #[inline]
     pub fn gaussian(&self, index: i64) -> f64 {
-        let i = index.wrapping_mul(2);
-        // (0, 1]: never 0, so the logarithm is finite (|n| ≤ 8.6).
-        let u1 = ((self.bits(i) >> 11) + 1) as f64 * (1.0 / (1u64 << 53) as f64);
-        let u2 = self.uniform(i.wrapping_add(1));
-        (-2.0 * libm::log(u1)).sqrt() * libm::cos(std::f64::consts::TAU * u2)
+        // (k + ½)/2⁵³, k < 2⁵³: never 0 or 1, and symmetric about ½.
+        let u = ((self.bits(index) >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64);
+        normal_quantile(u)
+    }
+}
+
+/// Φ⁻¹(p), the standard normal quantile for 0 < p < 1: Wichura's algorithm AS 241 (PPND16,
+/// *Applied Statistics* 37(3), 1988, 477–484), relative error about 1e-16. Three rational
+/// approximations: |p − ½| ≤ 0.425, then in `r = √(−ln min(p, 1 − p))` for r ≤ 5 and beyond.
+// The coefficients as Wichura publishes them (20 digits), so they can be checked against the
+// paper; the compiler rounds them to the nearest f64.
+#[allow(clippy::excessive_precision)]
+pub fn normal_quantile(p: f64) -> f64 {
+    /// `c[0] + c[1] x + … + c[7] x⁷` (Horner).
+    fn poly(c: &[f64; 8], x: f64) -> f64 {
+        c.iter().rev().fold(0.0, |acc, &k| acc * x + k)
+    }
+    const A: [f64; 8] = [
+        3.387_132_872_796_366_608,
+        133.141_667_891_784_377_45,
+        1_971.590_950_306_551_442_7,
+        13_731.693_765_509_461_125,
+        45_921.953_931_549_871_457,
+        67_265.770_927_008_700_853,
+        33_430.575_583_588_128_105,
+        2_509.080_928_730_122_672_7,
+    ];
+    const B: [f64; 8] = [
+        1.0,
+        42.313_330_701_600_911_252,
+        687.187_007_492_057_908_3,
+        5_394.196_021_424_751_107_7,
+        21_213.794_301_586_595_867,
+        39_307.895_800_092_710_61,
+        28_729.085_735_721_942_674,
+        5_226.495_278_852_854_561,
+    ];
+    const C: [f64; 8] = [
+        1.423_437_110_749_683_577_34,
+        4.630_337_846_156_545_295_9,
+        5.769_497_221_460_691_405_5,
+        3.647_848_324_763_204_605_04,
+        1.270_458_252_452_368_382_58,
+        0.241_780_725_177_450_611_77,
+        0.022_723_844_989_269_184_583_3,
+        7.745_450_142_783_414_076_4e-4,
+    ];
+    const D: [f64; 8] = [
+        1.0,
+        2.053_191_626_637_758_821_87,
+        1.676_384_830_183_803_849_4,
+        0.689_767_334_985_100_004_55,
+        0.148_103_976_427_480_074_59,
+        0.015_198_666_563_616_457_196_6,
+        5.475_938_084_995_344_946e-4,
+        1.050_750_071_644_416_843_24e-9,
+    ];
+    const E: [f64; 8] = [
+        6.657_904_643_501_103_777_2,
+        5.463_784_911_164_114_369_9,
+        1.784_826_539_917_291_335_8,
+        0.296_560_571_828_504_891_23,
+        0.026_532_189_526_576_123_093,
+        0.001_242_660_947_388_078_438_6,
+        2.711_555_568_743_487_578_15e-5,
+        2.010_334_399_292_288_132_65e-7,
+    ];
+    const F: [f64; 8] = [
+        1.0,
+        0.599_832_206_555_887_937_69,
+        0.136_929_880_922_735_805_31,
+        0.014_875_361_290_850_614_852_5,
+        7.868_691_311_456_132_591e-4,
+        1.846_318_317_510_054_681_8e-5,
+        1.421_511_758_316_445_888_7e-7,
+        2.044_263_103_389_939_785_64e-15,
+    ];
+    let q = p - 0.5;
+    if q.abs() <= 0.425 {
+        let r = 0.180_625 - q * q;
+        return q * poly(&A, r) / poly(&B, r);
+    }
+    // The smaller tail; 1 − p is exact for p ≥ ½ (Sterbenz).
+    let tail = if q < 0.0 { p } else { 1.0 - p };
+    let r = (-libm::log(tail)).sqrt();
+    let z = if r <= 5.0 {
+        poly(&C, r - 1.6) / poly(&D, r - 1.6)
+    } else {
+        poly(&E, r - 5.0) / poly(&F, r - 5.0)
+    };
+    if q < 0.0 {
+        -z
+    } else {
+        z
     }
 }
 
@@ -163,6 +254,38 @@ mod tests {
         assert!((var_g - 1.0).abs() < 0.015, "gaussian variance {var_g}");
         let kurt = sg4 / nf / (var_g * var_g);
         assert!((kurt - 3.0).abs() < 0.1, "gaussian kurtosis {kurt}");
+    }
+
+    /// Φ⁻¹ against an independent implementation (SciPy's `scipy.special.ndtri`, Cephes), in all
+    /// three regions, and its symmetry.
+    #[test]
+    fn normal_quantile_reference_values() {
+        for (p, z) in [
+            (0.5, 0.0),
+            (0.975, 1.959_963_984_540_054),
+            (0.8413447460685429, 1.0),
+            (0.05, -1.644_853_626_951_472_7),
+            (1e-10, -6.361_340_902_404_056),
+            (1e-15, -7.941_345_326_170_998),
+            (1.0 / (1u64 << 54) as f64, -8.292_361_075_813_597),
+        ] {
+            let got = normal_quantile(p);
+            assert!(
+                (got - z).abs() <= 4e-15 * z.abs().max(1.0),
+                "p = {p:e}: {got} against {z}"
+            );
+        }
+        // Exactly symmetric where 1 − p is exact (dyadic p, as every sample of `gaussian`).
+        for k in 1..1024 {
+            let p = k as f64 / 1024.0;
+            assert_eq!(normal_quantile(p), -normal_quantile(1.0 - p), "{p}");
+        }
+        // Monotone across the region boundaries.
+        for edge in [0.075, 0.925, libm::exp(-25.0)] {
+            let below = normal_quantile(edge * (1.0 - 1e-12));
+            let above = normal_quantile(edge * (1.0 + 1e-12));
+            assert!(below < above, "{edge}: {below} {above}");
+        }
     }
 
     #[test]

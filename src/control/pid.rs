@@ -284,6 +284,19 @@ mod tests {
     use crate::control::differentiator::testkit::*;
     use crate::control::law::Axis;
 
+    /// The start value 0 derives T_t = √(T_i T_d) from the gains in use; a set value is kept.
+    #[test]
+    fn the_tracking_time_is_derived_from_the_gains() {
+        let d = PidParams::default();
+        assert_eq!(d.pid_tracking_time, 0.0);
+        let want = libm::sqrt(d.pid_integral_time * d.pid_kd / d.pid_kp);
+        assert_eq!(d.tracking_time(), want);
+        assert!((want - 0.627).abs() < 1e-3, "{want}");
+        assert_eq!(PidParams::preset().tracking_time(), 2.57);
+        let law = Pid::new(&d, &ctx(Axis::X)).unwrap();
+        assert_eq!(law.tracking_time, want);
+    }
+
     /// The documented closed-loop roots: the defaults factor as (s² + 8s + 5)(s + 0.25).
     #[test]
     fn defaults_are_the_papers_pd_roots_times_an_integral_root() {

@@ -256,10 +256,11 @@ def test_the_defaults_derive_each_vehicles_loops(name, controller_fmu, plant_fmu
     f = V.load(name).fields
     tau = 0.5 * (f["motor_time_constant_up"] + f["motor_time_constant_down"])
     sim = CoSimulation(controller_fmu, plant_fmu)
-    rec = {"record_plant": runner.RECORD["plant"], "record_controller": runner.RECORD["controller"]}
+    plant_rec, controller_rec = runner.RECORD["plant"], runner.RECORD["controller"]
     try:
-        r = sim.run(0.01, sc.step, cp, pp, **rec)
-        derived = sim.run(0.01, sc.step, {**cp, "position_time_scale": 0.0}, pp, **rec)
+        r = sim.run(0.01, sc.step, cp, pp, record_plant=plant_rec, record_controller=controller_rec)
+        scaled = {**cp, "position_time_scale": 0.0}
+        derived = sim.run(0.01, sc.step, scaled, pp, record_plant=plant_rec, record_controller=controller_rec)
     finally:
         sim.close()
     assert r.error is None and derived.error is None, (r.error, derived.error)
@@ -268,8 +269,28 @@ def test_the_defaults_derive_each_vehicles_loops(name, controller_fmu, plant_fmu
     assert r.in_use["rate_crossover"] == pytest.approx(crossover, rel=1e-12)
     assert derived.in_use["position_time_scale"] == pytest.approx(min(1.0, crossover / 30.0), rel=1e-12)
     assert r.in_use["u1_max"] == pytest.approx(4 * f["rotor_thrust_max"], rel=1e-12)
-    kp, ti, kd = (cp.get(k) for k in ("pid_kp", "pid_integral_time", "pid_kd"))
-    if kp is not None:
-        assert r.in_use["pid_tracking_time"] == pytest.approx((ti * kd / kp) ** 0.5, rel=1e-12)
-    else:  # the FMU's own gains: the tracking time is derived from them, between T_d and T_i
-        assert 0.1 < r.in_use["pid_tracking_time"] < 2.0
+    # The FMU's own pid gains (none set): the tracking time is derived from them, sqrt(Ti Td).
+    assert not any(k.startswith("pid_") for k in cp)
+    assert 0.1 < r.in_use["pid_tracking_time"] < 2.0
+
+
+def test_the_rotor_fault_demand_against_each_vehicle() -> None:
+    """vehicles/README.md's ratios: the yaw- and level-balanced thrust with rotor 1 at 70 %
+    (4 x 0.7 x rotor_thrust_max) over the weight, against case1_rotor_fault's vertical demand
+    (g + 5 m/s^2 of wind + 1 m/s^2 of payload signal)/g; and the Crazyflie against the
+    experiment's 0.2 kg payload."""
+    text = (pathlib.Path(V.VEHICLE_DIR) / "README.md").read_text()
+    sc = S.load("case1_rotor_fault", "default")
+    assert sc.plant["fault_efficiency"] == 0.7 and sc.plant["wind_amplitude"] == 5.0
+    demand = (V.G + 5.0 + 1.0) / V.G
+    assert f"{demand:.2f}" in text
+    flies = {}
+    for name in SHIPPED:
+        f = V.load(name).fields
+        ratio = 4 * 0.7 * f["rotor_thrust_max"] / (f["mass"] * V.G)
+        assert f"{ratio:.2f} ({name})" in text, name
+        flies[name] = ratio >= demand
+    assert flies == {"paper": True, "hummingbird": True, "crazyflie2": False, "x500": False}
+    exp = S.load("experiment", "default")
+    cf = V.load("crazyflie2").fields
+    assert 4 * cf["rotor_thrust_max"] < exp.plant["payload_mass"] * V.G

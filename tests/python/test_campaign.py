@@ -123,8 +123,8 @@ def test_every_box_is_inside_the_declared_range_and_holds_the_defaults(controlle
 
 def test_flight_cost():
     ok = {"status": "ok", "lost": False, "rmse": {"x": 0.3, "y": 0.6, "z": 0.0}, "effort": {}}
-    ok["effort"] = {"tilt_rate_rms": 2.0, "thrust_rate_rms": 100.0}
-    assert T.flight_cost(ok) == pytest.approx(0.3 + 0.002 + 0.01)
+    ok["effort"] = {"tilt_rate_rms": 2.0, "thrust_rate_rms": 100.0, "rotor_saturation_fraction": 0.25}
+    assert T.flight_cost(ok) == pytest.approx(0.3 + 0.002 + 0.01 + 0.05)
     assert T.flight_cost({**ok, "lost": True}) == T.FAILURE_COST
     assert T.flight_cost({**ok, "status": "fmu_error"}) == T.FAILURE_COST
     assert T.flight_cost({**ok, "effort": {"tilt_rate_rms": None, "thrust_rate_rms": 1.0}}) == T.FAILURE_COST

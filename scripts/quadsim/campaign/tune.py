@@ -22,8 +22,11 @@ scenario x ``--seeds`` runs) of
 
     c = (RMSE_x + RMSE_y + RMSE_z) / 3  [m, the whole flight]
         + 0.001 s * tilt_rate_rms [rad/s] + 0.0001 m s/N * thrust_rate_rms [N/s]
+        + 0.2 m * rotor_saturation_fraction
 
-and c = 10 for a flight that is lost (RMS error above 2 m over its last tenth, or not finite) or hit
+(``rotor_saturation_fraction``: the share of samples with a rotor request at or beyond its limits,
+so a law that lives on the rotors' limits pays for it even where its RMSE does not show it), and
+c = 10 for a flight that is lost (RMS error above 2 m over its last tenth, or not finite) or hit
 an FMU error. (:data:`OBJECTIVE_TEXT`, written into every output.)
 
 **Training scenarios** are the packaged ``train_*`` ones (``scripts/fly list``): their own
@@ -65,10 +68,12 @@ BATCH = 8
 
 TILT_RATE_WEIGHT = 1e-3
 THRUST_RATE_WEIGHT = 1e-4
+SATURATION_WEIGHT = 0.2
 FAILURE_COST = 10.0
 OBJECTIVE_TEXT = (
     "mean over the training flights of c = (RMSE_x + RMSE_y + RMSE_z)/3 [m, whole flight] "
-    f"+ {TILT_RATE_WEIGHT:g} s * tilt_rate_rms [rad/s] + {THRUST_RATE_WEIGHT:g} m s/N * thrust_rate_rms [N/s]; "
+    f"+ {TILT_RATE_WEIGHT:g} s * tilt_rate_rms [rad/s] + {THRUST_RATE_WEIGHT:g} m s/N * thrust_rate_rms [N/s] "
+    f"+ {SATURATION_WEIGHT:g} m * rotor_saturation_fraction; "
     f"c = {FAILURE_COST:g} for a lost flight (RMS error > 2 m over its last tenth, or not finite) or an FMU error"
 )
 FORMAT = 1
@@ -173,11 +178,13 @@ def flight_cost(row: dict) -> float:
     rmse = [row["rmse"].get(a) for a in AXES]
     eff = row.get("effort") or {}
     tilt, thrust = eff.get("tilt_rate_rms"), eff.get("thrust_rate_rms")
-    vals = [*rmse, tilt, thrust]
+    sat = eff.get("rotor_saturation_fraction")
+    vals = [*rmse, tilt, thrust, sat]
     if any(v is None or not math.isfinite(v) for v in vals):
         return FAILURE_COST
-    assert tilt is not None and thrust is not None
-    return sum(float(v) for v in rmse if v is not None) / 3.0 + TILT_RATE_WEIGHT * tilt + THRUST_RATE_WEIGHT * thrust
+    assert tilt is not None and thrust is not None and sat is not None
+    effort = TILT_RATE_WEIGHT * tilt + THRUST_RATE_WEIGHT * thrust + SATURATION_WEIGHT * sat
+    return sum(float(v) for v in rmse if v is not None) / 3.0 + effort
 
 
 def default_gains(sc: S.Scenario, alg: str, controller_md) -> dict:

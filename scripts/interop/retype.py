@@ -2,7 +2,7 @@
 
 libcosim (libcosimpy 0.0.6) and ecos (ecospy 0.7.2) do not support FMI 2.0 Enumeration
 variables: libcosim warns "FMI 2.0 Enumeration variable type not supported, variable with name
-... will be ignored" (open-simulation-platform/libcosim#246, the ignoring since #252), ecos drops
+... will be ignored" (open-simulation-platform/libcosim#246; the ignoring since libcosim#252), ecos drops
 them without a word. Either way our Enumeration parameters (the controller's ``algorithm``,
 ``trajectory``, ``adaptation``; the plant's ``payload_model``, ``wind_model``, ``rotor_model``)
 cannot be set, so Case 2 (``trajectory = case2``) cannot be flown with the FMUs as shipped.

@@ -155,7 +155,7 @@ def effort(result, algorithm: str, duration: float, step: float, limits: dict | 
 
 
 def compute(result, algorithm: str, duration: float, step: float, onset: float, limits: dict | None = None) -> dict:
-    """The metrics of one algorithm's run (see metrics.json in the README/issue); ``limits``
+    """The metrics of one algorithm's run (the fields of metrics.json); ``limits``
     (the controller's max_tilt, g_hat_min, g_hat_max) for the effort metrics (:func:`effort`)."""
     t = result.time
     keep = sample_mask(t, duration, step)

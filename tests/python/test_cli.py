@@ -1,6 +1,6 @@
 """The command line never loses or fakes a result, and the fmpy API's errors.
 
-Regression tests, one per finding of the issue: a failed run leaves the previous results as they
+Regression tests: a failed run leaves the previous results as they
 were; ``--set`` values are checked against the model descriptions before flying; ``--resume``
 refuses a different sweep naming the field; a flight that ends before the disturbance onset is
 refused unless ``--allow-undisturbed`` (and then not compared with the paper); ``fly summary``
@@ -26,7 +26,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 @pytest.fixture(autouse=True)
 def _use_fixture_fmus(monkeypatch, controller_fmu, plant_fmu) -> None:
-    """The CLI flies the session's FMUs and never starts a cargo build from a test."""
+    """The CLI flies the FMUs of the pytest run and never starts a cargo build from a test."""
     import quadsim.build
 
     monkeypatch.setattr(quadsim.build, "ensure_fmus", lambda quiet=False: (controller_fmu, plant_fmu))
@@ -161,9 +161,9 @@ def test_set_values_are_checked_before_flying(item, words, tmp_path, capsys) -> 
     assert os.listdir(tmp_path) == []  # nothing written, not even a temporary folder
 
 
-def test_the_issues_command_exits_2_naming_the_value(tmp_path, capsys) -> None:
-    """`scripts/fly run case1 --set controller.kp=-1 --duration 1 --algorithms eso_rbf` (the
-    issue's command): once exit 1 from the FMU, after overwriting metrics.json."""
+def test_an_out_of_range_set_exits_2_naming_the_value(tmp_path, capsys) -> None:
+    """`scripts/fly run case1 --set controller.kp=-1 --duration 1 --algorithms eso_rbf`:
+    exit 2 before flying, with the declared range, not exit 1 from the FMU after overwriting metrics.json."""
     line = _exit_2(
         ["run", "case1", "--set", "controller.kp=-1", "--duration", "1", "--algorithms", "eso_rbf"]
         + ["--out", str(tmp_path / "case1")],

@@ -20,7 +20,7 @@ def committed():
 
 @pytest.fixture(autouse=True)
 def _use_fixture_fmus(monkeypatch, controller_fmu, plant_fmu) -> None:
-    """The CLI flies the session's FMUs and never starts a cargo build from a test."""
+    """The CLI flies the FMUs of the pytest run and never starts a cargo build from a test."""
     import quadsim.build
 
     monkeypatch.setattr(quadsim.build, "ensure_fmus", lambda quiet=False: (controller_fmu, plant_fmu))

@@ -344,8 +344,8 @@ def test_libcosim_flies_case2_like_our_jacobi_loop_and_within_tolerance_of_our_m
 
 def libcosim_enumeration_warnings(fmu: str) -> tuple[str, ...]:
     # libcosim's own message, not a defect of our FMU: libcosim does not support FMI 2.0
-    # Enumeration variables and says so for each one it skips (open-simulation-platform/libcosim
-    # issue 246; ignoring them instead of failing is its PR 252). Exactly these messages, one per
+    # Enumeration variables and says so for each one it skips (open-simulation-platform/libcosim#246;
+    # ignoring them instead of failing is libcosim#252). Exactly these messages, one per
     # Enumeration variable of the FMU, are filtered.
     return tuple(
         f"FMI 2.0 Enumeration variable type not supported, variable with name {n} will be ignored"

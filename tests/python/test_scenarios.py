@@ -59,7 +59,7 @@ SSP_RMSE_ABS_TOL = 0.001  # m, whichever is larger
 
 @pytest.fixture(autouse=True)
 def _use_fixture_fmus(monkeypatch, controller_fmu, plant_fmu) -> None:
-    """The CLI flies the session's FMUs and never starts a cargo build from a test."""
+    """The CLI flies the FMUs of the pytest run and never starts a cargo build from a test."""
     import quadsim.build
 
     monkeypatch.setattr(quadsim.build, "ensure_fmus", lambda quiet=False: (controller_fmu, plant_fmu))

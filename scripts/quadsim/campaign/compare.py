@@ -232,7 +232,7 @@ def statistics(scenarios: list, algorithms: list, seeds: int, gain_sets: list, r
 def real_to_ideal(scenarios: list, scs: dict) -> dict:
     """For every scenario whose ``ideal`` is in the comparison too (case1_realistic -> case1): per
     controller and axis, its median whole-run RMSE there over its median on the ideal scenario,
-    the same gain set and seeds (the realistic-flight issue's ratio; <= 2.5 its target)."""
+    the same gain set and seeds (at most 2.5: real rotors cost the law at most 2.5 times its ideal error)."""
     out = {}
     for sc in scenarios:
         if not sc.ideal or sc.ideal not in scs:
@@ -381,7 +381,7 @@ def ratio_table(label: str, ratios: dict) -> list[str]:
         return []
     lines = [
         f"**Real rotors against the ideal plant**, gains `{label}`: median whole-run RMSE on the scenario over the "
-        "same controller's median on its ideal scenario, x / y / z (target of the realistic-flight issue: <= 2.5)",
+        "same controller's median on its ideal scenario, x / y / z (at most 2.5: real rotors cost the law at most 2.5 times its ideal error)",
         "",
         "| scenario (ideal) | " + " | ".join(a for a in next(iter(ratios.values())) if a != "ideal") + " |",
         "|---|" + "---|" * (len(next(iter(ratios.values()))) - 1),

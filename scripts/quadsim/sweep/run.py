@@ -701,7 +701,7 @@ def chunk_sizes(flights: int, threads: int) -> list[int]:
     Several flights per task amortise that (measured: the median gap between two flights in a
     worker went from 4.8 ms to 0.01 ms). The batch's end costs too: while the last task runs the
     other workers idle, up to a whole task. Equal tasks of 7 flights for 120 flights on 2 workers
-    (the earlier rule: eight tasks per thread, at most 8 flights) left up to 0.4 s of a 3.5 s
+    (eight tasks per thread, at most 8 flights each) left up to 0.4 s of a 3.5 s
     batch to one worker; guided tasks end in single flights. The flights, and so the rows, are the
     same whatever the chunking."""
     out = []

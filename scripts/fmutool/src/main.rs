@@ -5,6 +5,10 @@
 //!                                             append new variables to modelDescription/*.vrs,
 //!                                             and write (or check) the controller's preset as
 //!                                             scripts/quadsim/parameter_sets/paper.json
+//! fmutool next-vr                            the free value references of each model and FMI
+//!                                             base type: the next one above all taken ones and
+//!                                             the gaps below it (from modelDescription/*.vrs and
+//!                                             the declarations)
 //! fmutool package --lib-dir PLATFORM=DIR... --out DIR
 //!                                             build/fmu/<id>.fmu with each platform's library
 //!                                             from DIR (cargo's file name: lib<crate>.so,
@@ -63,7 +67,7 @@ fn generated(path: &Path, want: &str, check: bool) -> Result<bool, ExitCode> {
 
 fn usage(msg: &str) -> ExitCode {
     eprintln!(
-        "fmutool: {msg} (usage: fmutool xml [--check] | fmutool package --lib-dir PLATFORM=DIR... --out DIR)"
+        "fmutool: {msg} (usage: fmutool xml [--check] | fmutool next-vr | fmutool package --lib-dir PLATFORM=DIR... --out DIR)"
     );
     ExitCode::from(2)
 }
@@ -127,6 +131,34 @@ fn main() -> ExitCode {
             } else {
                 ExitCode::SUCCESS
             }
+        }
+        Some("next-vr") => {
+            if let Some(other) = args.get(1) {
+                return usage(&format!("next-vr takes no options, got {other}"));
+            }
+            for (info, _) in models() {
+                let list_path = description_path(info).with_extension("vrs");
+                let list = match std::fs::read_to_string(&list_path)
+                    .map_err(|e| e.to_string())
+                    .and_then(|text| vrs::parse(&text))
+                {
+                    Ok(list) => list,
+                    Err(e) => {
+                        eprintln!("fmutool: {}: {e}", list_path.display());
+                        return ExitCode::FAILURE;
+                    }
+                };
+                println!(
+                    "{} (value references not in {} nor declared; each base type has its own):",
+                    info.model_identifier,
+                    list_path
+                        .strip_prefix(root())
+                        .unwrap_or(&list_path)
+                        .display()
+                );
+                print!("{}", vrs::free_text(&vrs::free(&list, info.variables)));
+            }
+            ExitCode::SUCCESS
         }
         Some("package") => {
             let mut lib_dirs: Vec<(Platform, PathBuf)> = Vec::new();

@@ -108,6 +108,77 @@ pub fn append_new(text: &str, vars: &[Variable]) -> Result<String, String> {
     Ok(out)
 }
 
+/// The value references still free for one FMI base type: none of them is listed (released or
+/// retired) or declared.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Free {
+    pub base: &'static str,
+    /// The first value reference above every taken one.
+    pub next: u32,
+    /// The free ranges below `next`, inclusive (gaps between taken value references).
+    pub gaps: Vec<(u32, u32)>,
+}
+
+/// The free value references of each base type (Real, Integer, Boolean; an Enumeration takes
+/// an Integer one), from the released list and the model's declarations together.
+pub fn free(list: &[Entry], vars: &[Variable]) -> Vec<Free> {
+    use fmi2::variables::BaseType;
+    [BaseType::Real, BaseType::Integer, BaseType::Boolean]
+        .into_iter()
+        .map(|base| {
+            let name = base.name();
+            let mut taken: Vec<u32> = list
+                .iter()
+                .filter(|e| e.base == name)
+                .map(|e| e.vr)
+                .chain(vars.iter().filter(|v| v.base_type() == base).map(|v| v.vr))
+                .collect();
+            taken.sort_unstable();
+            taken.dedup();
+            let mut gaps = Vec::new();
+            let mut expected = 0u32;
+            for &vr in &taken {
+                if vr > expected {
+                    gaps.push((expected, vr - 1));
+                }
+                expected = vr + 1;
+            }
+            Free {
+                base: name,
+                next: expected,
+                gaps,
+            }
+        })
+        .collect()
+}
+
+/// `free` as text, a line per base type: `Real     next 194; free below it: 104-119, 129-159`.
+pub fn free_text(free: &[Free]) -> String {
+    let mut out = String::new();
+    for f in free {
+        let gaps = if f.gaps.is_empty() {
+            "none".to_string()
+        } else {
+            f.gaps
+                .iter()
+                .map(|&(a, b)| {
+                    if a == b {
+                        a.to_string()
+                    } else {
+                        format!("{a}-{b}")
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        out.push_str(&format!(
+            "  {:<8} next {}; also free below it: {gaps}\n",
+            f.base, f.next
+        ));
+    }
+    out
+}
+
 /// The header of a new list.
 pub fn header(model: &str) -> String {
     format!(
@@ -185,6 +256,43 @@ mod tests {
         let grown = append_new(LIST, &v).unwrap();
         assert!(grown.starts_with(LIST) && grown.ends_with("d\tReal\t7\n"));
         assert!(violations(&parse(&grown).unwrap(), &v).is_empty());
+    }
+
+    #[test]
+    fn free_value_references_skip_listed_retired_and_declared_ones() {
+        let mut v = vars();
+        v.push(Variable::real(Kind::Output, 0.0, "", "d").named("d", 7));
+        let f = free(&parse(LIST).unwrap(), &v);
+        // Real: 0, 1 listed, 2 retired, 7 declared; Integer: none; Boolean: 0.
+        assert_eq!(
+            f,
+            [
+                Free {
+                    base: "Real",
+                    next: 8,
+                    gaps: vec![(3, 6)]
+                },
+                Free {
+                    base: "Integer",
+                    next: 0,
+                    gaps: vec![]
+                },
+                Free {
+                    base: "Boolean",
+                    next: 1,
+                    gaps: vec![]
+                },
+            ]
+        );
+        let text = free_text(&f);
+        assert!(
+            text.contains("Real     next 8; also free below it: 3-6\n"),
+            "{text}"
+        );
+        assert!(
+            text.contains("Boolean  next 1; also free below it: none\n"),
+            "{text}"
+        );
     }
 
     #[test]

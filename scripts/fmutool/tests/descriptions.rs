@@ -41,6 +41,43 @@ fn plant_value_references_are_stable() {
     check_value_references(quadrotor_plant::fmu::info());
 }
 
+/// `fmutool next-vr`'s free value references are free: none is listed (released or retired)
+/// or declared by the model.
+fn check_free_value_references(info: &ModelInfo) {
+    let path = format!(
+        "{}/../../modelDescription/{}.vrs",
+        env!("CARGO_MANIFEST_DIR"),
+        info.model_identifier
+    );
+    let text = std::fs::read_to_string(&path).expect("the committed value-reference list");
+    let list = fmutool::vrs::parse(&text).unwrap();
+    for f in fmutool::vrs::free(&list, info.variables) {
+        let is_free = |vr: u32| vr >= f.next || f.gaps.iter().any(|&(a, b)| a <= vr && vr <= b);
+        for e in list.iter().filter(|e| e.base == f.base) {
+            assert!(!is_free(e.vr), "{path}: {} {} is taken", e.base, e.vr);
+        }
+        for v in info
+            .variables
+            .iter()
+            .filter(|v| v.base_type().name() == f.base)
+        {
+            assert!(
+                !is_free(v.vr),
+                "{}: {} {} is declared",
+                info.model_identifier,
+                f.base,
+                v.vr
+            );
+        }
+    }
+}
+
+#[test]
+fn free_value_references_are_free() {
+    check_free_value_references(quadrotor_controller::fmu::info());
+    check_free_value_references(quadrotor_plant::fmu::info());
+}
+
 #[test]
 fn committed_controller_description_is_the_generated_one() {
     check(quadrotor_controller::fmu::info());

@@ -621,7 +621,7 @@ class _PoolRunner:
             self.pools = {w: SB.pool(w, warm) for w in (1, 2)}
             tasks = [SW.task(warm, r, a) for r, a in SW.pairs(warm)]
             for pool in self.pools.values():  # start the processes (a 0.05 s flight "diverges": unchecked)
-                list(pool.map(SB._pool_fly, tasks))
+                list(pool.map(SB.pool_fly, tasks))
             return
         ctx = multiprocessing.get_context("spawn")
         self.pools = {

@@ -23,18 +23,27 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
-import math
 import os
 import shlex
 import shutil
 import sys
 import tempfile
-from collections.abc import Callable
-from typing import TYPE_CHECKING, Any, NoReturn
+from typing import TYPE_CHECKING, NoReturn
 
 from . import modeldesc
 from . import scenarios as S
 from .build import ROOT
+from .common import (
+    UsageError,
+    check_algorithms_syntax,
+    check_writable,
+    nonnegative_arg,
+    parse_algorithms,
+    parse_sets,
+    positive_arg,
+    seed_arg,
+)
+from .options import add_params_option, add_vehicle_option, built_fmus, load_scenario, undisturbed_error
 
 if TYPE_CHECKING:
     from fmpy.model_description import ModelDescription
@@ -50,87 +59,6 @@ class OneLineParser(argparse.ArgumentParser):
         for line in message.splitlines() or [""]:
             print(f"{self.prog}: error: {line}", file=sys.stderr)
         sys.exit(2)
-
-
-class UsageError(Exception):
-    pass
-
-
-def _positive(kind: str) -> Callable[[str], float]:
-    def parse(text: str) -> float:
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{kind} must be a number, not {text!r}") from None
-        if not math.isfinite(v) or v <= 0:
-            raise argparse.ArgumentTypeError(f"{kind} must be positive and finite, not {text}")
-        return v
-
-    return parse
-
-
-def _nonnegative(kind: str) -> Callable[[str], float]:
-    def parse(text: str) -> float:
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{kind} must be a number, not {text!r}") from None
-        if not math.isfinite(v) or v < 0:
-            raise argparse.ArgumentTypeError(f"{kind} must be finite and not negative, not {text}")
-        return v
-
-    return parse
-
-
-def _seed(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--seed must be an integer, not {text!r}") from None
-    if not 0 <= v <= 2**31 - 1:
-        raise argparse.ArgumentTypeError(f"--seed must be in 0 .. 2147483647, not {v}")
-    return v
-
-
-def _value(text: str) -> Any:
-    """A --set value: JSON (true, 2.5, "name") or a bare enumeration item name."""
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError:
-        return text
-
-
-def parse_sets(items) -> dict:
-    sets: dict[str, dict[str, Any]] = {"controller": {}, "plant": {}}
-    for item in items or []:
-        key, eq, value = item.partition("=")
-        unit, dot, name = key.partition(".")
-        if not eq or not dot or unit not in sets or not name:
-            raise UsageError(f"--set takes controller.NAME=VALUE or plant.NAME=VALUE, not {item!r}")
-        if (unit, name) in (("controller", "algorithm"), ("plant", "seed"), ("plant", "disturbance_onset")):
-            raise UsageError(f"--set {key}: use --algorithms / --seed / --onset instead")
-        sets[unit][name] = _value(value)
-    return {k: v for k, v in sets.items() if v}
-
-
-def parse_algorithms(text: str | None, known: list[str]) -> list[str]:
-    """The algorithms of ``--algorithms`` (``all`` or none: every one of ``known``, the
-    controller FMU's, in its order)."""
-    if text is None or text.strip() == "all":
-        return list(known)
-    algs = [a.strip() for a in text.split(",") if a.strip()]
-    if not algs:
-        raise UsageError("--algorithms needs at least one algorithm (or 'all')")
-    for a in algs:
-        if a not in known:
-            raise UsageError(f"unknown algorithm {a!r} (known: {', '.join(known)}, or all)")
-    return list(dict.fromkeys(algs))
-
-
-def check_algorithms_syntax(text: str | None) -> None:
-    """What of ``--algorithms`` can be checked before the FMUs are there."""
-    if text is not None and text.strip() != "all" and not [a for a in text.split(",") if a.strip()]:
-        raise UsageError("--algorithms needs at least one algorithm (or 'all')")
 
 
 RUN_FILES = ("metrics.json", "report.md", "run.log")
@@ -205,17 +133,6 @@ def replace_dir(tmp: str, out: str) -> None:
         shutil.rmtree(old, ignore_errors=True)
 
 
-def check_writable(path: str) -> None:
-    try:
-        os.makedirs(path, exist_ok=True)
-        probe = os.path.join(path, ".quadsim-write-probe")
-        with open(probe, "w") as f:
-            f.write("")
-        os.remove(probe)
-    except OSError as e:
-        raise UsageError(f"cannot write to --out {path}: {e.strerror or e}") from None
-
-
 def build_parser() -> argparse.ArgumentParser:
     p = OneLineParser(
         prog="quadsim",
@@ -229,10 +146,13 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("scenario", metavar="SCENARIO", help="case1, case2, case3, experiment (or a scenario .json file)")
     r.add_argument("--algorithms", metavar="A,B|all", help="comma-separated algorithms (default: all)")
     r.add_argument(
-        "--duration", type=_positive("--duration"), metavar="S", help="flight time, s (default: the scenario's, 60)"
+        "--duration", type=positive_arg("--duration"), metavar="S", help="flight time, s (default: the scenario's, 60)"
     )
     r.add_argument(
-        "--step", type=_positive("--step"), metavar="S", help="communication step, s (default: the scenario's, 0.001)"
+        "--step",
+        type=positive_arg("--step"),
+        metavar="S",
+        help="communication step, s (default: the scenario's, 0.001)",
     )
     r.add_argument(
         "--out",
@@ -241,11 +161,11 @@ def build_parser() -> argparse.ArgumentParser:
         "into DIR.incomplete-XXXXXXXX beside it, which a failed run leaves there with its run.log",
     )
     r.add_argument(
-        "--seed", type=_seed, metavar="N", help="seed of the plant's random processes (default: the scenario's, 1)"
+        "--seed", type=seed_arg, metavar="N", help="seed of the plant's random processes (default: the scenario's, 1)"
     )
     r.add_argument(
         "--onset",
-        type=_nonnegative("--onset"),
+        type=nonnegative_arg("--onset"),
         metavar="S",
         help="move the disturbance onset (and the after-onset window), s; for short runs (default: the scenario's)",
     )
@@ -278,7 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     r.add_argument(
         "--csv-step",
-        type=_positive("--csv-step"),
+        type=positive_arg("--csv-step"),
         default=0.01,
         metavar="S",
         help="sample interval of the CSV time series and figures, s (default 0.01; metrics always use every step)",
@@ -316,19 +236,6 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def built_fmus() -> tuple[str, str] | None:
-    """The controller and plant FMUs, built first when missing or older than the sources
-    (:func:`quadsim.build.ensure_fmus`); on a build failure its message goes to stderr as
-    ``quadsim: ...`` and the result is None (the command then exits with status 1)."""
-    from . import build
-
-    try:
-        return build.ensure_fmus()
-    except build.BuildError as e:
-        print(f"quadsim: {e}", file=sys.stderr)
-        return None
-
-
 def cmd_list() -> int:
     fmus = built_fmus()
     if fmus is None:
@@ -345,56 +252,6 @@ def cmd_list() -> int:
 
 def _fmu_models(controller_fmu: str, plant_fmu: str) -> tuple[ModelDescription, ModelDescription]:
     return modeldesc.model_description(controller_fmu), modeldesc.model_description(plant_fmu)
-
-
-def undisturbed_error(sc: S.Scenario, duration: float, option: str = "--allow-undisturbed") -> str:
-    return (
-        f"{sc.name}: the flight ends at {duration:g} s, at or before the disturbance onset at {sc.onset:g} s, so no "
-        f"disturbance would act (and nothing after the onset could be measured or compared with the paper); "
-        f"give a --duration above {sc.onset:g}, an --onset below {duration:g}, or {option}"
-    )
-
-
-def load_scenario(name: str, params: str | None, vehicle: str | None = None) -> S.Scenario:
-    """The scenario with the vehicle ``--vehicle`` and then the controller configuration: the
-    parameter set ``--params`` (or ``default``, the FMU's own start values) or, without it, the
-    one the scenario names (quadsim.vehicles: the precedence); UsageError if any is bad."""
-    from . import parameter_sets as PS
-    from . import vehicles as V
-
-    try:
-        sc = S.load_file(name)
-        if vehicle:
-            sc = V.apply(sc, V.load(vehicle))
-        return PS.configure(sc, params)
-    except S.ScenarioError as e:
-        raise UsageError(str(e)) from None
-
-
-def add_params_option(p) -> None:
-    from . import parameter_sets as PS
-
-    p.add_argument(
-        "--params",
-        metavar="NAME|FILE|default",
-        help="the controller configuration instead of the one the scenario names (case1-3: paper; the others: "
-        f"default): a parameter set ({', '.join(PS.names())}, or a .json file of the same shape, "
-        "scripts/quadsim/parameter_sets/) on top of the scenario's parameters (before --set), or default for the "
-        "FMU's own start values",
-    )
-
-
-def add_vehicle_option(p) -> None:
-    from . import vehicles as V
-
-    p.add_argument(
-        "--vehicle",
-        metavar="NAME|FILE",
-        help="fly a vehicle: its mass, arm, inertias, frame, rotor limits, motor lag, yaw coefficient and "
-        "drag replace the scenario's values of those parameters; --params and --set still apply on top "
-        f"(scenario < vehicle < --params < --set): {', '.join(V.names())}, or a .json file (vehicles/, "
-        "schema quadrotor-vehicle/1; the controller's limits and gains stay as they are)",
-    )
 
 
 def cmd_run(args, parser, argv) -> int:
@@ -629,3 +486,14 @@ def main(argv=None) -> int:
         return 130
     parser.error(f"unknown command {args.command!r}")
     return 2
+
+
+def command() -> NoReturn:
+    """The ``quadsim`` command: ``scripts/fly``, ``python -m quadsim`` and the console script of
+    ``pip install -e .`` (pyproject.toml) all run this."""
+    try:
+        sys.exit(main())
+    except BrokenPipeError:  # e.g. `scripts/fly list | head -1`
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        sys.exit(1)

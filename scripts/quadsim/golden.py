@@ -353,8 +353,9 @@ def register(sub) -> None:
 def main(args) -> int:
     """``scripts/fly golden``: 0 when the file holds exactly these flights' bits (or, with
     ``--write``, when it was written); 1 when a flight differs, the file is missing or the FMU
-    build failed; 2 for bad arguments (raised as the CLI's UsageError)."""
-    from .cli import UsageError, built_fmus
+    build failed; 2 for bad arguments (raised as a UsageError)."""
+    from .common import UsageError
+    from .options import built_fmus
 
     path = os.path.abspath(args.file) if args.file else GOLDEN_PATH
     if args.write and not os.path.isdir(os.path.dirname(path)):

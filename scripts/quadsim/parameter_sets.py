@@ -13,23 +13,21 @@ A parameter set file (``parameter_sets/NAME.json``) holds ``name``, ``title``, `
 whose values these go on top of), optional ``algorithm_params`` (``{algorithm: {"controller":
 {...}, "plant": {...}}}``) and ``choices`` (``{topic: sentence}``: why each value, and how it was
 chosen). Precedence, lowest first: the scenario's parameters, the scenario's per-algorithm
-parameters, the set's parameters, the set's per-algorithm parameters, then ``--set``.
+parameters, the set's parameters, the set's per-algorithm parameters, then ``--set``
+(:func:`quadsim.scenarios.configure` flies a scenario with a set).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import os
 from dataclasses import dataclass, field
 
-from .scenarios import (
+from .datafiles import (
     DEFAULT_CONFIGURATION,
     UNITS,
-    Scenario,
     ScenarioError,
     algorithm_params_of,
     merged_algorithm_params,
-    overlaid,
     read_data_file,
 )
 
@@ -85,20 +83,3 @@ def load(name_or_path: str, _seen: tuple = ()) -> ParameterSet:
         choices=dict(d.get("choices", {})),
         path=os.path.abspath(path),
     )
-
-
-def configure(scenario: Scenario, configuration: str | None) -> Scenario:
-    """The scenario with a controller configuration: ``configuration`` (a set's name or file, or
-    ``default`` for the FMU's own start values) or, when None, the one the scenario names."""
-    chosen = scenario.configuration if configuration is None else configuration
-    if chosen == DEFAULT_CONFIGURATION:
-        return dataclasses.replace(scenario, parameter_set="")
-    return apply(scenario, load(chosen))
-
-
-def apply(scenario: Scenario, ps: ParameterSet | None) -> Scenario:
-    """The scenario flown with the set: a new Scenario (the original is not changed) whose
-    parameters follow the precedence of the module docstring; ``parameter_set`` names the set."""
-    if ps is None:
-        return scenario
-    return overlaid(scenario, {u: getattr(ps, u) for u in UNITS}, ps.algorithm_params, parameter_set=ps.name)

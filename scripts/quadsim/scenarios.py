@@ -23,11 +23,20 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import json
 import math
 import os
 from dataclasses import dataclass, field
 from typing import Any
+
+from . import parameter_sets as PS
+from .datafiles import (
+    DEFAULT_CONFIGURATION,
+    UNITS,
+    ScenarioError,
+    algorithm_params_of,
+    merged_algorithm_params,
+    read_data_file,
+)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCENARIO_DIR = os.path.join(HERE, "scenarios")
@@ -48,10 +57,6 @@ AXES = ("x", "y", "z")
 
 ONSET_TOL = 1e-9
 """s: a duration within this of the onset counts as ending at the onset."""
-
-
-class ScenarioError(ValueError):
-    """A scenario file that cannot be used (one-line message)."""
 
 
 @dataclass
@@ -171,40 +176,6 @@ def _number(d: dict, key: str, where: str, positive: bool = True) -> float:
     return float(v)
 
 
-def read_data_file(name_or_path: str, directory: str, what: str, known: list[str]) -> tuple[str, bytes, Any]:
-    """(path, bytes, parsed JSON) of a data file named ``name_or_path`` in ``directory`` (``NAME``
-    is ``directory/NAME.json``) or given by its path (ending in .json or with a separator);
-    ScenarioError (one line) for an unknown name, naming ``what`` and the ``known`` ones, or for a
-    file that cannot be read. Scenarios and parameter sets are found and read this way."""
-    if name_or_path.endswith(".json") or os.sep in name_or_path:
-        path = name_or_path
-    else:
-        path = os.path.join(directory, name_or_path + ".json")
-    if not os.path.isfile(path):
-        raise ScenarioError(f"unknown {what} {name_or_path!r} (known: {', '.join(known)}, or a .json file)")
-    try:
-        with open(path, "rb") as fb:
-            raw = fb.read()
-        return path, raw, json.loads(raw)
-    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise ScenarioError(f"{path}: cannot read the {what}: {e}") from None
-
-
-UNITS = ("controller", "plant")
-"""The two FMUs whose parameters a scenario, a parameter set or a vehicle gives."""
-
-
-def merged_algorithm_params(base: dict, extra: dict) -> dict:
-    """Per-algorithm parameters (``{algorithm: {unit: {name: value}}}``): ``extra``'s over
-    ``base``'s, in new dictionaries."""
-    out = {a: {u: dict(v.get(u, {})) for u in UNITS} for a, v in base.items()}
-    for a, v in extra.items():
-        mine = out.setdefault(a, {u: {} for u in UNITS})
-        for u in UNITS:
-            mine[u].update(v.get(u, {}))
-    return out
-
-
 def overlaid(scenario: Scenario, general: dict, per_algorithm: dict | None = None, **fields: Any) -> Scenario:
     """A new Scenario (the original is not changed) with ``general`` (``{unit: {name: value}}``)
     over its parameters -- a name given there also replaces the scenario's per-algorithm value
@@ -224,18 +195,22 @@ def overlaid(scenario: Scenario, general: dict, per_algorithm: dict | None = Non
     )
 
 
-def algorithm_params_of(d: dict, where: str) -> dict:
-    """A data file's ``algorithm_params`` (``{algorithm: {"controller": {...}, "plant": {...}}}``),
-    checked; ScenarioError for another shape."""
-    algp = d.get("algorithm_params", {}) or {}
-    for alg, extra in algp.items():
-        if not isinstance(extra, dict) or not set(extra) <= {"controller", "plant"}:
-            raise ScenarioError(f"{where}: algorithm_params.{alg} takes 'controller' and 'plant'")
-    return algp
+def configure(scenario: Scenario, configuration: str | None) -> Scenario:
+    """The scenario with a controller configuration: ``configuration`` (a parameter set's name or
+    file, or ``default`` for the FMU's own start values) or, when None, the one the scenario
+    names."""
+    chosen = scenario.configuration if configuration is None else configuration
+    if chosen == DEFAULT_CONFIGURATION:
+        return dataclasses.replace(scenario, parameter_set="")
+    return apply_parameter_set(scenario, PS.load(chosen))
 
 
-DEFAULT_CONFIGURATION = "default"
-"""The configuration name that means the FMUs' own start values (no parameter set)."""
+def apply_parameter_set(scenario: Scenario, ps: PS.ParameterSet | None) -> Scenario:
+    """The scenario flown with the set: a new Scenario (the original is not changed) whose
+    parameters follow the precedence of quadsim.parameter_sets; ``parameter_set`` names the set."""
+    if ps is None:
+        return scenario
+    return overlaid(scenario, {u: getattr(ps, u) for u in UNITS}, ps.algorithm_params, parameter_set=ps.name)
 
 
 def load(name_or_path: str, configuration: str | None = None) -> Scenario:
@@ -243,9 +218,7 @@ def load(name_or_path: str, configuration: str | None = None) -> Scenario:
     its own ``configuration`` (the parameter set it names, or the FMU's defaults) or, when
     ``configuration`` is given, with that one instead: a parameter set's name or file, or
     ``default`` for the FMU's own start values (quadsim.parameter_sets)."""
-    from . import parameter_sets as PS
-
-    return PS.configure(load_file(name_or_path), configuration)
+    return configure(load_file(name_or_path), configuration)
 
 
 def load_file(name_or_path: str) -> Scenario:

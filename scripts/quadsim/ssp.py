@@ -85,7 +85,7 @@ def _a(v) -> str:
     return quoteattr(str(v))
 
 
-class _Models:
+class Models:
     """The two model descriptions, by component name."""
 
     def __init__(self, controller_fmu: str, plant_fmu: str) -> None:
@@ -122,7 +122,7 @@ class _Models:
         return out
 
 
-def connections(models: _Models) -> list[tuple[str, str, str, str]]:
+def connections(models: Models) -> list[tuple[str, str, str, str]]:
     """(start element, start connector, end element, end connector), by equal names, in the
     order of the master (plant outputs -> controller inputs, controller outputs -> plant)."""
     p_out, c_out = set(models.names("plant", "output")), set(models.names("controller", "output"))
@@ -159,7 +159,7 @@ def bound_parameters(scenarios: list) -> dict[str, list[str]]:
     return out
 
 
-def ssd_xml(models: _Models, record: dict, scenario: str, stop_time: float, parameters: dict | None = None) -> str:
+def ssd_xml(models: Models, record: dict, scenario: str, stop_time: float, parameters: dict | None = None) -> str:
     """SystemStructure.ssd text, bound to resources/<scenario>.ssv; ``parameters``: component ->
     the parameters that get a connector of kind parameter (:func:`bound_parameters`)."""
     conns = connections(models)
@@ -230,7 +230,7 @@ def scenario_parameters(scenario, algorithm: str | None = None, seed: int | None
     return [("controller", k, v) for k, v in cp.items()] + [("plant", k, v) for k, v in pp.items()]
 
 
-def ssv_xml(models: _Models, name: str, params: list) -> str:
+def ssv_xml(models: Models, name: str, params: list) -> str:
     """A parameter set in SSV 1.0 spelling: enumerations by item name, Booleans true/false."""
     lines, enums = [], {}
     for comp, var, value in params:
@@ -269,7 +269,7 @@ def ssv_xml(models: _Models, name: str, params: list) -> str:
 
 def write_ssp(path: str, controller_fmu: str, plant_fmu: str, scenarios: list, record: dict) -> str:
     """Writes the SSP deterministically; ``scenarios`` in order, the first is the default."""
-    models = _Models(controller_fmu, plant_fmu)
+    models = Models(controller_fmu, plant_fmu)
     entries = {}
     first = scenarios[0]
     pars = bound_parameters(scenarios)
@@ -306,7 +306,7 @@ def fmpy_parameter_set(ssp_path: str, scenario_name: str, overrides: list | None
             for comp, fmu in COMPONENTS:
                 zf.extract(f"resources/{fmu}", tmp)
                 fmus[comp] = os.path.join(tmp, "resources", fmu)
-            models = _Models(fmus["controller"], fmus["plant"])
+            models = Models(fmus["controller"], fmus["plant"])
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
     ps = read_ssv(ssp_path, resource=f"resources/{scenario_name}.ssv")
@@ -440,17 +440,19 @@ def default_path() -> str:
 
 
 def ssp_inputs(controller_fmu: str, plant_fmu: str) -> list[str]:
-    """What the package is written from: the FMUs, the scenario files, this module."""
+    """What the package is written from: the FMUs, the scenario files, this module and the
+    recorded variables (quadsim.record)."""
+    from . import record
     from .scenarios import SCENARIO_DIR, ordered_names
 
-    return [controller_fmu, plant_fmu, os.path.abspath(__file__)] + [
+    return [controller_fmu, plant_fmu, os.path.abspath(__file__), os.path.abspath(record.__file__)] + [
         os.path.join(SCENARIO_DIR, n + ".json") for n in ordered_names()
     ]
 
 
 def ensure_ssp(controller_fmu: str, plant_fmu: str, path: str | None = None, force: bool = False) -> str:
     """Writes the SSP (all scenario files, case1 the default) if missing or out of date."""
-    from . import runner
+    from .record import RECORD
     from .scenarios import load_all
 
     path = path or default_path()
@@ -458,4 +460,4 @@ def ensure_ssp(controller_fmu: str, plant_fmu: str, path: str | None = None, for
         newest = max(os.stat(p).st_mtime for p in ssp_inputs(controller_fmu, plant_fmu))
         if os.stat(path).st_mtime >= newest:
             return path
-    return write_ssp(path, controller_fmu, plant_fmu, load_all(), runner.RECORD)
+    return write_ssp(path, controller_fmu, plant_fmu, load_all(), RECORD)

@@ -18,7 +18,7 @@ def test_every_set_is_valid_on_every_scenario(name, controller_fmu, plant_fmu) -
     cmd, pmd = modeldesc.model_description(controller_fmu), modeldesc.model_description(plant_fmu)
     algorithms = modeldesc.algorithm_names(controller_fmu)
     for sc in S.load_all():
-        runner.check_parameters(cmd, pmd, PS.apply(sc, ps), algorithms, {})
+        runner.check_parameters(cmd, pmd, S.apply_parameter_set(sc, ps), algorithms, {})
 
 
 def test_precedence_scenario_set_algorithm_then_command_line(tmp_path) -> None:
@@ -39,7 +39,7 @@ def test_precedence_scenario_set_algorithm_then_command_line(tmp_path) -> None:
     base["algorithm_params"] = {"mftsmc": {"controller": {"mftsmc_filter_order": 2}}}
     g = tmp_path / "s.json"
     g.write_text(json.dumps(base))
-    sc = PS.apply(S.load(str(g)), PS.load(str(f)))
+    sc = S.apply_parameter_set(S.load(str(g)), PS.load(str(f)))
     assert sc.parameter_set == "t"
     cp, pp = sc.parameters("eso_rbf", 7)
     assert cp["kp"] == 4.0 and pp["measurement_noise"] is False and pp["seed"] == 7

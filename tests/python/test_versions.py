@@ -42,6 +42,15 @@ def test_every_workspace_crate_takes_the_workspace_version() -> None:
         )
 
 
+def test_the_python_project_carries_the_crate_version_and_the_quadsim_command() -> None:
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert project["version"] == workspace_version()
+    module, _, function = project["scripts"]["quadsim"].partition(":")
+    import importlib
+
+    assert callable(getattr(importlib.import_module(module), function))
+
+
 @pytest.mark.parametrize("model", ["QuadrotorController", "QuadrotorPlant"])
 def test_the_committed_model_description_carries_the_crate_version(model) -> None:
     root = ET.parse(ROOT / "modelDescription" / f"{model}.xml").getroot()

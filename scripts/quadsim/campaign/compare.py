@@ -70,6 +70,8 @@ from typing import Any
 from .. import metrics as M
 from .. import modeldesc
 from .. import scenarios as S
+from ..common import UsageError, check_algorithms_syntax, check_writable, count_arg, parse_algorithms, progress_bar
+from ..options import add_params_option, add_vehicle_option, built_fmus, load_scenario, undisturbed_error
 from ..scenarios import AXES, PAPER_METHOD
 from . import flights as F
 from . import stats as ST
@@ -109,7 +111,6 @@ STATISTICS_TEXT = (
 
 def parse_gains(text: str | None, algorithms: list[str], parameter_set: str) -> list[tuple[str, dict, dict]]:
     """[(label, {algorithm: overrides}, source)] of ``--gains``; UsageError for a bad item."""
-    from ..cli import UsageError
 
     items = [t.strip() for t in (text or "default,tuned").split(",") if t.strip()]
     if not items:
@@ -548,9 +549,6 @@ def boxplots(out: str, scenarios: list, algorithms: list, gain_sets: list, rows_
 
 
 def register(sub) -> None:
-    from ..cli import add_params_option, add_vehicle_option
-    from ..sweep.run import _count
-
     p = sub.add_parser(
         "compare",
         help="every controller on the test scenarios over many seeds, default and tuned gains: CIs, paired tests, "
@@ -564,7 +562,7 @@ def register(sub) -> None:
     p.add_argument("--scenarios", metavar="LIST", help="comma-separated test scenarios (default: every test scenario)")
     p.add_argument("--algorithms", metavar="A,B|all", help="comma-separated algorithms (default: all)")
     p.add_argument(
-        "--seeds", type=_count("--seeds"), default=30, metavar="N", help="runs (plant seeds) per scenario (30)"
+        "--seeds", type=count_arg("--seeds"), default=30, metavar="N", help="runs (plant seeds) per scenario (30)"
     )
     add_params_option(p)
     add_vehicle_option(p)
@@ -575,27 +573,26 @@ def register(sub) -> None:
 
 
 def main(args, argv: list) -> int:
-    from .. import cli
     from ..build import ROOT
     from ..sweep import run_seed
 
     names = [n.strip() for n in (args.scenarios or ",".join(S.test_names())).split(",") if n.strip()]
     if not names:
-        raise cli.UsageError("--scenarios needs at least one scenario")
+        raise UsageError("--scenarios needs at least one scenario")
     # One configuration for every scenario, so that "default" gains mean the same everywhere.
     configuration = args.params or S.DEFAULT_CONFIGURATION
-    scenarios = [cli.load_scenario(n, configuration, getattr(args, "vehicle", None)) for n in names]
+    scenarios = [load_scenario(n, configuration, getattr(args, "vehicle", None)) for n in names]
     for sc in scenarios:
         if S.is_training(sc.name):
-            raise cli.UsageError(f"{sc.name} is a training scenario (scripts/fly tune): no comparison reports on it")
+            raise UsageError(f"{sc.name} is a training scenario (scripts/fly tune): no comparison reports on it")
     if len({sc.name for sc in scenarios}) != len(scenarios):
-        raise cli.UsageError("--scenarios names a scenario twice")
-    cli.check_algorithms_syntax(args.algorithms)
-    fmus = cli.built_fmus()
+        raise UsageError("--scenarios names a scenario twice")
+    check_algorithms_syntax(args.algorithms)
+    fmus = built_fmus()
     if fmus is None:
         return 1
     controller_fmu, plant_fmu = fmus
-    algorithms = cli.parse_algorithms(args.algorithms, modeldesc.algorithm_names(controller_fmu))
+    algorithms = parse_algorithms(args.algorithms, modeldesc.algorithm_names(controller_fmu))
     parameter_set = scenarios[0].parameter_set
     vehicle = scenarios[0].vehicle
     gain_sets = parse_gains(args.gains, algorithms, parameter_set)
@@ -604,15 +601,15 @@ def main(args, argv: list) -> int:
 
     for sc in scenarios:
         if sc.undisturbed(sc.duration):
-            raise cli.UsageError(cli.undisturbed_error(sc, sc.duration, "another scenario"))
+            raise UsageError(undisturbed_error(sc, sc.duration, "another scenario"))
         for label, gains, _ in gain_sets:
             for a in algorithms:
                 try:
                     check_parameters(cmd_md, pmd, sc, [a], {"controller": gains[a]})
                 except ValueError as e:
-                    raise cli.UsageError(f"gains {label}: {e}") from None
+                    raise UsageError(f"gains {label}: {e}") from None
     out = os.path.abspath(args.out or os.path.join(ROOT, "results", "compare"))
-    cli.check_writable(out)
+    check_writable(out)
     fleet = F.Fleet(controller_fmu, plant_fmu, args.workers, args.scheduler)
     for sc in scenarios:
         fleet.scenarios[sc.name] = sc
@@ -632,13 +629,11 @@ def main(args, argv: list) -> int:
     flights = flights_of(scenarios, algorithms, args.seeds, gain_sets)
 
     def body() -> int:
-        from ..sweep.run import _progress
-
         cache = F.FlightCache(os.path.join(out, "flights.jsonl"))
         with open(os.path.join(out, "compare.json"), "w") as f:
             json.dump(definition, f, indent=2)
             f.write("\n")
-        bar = _progress(len(flights), "compare", not args.quiet)
+        bar = progress_bar(len(flights), "compare", not args.quiet)
         t0 = time.perf_counter()
         try:
             rows, keys = fleet.fly(flights, cache, bar.update if bar is not None else None)

@@ -34,6 +34,7 @@ from typing import Any
 from .. import metrics as M
 from .. import modeldesc
 from .. import scenarios as S
+from ..common import UsageError, count_arg
 
 ROW_KEYS = (
     "status",
@@ -296,15 +297,13 @@ def run_interruptible(body: Callable[[], int], out: str) -> int:
 
 
 def add_fleet_options(p) -> None:
-    from ..sweep.run import _count
-
     def workers(text: str) -> int:
         import argparse
 
         if text.strip() == "0":
             return 0
         try:
-            return _count("--workers")(text)
+            return count_arg("--workers")(text)
         except argparse.ArgumentTypeError as e:
             raise argparse.ArgumentTypeError(f"{e} (or 0: in this process)") from None
 
@@ -339,7 +338,6 @@ def reproducing_command(argv: list) -> str:
 
 def check_definition(out: str, name: str, doc: dict, resume: bool) -> None:
     """Refuses a DIR that holds another campaign's flights (UsageError, one line)."""
-    from ..cli import UsageError
 
     path = os.path.join(out, name)
     has_flights = os.path.exists(os.path.join(out, "flights.jsonl"))

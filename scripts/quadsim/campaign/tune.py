@@ -57,6 +57,16 @@ from typing import Any
 
 from .. import modeldesc
 from .. import scenarios as S
+from ..common import (
+    UsageError,
+    check_algorithms_syntax,
+    check_writable,
+    count_arg,
+    parse_algorithms,
+    progress_bar,
+    seed_arg,
+)
+from ..options import add_params_option, built_fmus, load_scenario
 from ..scenarios import AXES
 from . import flights as F
 
@@ -146,7 +156,6 @@ acts only with another parameter set; none today."""
 def check_spaces(controller_md, algorithms: list[str]) -> None:
     """Every searched gain is a parameter of the controller FMU with its box inside the declared
     range (an Enumeration's choices among its items); UsageError otherwise."""
-    from ..cli import UsageError
 
     variables = {v.name: v for v in controller_md.modelVariables}
     for alg in algorithms:
@@ -287,8 +296,6 @@ def _trial_flights(tuning: Tuning, alg: str, number: int, gains: dict) -> list:
 def run_tuning(tuning: Tuning, out: str, fleet: F.Fleet, cache: F.FlightCache, progress: bool = True) -> dict:
     """Runs every algorithm's study to its budget and writes the outputs; returns
     {algorithm: ALGORITHM.json's content}."""
-    from ..sweep.run import _progress
-
     for sc in tuning.train:
         fleet.scenarios[sc.name] = sc
     md = modeldesc.model_description(tuning.controller_fmu)
@@ -301,7 +308,7 @@ def run_tuning(tuning: Tuning, out: str, fleet: F.Fleet, cache: F.FlightCache, p
     records: dict[str, list] = {a: [] for a in tuning.algorithms}
     all_keys: list[str] = []
     per_trial = len(tuning.train) * tuning.seeds
-    bar = _progress(len(tuning.algorithms) * tuning.budget * per_trial, "tune", progress)
+    bar = progress_bar(len(tuning.algorithms) * tuning.budget * per_trial, "tune", progress)
     step = bar.update if bar is not None else None
     try:
         while any(asked[a] < tuning.budget for a in tuning.algorithms):
@@ -336,7 +343,7 @@ def run_tuning(tuning: Tuning, out: str, fleet: F.Fleet, cache: F.FlightCache, p
 
 def write_algorithm(tuning: Tuning, out: str, alg: str, trials: list, hashes: tuple) -> dict:
     """ALGORITHM.json, .ssv and .trials.csv of one algorithm."""
-    from ..ssp import _Models, ssv_xml
+    from ..ssp import Models, ssv_xml
     from ..sweep import run_seed
 
     best = min(trials, key=lambda t: (t["value"], t["number"]))
@@ -371,7 +378,7 @@ def write_algorithm(tuning: Tuning, out: str, alg: str, trials: list, hashes: tu
     with open(os.path.join(out, f"{alg}.json"), "w") as f:
         json.dump(doc, f, indent=2)
         f.write("\n")
-    models = _Models(tuning.controller_fmu, tuning.plant_fmu)
+    models = Models(tuning.controller_fmu, tuning.plant_fmu)
     with open(os.path.join(out, f"{alg}.ssv"), "w") as f:
         f.write(ssv_xml(models, f"tuned-{alg}", [("controller", k, v) for k, v in gains.items()]))
     buf = io.StringIO()
@@ -411,9 +418,6 @@ def load_tuned(directory: str, alg: str) -> dict:
 
 
 def register(sub) -> None:
-    from ..cli import _seed, add_params_option
-    from ..sweep.run import _count
-
     p = sub.add_parser(
         "tune",
         help="tune controllers' gains with Optuna on the train_* scenarios (same rule and budget for all), resumable",
@@ -425,10 +429,14 @@ def register(sub) -> None:
         help="training scenarios (default: every train_* scenario); a test scenario needs --allow-test",
     )
     p.add_argument(
-        "--seeds", type=_count("--seeds"), default=2, metavar="N", help="runs (plant seeds) per training scenario (2)"
+        "--seeds",
+        type=count_arg("--seeds"),
+        default=2,
+        metavar="N",
+        help="runs (plant seeds) per training scenario (2)",
     )
-    p.add_argument("--budget", type=_count("--budget"), default=200, metavar="N", help="trials per algorithm (200)")
-    p.add_argument("--seed", type=_seed, default=1, metavar="N", help="the sampler's seed (1)")
+    p.add_argument("--budget", type=count_arg("--budget"), default=200, metavar="N", help="trials per algorithm (200)")
+    p.add_argument("--seed", type=seed_arg, default=1, metavar="N", help="the sampler's seed (1)")
     add_params_option(p)
     F.add_fleet_options(p)
     p.add_argument("--out", metavar="DIR", help="output folder (default results/tune)")
@@ -441,27 +449,24 @@ def register(sub) -> None:
 
 
 def main(args, argv: list) -> int:
-    from .. import cli
     from ..build import ROOT
 
     train_names = [n.strip() for n in (args.train or ",".join(S.train_names())).split(",") if n.strip()]
     if not train_names:
-        raise cli.UsageError(
-            "--train needs at least one scenario (the packaged ones: " + ", ".join(S.train_names()) + ")"
-        )
-    train = [cli.load_scenario(n, args.params) for n in train_names]
+        raise UsageError("--train needs at least one scenario (the packaged ones: " + ", ".join(S.train_names()) + ")")
+    train = [load_scenario(n, args.params) for n in train_names]
     for sc in train:
         if not S.is_training(sc.name) and not args.allow_test:
-            raise cli.UsageError(
+            raise UsageError(
                 f"{sc.name} is a test scenario (the comparison reports on it): training on it would not hold it out; "
                 "give a train_* scenario, or --allow-test"
             )
-    cli.check_algorithms_syntax(args.algorithm)
-    fmus = cli.built_fmus()
+    check_algorithms_syntax(args.algorithm)
+    fmus = built_fmus()
     if fmus is None:
         return 1
     controller_fmu, plant_fmu = fmus
-    algorithms = cli.parse_algorithms(args.algorithm, modeldesc.algorithm_names(controller_fmu))
+    algorithms = parse_algorithms(args.algorithm, modeldesc.algorithm_names(controller_fmu))
     cmd_md = modeldesc.model_description(controller_fmu)
     pmd = modeldesc.model_description(plant_fmu)
     check_spaces(cmd_md, algorithms)
@@ -471,9 +476,9 @@ def main(args, argv: list) -> int:
         try:
             check_parameters(cmd_md, pmd, sc, algorithms, {})
         except ValueError as e:
-            raise cli.UsageError(str(e)) from None
+            raise UsageError(str(e)) from None
     out = os.path.abspath(args.out or os.path.join(ROOT, "results", "tune"))
-    cli.check_writable(out)
+    check_writable(out)
     tuning = Tuning(
         algorithms,
         train,

@@ -5,7 +5,7 @@ Starts two LocalClusters (1 and 2 worker processes, one thread each), ships the 
 both and warms every worker up (its FMUs loaded, its instances made), then flies the same sweep
 -- ``--runs`` runs of ``--scenario`` for one ``--algorithm``, ``--duration`` s each, run i with
 its own derived seed -- on each cluster, interleaved (1, 2, 1, 2, ...) ``--reps`` times, through
-the sweep's own dispatch (``quadsim.sweep._results_dask``: one task per flight, results in
+the sweep's own dispatch (``quadsim.sweep.run.sweep_results_dask``: one task per flight, results in
 completion order). A batch is timed from its first submission to its last result; nothing is
 written to disk. One run is one flight here (a single algorithm).
 
@@ -59,7 +59,7 @@ def batch(sw, client, rows: list | None = None) -> float:
     todo = W.pairs(sw)
     t0 = time.perf_counter()
     bad = 0
-    for row in W._results_dask(sw, todo, client, ship_first=False):
+    for row in W.sweep_results_dask(sw, todo, client, ship_first=False):
         W.format_row(sw, row)
         bad += row["status"] != "ok"
         if rows is not None:
@@ -76,7 +76,7 @@ def _pool_init(paths_by_hash: dict) -> None:
     worker.install(paths_by_hash)
 
 
-def _pool_fly(task: dict) -> dict:
+def pool_fly(task: dict) -> dict:
     from . import worker
 
     return worker.fly_task(task)
@@ -93,7 +93,7 @@ def pool_batch(sw, ex: concurrent.futures.ProcessPoolExecutor, rows: list | None
     """The same flights as :func:`batch` through a plain process pool; flights per second."""
     tasks = [W.task(sw, run, alg) for run, alg in W.pairs(sw)]
     t0 = time.perf_counter()
-    out = list(ex.map(_pool_fly, tasks, chunksize=1))
+    out = list(ex.map(pool_fly, tasks, chunksize=1))
     dt = time.perf_counter() - t0
     bad = sum(r["status"] != "ok" for r in out)
     if bad:

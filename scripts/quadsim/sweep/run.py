@@ -89,7 +89,20 @@ from typing import Any, Never
 
 from .. import modeldesc
 from .. import scenarios as S
+from ..common import (
+    UsageError,
+    check_algorithms_syntax,
+    check_writable,
+    count_arg,
+    nonnegative_arg,
+    parse_algorithms,
+    parse_sets,
+    positive_arg,
+    progress_bar,
+    seed_arg,
+)
 from ..master import COUPLINGS
+from ..options import add_params_option, add_vehicle_option, load_scenario, undisturbed_error
 from ..scenarios import AXES
 
 STATUSES = ("ok", "fmu_error", "diverged", "worker_error")
@@ -103,8 +116,6 @@ class SweepError(Exception):
 
 
 def _usage(msg: str) -> Exception:
-    from ..cli import UsageError
-
     return UsageError(msg)
 
 
@@ -317,30 +328,13 @@ def check_vary(vary: list, controller_md, plant_md) -> None:
             v.low, v.high = int(v.low), int(v.high)
 
 
-def _count(kind: str) -> Callable[[str], int]:
-    import argparse
-
-    def parse(text: str) -> int:
-        try:
-            v = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{kind} must be a whole number, not {text!r}") from None
-        if v < 1:
-            raise argparse.ArgumentTypeError(f"{kind} must be at least 1, not {v}")
-        return v
-
-    return parse
-
-
 def register(sub) -> None:
     """The ``sweep`` subcommand of ``quadsim.cli``."""
-    from ..cli import _nonnegative, _positive, _seed, add_params_option, add_vehicle_option
-
     p = sub.add_parser("sweep", help="Monte Carlo campaign: many seeded flights per algorithm on Dask, resumable")
     p.add_argument("scenario", metavar="SCENARIO", help="case1, case2, case3, experiment (or a scenario .json file)")
     p.add_argument(
         "--runs",
-        type=_count("--runs"),
+        type=count_arg("--runs"),
         required=True,
         metavar="N",
         help="number of runs (seeds); each is flown by every algorithm",
@@ -353,20 +347,20 @@ def register(sub) -> None:
         help="draw this FMU parameter uniformly in [LOW, HIGH] per run, e.g. plant.m=1.0:1.4 (repeatable)",
     )
     p.add_argument(
-        "--duration", type=_positive("--duration"), metavar="S", help="flight time, s (default: the scenario's)"
+        "--duration", type=positive_arg("--duration"), metavar="S", help="flight time, s (default: the scenario's)"
     )
     p.add_argument(
-        "--step", type=_positive("--step"), metavar="S", help="communication step, s (default: the scenario's)"
+        "--step", type=positive_arg("--step"), metavar="S", help="communication step, s (default: the scenario's)"
     )
     p.add_argument(
         "--seed",
-        type=_seed,
+        type=seed_arg,
         metavar="N",
         help="base seed; run i's seed is derived from it and i (default: the scenario's)",
     )
     p.add_argument(
         "--onset",
-        type=_nonnegative("--onset"),
+        type=nonnegative_arg("--onset"),
         metavar="S",
         help="move the disturbance onset (and the after-onset window), s (default: the scenario's)",
     )
@@ -392,7 +386,10 @@ def register(sub) -> None:
     add_vehicle_option(p)
     where = p.add_mutually_exclusive_group()
     where.add_argument(
-        "--workers", type=_count("--workers"), metavar="K", help="LocalCluster worker processes (default: one per core)"
+        "--workers",
+        type=count_arg("--workers"),
+        metavar="K",
+        help="LocalCluster worker processes (default: one per core)",
     )
     where.add_argument("--scheduler", metavar="ADDRESS", help="use an existing Dask cluster, e.g. tcp://host:8786")
     p.add_argument("--out", metavar="DIR", help="output folder (default: results/sweep-SCENARIO)")
@@ -404,10 +401,8 @@ def register(sub) -> None:
 def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
     """A checked Sweep from parsed arguments (UsageError for anything wrong); builds the FMUs
     when they are missing or stale, unless their paths are given."""
-    from .. import cli
-
-    sc = cli.load_scenario(args.scenario, getattr(args, "params", None), getattr(args, "vehicle", None))
-    cli.check_algorithms_syntax(args.algorithms)
+    sc = load_scenario(args.scenario, getattr(args, "params", None), getattr(args, "vehicle", None))
+    check_algorithms_syntax(args.algorithms)
     if getattr(args, "onset", None) is not None:
         sc.onset = args.onset
     duration = sc.duration if args.duration is None else args.duration
@@ -416,7 +411,7 @@ def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
     if n < 1 or abs(n * step - duration) > 1e-9 * max(1.0, duration):
         raise _usage(f"--duration {duration:g} s must be a whole number (>= 1) of --step {step:g} s")
     vary = parse_vary(args.vary)
-    sets = cli.parse_sets(getattr(args, "sets", None))
+    sets = parse_sets(getattr(args, "sets", None))
     for v in vary:
         if v.name in sets.get(v.unit, {}):
             raise _usage(f"--vary {v.column} and --set {v.column} both set it: give one")
@@ -430,7 +425,7 @@ def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
         except BuildError as e:
             raise SweepError(str(e)) from None
     # The algorithms are the controller FMU's (built just now if it was stale).
-    algorithms = cli.parse_algorithms(args.algorithms, modeldesc.algorithm_names(controller_fmu))
+    algorithms = parse_algorithms(args.algorithms, modeldesc.algorithm_names(controller_fmu))
     cmd, pmd = modeldesc.model_description(controller_fmu), modeldesc.model_description(plant_fmu)
     check_vary(vary, cmd, pmd)
     from .. import runner
@@ -440,7 +435,7 @@ def build_sweep(args, controller_fmu=None, plant_fmu=None) -> Sweep:
     except ValueError as e:
         raise _usage(str(e)) from None
     if sc.undisturbed(duration) and not getattr(args, "allow_undisturbed", False):
-        raise _usage(cli.undisturbed_error(sc, duration))
+        raise _usage(undisturbed_error(sc, duration))
     seed = sc.seed if args.seed is None else args.seed
     return Sweep(
         sc,
@@ -604,53 +599,7 @@ def ship_fmus(client, paths: tuple, hashes: tuple) -> None:
     client.register_plugin(sweep_ship.SweepShipment(code_hash, files, fmus, native), name=sweep_ship.PLUGIN_NAME)
 
 
-class _LineProgress:
-    """Progress for a log file or pipe: one plain line at every tenth of the flights (a bar's
-    carriage-return redraws would pile up in the file)."""
-
-    def __init__(self, total: int, desc: str) -> None:
-        self.total, self.desc, self.n, self.postfix = max(total, 1), desc, 0, ""
-        self._next = 1
-        self._t0 = time.monotonic()
-
-    def update(self, k: int = 1) -> None:
-        self.n += k
-        while self._next <= 10 and self.n * 10 >= self._next * self.total:
-            rate = self.n / max(time.monotonic() - self._t0, 1e-9)
-            print(
-                f"{self.desc}: {self.n}/{self.total} flights ({10 * self._next} %, {rate:.2f} flight/s){self.postfix}",
-                file=sys.stderr,
-            )
-            self._next += 1
-
-    def set_postfix_str(self, s: str, refresh: bool = True) -> None:
-        self.postfix = f", {s}"
-
-    def close(self) -> None:
-        pass
-
-
-def _progress(total: int, desc: str, enabled: bool) -> Any:
-    """A progress bar on a terminal; on a file or pipe, a line at every tenth (None: quiet)."""
-    if not enabled:
-        return None
-    if not sys.stderr.isatty():
-        return _LineProgress(total, desc)
-    from tqdm import tqdm
-
-    return tqdm(
-        total=total,
-        desc=desc,
-        unit="flight",
-        file=sys.stderr,
-        mininterval=0.5,
-        smoothing=0.05,
-        dynamic_ncols=True,
-        bar_format="{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} flights [{elapsed}<{remaining}, {rate_fmt}]",
-    )
-
-
-def _results_serial(sw: Sweep, todo: list) -> Generator[dict, None, None]:
+def sweep_results_serial(sw: Sweep, todo: list) -> Generator[dict, None, None]:
     yield from results_serial(
         todo, lambda p: task(sw, *p), {sw.fmu_hashes[0]: sw.controller_fmu, sw.fmu_hashes[1]: sw.plant_fmu}
     )
@@ -714,7 +663,7 @@ def chunk_sizes(flights: int, threads: int) -> list[int]:
     return out
 
 
-def _results_dask(sw: Sweep, todo: list, client: Any, ship_first: bool = True) -> Generator[dict, None, None]:
+def sweep_results_dask(sw: Sweep, todo: list, client: Any, ship_first: bool = True) -> Generator[dict, None, None]:
     """The flights' result dicts in completion order of their tasks (:func:`chunk_sizes` flights
     each), at most a few tasks per worker thread in flight."""
     if ship_first:
@@ -889,12 +838,12 @@ def run_sweep(
         + f"; {len(todo)} to fly {where}"
     )
     rf = RunsFile(runs_path, sw.columns)
-    bar = _progress(len(todo), f"{sw.scenario.name}", progress)
+    bar = progress_bar(len(todo), f"{sw.scenario.name}", progress)
     t0 = time.perf_counter()
     failed = 0
     results = None
     try:
-        results = _results_serial(sw, todo) if client is None else _results_dask(sw, todo, client)
+        results = sweep_results_serial(sw, todo) if client is None else sweep_results_dask(sw, todo, client)
         for row in results:
             rf.write(format_row(sw, row))
             failed += row["status"] != "ok"
@@ -1035,8 +984,6 @@ def main(args) -> int:
         f"-{sw.scenario.parameter_set}" if sw.scenario.parameter_set else ""
     )
     out = args.out or os.path.join(ROOT, "results", f"sweep-{sw.scenario.name}{ps}")
-    from ..cli import check_writable
-
     check_writable(out)
     try:
         done = prepare(sw, out, args.resume)

@@ -108,8 +108,11 @@ def test_every_box_is_inside_the_declared_range_and_holds_the_defaults(controlle
     from quadsim import cli
 
     md = modeldesc.model_description(controller_fmu)
-    algs = modeldesc.algorithm_names(controller_fmu)
-    assert sorted(T.SPACES) == sorted(algs), "every controller has a search space"
+    algs = [a for a in modeldesc.algorithm_names(controller_fmu) if a in T.SPACES]
+    assert not T.SPACE_ERRORS, T.SPACE_ERRORS
+    assert set(T.SPACES) <= set(modeldesc.algorithm_names(controller_fmu)), "a search space of an unknown law"
+    tuned = {p.name[: -len(".json")] for p in pathlib.Path(T.TUNED_DIR).glob("*.json") if ".space." not in p.name}
+    assert tuned <= set(T.SPACES), "every tuned law declares the search space it was tuned in"
     T.check_spaces(md, algs)
     sc = cli.load_scenario(TRAIN, params)
     for a in algs:
@@ -384,8 +387,65 @@ def test_compare_refuses_tuned_gains_with_another_parameter_set(tiny_tune, tmp_p
         tmp_path / "c",
     )
     assert r.returncode == 2 and "were tuned with --params (none)" in r.stderr, r.stderr
-    r = fly("compare", "--gains", f"tuned:{tmp_path}", "--algorithms", "ladrc", "--out", tmp_path / "c")
-    assert r.returncode == 2 and "no tuned gains for ladrc" in r.stderr, r.stderr
+    r = fly("compare", "--gains", f"tuned:{tmp_path / 'nosuch'}", "--algorithms", "ladrc", "--out", tmp_path / "c")
+    assert r.returncode == 2 and "is not a folder of tuned gains" in r.stderr, r.stderr
+
+
+# --- a law that has never been tuned --------------------------------------------------------------
+
+
+def test_compare_flies_a_law_without_tuned_gains_with_its_defaults(tmp_path, capsys):
+    """A law with no ALGORITHM.json (a new one, say): one line, and its tuned set is its defaults."""
+    from quadsim.campaign import compare as C
+
+    (tmp_path / "ladrc.json").write_text((pathlib.Path(T.TUNED_DIR) / "ladrc.json").read_text())
+    sets = C.parse_gains(f"default,tuned:{tmp_path}", ["eso_rbf", "ladrc"], "realistic")
+    assert [label for label, _, _ in sets] == ["default", f"tuned:{tmp_path}"]
+    gains = sets[1][1]
+    assert gains["eso_rbf"] == {} and gains["ladrc"] == T.load_tuned(str(tmp_path), "ladrc")["gains"]
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and "no tuned gains for eso_rbf" in lines[0] and "its defaults" in lines[0], lines
+
+
+@pytest.fixture
+def _fixture_fmus(monkeypatch, controller_fmu, plant_fmu) -> None:
+    import quadsim.build
+
+    monkeypatch.setattr(quadsim.build, "ensure_fmus", lambda quiet=False: (controller_fmu, plant_fmu))
+
+
+def test_tune_refuses_a_law_without_a_search_space_in_one_line(monkeypatch, tmp_path, capsys, _fixture_fmus):
+    from quadsim import cli
+
+    monkeypatch.delitem(T.SPACES, "pid")
+    with pytest.raises(SystemExit) as e:
+        cli.main(["tune", "pid", "--train", TRAIN, "--seeds", "1", "--budget", "1", "--out", str(tmp_path / "t")])
+    assert e.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "pid has no search space" in err[0] and "pid.space.json" in err[0], err
+    assert not (tmp_path / "t").exists()
+
+
+def test_tune_all_leaves_out_a_law_without_a_search_space(monkeypatch, tmp_path, capsys, _fixture_fmus):
+    from quadsim import cli
+
+    for a in [a for a in T.SPACES if a != "ladrc"]:
+        monkeypatch.delitem(T.SPACES, a)
+    short = short_copy(tmp_path, TRAIN, duration=1.5, onset=0.5)
+    args = ["tune", "all", "--train", short, "--seeds", "1", "--budget", "1", "--workers", "0", "--quiet"]
+    assert cli.main([*args, "--out", str(tmp_path / "t")]) == 0
+    err = capsys.readouterr().err.splitlines()
+    left_out = [line for line in err if "left out" in line]
+    assert len(left_out) == 5 and all("has no search space" in line for line in left_out), err
+    assert sorted(p.name for p in (tmp_path / "t").glob("*.json")) == ["ladrc.json", "tune.json"]
+
+
+def test_a_malformed_search_space_is_named(tmp_path):
+    (tmp_path / "x.space.json").write_text('{"gains": [{"name": "k", "low": 2, "high": 1, "log": false}]}')
+    (tmp_path / "y.space.json").write_text('{"gains": [{"name": "k", "low": 0.1, "high": 10, "log": true}]}')
+    spaces, errors = T.load_spaces(str(tmp_path))
+    assert spaces == {"y": (T.Gain("k", 0.1, 10.0, log=True),)}
+    assert list(errors) == ["x"] and "x.space.json: k needs 0 < low < high" in errors["x"]
 
 
 def test_committed_tuned_gains_are_complete(controller_fmu):

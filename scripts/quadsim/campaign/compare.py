@@ -75,12 +75,9 @@ from ..options import add_params_option, add_vehicle_option, built_fmus, load_sc
 from ..scenarios import AXES, PAPER_METHOD
 from . import flights as F
 from . import stats as ST
-from .tune import load_tuned
+from .tune import TUNED_DIR, load_tuned
 
 FORMAT = 1
-TUNED_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tuned")
-"""The committed tuned gains (``scripts/fly tune all --out scripts/quadsim/tuned ...``)."""
-
 MIN_SEEDS_FOR_A_VERDICT = 10
 """Below this many seeds the summary says that no verdict can be significant: the exact
 signed-rank test's smallest two-sided p with n pairs is 2/2^n, and Holm multiplies it by up to
@@ -125,8 +122,20 @@ def parse_gains(text: str | None, algorithms: list[str], parameter_set: str) -> 
             raise UsageError(f"--gains takes default, tuned or tuned:DIR, not {item!r}")
         directory = os.path.abspath(where) if colon else TUNED_DIR
         label = "tuned" if not colon else f"tuned:{where}"
-        gains, sources = {}, {}
+        if not os.path.isdir(directory):
+            raise UsageError(f"--gains {item}: {directory} is not a folder of tuned gains")
+        gains: dict[str, dict] = {}
+        sources: dict[str, dict] = {}
         for a in algorithms:
+            if not os.path.exists(os.path.join(directory, f"{a}.json")):
+                # a law never tuned (a new one, say): its tuned set is its default gains
+                print(
+                    f"quadsim: compare: no tuned gains for {a} in {_shown(directory)}: gains {label} fly its defaults",
+                    file=sys.stderr,
+                )
+                gains[a] = {}
+                sources[a] = {"file": None, "defaults": "no tuned gains: the configuration's defaults"}
+                continue
             try:
                 doc = load_tuned(directory, a)
             except F.CampaignError as e:
@@ -146,6 +155,12 @@ def parse_gains(text: str | None, algorithms: list[str], parameter_set: str) -> 
     if len(set(labels)) != len(labels):
         raise UsageError("--gains names a gain set twice")
     return out
+
+
+def _shown(path: str) -> str:
+    """``path`` relative to the checkout when it is inside it."""
+    rel = os.path.relpath(path, _root())
+    return path if rel.startswith(os.pardir) else rel
 
 
 def _root() -> str:

@@ -7,8 +7,8 @@ budget, on training scenarios that no table reports on.
 
 **The rule, the same for every controller.** Optuna's TPE sampler (multivariate, ``--seed``,
 its default 10 random start-up trials, the constant liar for trials asked together) searches
-the controller's gains in the box of :data:`SPACES` (log scale where the box spans a decade or
-more). Each box lies inside the FMU's declared [min, max] (checked against the modelDescription
+the controller's gains in the box of :data:`SPACES` (``tuned/ALGORITHM.space.json``: each gain's
+range and whether it is searched on a log scale, as where the box spans a decade or more). Each box lies inside the FMU's declared [min, max] (checked against the modelDescription
 before anything flies): the declared ranges are what the FMU accepts (up to 10^4 rad/s), far too
 wide to search with 200 trials, so the boxes are about a decade either side of the published
 gains, and every box holds them. Trial 0 of every study is the controller's default gains (its
@@ -57,6 +57,7 @@ from typing import Any
 
 from .. import modeldesc
 from .. import scenarios as S
+from ..build import ROOT
 from ..common import (
     UsageError,
     check_algorithms_syntax,
@@ -96,57 +97,70 @@ class Gain:
     choices: tuple = ()
 
 
-def _g(name: str, low: float, high: float) -> Gain:
-    return Gain(name, low, high, log=high / low >= 10.0)
+TUNED_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tuned")
+"""The committed tuned gains (``scripts/fly tune all --out scripts/quadsim/tuned ...``) and each
+law's search space (``ALGORITHM.space.json``)."""
 
 
-SPACES: dict[str, tuple[Gain, ...]] = {
-    "eso_rbf": (
-        _g("omega_o", 5.0, 80.0),
-        _g("kp", 0.5, 40.0),
-        _g("kd", 1.0, 20.0),
-        _g("gamma", 0.1, 1e4),
-        Gain("adaptive_law", choices=("paper", "e_modification", "normalized")),
-    ),
-    "ladrc": (
-        _g("ladrc_omega_o", 5.0, 80.0),
-        _g("ladrc_omega_c", 0.5, 10.0),
-    ),
-    "smc": (
-        _g("smc_lambda", 0.3, 10.0),
-        _g("smc_k", 0.3, 20.0),
-        _g("smc_eta", 0.1, 20.0),
-        _g("smc_phi", 0.01, 5.0),
-        _g("smc_observer_omega", 5.0, 100.0),
-    ),
-    "mftsmc": (
-        _g("mftsmc_filter_omega", 2.0, 60.0),
-        _g("mftsmc_beta", 0.2, 10.0),
-        _g("mftsmc_k", 0.3, 30.0),
-        _g("mftsmc_phi", 0.01, 5.0),
-        _g("mftsmc_observer_omega", 5.0, 100.0),
-    ),
-    "adfoc": (
-        _g("adfoc_c1", 0.3, 10.0),
-        _g("adfoc_c2", 0.3, 20.0),
-        _g("adfoc_lambda", 0.1, 10.0),
-        _g("adfoc_gamma", 0.1, 100.0),
-        _g("adfoc_sigma", 0.01, 10.0),
-        _g("adfoc_epsilon", 0.01, 2.0),
-        _g("adfoc_observer_omega", 5.0, 100.0),
-    ),
-    "pid": (
-        _g("pid_kp", 0.5, 40.0),
-        _g("pid_integral_time", 0.3, 30.0),
-        _g("pid_kd", 1.0, 20.0),
-        _g("pid_observer_omega", 5.0, 100.0),
-    ),
-}
-"""Each controller's searched gains (the position law's own; the shared inner loop is not
-tuned). LADRC in its own bandwidth parametrisation (Gao 2003: kp = omega_c^2, kd = 2 omega_c,
-and the observer's omega_o); eso_rbf with its ESO bandwidth, kp, kd, the adaptation gain and the
-adaptive law (gamma down to 0.1 lets the search switch adaptation off in effect, so eso_rbf's
-box contains LADRC-like laws with any kp, kd)."""
+def space_path(alg: str, directory: str = TUNED_DIR) -> str:
+    return os.path.join(directory, f"{alg}.space.json")
+
+
+def read_space(path: str) -> tuple[Gain, ...]:
+    """The search space of one law from its ``ALGORITHM.space.json``: ``{"algorithm": NAME,
+    "about": TEXT, "gains": [{"name", "low", "high", "log"} | {"name", "choices"}, ...]}``, the
+    gains in the order they are searched. ValueError (one line) for another shape."""
+    where = os.path.basename(path)
+    try:
+        with open(path) as f:
+            doc = json.load(f)
+    except (OSError, json.JSONDecodeError) as e:
+        raise ValueError(f"{where}: cannot read the search space: {e}") from None
+    gains = doc.get("gains") if isinstance(doc, dict) else None
+    if not isinstance(gains, list) or not gains:
+        raise ValueError(f"{where}: a search space is an object with a non-empty list 'gains'")
+    out = []
+    for g in gains:
+        if not isinstance(g, dict) or not isinstance(g.get("name"), str):
+            raise ValueError(f"{where}: every gain is an object with a 'name'")
+        if "choices" in g:
+            if not isinstance(g["choices"], list) or not g["choices"] or set(g) - {"name", "choices"}:
+                raise ValueError(f"{where}: {g['name']}: 'choices' is a non-empty list of item names, alone")
+            out.append(Gain(g["name"], choices=tuple(g["choices"])))
+            continue
+        low, high, log = g.get("low"), g.get("high"), g.get("log")
+        if (
+            not isinstance(low, (int, float))
+            or not isinstance(high, (int, float))
+            or isinstance(low, bool)
+            or isinstance(high, bool)
+            or not isinstance(log, bool)
+            or not 0 < low < high < math.inf
+        ):
+            raise ValueError(f"{where}: {g['name']} needs 0 < low < high (finite numbers) and log true or false")
+        out.append(Gain(g["name"], float(low), float(high), log=log))
+    return tuple(out)
+
+
+def load_spaces(directory: str = TUNED_DIR) -> tuple[dict[str, tuple[Gain, ...]], dict[str, str]]:
+    """({algorithm: its search space}, {algorithm: why its file cannot be used}) of every
+    ``ALGORITHM.space.json`` in ``directory``."""
+    spaces, errors = {}, {}
+    for name in sorted(os.listdir(directory)):
+        if name.endswith(".space.json"):
+            alg = name[: -len(".space.json")]
+            try:
+                spaces[alg] = read_space(os.path.join(directory, name))
+            except ValueError as e:
+                errors[alg] = str(e)
+    return spaces, errors
+
+
+SPACES, SPACE_ERRORS = load_spaces()
+"""Each controller's searched gains, declared beside its tuned gains in
+``scripts/quadsim/tuned/ALGORITHM.space.json`` (the position law's own gains; the shared inner
+loop is not tuned; ``about`` says why the box is what it is). A law without such a file is not
+tuned: ``scripts/fly tune`` says so and flies nothing for it."""
 
 FIXED: dict[str, dict[str, Any]] = {}
 """Set with every trial of an algorithm (and written with its gains), for a searched gain that
@@ -159,8 +173,10 @@ def check_spaces(controller_md, algorithms: list[str]) -> None:
 
     variables = {v.name: v for v in controller_md.modelVariables}
     for alg in algorithms:
+        if alg in SPACE_ERRORS:
+            raise UsageError(f"{alg}: {SPACE_ERRORS[alg]}")
         if alg not in SPACES:
-            raise UsageError(f"no search space for algorithm {alg!r} (known: {', '.join(SPACES)})")
+            raise UsageError(no_space_text(alg))
         for g in SPACES[alg]:
             v = variables.get(g.name)
             if v is None or v.causality != "parameter":
@@ -173,6 +189,13 @@ def check_spaces(controller_md, algorithms: list[str]) -> None:
             lo, hi = getattr(v, "min", None), getattr(v, "max", None)
             if (lo is not None and g.low < float(lo)) or (hi is not None and g.high > float(hi)):
                 raise UsageError(f"{alg}: the box [{g.low:g}, {g.high:g}] of {g.name} leaves its declared [{lo}, {hi}]")
+
+
+def no_space_text(alg: str) -> str:
+    return (
+        f"{alg} has no search space, so it cannot be tuned: declare the box of each of its gains in "
+        f"{os.path.relpath(space_path(alg), ROOT)} (as the other laws' *.space.json); until then it flies its defaults"
+    )
 
 
 def flight_cost(row: dict) -> float:
@@ -449,8 +472,6 @@ def register(sub) -> None:
 
 
 def main(args, argv: list) -> int:
-    from ..build import ROOT
-
     train_names = [n.strip() for n in (args.train or ",".join(S.train_names())).split(",") if n.strip()]
     if not train_names:
         raise UsageError("--train needs at least one scenario (the packaged ones: " + ", ".join(S.train_names()) + ")")
@@ -467,6 +488,13 @@ def main(args, argv: list) -> int:
         return 1
     controller_fmu, plant_fmu = fmus
     algorithms = parse_algorithms(args.algorithm, modeldesc.algorithm_names(controller_fmu))
+    if args.algorithm.strip() == "all":
+        # every law that declares a search space; a named law without one is refused below
+        for a in [a for a in algorithms if a not in SPACES and a not in SPACE_ERRORS]:
+            print(f"quadsim: tune all: left out: {no_space_text(a)}", file=sys.stderr)
+            algorithms.remove(a)
+        if not algorithms:
+            raise UsageError("tune all: no algorithm declares a search space")
     cmd_md = modeldesc.model_description(controller_fmu)
     pmd = modeldesc.model_description(plant_fmu)
     check_spaces(cmd_md, algorithms)

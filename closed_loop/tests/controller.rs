@@ -391,9 +391,8 @@ fn external_reference_is_followed() {
 /// paper's payload signals (plus a constant offset in Case 1), and with its wind as well.
 ///
 /// The wind bound, 0.4 m, is measured on the plant's wind sequence (seed 1): max |e| 0.23 m
-/// (Case 1, y) and 0.30 m (Case 2, y). The minimal eq. (1) copy these tests used to fly had
-/// its own sequence and 0.21 m there, with a bound of 0.3 m; the peak error depends on the
-/// sequence (other seeds of the plant reach 0.66 m in Case 1).
+/// (Case 1, y) and 0.30 m (Case 2, y); the peak error depends on the sequence (other seeds of
+/// the plant reach 0.66 m in Case 1).
 #[test]
 fn closed_loop_case1_case2_tracks_with_bounded_error() {
     let t_end = 60.0;

@@ -516,7 +516,7 @@ def master_vs_floor(
     return med
 
 
-# Beside the five algorithms at their defaults, for the discussion of the misses (no target):
+# Beside every algorithm at its defaults, for the discussion of the misses (no target):
 # ADFOC with shorter fractional memories, and eso_rbf with the plant's substep at 5e-4 s.
 RTF_EXTRAS: list[tuple[str, dict[str, Any], dict[str, Any]]] = [
     ("adfoc, exact GL sums (memory 5000)", {"algorithm": "adfoc", "adfoc_fractional_method": "exact"}, {}),
@@ -981,10 +981,10 @@ def main() -> int:
             step_duration=4.0 if q else 20.0,
             reps=1 if q else 5,
         )
-    # 120 flights per batch: one 20-run sweep of the six controllers. With the native stepping
-    # loop a 20 s flight takes about 60 ms, so the former 20-flight batches (0.6 s on 2 workers)
-    # measured the batch's start and end more than the sweep (Dask / pool 0.79-0.85 there,
-    # 0.97-0.98 with 80 flights).
+    # 120 flights per batch: one 20-run sweep of six controllers. With the native stepping
+    # loop a 20 s flight takes about 60 ms, so a batch of 20 flights (0.6 s on 2 workers)
+    # measures the batch's start and end more than the sweep (Dask / pool 0.79-0.85 with 20
+    # flights, 0.97-0.98 with 80).
     scaling(table, raw, n_runs=8 if q else 120, duration=5.0 if q else 20.0, reps=1 if q else 3)
     python_baseline(table, raw, duration=0.5 if q else 2.0, reps=1 if q else 3, master_us=med["master"], native=native)
 

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from .scenarios import AXES, ESTIMATORS
+from .scenarios import AXES
 
 LOST_THRESHOLD = 2.0
 """m: a flight whose RMS error over the last tenth of the run exceeds this on some axis is lost
@@ -154,6 +154,13 @@ def effort(result, algorithm: str, duration: float, step: float, limits: dict | 
     return out
 
 
+def has_disturbance_estimate(data) -> bool:
+    """Whether the flight's ``d_hat_x/y/z`` are a disturbance estimate: a law without one (it
+    rejects the disturbance by robustness alone) outputs 0 there at every sample, so any other
+    value means an estimate. ``data``: the flight's columns by name."""
+    return any(bool(np.any(np.asarray(data[f"d_hat_{a}"]) != 0.0)) for a in AXES)
+
+
 def compute(result, algorithm: str, duration: float, step: float, onset: float, limits: dict | None = None) -> dict:
     """The metrics of one algorithm's run (the fields of metrics.json); ``limits``
     (the controller's max_tilt, g_hat_min, g_hat_max) for the effort metrics (:func:`effort`)."""
@@ -172,13 +179,14 @@ def compute(result, algorithm: str, duration: float, step: float, onset: float, 
             "disturbance_estimate_rmse",
         )
     }
+    estimates = has_disturbance_estimate(result)
     for a in AXES:
         e = result[f"{a}_true"] - result[f"{a}_d"]
         out["rmse"][a], out["mean_abs_error"][a], out["max_abs_error"][a] = _stats(e[keep])
         (out["rmse_after_onset"][a], out["mean_abs_error_after_onset"][a], out["max_abs_error_after_onset"][a]) = (
             _stats(e[after])
         )
-        if algorithm in ESTIMATORS:
+        if estimates:
             de = result[f"d_hat_{a}"] - result[f"d_{a}"]
             out["disturbance_estimate_rmse"][a] = _stats(de[after])[0]
         else:
@@ -187,7 +195,7 @@ def compute(result, algorithm: str, duration: float, step: float, onset: float, 
     out["real_time_factor"] = float(duration / result.wall_seconds) if result.wall_seconds > 0 else None
     out["samples"] = int(keep.sum())
     out["samples_after_onset"] = int(after.sum())
-    out["has_disturbance_estimate"] = algorithm in ESTIMATORS
+    out["has_disturbance_estimate"] = estimates
     # Lost: a non-finite error, or an RMS error above LOST_THRESHOLD on some axis over the last
     # tenth of the run: the vehicle did not come back (a diverging controller, not a slow start
     # such as Case 2's 5 m). The RMS, not the peak: one gust that throws the vehicle 2.5 m off at

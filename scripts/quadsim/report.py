@@ -8,9 +8,10 @@ from typing import Any
 
 import numpy as np
 
+from . import metrics as M
 from . import modeldesc
 from .runner import CSV_COLUMNS, unit_of
-from .scenarios import AXES, ESTIMATORS
+from .scenarios import AXES
 
 # One colour per algorithm, the same in every figure of every scenario: the palette's colour at
 # the algorithm's position in the controller FMU's list (quadsim.modeldesc.color); the
@@ -382,7 +383,7 @@ def write_report(sr, figures: list[tuple[str, str]], command: str) -> str:
             _f(m[k][a]).strip() for k in ("mean_abs_error", "max_abs_error", "max_abs_error_after_onset") for a in AXES
         ]
         L.append("| " + " | ".join(cells) + " |")
-    no_estimate = [a for a in algs if a not in ESTIMATORS]
+    no_estimate = [a for a, m in algs.items() if not m.get("has_disturbance_estimate")]
     L += [
         "",
         "Disturbance estimate RMSE after the onset (d_hat against the plant's true d, m/s^2"
@@ -636,7 +637,8 @@ def make_figures(sr) -> list[tuple[str, str]]:
     plt.close(fig)
 
     # 4. disturbances with the estimates over them (Figs. 3, 7): one column per estimator
-    est = [a for a in modeldesc.ordered(runs, fmu) if a in ESTIMATORS]
+    estimators = {a for a in runs if M.has_disturbance_estimate(runs[a].data)}
+    est = [a for a in modeldesc.ordered(runs, fmu) if a in estimators]
     cols = est or [order[-1]]
     fig, axes = plt.subplots(3, len(cols), figsize=(4.8 * len(cols) + 1.5, 8.5), sharex=True, squeeze=False)
     for j, alg in enumerate(cols):
@@ -644,7 +646,7 @@ def make_figures(sr) -> list[tuple[str, str]]:
         for i, a in enumerate(AXES):
             ax = axes[i][j]
             ax.plot(d["time"], d[f"d_{a}"], color="black", linewidth=0.9, label="true d (plant)")
-            if alg in ESTIMATORS:
+            if alg in estimators:
                 ax.plot(
                     d["time"], d[f"d_hat_{a}"], color=colors[alg], linewidth=0.8, alpha=0.85, label=f"{alg} estimate"
                 )
@@ -656,7 +658,7 @@ def make_figures(sr) -> list[tuple[str, str]]:
                 ax.set_ylabel(f"d_{a} [m/s^2]")
             if i == 0:
                 ax.set_title(
-                    f"{alg}'s flight" + (" (lost)" if alg in lost else "") if alg in ESTIMATORS else "true disturbance"
+                    f"{alg}'s flight" + (" (lost)" if alg in lost else "") if alg in estimators else "true disturbance"
                 )
                 ax.legend(loc="upper left")
             if i == 2:
@@ -684,7 +686,7 @@ def make_figures(sr) -> list[tuple[str, str]]:
             for i, a in enumerate(AXES):
                 ax = axes[i][j]
                 ax.plot(z["time"], z[f"d_{a}"], color="black", linewidth=1.1, label="true d (plant)")
-                if alg in ESTIMATORS:
+                if alg in estimators:
                     ax.plot(z["time"], z[f"d_hat_{a}"], color=colors[alg], linewidth=1.0, label=f"{alg} estimate")
                 if j == 0:
                     ax.set_ylabel(f"d_{a} [m/s^2]")

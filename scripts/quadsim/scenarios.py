@@ -48,10 +48,6 @@ SCENARIO_DIR = os.path.join(HERE, "scenarios")
 PAPER_METHOD = "eso_rbf"
 """The paper's own controller: the one the baselines are compared with."""
 
-ESTIMATORS = ("eso_rbf", "ladrc", "mftsmc")
-"""Algorithms whose ``d_hat_*`` outputs are a disturbance estimate (smc and adfoc output 0:
-they reject the disturbance by robustness only; so does any algorithm not named here)."""
-
 AXES = ("x", "y", "z")
 
 

@@ -88,6 +88,8 @@ def _check_schema(doc, scenario, algorithms, duration, step, seed) -> None:
     assert doc["scenario"] == scenario
     assert doc["duration"] == duration and doc["step"] == step and doc["seed"] == seed
     assert set(doc["algorithms"]) == set(algorithms)
+    # the paper's ESO estimates the disturbance (a law without an estimate outputs d_hat = 0)
+    assert doc["algorithms"].get("eso_rbf", {"has_disturbance_estimate": True})["has_disturbance_estimate"]
     for alg, m in doc["algorithms"].items():
         for key in AXIS_KEYS:
             assert set(m[key]) == set(AXES), (alg, key)
@@ -96,7 +98,7 @@ def _check_schema(doc, scenario, algorithms, duration, step, seed) -> None:
                 assert isinstance(m[key][a], float) and math.isfinite(m[key][a]), (alg, key, a)
         for a in AXES:
             d = m["disturbance_estimate_rmse"][a]
-            if alg in scenarios.ESTIMATORS:
+            if m["has_disturbance_estimate"]:
                 assert isinstance(d, float) and math.isfinite(d), (alg, a)
             else:
                 assert d is None

@@ -448,12 +448,22 @@ def test_a_malformed_search_space_is_named(tmp_path):
     assert list(errors) == ["x"] and "x.space.json: k needs 0 < low < high" in errors["x"]
 
 
+def _tuned_laws(controller_fmu) -> list[str]:
+    """The controller's laws that have committed tuned gains; a tuned file of an unknown law fails."""
+    files = {p.name[: -len(".json")] for p in pathlib.Path(T.TUNED_DIR).glob("*.json") if ".space." not in p.name}
+    algs = modeldesc.algorithm_names(controller_fmu)
+    assert files <= set(algs), f"tuned gains of unknown laws: {sorted(files - set(algs))}"
+    return [a for a in algs if a in files]
+
+
 def test_committed_tuned_gains_are_complete(controller_fmu):
-    """scripts/quadsim/tuned/ holds every controller's gains, inside its search box, with the
-    command that produced them."""
+    """scripts/quadsim/tuned/ holds the controllers' gains (a law not tuned yet flies its
+    defaults), each inside its search box, with the command that produced them."""
     from quadsim.campaign.compare import TUNED_DIR
 
-    for a in modeldesc.algorithm_names(controller_fmu):
+    tuned = _tuned_laws(controller_fmu)
+    assert tuned, f"no tuned gains in {TUNED_DIR}"
+    for a in tuned:
         doc = T.load_tuned(TUNED_DIR, a)
         assert doc["command"].startswith("scripts/fly tune ")
         assert all(S.is_training(n) for n in doc["training"]["scenarios"])
@@ -470,7 +480,7 @@ def test_the_fmus_defaults_are_the_committed_tuned_gains(controller_fmu):
 
     md = modeldesc.model_description(controller_fmu)
     by_name = {v.name: v for v in md.modelVariables}
-    for a in modeldesc.algorithm_names(controller_fmu):
+    for a in _tuned_laws(controller_fmu):
         for name, v in T.load_tuned(TUNED_DIR, a)["gains"].items():
             var = by_name[name]
             if var.type == "Enumeration":

@@ -8,8 +8,11 @@
 //! - [`package`]: the deterministic `.fmu` archive, with a shared library per platform.
 //! - [`macho`]: the universal (x86_64 + arm64) macOS library from one file per architecture.
 //! - [`vrs`]: the released value references, a list that may only grow.
+//! - [`generated`]: the blocks of the project's Markdown written from the declarations (the
+//!   algorithm list).
 
 pub mod docs;
+pub mod generated;
 pub mod licenses;
 pub mod macho;
 pub mod package;

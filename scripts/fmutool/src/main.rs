@@ -4,7 +4,10 @@
 //! fmutool xml [--check]                       write (or check) modelDescription/*.xml,
 //!                                             append new variables to modelDescription/*.vrs,
 //!                                             and write (or check) the controller's preset as
-//!                                             scripts/quadsim/parameter_sets/paper.json
+//!                                             scripts/quadsim/parameter_sets/paper.json, and
+//!                                             the generated blocks of README.md,
+//!                                             ARCHITECTURE.md and docs/**/*.md (the
+//!                                             algorithm list: fmutool::generated)
 //! fmutool next-vr                            the free value references of each model and FMI
 //!                                             base type: the next one above all taken ones and
 //!                                             the gaps below it (from modelDescription/*.vrs and
@@ -63,6 +66,31 @@ fn generated(path: &Path, want: &str, check: bool) -> Result<bool, ExitCode> {
     }
     println!("wrote {}", path.display());
     Ok(true)
+}
+
+/// The project's Markdown that may hold generated blocks: README.md, ARCHITECTURE.md and every
+/// `.md` under docs/, sorted.
+fn markdown_files() -> Vec<PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "md") {
+                out.push(p);
+            }
+        }
+    }
+    let root = root();
+    let mut out = vec![root.join("README.md"), root.join("ARCHITECTURE.md")];
+    let mut docs = Vec::new();
+    walk(&root.join("docs"), &mut docs);
+    docs.sort();
+    out.extend(docs);
+    out
 }
 
 fn usage(msg: &str) -> ExitCode {
@@ -125,6 +153,36 @@ fn main() -> ExitCode {
             match generated(&set_path, &want, check) {
                 Ok(fresh) => stale |= !fresh,
                 Err(code) => return code,
+            }
+            // The Markdown's generated blocks (files with none are left alone).
+            let blocks = match fmutool::generated::blocks(quadrotor_controller::fmu::info()) {
+                Ok(b) => b,
+                Err(e) => {
+                    eprintln!("fmutool: {e}");
+                    return ExitCode::FAILURE;
+                }
+            };
+            for path in markdown_files() {
+                let Ok(text) = std::fs::read_to_string(&path) else {
+                    continue;
+                };
+                if !fmutool::generated::has_blocks(&text) {
+                    continue;
+                }
+                let want = match fmutool::generated::fill(&text, &blocks) {
+                    Ok(w) => w,
+                    Err(e) => {
+                        eprintln!("fmutool: {}: {e}", path.display());
+                        return ExitCode::FAILURE;
+                    }
+                };
+                if !check && want == text {
+                    continue;
+                }
+                match generated(&path, &want, check) {
+                    Ok(fresh) => stale |= !fresh,
+                    Err(code) => return code,
+                }
             }
             if stale {
                 ExitCode::FAILURE

@@ -256,10 +256,12 @@ def test_the_defaults_derive_each_vehicles_loops(name, controller_fmu, plant_fmu
     f = V.load(name).fields
     tau = 0.5 * (f["motor_time_constant_up"] + f["motor_time_constant_down"])
     sim = CoSimulation(controller_fmu, plant_fmu)
-    rec = {"record_plant": runner.RECORD["plant"], "record_controller": runner.RECORD["controller"]}
+    rec_p, rec_c = runner.RECORD["plant"], runner.RECORD["controller"]
     try:
-        r = sim.run(0.01, sc.step, cp, pp, **rec)
-        derived = sim.run(0.01, sc.step, {**cp, "position_time_scale": 0.0}, pp, **rec)
+        r = sim.run(0.01, sc.step, cp, pp, record_plant=rec_p, record_controller=rec_c)
+        derived = sim.run(
+            0.01, sc.step, {**cp, "position_time_scale": 0.0}, pp, record_plant=rec_p, record_controller=rec_c
+        )
     finally:
         sim.close()
     assert r.error is None and derived.error is None, (r.error, derived.error)
@@ -269,7 +271,7 @@ def test_the_defaults_derive_each_vehicles_loops(name, controller_fmu, plant_fmu
     assert derived.in_use["position_time_scale"] == pytest.approx(min(1.0, crossover / 30.0), rel=1e-12)
     assert r.in_use["u1_max"] == pytest.approx(4 * f["rotor_thrust_max"], rel=1e-12)
     kp, ti, kd = (cp.get(k) for k in ("pid_kp", "pid_integral_time", "pid_kd"))
-    if kp is not None:
+    if kp is not None and ti is not None and kd is not None:
         assert r.in_use["pid_tracking_time"] == pytest.approx((ti * kd / kp) ** 0.5, rel=1e-12)
     else:  # the FMU's own gains: the tracking time is derived from them, between T_d and T_i
         assert 0.1 < r.in_use["pid_tracking_time"] < 2.0

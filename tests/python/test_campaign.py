@@ -443,9 +443,11 @@ def test_tune_all_leaves_out_a_law_without_a_search_space(monkeypatch, tmp_path,
 def test_a_malformed_search_space_is_named(tmp_path):
     (tmp_path / "x.space.json").write_text('{"gains": [{"name": "k", "low": 2, "high": 1, "log": false}]}')
     (tmp_path / "y.space.json").write_text('{"gains": [{"name": "k", "low": 0.1, "high": 10, "log": true}]}')
+    (tmp_path / "z.space.json").write_text('{"algorithm": "y", "gains": [{"name": "k", "choices": ["a"]}]}')
     spaces, errors = T.load_spaces(str(tmp_path))
     assert spaces == {"y": (T.Gain("k", 0.1, 10.0, log=True),)}
-    assert list(errors) == ["x"] and "x.space.json: k needs 0 < low < high" in errors["x"]
+    assert sorted(errors) == ["x", "z"] and "x.space.json: k needs 0 < low < high" in errors["x"]
+    assert "names the algorithm 'y'" in errors["z"]
 
 
 def _tuned_laws(controller_fmu) -> list[str]:

@@ -117,6 +117,9 @@ def read_space(path: str) -> tuple[Gain, ...]:
     except (OSError, json.JSONDecodeError) as e:
         raise ValueError(f"{where}: cannot read the search space: {e}") from None
     gains = doc.get("gains") if isinstance(doc, dict) else None
+    named = doc.get("algorithm") if isinstance(doc, dict) else None
+    if named is not None and f"{named}.space.json" != where:
+        raise ValueError(f"{where}: names the algorithm {named!r}; the file is ALGORITHM.space.json of its own law")
     if not isinstance(gains, list) or not gains:
         raise ValueError(f"{where}: a search space is an object with a non-empty list 'gains'")
     out = []

@@ -70,15 +70,14 @@ from typing import Any
 from .. import metrics as M
 from .. import modeldesc
 from .. import scenarios as S
+from ..common import UsageError, check_algorithms_syntax, check_writable, count_arg, parse_algorithms, progress_bar
+from ..options import add_params_option, add_vehicle_option, built_fmus, load_scenario, undisturbed_error
 from ..scenarios import AXES, PAPER_METHOD
 from . import flights as F
 from . import stats as ST
-from .tune import load_tuned
+from .tune import TUNED_DIR, load_tuned
 
 FORMAT = 1
-TUNED_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tuned")
-"""The committed tuned gains (``scripts/fly tune all --out scripts/quadsim/tuned ...``)."""
-
 MIN_SEEDS_FOR_A_VERDICT = 10
 """Below this many seeds the summary says that no verdict can be significant: the exact
 signed-rank test's smallest two-sided p with n pairs is 2/2^n, and Holm multiplies it by up to
@@ -109,7 +108,6 @@ STATISTICS_TEXT = (
 
 def parse_gains(text: str | None, algorithms: list[str], parameter_set: str) -> list[tuple[str, dict, dict]]:
     """[(label, {algorithm: overrides}, source)] of ``--gains``; UsageError for a bad item."""
-    from ..cli import UsageError
 
     items = [t.strip() for t in (text or "default,tuned").split(",") if t.strip()]
     if not items:
@@ -124,8 +122,20 @@ def parse_gains(text: str | None, algorithms: list[str], parameter_set: str) -> 
             raise UsageError(f"--gains takes default, tuned or tuned:DIR, not {item!r}")
         directory = os.path.abspath(where) if colon else TUNED_DIR
         label = "tuned" if not colon else f"tuned:{where}"
-        gains, sources = {}, {}
+        if not os.path.isdir(directory):
+            raise UsageError(f"--gains {item}: {directory} is not a folder of tuned gains")
+        gains: dict[str, dict] = {}
+        sources: dict[str, dict] = {}
         for a in algorithms:
+            if not os.path.exists(os.path.join(directory, f"{a}.json")):
+                # a law never tuned (a new one, say): its tuned set is its default gains
+                print(
+                    f"quadsim: compare: no tuned gains for {a} in {_shown(directory)}: gains {label} fly its defaults",
+                    file=sys.stderr,
+                )
+                gains[a] = {}
+                sources[a] = {"file": None, "defaults": "no tuned gains: the configuration's defaults"}
+                continue
             try:
                 doc = load_tuned(directory, a)
             except F.CampaignError as e:
@@ -145,6 +155,12 @@ def parse_gains(text: str | None, algorithms: list[str], parameter_set: str) -> 
     if len(set(labels)) != len(labels):
         raise UsageError("--gains names a gain set twice")
     return out
+
+
+def _shown(path: str) -> str:
+    """``path`` relative to the checkout when it is inside it."""
+    rel = os.path.relpath(path, _root())
+    return path if rel.startswith(os.pardir) else rel
 
 
 def _root() -> str:
@@ -232,7 +248,7 @@ def statistics(scenarios: list, algorithms: list, seeds: int, gain_sets: list, r
 def real_to_ideal(scenarios: list, scs: dict) -> dict:
     """For every scenario whose ``ideal`` is in the comparison too (case1_realistic -> case1): per
     controller and axis, its median whole-run RMSE there over its median on the ideal scenario,
-    the same gain set and seeds (the realistic-flight issue's ratio; <= 2.5 its target)."""
+    the same gain set and seeds (at most 2.5: real rotors cost the law at most 2.5 times its ideal error)."""
     out = {}
     for sc in scenarios:
         if not sc.ideal or sc.ideal not in scs:
@@ -381,7 +397,7 @@ def ratio_table(label: str, ratios: dict) -> list[str]:
         return []
     lines = [
         f"**Real rotors against the ideal plant**, gains `{label}`: median whole-run RMSE on the scenario over the "
-        "same controller's median on its ideal scenario, x / y / z (target of the realistic-flight issue: <= 2.5)",
+        "same controller's median on its ideal scenario, x / y / z (at most 2.5: real rotors cost the law at most 2.5 times its ideal error)",
         "",
         "| scenario (ideal) | " + " | ".join(a for a in next(iter(ratios.values())) if a != "ideal") + " |",
         "|---|" + "---|" * (len(next(iter(ratios.values()))) - 1),
@@ -548,9 +564,6 @@ def boxplots(out: str, scenarios: list, algorithms: list, gain_sets: list, rows_
 
 
 def register(sub) -> None:
-    from ..cli import add_params_option, add_vehicle_option
-    from ..sweep.run import _count
-
     p = sub.add_parser(
         "compare",
         help="every controller on the test scenarios over many seeds, default and tuned gains: CIs, paired tests, "
@@ -564,7 +577,7 @@ def register(sub) -> None:
     p.add_argument("--scenarios", metavar="LIST", help="comma-separated test scenarios (default: every test scenario)")
     p.add_argument("--algorithms", metavar="A,B|all", help="comma-separated algorithms (default: all)")
     p.add_argument(
-        "--seeds", type=_count("--seeds"), default=30, metavar="N", help="runs (plant seeds) per scenario (30)"
+        "--seeds", type=count_arg("--seeds"), default=30, metavar="N", help="runs (plant seeds) per scenario (30)"
     )
     add_params_option(p)
     add_vehicle_option(p)
@@ -575,27 +588,26 @@ def register(sub) -> None:
 
 
 def main(args, argv: list) -> int:
-    from .. import cli
     from ..build import ROOT
     from ..sweep import run_seed
 
     names = [n.strip() for n in (args.scenarios or ",".join(S.test_names())).split(",") if n.strip()]
     if not names:
-        raise cli.UsageError("--scenarios needs at least one scenario")
+        raise UsageError("--scenarios needs at least one scenario")
     # One configuration for every scenario, so that "default" gains mean the same everywhere.
     configuration = args.params or S.DEFAULT_CONFIGURATION
-    scenarios = [cli.load_scenario(n, configuration, getattr(args, "vehicle", None)) for n in names]
+    scenarios = [load_scenario(n, configuration, getattr(args, "vehicle", None)) for n in names]
     for sc in scenarios:
         if S.is_training(sc.name):
-            raise cli.UsageError(f"{sc.name} is a training scenario (scripts/fly tune): no comparison reports on it")
+            raise UsageError(f"{sc.name} is a training scenario (scripts/fly tune): no comparison reports on it")
     if len({sc.name for sc in scenarios}) != len(scenarios):
-        raise cli.UsageError("--scenarios names a scenario twice")
-    cli.check_algorithms_syntax(args.algorithms)
-    fmus = cli.built_fmus()
+        raise UsageError("--scenarios names a scenario twice")
+    check_algorithms_syntax(args.algorithms)
+    fmus = built_fmus()
     if fmus is None:
         return 1
     controller_fmu, plant_fmu = fmus
-    algorithms = cli.parse_algorithms(args.algorithms, modeldesc.algorithm_names(controller_fmu))
+    algorithms = parse_algorithms(args.algorithms, modeldesc.algorithm_names(controller_fmu))
     parameter_set = scenarios[0].parameter_set
     vehicle = scenarios[0].vehicle
     gain_sets = parse_gains(args.gains, algorithms, parameter_set)
@@ -604,15 +616,15 @@ def main(args, argv: list) -> int:
 
     for sc in scenarios:
         if sc.undisturbed(sc.duration):
-            raise cli.UsageError(cli.undisturbed_error(sc, sc.duration, "another scenario"))
+            raise UsageError(undisturbed_error(sc, sc.duration, "another scenario"))
         for label, gains, _ in gain_sets:
             for a in algorithms:
                 try:
                     check_parameters(cmd_md, pmd, sc, [a], {"controller": gains[a]})
                 except ValueError as e:
-                    raise cli.UsageError(f"gains {label}: {e}") from None
+                    raise UsageError(f"gains {label}: {e}") from None
     out = os.path.abspath(args.out or os.path.join(ROOT, "results", "compare"))
-    cli.check_writable(out)
+    check_writable(out)
     fleet = F.Fleet(controller_fmu, plant_fmu, args.workers, args.scheduler)
     for sc in scenarios:
         fleet.scenarios[sc.name] = sc
@@ -632,13 +644,11 @@ def main(args, argv: list) -> int:
     flights = flights_of(scenarios, algorithms, args.seeds, gain_sets)
 
     def body() -> int:
-        from ..sweep.run import _progress
-
         cache = F.FlightCache(os.path.join(out, "flights.jsonl"))
         with open(os.path.join(out, "compare.json"), "w") as f:
             json.dump(definition, f, indent=2)
             f.write("\n")
-        bar = _progress(len(flights), "compare", not args.quiet)
+        bar = progress_bar(len(flights), "compare", not args.quiet)
         t0 = time.perf_counter()
         try:
             rows, keys = fleet.fly(flights, cache, bar.update if bar is not None else None)

@@ -13,7 +13,7 @@
 //! normalized      Ŵ ← Ŵ − dt·γ·s·u·h / m²,   m² = 1 + ‖h‖²·u²/ū²
 //! ```
 //!
-//! after which, for every law and exactly as before, `‖Ŵ‖` is capped at `weight_norm_max` and
+//! after which, for every law alike, `‖Ŵ‖` is capped at `weight_norm_max` and
 //! `Ĝ = Ŵᵀh` is projected onto `[g_hat_min, g_hat_max]` along `h` (errata item 9). With
 //! `weight_projection = true` the weights are finally projected onto the ball
 //! `‖Ŵ − Ŵ0‖ ≤ M` (`M = weight_projection_radius`).

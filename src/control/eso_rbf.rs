@@ -508,7 +508,7 @@ impl EsoRbf {
         let mut g = g_raw;
         match self.p.adaptive_law {
             AdaptiveLaw::Paper => {
-                // Eq. (22) exactly as before `adaptive_law` existed (bit for bit).
+                // Eq. (22) as the paper prints it.
                 let scale = -self.ctx.dt * self.p.gamma * s * u;
                 if scale != 0.0 && scale.is_finite() {
                     self.rbf.add_along_h(scale);

@@ -54,8 +54,6 @@ NOT_SCANNED = (
 PENDING_REWRITE: dict[str, str] = {
     "README.md": "owned by the README rewrite",
     "docs/": "owned by the README rewrite",
-    "src/control/adaptive_law.rs": "owned by the controller change",
-    "src/control/eso_rbf.rs": "owned by the controller change",
 }
 
 _WORDS = [(what, re.compile(p, re.IGNORECASE)) for what, p in HISTORY_WORDS]

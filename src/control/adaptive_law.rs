@@ -127,8 +127,7 @@ fmi2::enumeration! {
     /// The weight update (an FMI enumeration, 1-based).
     #[derive(Default)]
     AdaptiveLaw, "adaptive_law", "AdaptiveLaw", "The weight update of the ESO-RBF law (eq. 22 or a robust version)." {
-        /// Eq. (22) as printed, with the clamp of Ĝ (errata item 9): bit-identical to the law
-        /// before `adaptive_law` existed.
+        /// Eq. (22) as printed, with the clamp of Ĝ (errata item 9).
         #[default]
         Paper = 1, "paper", "Eq. (22) with the projection of G-hat onto [g_hat_min, g_hat_max] (errata item 9).";
         /// Narendra–Annaswamy e-modification, leakage centred on the initial weights.

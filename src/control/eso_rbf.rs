@@ -83,9 +83,9 @@
 //! or `normalized`; `weight_projection` adds a projection of the weights onto the ball
 //! `‖Ŵ − Ŵ0‖ ≤ weight_projection_radius`, combinable with each. The equations as implemented,
 //! their sources, the parameters and the measurements behind the defaults are in
-//! [`super::adaptive_law`]. With `adaptive_law = paper` and `weight_projection = false` every
-//! result is bit for bit the one from before the options existed (recorded trajectories in
-//! `adaptive_law.rs`'s tests; `scripts/reproduce` CSV files compared byte for byte).
+//! [`super::adaptive_law`]. With `adaptive_law = paper` and `weight_projection = false` the law
+//! is eq. (22) with the clamp of Ĝ alone (recorded trajectories in `adaptive_law.rs`'s tests
+//! check it bit for bit).
 //!
 //! # The literal paper configuration
 //!

@@ -304,6 +304,9 @@ def build_parser() -> argparse.ArgumentParser:
     from . import golden
 
     golden.register(sub)
+    from . import results_pages
+
+    results_pages.register(sub)
     if importlib.util.find_spec(f"{__package__}.sweep") is not None:
         # the sweep subcommand, when quadsim/sweep/ is present (register(subparsers) and
         # main(args)); a sweep module that fails to load must not take list/run down with it
@@ -619,6 +622,10 @@ def main(argv=None) -> int:
             from . import golden
 
             return golden.main(args)
+        if args.command == "results":
+            from . import results_pages
+
+            return results_pages.main(args)
         if args.command == "sweep":
             from . import sweep
 

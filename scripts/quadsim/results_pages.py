@@ -720,21 +720,26 @@ def claims_sentence(doc: dict) -> str:
         head = f"**None of the paper's {len(paper)} ranking claims holds**"
     else:
         head = f"**{held} of the paper's {len(paper)} ranking claims hold{'s' if held == 1 else ''}**"
-    parts = []
-    if refuted:
-        parts.append(f"{refuted} {'is' if refuted == 1 else 'are'} refuted (a baseline is significantly lower)")
-    if unclear:
-        parts.append(f"{unclear} {'is' if unclear == 1 else 'are'} not significant")
-    text = f"{head} (eso_rbf lowest on x, y and z in Cases 1–3, {gains} gains)" + (
-        ": " + ", ".join(parts) if parts else ""
-    )
+    text = f"{head} (eso_rbf lowest on x, y and z in Cases 1–3, {gains} gains): " + _outcomes(paper)
     if beyond:
-        bh, br, bu = _count(beyond)
-        text += (
-            f". The same claim on the {len(beyond) // max(1, len(doc['gains']))} real-rotor variants: "
-            f"{bh} of {len(beyond)} hold, {br} refuted, {bu} not significant"
+        text += f". The same claim on the {len(beyond) // max(1, len(doc['gains']))} real-rotor variants: " + _outcomes(
+            beyond
         )
     return text + "."
+
+
+def _outcomes(verdicts: list[dict]) -> str:
+    """``6 of 6 refuted (a baseline is significantly lower)``, ``4 hold, 2 not significant``, ..."""
+    held, refuted, unclear = _count(verdicts)
+    n = len(verdicts)
+    parts = []
+    if held:
+        parts.append(f"{held} of {n} hold" + ("s" if held == 1 else ""))
+    if refuted:
+        parts.append(f"{refuted} of {n} refuted (a baseline significantly lower on some axis)")
+    if unclear:
+        parts.append(f"{unclear} of {n} not significant")
+    return ", ".join(parts)
 
 
 def readme_with_findings(text: str, data: dict[str, dict]) -> str:
@@ -760,7 +765,7 @@ def draw_figure(data: dict[str, dict], path: str) -> bool:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.ticker import FormatStrFormatter
+    from matplotlib.ticker import FormatStrFormatter, LogLocator
 
     doc = data[key]["content"]
     names = [n for n in (*IDEAL_CASES, EXPERIMENT) if n in doc["by_gains"][doc["gains"][0]]["scenarios"]]
@@ -792,13 +797,14 @@ def draw_figure(data: dict[str, dict], path: str) -> bool:
             ax.set_xticks(range(len(algs)), algs, rotation=45, fontsize=7)
             ax.set_yscale("log")
             ax.yaxis.set_major_formatter(FormatStrFormatter("%g"))
+            ax.yaxis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))
             ax.yaxis.set_minor_formatter(FormatStrFormatter("%g"))
             ax.tick_params(axis="y", which="both", labelsize=6)
             metric = METRIC_WORDS.get(cells[algs[0]]["metric"], "")
             where = CASE_NAMES.get(name, "flight test" if name == EXPERIMENT else name)
             ax.set_title(f"{where}, {GAIN_WORDS.get(label, label)} gains", fontsize=8)
             ax.set_ylabel(f"{metric}, m", fontsize=7)
-    axes[0][0].legend(fontsize=7, loc="upper right")
+    fig.legend(*axes[0][0].get_legend_handles_labels(), fontsize=7, loc="upper right", ncol=3)
     fig.suptitle(
         f"Median over {doc['seeds']} seeds with 95 % interval, configuration {doc.get('parameter_set') or 'default'} "
         "(eso_rbf shaded)",

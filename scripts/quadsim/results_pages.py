@@ -86,7 +86,11 @@ class Source:
     """The command that writes it."""
 
 
-def sources() -> list[Source]:
+TUNED = os.path.join("scripts", "quadsim", "tuned")
+"""The committed tuned gains (``scripts/fly tune``'s ``ALGORITHM.json``), one data file each."""
+
+
+def sources(root: str = ROOT) -> list[Source]:
     """Every output the pages can be rendered from, in page order."""
     out = []
     for name in (*IDEAL_CASES, EXPERIMENT, *REAL_ROTOR_CASES):
@@ -111,6 +115,11 @@ def sources() -> list[Source]:
         Source("compare-fmu-defaults", "results/compare-fmu-defaults/comparison.json", "scripts/campaign"),
         Source("bench", "build/bench.json", "scripts/bench"),
     ]
+    tuned = set()
+    for d in (os.path.join(root, TUNED), os.path.join(root, DATA_DIR, "tuned")):
+        if os.path.isdir(d):
+            tuned |= {f[: -len(".json")] for f in os.listdir(d) if f.endswith(".json")}
+    out += [Source(f"tuned/{a}", f"{TUNED}/{a}.json", "scripts/fly tune") for a in sorted(tuned)]
     return out
 
 
@@ -155,6 +164,13 @@ def wrap(src: Source, root: str = ROOT) -> dict[str, Any]:
     with open(path) as f:
         content = json.load(f)
     measured = _utc(os.stat(path).st_mtime)
+    if src.key.startswith("tuned/"):
+        # a committed file: measured when it was committed, not when it was checked out
+        r = subprocess.run(
+            ["git", "log", "-1", "--format=%ct", "--", src.path], cwd=root, capture_output=True, text=True
+        )
+        if r.returncode == 0 and r.stdout.strip():
+            measured = _utc(float(r.stdout.strip()))
     command = src.command
     if isinstance(content, dict) and isinstance(content.get("command"), str):
         # the output names its own command; keep the wrapper that ran it (``scripts/reproduce: ``)
@@ -162,11 +178,17 @@ def wrap(src: Source, root: str = ROOT) -> dict[str, Any]:
         command = wrapper + content["command"]
     if src.key == "bench" and isinstance(content.get("machine"), dict):
         measured = content["machine"].get("date", measured)
+    if src.key == "bench" and "machine" in content:
+        where = content["machine"]
+    elif src.key.startswith("tuned/"):
+        where = {"cpu": "not recorded by scripts/fly tune"}  # the file was committed, not measured, here
+    else:
+        where = machine()
     return {
         "source": src.path,
         "command": command,
         "measured": measured,
-        "machine": content["machine"] if src.key == "bench" and "machine" in content else machine(),
+        "machine": where,
         "commit": commit(root),
         "content": content,
     }
@@ -177,8 +199,8 @@ def refresh(only: list[str] | None = None, root: str = ROOT) -> list[str]:
     returns the keys copied. An output that does not exist, or whose content the data file holds
     already, leaves its data file as it is."""
     done = []
-    for src in sources():
-        if only is not None and src.key not in only:
+    for src in sources(root):
+        if only is not None and src.key not in only and src.key.split("/")[0] not in only:
             continue
         if not os.path.exists(os.path.join(root, src.path)):
             continue
@@ -201,7 +223,7 @@ def refresh(only: list[str] | None = None, root: str = ROOT) -> list[str]:
 def load_data(root: str = ROOT) -> dict[str, dict]:
     """Every committed data file, by key."""
     data = {}
-    for src in sources():
+    for src in sources(root):
         path = os.path.join(root, DATA_DIR, src.key + ".json")
         if os.path.exists(path):
             with open(path) as f:
@@ -510,7 +532,33 @@ def render_comparison(data: dict[str, dict], key: str, title: str, command: str)
     ]
     if seeds < MIN_SEEDS_FOR_A_VERDICT:
         intro += ["", f'**Every verdict below is "not significant" by construction:** {too_few_seeds(seeds)}.']
-    lines = header(title, [key], data, intro)
+    tuned_keys = [
+        f"tuned/{a}"
+        for a in doc["algorithms"]
+        if f"tuned/{a}" in data and doc.get("gain_sources", {}).get("tuned", {}).get("directory") == TUNED
+    ]
+    lines = header(title, [key, *tuned_keys], data, intro)
+    if tuned_keys:
+        lines += [
+            "## The tuned gains",
+            "",
+            "The training objective J (lower is better; its definition is in each file) of the published and "
+            "of the tuned gains, and the tuned gains.",
+            "",
+            "| controller | J published | J tuned | lost training flights, published / tuned | tuned gains |",
+            "|---|---|---|---|---|",
+        ]
+        for k in tuned_keys:
+            t = data[k]["content"]
+            o = t["objective"]
+            gains = ", ".join(
+                f"`{g}` {v:.3g}" if isinstance(v, int | float) else f"`{g}` {v}" for g, v in t["gains"].items()
+            )
+            lines.append(
+                f"| {t['algorithm']} | {_f(o.get('default_gains_value'))} | {_f(o.get('value'))} | "
+                f"{o.get('default_gains_lost_flights', '–')} / {o.get('lost_flights', '–')} | {gains} |"
+            )
+        lines.append("")
     lines += ["## Verdicts on the paper's claims", "", "| claim | gains | result | evidence |", "|---|---|---|---|"]
     for v in doc["verdicts"]:
         lines.append(f"| {v['claim']} | `{v['gains']}` | **{v['result']}** | {v['evidence']} |")

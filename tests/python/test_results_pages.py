@@ -29,7 +29,9 @@ def test_every_data_file_says_how_it_was_measured() -> None:
         for field in ("source", "command", "measured", "machine", "commit", "content"):
             assert field in d, f"{key}: no {field}"
         assert d["command"].startswith("scripts/"), key
-        assert d["machine"].get("cpu") and d["machine"].get("cores"), key
+        assert d["machine"].get("cpu"), key
+        if not key.startswith("tuned/"):
+            assert d["machine"].get("cores"), key
 
 
 def test_every_page_names_command_date_machine_and_configuration() -> None:

@@ -478,8 +478,12 @@ def _gains_text(doc: dict) -> list[str]:
                 f"- `{label}`: the gains in `{src.get('directory', '')}`, tuned by `{'`, `'.join(cmds)}` "
                 f"(budget {', '.join(budgets)} trials per controller on {', '.join(f'`{t}`' for t in training)})."
             )
+        elif doc.get("parameter_set") in ("paper", "realistic", "paper_literal"):
+            out.append(f"- `{label}`: the gains of the configuration `{doc['parameter_set']}`: the published gains.")
+        elif not doc.get("parameter_set") or doc["parameter_set"] == "default":
+            out.append(f"- `{label}`: the controller FMU's start values, i.e. every law's committed tuning.")
         else:
-            out.append(f"- `{label}`: the gains of the configuration ({GAIN_WORDS.get(label, label)} gains).")
+            out.append(f"- `{label}`: the gains of the configuration `{doc['parameter_set']}`.")
     return out
 
 

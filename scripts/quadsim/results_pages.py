@@ -20,7 +20,8 @@ A data file is ``{"source", "command", "measured", "machine", "commit", "content
 source file's modification time, or the benchmark's own date); ``machine`` and ``commit`` those
 of the refresh, which runs on the machine that measured, right after (``scripts/reproduce``
 ends with ``scripts/fly results --refresh``; ``bench.json`` keeps the benchmark's own machine).
-A refresh leaves a data file whose content is unchanged as it is, provenance included.
+A refresh leaves a data file whose results are unchanged (but for the flights' wall times) as it
+is, provenance included, so running ``scripts/reproduce`` again changes nothing here.
 ``scripts/fly results`` also draws the README's figure (``docs/figures/comparison.png``) from
 the comparison; the check compares the Markdown only.
 
@@ -44,6 +45,7 @@ import subprocess
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from . import scenarios as S
@@ -194,10 +196,23 @@ def wrap(src: Source, root: str = ROOT) -> dict[str, Any]:
     }
 
 
+VOLATILE = ("wall_seconds", "real_time_factor")
+"""Keys of a run's metrics that time the flight on the machine rather than measure the flight."""
+
+
+def _measured(content: Any) -> Any:
+    """``content`` without the VOLATILE timings (of runs; a benchmark's timings are its results)."""
+    if isinstance(content, dict):
+        return {k: _measured(v) for k, v in content.items() if k not in VOLATILE}
+    if isinstance(content, list):
+        return [_measured(v) for v in content]
+    return content
+
+
 def refresh(only: list[str] | None = None, root: str = ROOT) -> list[str]:
     """Copies every output that exists (or those of ``only``, data keys) into ``docs/results/data``;
-    returns the keys copied. An output that does not exist, or whose content the data file holds
-    already, leaves its data file as it is."""
+    returns the keys copied. An output that does not exist, or whose results the data file holds
+    already (equal but for the flights' wall times), leaves its data file as it is."""
     done = []
     for src in sources(root):
         if only is not None and src.key not in only and src.key.split("/")[0] not in only:
@@ -208,8 +223,14 @@ def refresh(only: list[str] | None = None, root: str = ROOT) -> list[str]:
         dest = os.path.join(root, DATA_DIR, src.key + ".json")
         if os.path.exists(dest):
             with open(dest) as f:
-                if json.load(f).get("content") == doc["content"]:
-                    continue  # the same output: its data keeps the provenance of its first copy
+                old = json.load(f).get("content")
+                same = (
+                    _measured(old) == _measured(doc["content"])
+                    if src.key.startswith("runs/")
+                    else old == doc["content"]
+                )
+                if same:
+                    continue  # the same results: the data keeps the provenance of its first copy
         os.makedirs(os.path.dirname(dest), exist_ok=True)
         tmp = dest + ".tmp"
         with open(tmp, "w") as f:
@@ -945,9 +966,11 @@ def main(args: Any) -> int:
         return 0
     if args.refresh is not None:
         keys = refresh(args.refresh or None)
-        print("results: copied " + (", ".join(keys) if keys else "nothing (no outputs found)"), file=sys.stderr)
+        print("results: copied " + (", ".join(keys) if keys else "nothing (no new outputs)"), file=sys.stderr)
     for path in write():
         print(f"wrote {path}")
-    if draw_figure(load_data(), os.path.join(ROOT, FIGURE)):
+    figure = os.path.join(ROOT, FIGURE)
+    before = Path(figure).read_bytes() if os.path.exists(figure) else None
+    if draw_figure(load_data(), figure) and Path(figure).read_bytes() != before:
         print(f"wrote {FIGURE}")
     return 0

@@ -103,3 +103,21 @@ def test_results_command_checks(tmp_path: Path) -> None:
 
     assert os.path.exists(ROOT / R.RESULTS_DOCS / "README.md")
     assert cli.main(["results", "--check"]) == 0
+
+
+def test_a_rerun_that_only_times_differently_changes_nothing(tmp_path: Path) -> None:
+    """scripts/reproduce run again gives the same results with other wall times: the data and its
+    provenance stay as they are."""
+    root = tmp_path / "repo"
+    shutil.copytree(ROOT / "docs", root / "docs")
+    src = root / "results" / "case2"
+    src.mkdir(parents=True)
+    content = json.loads((ROOT / R.DATA_DIR / "runs" / "case2.json").read_text())["content"]
+    for v in content["algorithms"].values():
+        v["wall_seconds"] *= 3
+        v["real_time_factor"] /= 3
+    (src / "metrics.json").write_text(json.dumps(content))
+    assert R.refresh(root=str(root)) == []
+    content["algorithms"]["ladrc"]["rmse"]["x"] += 1e-12
+    (src / "metrics.json").write_text(json.dumps(content))
+    assert R.refresh(root=str(root)) == ["runs/case2"]

@@ -17,9 +17,11 @@ data file (``docs/results/data/``)        copied from                           
 
 A data file is ``{"source", "command", "measured", "machine", "commit", "content"}``:
 ``content`` is the output as the command wrote it; ``measured`` the time it was written (the
-source file's modification time, or the benchmark's own date); ``machine`` and ``commit`` those
-of the refresh, which runs on the machine that measured, right after (``scripts/reproduce``
-ends with ``scripts/fly results --refresh``; ``bench.json`` keeps the benchmark's own machine).
+source file's modification time, or the benchmark's own date); ``commit`` the newest commit of
+the FMUs' sources at the refresh (:func:`commit`; for a committed tuning, the commit of its
+file); ``machine`` that of the refresh, which runs on the machine that measured, right after
+(``scripts/reproduce`` ends with ``scripts/fly results --refresh``; ``bench.json`` keeps the
+benchmark's own machine).
 A refresh leaves a data file whose results are unchanged (but for the flights' wall times) as it
 is, provenance included, so running ``scripts/reproduce`` again changes nothing here.
 ``scripts/fly results`` also draws the README's figure (``docs/figures/comparison.png``) from
@@ -147,13 +149,26 @@ def machine() -> dict[str, Any]:
     }
 
 
-def commit(root: str = ROOT) -> str:
-    """The repository's HEAD (12 hex digits), or ``unknown``."""
+def _git(root: str, *args: str) -> str:
+    """The stripped output of ``git ARGS`` in ``root``, or "" when git fails."""
     try:
-        r = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=root, capture_output=True, text=True)
+        r = subprocess.run(["git", *args], cwd=root, capture_output=True, text=True)
     except OSError:
-        return "unknown"
-    return r.stdout.strip() if r.returncode == 0 and r.stdout.strip() else "unknown"
+        return ""
+    return r.stdout.strip() if r.returncode == 0 else ""
+
+
+def commit(root: str = ROOT, paths: list[str] | None = None) -> str:
+    """The newest commit (12 hex digits) that changed ``paths`` — by default what the FMUs are
+    built from (:mod:`quadsim.build`'s sources: the Rust crates, the packaged docs, the build
+    files) — or ``unknown``. It names the FMUs that flew, and stays the same when commits that
+    change only documentation or tooling are rebased onto it."""
+    from . import build
+
+    if paths is None:
+        paths = [*build.SOURCE_TREES, *build.SOURCE_FILES]
+    out = _git(root, "log", "-1", "--format=%H", "--", *paths)
+    return out[:12] if out else "unknown"
 
 
 def _utc(timestamp: float) -> str:
@@ -168,11 +183,9 @@ def wrap(src: Source, root: str = ROOT) -> dict[str, Any]:
     measured = _utc(os.stat(path).st_mtime)
     if src.key.startswith("tuned/"):
         # a committed file: measured when it was committed, not when it was checked out
-        r = subprocess.run(
-            ["git", "log", "-1", "--format=%ct", "--", src.path], cwd=root, capture_output=True, text=True
-        )
-        if r.returncode == 0 and r.stdout.strip():
-            measured = _utc(float(r.stdout.strip()))
+        when = _git(root, "log", "-1", "--format=%ct", "--", src.path)
+        if when:
+            measured = _utc(float(when))
     command = src.command
     if isinstance(content, dict) and isinstance(content.get("command"), str):
         # the output names its own command; keep the wrapper that ran it (``scripts/reproduce: ``)
@@ -191,7 +204,7 @@ def wrap(src: Source, root: str = ROOT) -> dict[str, Any]:
         "command": command,
         "measured": measured,
         "machine": where,
-        "commit": commit(root),
+        "commit": commit(root, [src.path]) if src.key.startswith("tuned/") else commit(root),
         "content": content,
     }
 
@@ -295,7 +308,7 @@ def header(title: str, keys: list[str], data: dict[str, dict], intro: list[str])
         "",
         *intro,
         "",
-        "| data | measured by | date | machine | configuration | commit at the refresh |",
+        "| data | measured by | date | machine | configuration | FMU sources at |",
         "|---|---|---|---|---|---|",
     ]
     for k in keys:

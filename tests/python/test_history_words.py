@@ -52,8 +52,6 @@ NOT_SCANNED = (
 # Files whose text is being rewritten elsewhere; each with the reason. The test reports their
 # hits as an expected failure and fails on every other file.
 PENDING_REWRITE: dict[str, str] = {
-    "README.md": "owned by the README rewrite",
-    "docs/": "owned by the README rewrite",
 }
 
 _WORDS = [(what, re.compile(p, re.IGNORECASE)) for what, p in HISTORY_WORDS]

@@ -22,7 +22,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("common", "build", "master", "datafiles", "record", "campaign.stats", ""),
     ("modeldesc", "parameter_sets"),
     ("scenarios",),
-    ("metrics", "vehicles", "ssp"),
+    ("metrics", "vehicles", "ssp", "results_pages"),
     ("options", "runner", "sweep.worker"),
     ("report", "sweep.ship"),
     ("sweep.report",),

@@ -116,9 +116,9 @@
 //! tight bounds 0.0105 / 0.256 (1.15×); γ = 0 0.0109 / 0.301 (1.35×). Every robust law cuts the
 //! experiment error by a factor 20–30 and every one of them raises Case 1 (the high-gain loop
 //! was what made the paper's law good there), so by the rule **`paper` stays the default**
-//! (no table of the README changes). The realistic Case 1 (rotor lag, noise, ±5 m/s² wind) is
+//! (no table of the paper's scenarios changes). The realistic Case 1 (rotor lag, noise, ±5 m/s² wind) is
 //! at the edge of the vehicle's authority for every eso_rbf variant: at least one of the five
-//! seeds ends "lost" (error above 2 m in the last tenth of the run, the rule of the time; now the RMS over it) for every variant except paper + projection,
+//! seeds ends "lost" (error above 2 m in the last tenth of the run) for every variant except paper + projection,
 //! including the frozen network; ladrc lost none.
 
 use super::rbf::RbfNetwork;

@@ -65,7 +65,7 @@
 //!
 //! MFTSMC's equivalent term, continued linearly below v0, is a velocity gain 1/(2h) = 500 1/s
 //! whatever its gains, so no gain set gives it 30° at small signals; by its describing function
-//! it has 30° for velocity-error amplitudes above 15 mm/s (README, "The inner loop").
+//! it has 30° for velocity-error amplitudes above 15 mm/s (docs/guide/inner-loop.md, "Margins").
 //!
 //! The tilt itself stays limited by the allocation's `max_tilt`; `max_tilt_rate` (4 rad/s,
 //! PX4's `MC_ROLLRATE_MAX` is 220°/s) keeps the rate set-points to what the rotors can reverse:
@@ -628,7 +628,7 @@ mod tests {
     /// q̇ = ẋ_d − Z2, u = (−Z3 + ẍ_d + kp q + kd q̇)/Ĝ (eq. 21), with Ĝ frozen at its nominal
     /// value b0: the adaptive law (22) off (γ = 0; Ŵ0 gives Ĝ = b0 at zero error, errata item
     /// 11). The adaptive law's own high-gain loop (ω ≈ |u|·‖h‖·√(γΞ22)) is documented in
-    /// adaptive_law.rs and in the README ("Robust weight updates"). The ESO integrates
+    /// adaptive_law.rs and in docs/guide/realistic-flight.md ("The robust weight updates"). The ESO integrates
     /// b0·u_applied (errata item 4), so with Ĝ = b0 the law is linear.
     fn eso_rbf_loop(p: &EsoRbfParams, a: &AxisLoop) -> C {
         let z = eso(a, p.omega_o);
@@ -1050,7 +1050,7 @@ mod tests {
                     );
                     assert!(m.0.is_finite() && m.1.is_finite(), "{law} {att_name} {set}");
                     if law == "mftsmc" {
-                        // Published gains cannot have 30°: see README ("The inner loop"). The
+                        // Published gains cannot have 30°: see docs/guide/inner-loop.md ("Margins"). The
                         // small-signal velocity gain is 1/(2h) = 500 1/s whatever the gains
                         // (mftsmc_slope), so no documented set has it either: measured
                         // −112° / −122° / −48° behind the three loops, every gain set.

@@ -52,7 +52,7 @@
 //! Without airmode the vehicle does not climb to make room for torque at low thrust. Measured
 //! on case1/case2 with the lagging, saturating rotors and sensor noise (seed 1), airmode's
 //! upward thrust kicks cost altitude: z RMSE of ladrc 0.76 m with airmode vs 0.06 m without,
-//! eso_rbf 0.28 m vs 0.03 m (see the README).
+//! eso_rbf 0.28 m vs 0.03 m (docs/guide/inner-loop.md).
 //! 3. **Yaw.** `y` is clamped to the interval that keeps both pairs inside the envelope with the
 //!    `c` of step 2; it contains 0, so yaw gives way and never disturbs steps 1–2.
 //!

@@ -40,7 +40,7 @@
 //!
 //! # Parameters ([`PidParams`]) and how the published values were chosen
 //!
-//! The project's rule (README, "How the comparison controllers are tuned"): *match the linear
+//! The project's rule (docs/guide/campaigns.md, "The baselines' published gains"): *match the linear
 //! error dynamics to the paper's kp = 5, kd = 8 class*, never tune on the test scenarios. With
 //! the undisturbed error dynamics `e⃛ + Kd ë + Kp ė + Ki e = 0`, the closed-loop polynomial is
 //! chosen as the paper's PD polynomial times one integral root c:

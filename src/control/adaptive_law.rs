@@ -13,7 +13,7 @@
 //! normalized      Ŵ ← Ŵ − dt·γ·s·u·h / m²,   m² = 1 + ‖h‖²·u²/ū²
 //! ```
 //!
-//! after which, for every law and exactly as before, `‖Ŵ‖` is capped at `weight_norm_max` and
+//! after which, for every law alike, `‖Ŵ‖` is capped at `weight_norm_max` and
 //! `Ĝ = Ŵᵀh` is projected onto `[g_hat_min, g_hat_max]` along `h` (errata item 9). With
 //! `weight_projection = true` the weights are finally projected onto the ball
 //! `‖Ŵ − Ŵ0‖ ≤ M` (`M = weight_projection_radius`).
@@ -116,9 +116,9 @@
 //! tight bounds 0.0105 / 0.256 (1.15×); γ = 0 0.0109 / 0.301 (1.35×). Every robust law cuts the
 //! experiment error by a factor 20–30 and every one of them raises Case 1 (the high-gain loop
 //! was what made the paper's law good there), so by the rule **`paper` stays the default**
-//! (no table of the README changes). The realistic Case 1 (rotor lag, noise, ±5 m/s² wind) is
+//! (no table of the paper's scenarios changes). The realistic Case 1 (rotor lag, noise, ±5 m/s² wind) is
 //! at the edge of the vehicle's authority for every eso_rbf variant: at least one of the five
-//! seeds ends "lost" (error above 2 m in the last tenth of the run, the rule of the time; now the RMS over it) for every variant except paper + projection,
+//! seeds ends "lost" (error above 2 m in the last tenth of the run) for every variant except paper + projection,
 //! including the frozen network; ladrc lost none.
 
 use super::rbf::RbfNetwork;
@@ -127,8 +127,7 @@ fmi2::enumeration! {
     /// The weight update (an FMI enumeration, 1-based).
     #[derive(Default)]
     AdaptiveLaw, "adaptive_law", "AdaptiveLaw", "The weight update of the ESO-RBF law (eq. 22 or a robust version)." {
-        /// Eq. (22) as printed, with the clamp of Ĝ (errata item 9): bit-identical to the law
-        /// before `adaptive_law` existed.
+        /// Eq. (22) as printed, with the clamp of Ĝ (errata item 9).
         #[default]
         Paper = 1, "paper", "Eq. (22) with the projection of G-hat onto [g_hat_min, g_hat_max] (errata item 9).";
         /// Narendra–Annaswamy e-modification, leakage centred on the initial weights.

@@ -7,8 +7,8 @@ budget, on training scenarios that no table reports on.
 
 **The rule, the same for every controller.** Optuna's TPE sampler (multivariate, ``--seed``,
 its default 10 random start-up trials, the constant liar for trials asked together) searches
-the controller's gains in the box of :data:`SPACES` (log scale where the box spans a decade or
-more). Each box lies inside the FMU's declared [min, max] (checked against the modelDescription
+the controller's gains in the box of :data:`SPACES` (``tuned/ALGORITHM.space.json``: each gain's
+range and whether it is searched on a log scale, as where the box spans a decade or more). Each box lies inside the FMU's declared [min, max] (checked against the modelDescription
 before anything flies): the declared ranges are what the FMU accepts (up to 10^4 rad/s), far too
 wide to search with 200 trials, so the boxes are about a decade either side of the published
 gains, and every box holds them. Trial 0 of every study is the controller's default gains (its
@@ -60,6 +60,17 @@ from typing import Any
 
 from .. import modeldesc
 from .. import scenarios as S
+from ..build import ROOT
+from ..common import (
+    UsageError,
+    check_algorithms_syntax,
+    check_writable,
+    count_arg,
+    parse_algorithms,
+    progress_bar,
+    seed_arg,
+)
+from ..options import add_params_option, built_fmus, load_scenario
 from ..scenarios import AXES
 from . import flights as F
 
@@ -91,57 +102,73 @@ class Gain:
     choices: tuple = ()
 
 
-def _g(name: str, low: float, high: float) -> Gain:
-    return Gain(name, low, high, log=high / low >= 10.0)
+TUNED_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tuned")
+"""The committed tuned gains (``scripts/fly tune all --out scripts/quadsim/tuned ...``) and each
+law's search space (``ALGORITHM.space.json``)."""
 
 
-SPACES: dict[str, tuple[Gain, ...]] = {
-    "eso_rbf": (
-        _g("omega_o", 5.0, 80.0),
-        _g("kp", 0.5, 40.0),
-        _g("kd", 1.0, 20.0),
-        _g("gamma", 0.1, 1e4),
-        Gain("adaptive_law", choices=("paper", "e_modification", "normalized")),
-    ),
-    "ladrc": (
-        _g("ladrc_omega_o", 5.0, 80.0),
-        _g("ladrc_omega_c", 0.5, 10.0),
-    ),
-    "smc": (
-        _g("smc_lambda", 0.3, 10.0),
-        _g("smc_k", 0.3, 20.0),
-        _g("smc_eta", 0.1, 20.0),
-        _g("smc_phi", 0.01, 5.0),
-        _g("smc_observer_omega", 5.0, 100.0),
-    ),
-    "mftsmc": (
-        _g("mftsmc_filter_omega", 2.0, 60.0),
-        _g("mftsmc_beta", 0.2, 10.0),
-        _g("mftsmc_k", 0.3, 30.0),
-        _g("mftsmc_phi", 0.01, 5.0),
-        _g("mftsmc_observer_omega", 5.0, 100.0),
-    ),
-    "adfoc": (
-        _g("adfoc_c1", 0.3, 10.0),
-        _g("adfoc_c2", 0.3, 20.0),
-        _g("adfoc_lambda", 0.1, 10.0),
-        _g("adfoc_gamma", 0.1, 100.0),
-        _g("adfoc_sigma", 0.01, 10.0),
-        _g("adfoc_epsilon", 0.01, 2.0),
-        _g("adfoc_observer_omega", 5.0, 100.0),
-    ),
-    "pid": (
-        _g("pid_kp", 0.5, 40.0),
-        _g("pid_integral_time", 0.3, 30.0),
-        _g("pid_kd", 1.0, 20.0),
-        _g("pid_observer_omega", 5.0, 100.0),
-    ),
-}
-"""Each controller's searched gains (the position law's own; the shared inner loop is not
-tuned). LADRC in its own bandwidth parametrisation (Gao 2003: kp = omega_c^2, kd = 2 omega_c,
-and the observer's omega_o); eso_rbf with its ESO bandwidth, kp, kd, the adaptation gain and the
-adaptive law (gamma down to 0.1 lets the search switch adaptation off in effect, so eso_rbf's
-box contains LADRC-like laws with any kp, kd)."""
+def space_path(alg: str, directory: str = TUNED_DIR) -> str:
+    return os.path.join(directory, f"{alg}.space.json")
+
+
+def read_space(path: str) -> tuple[Gain, ...]:
+    """The search space of one law from its ``ALGORITHM.space.json``: ``{"algorithm": NAME,
+    "about": TEXT, "gains": [{"name", "low", "high", "log"} | {"name", "choices"}, ...]}``, the
+    gains in the order they are searched. ValueError (one line) for another shape."""
+    where = os.path.basename(path)
+    try:
+        with open(path) as f:
+            doc = json.load(f)
+    except (OSError, json.JSONDecodeError) as e:
+        raise ValueError(f"{where}: cannot read the search space: {e}") from None
+    gains = doc.get("gains") if isinstance(doc, dict) else None
+    named = doc.get("algorithm") if isinstance(doc, dict) else None
+    if named is not None and f"{named}.space.json" != where:
+        raise ValueError(f"{where}: names the algorithm {named!r}; the file is ALGORITHM.space.json of its own law")
+    if not isinstance(gains, list) or not gains:
+        raise ValueError(f"{where}: a search space is an object with a non-empty list 'gains'")
+    out = []
+    for g in gains:
+        if not isinstance(g, dict) or not isinstance(g.get("name"), str):
+            raise ValueError(f"{where}: every gain is an object with a 'name'")
+        if "choices" in g:
+            if not isinstance(g["choices"], list) or not g["choices"] or set(g) - {"name", "choices"}:
+                raise ValueError(f"{where}: {g['name']}: 'choices' is a non-empty list of item names, alone")
+            out.append(Gain(g["name"], choices=tuple(g["choices"])))
+            continue
+        low, high, log = g.get("low"), g.get("high"), g.get("log")
+        if (
+            not isinstance(low, (int, float))
+            or not isinstance(high, (int, float))
+            or isinstance(low, bool)
+            or isinstance(high, bool)
+            or not isinstance(log, bool)
+            or not 0 < low < high < math.inf
+        ):
+            raise ValueError(f"{where}: {g['name']} needs 0 < low < high (finite numbers) and log true or false")
+        out.append(Gain(g["name"], float(low), float(high), log=log))
+    return tuple(out)
+
+
+def load_spaces(directory: str = TUNED_DIR) -> tuple[dict[str, tuple[Gain, ...]], dict[str, str]]:
+    """({algorithm: its search space}, {algorithm: why its file cannot be used}) of every
+    ``ALGORITHM.space.json`` in ``directory``."""
+    spaces, errors = {}, {}
+    for name in sorted(os.listdir(directory)):
+        if name.endswith(".space.json"):
+            alg = name[: -len(".space.json")]
+            try:
+                spaces[alg] = read_space(os.path.join(directory, name))
+            except ValueError as e:
+                errors[alg] = str(e)
+    return spaces, errors
+
+
+SPACES, SPACE_ERRORS = load_spaces()
+"""Each controller's searched gains, declared beside its tuned gains in
+``scripts/quadsim/tuned/ALGORITHM.space.json`` (the position law's own gains; the shared inner
+loop is not tuned; ``about`` says why the box is what it is). A law without such a file is not
+tuned: ``scripts/fly tune`` says so and flies nothing for it."""
 
 FIXED: dict[str, dict[str, Any]] = {}
 """Set with every trial of an algorithm (and written with its gains), for a searched gain that
@@ -151,12 +178,13 @@ acts only with another parameter set; none today."""
 def check_spaces(controller_md, algorithms: list[str]) -> None:
     """Every searched gain is a parameter of the controller FMU with its box inside the declared
     range (an Enumeration's choices among its items); UsageError otherwise."""
-    from ..cli import UsageError
 
     variables = {v.name: v for v in controller_md.modelVariables}
     for alg in algorithms:
+        if alg in SPACE_ERRORS:
+            raise UsageError(f"{alg}: {SPACE_ERRORS[alg]}")
         if alg not in SPACES:
-            raise UsageError(f"no search space for algorithm {alg!r} (known: {', '.join(SPACES)})")
+            raise UsageError(no_space_text(alg))
         for g in SPACES[alg]:
             v = variables.get(g.name)
             if v is None or v.causality != "parameter":
@@ -169,6 +197,13 @@ def check_spaces(controller_md, algorithms: list[str]) -> None:
             lo, hi = getattr(v, "min", None), getattr(v, "max", None)
             if (lo is not None and g.low < float(lo)) or (hi is not None and g.high > float(hi)):
                 raise UsageError(f"{alg}: the box [{g.low:g}, {g.high:g}] of {g.name} leaves its declared [{lo}, {hi}]")
+
+
+def no_space_text(alg: str) -> str:
+    return (
+        f"{alg} has no search space, so it cannot be tuned: declare the box of each of its gains in "
+        f"{os.path.relpath(space_path(alg), ROOT)} (as the other laws' *.space.json); until then it flies its defaults"
+    )
 
 
 def flight_cost(row: dict) -> float:
@@ -294,8 +329,6 @@ def _trial_flights(tuning: Tuning, alg: str, number: int, gains: dict) -> list:
 def run_tuning(tuning: Tuning, out: str, fleet: F.Fleet, cache: F.FlightCache, progress: bool = True) -> dict:
     """Runs every algorithm's study to its budget and writes the outputs; returns
     {algorithm: ALGORITHM.json's content}."""
-    from ..sweep.run import _progress
-
     for sc in tuning.train:
         fleet.scenarios[sc.name] = sc
     md = modeldesc.model_description(tuning.controller_fmu)
@@ -308,7 +341,7 @@ def run_tuning(tuning: Tuning, out: str, fleet: F.Fleet, cache: F.FlightCache, p
     records: dict[str, list] = {a: [] for a in tuning.algorithms}
     all_keys: list[str] = []
     per_trial = len(tuning.train) * tuning.seeds
-    bar = _progress(len(tuning.algorithms) * tuning.budget * per_trial, "tune", progress)
+    bar = progress_bar(len(tuning.algorithms) * tuning.budget * per_trial, "tune", progress)
     step = bar.update if bar is not None else None
     try:
         while any(asked[a] < tuning.budget for a in tuning.algorithms):
@@ -343,7 +376,7 @@ def run_tuning(tuning: Tuning, out: str, fleet: F.Fleet, cache: F.FlightCache, p
 
 def write_algorithm(tuning: Tuning, out: str, alg: str, trials: list, hashes: tuple) -> dict:
     """ALGORITHM.json, .ssv and .trials.csv of one algorithm."""
-    from ..ssp import _Models, ssv_xml
+    from ..ssp import Models, ssv_xml
     from ..sweep import run_seed
 
     best = min(trials, key=lambda t: (t["value"], t["number"]))
@@ -378,7 +411,7 @@ def write_algorithm(tuning: Tuning, out: str, alg: str, trials: list, hashes: tu
     with open(os.path.join(out, f"{alg}.json"), "w") as f:
         json.dump(doc, f, indent=2)
         f.write("\n")
-    models = _Models(tuning.controller_fmu, tuning.plant_fmu)
+    models = Models(tuning.controller_fmu, tuning.plant_fmu)
     with open(os.path.join(out, f"{alg}.ssv"), "w") as f:
         f.write(ssv_xml(models, f"tuned-{alg}", [("controller", k, v) for k, v in gains.items()]))
     buf = io.StringIO()
@@ -418,9 +451,6 @@ def load_tuned(directory: str, alg: str) -> dict:
 
 
 def register(sub) -> None:
-    from ..cli import _seed, add_params_option
-    from ..sweep.run import _count
-
     p = sub.add_parser(
         "tune",
         help="tune controllers' gains with Optuna on the train_* scenarios (same rule and budget for all), resumable",
@@ -432,10 +462,14 @@ def register(sub) -> None:
         help="training scenarios (default: every train_* scenario); a test scenario needs --allow-test",
     )
     p.add_argument(
-        "--seeds", type=_count("--seeds"), default=2, metavar="N", help="runs (plant seeds) per training scenario (2)"
+        "--seeds",
+        type=count_arg("--seeds"),
+        default=2,
+        metavar="N",
+        help="runs (plant seeds) per training scenario (2)",
     )
-    p.add_argument("--budget", type=_count("--budget"), default=200, metavar="N", help="trials per algorithm (200)")
-    p.add_argument("--seed", type=_seed, default=1, metavar="N", help="the sampler's seed (1)")
+    p.add_argument("--budget", type=count_arg("--budget"), default=200, metavar="N", help="trials per algorithm (200)")
+    p.add_argument("--seed", type=seed_arg, default=1, metavar="N", help="the sampler's seed (1)")
     add_params_option(p)
     F.add_fleet_options(p)
     p.add_argument("--out", metavar="DIR", help="output folder (default results/tune)")
@@ -448,27 +482,29 @@ def register(sub) -> None:
 
 
 def main(args, argv: list) -> int:
-    from .. import cli
-    from ..build import ROOT
-
     train_names = [n.strip() for n in (args.train or ",".join(S.train_names())).split(",") if n.strip()]
     if not train_names:
-        raise cli.UsageError(
-            "--train needs at least one scenario (the packaged ones: " + ", ".join(S.train_names()) + ")"
-        )
-    train = [cli.load_scenario(n, args.params) for n in train_names]
+        raise UsageError("--train needs at least one scenario (the packaged ones: " + ", ".join(S.train_names()) + ")")
+    train = [load_scenario(n, args.params) for n in train_names]
     for sc in train:
         if not S.is_training(sc.name) and not args.allow_test:
-            raise cli.UsageError(
+            raise UsageError(
                 f"{sc.name} is a test scenario (the comparison reports on it): training on it would not hold it out; "
                 "give a train_* scenario, or --allow-test"
             )
-    cli.check_algorithms_syntax(args.algorithm)
-    fmus = cli.built_fmus()
+    check_algorithms_syntax(args.algorithm)
+    fmus = built_fmus()
     if fmus is None:
         return 1
     controller_fmu, plant_fmu = fmus
-    algorithms = cli.parse_algorithms(args.algorithm, modeldesc.algorithm_names(controller_fmu))
+    algorithms = parse_algorithms(args.algorithm, modeldesc.algorithm_names(controller_fmu))
+    if args.algorithm.strip() == "all":
+        # every law that declares a search space; a named law without one is refused below
+        for a in [a for a in algorithms if a not in SPACES and a not in SPACE_ERRORS]:
+            print(f"quadsim: tune all: left out: {no_space_text(a)}", file=sys.stderr)
+            algorithms.remove(a)
+        if not algorithms:
+            raise UsageError("tune all: no algorithm declares a search space")
     cmd_md = modeldesc.model_description(controller_fmu)
     pmd = modeldesc.model_description(plant_fmu)
     check_spaces(cmd_md, algorithms)
@@ -478,9 +514,9 @@ def main(args, argv: list) -> int:
         try:
             check_parameters(cmd_md, pmd, sc, algorithms, {})
         except ValueError as e:
-            raise cli.UsageError(str(e)) from None
+            raise UsageError(str(e)) from None
     out = os.path.abspath(args.out or os.path.join(ROOT, "results", "tune"))
-    cli.check_writable(out)
+    check_writable(out)
     tuning = Tuning(
         algorithms,
         train,

@@ -35,9 +35,9 @@ fmi2::block! {
     /// Parameters of the LADRC law (the same on all three axes).
     #[derive(Copy)]
     pub struct LadrcParams {
-        /// Observer bandwidth ω_o, rad/s. Default: the tuned 18.6 (preset 20, as the paper's ESO).
+        /// Observer bandwidth ω_o, rad/s. Default: the committed tuning (preset 20, as the paper's ESO).
         pub omega_o: f64 = 27 as "ladrc_omega_o" => Variable::real(P, 17.16227215072406, "rad/s", "ladrc: ESO bandwidth.").min(0.0).max(10000.0).preset(20.0),
-        /// Controller bandwidth ω_c, rad/s. Default: the tuned 3.29 (preset √5 ≈ 2.236).
+        /// Controller bandwidth ω_c, rad/s. Default: the committed tuning (preset √5 ≈ 2.236).
         pub omega_c: f64 = 28 as "ladrc_omega_c" => Variable::real(P, 2.9128736315322072, "rad/s", "ladrc: controller bandwidth (the paper's configuration: sqrt(5), the same kp = 5 as the paper's law).").min(0.0).max(10000.0).preset(2.236_067_977_499_79),
         /// Use `kp`, `kd` instead of `ω_c²`, `2ω_c`. Default false.
         pub use_paper_gains: bool = 1 as "ladrc_use_paper_gains" => Variable::boolean(P, false, "ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c."),

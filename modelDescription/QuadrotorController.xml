@@ -2,13 +2,13 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{5f828b09-36eb-769f-e27b-b19cbef538c2}"
+  guid="{d785177e-10fe-d7e4-7d23-ea8708c35949}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
   author="The quadrotor-fmu authors"
-  version="0.1.0"
+  version="0.2.0"
   copyright="Copyright (c) 2026 The quadrotor-fmu authors"
   license="MIT OR Apache-2.0 (either licence at your option; the texts are in documentation/licenses/)"
-  generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
+  generationTool="quadrotor-fmu 0.2.0 (Rust FMI 2.0 co-simulation layer)"
   variableNamingConvention="flat"
   numberOfEventIndicators="0">
   <CoSimulation

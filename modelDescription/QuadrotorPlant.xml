@@ -2,13 +2,13 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorPlant"
-  guid="{f5a8eb77-32ab-1a7d-0937-05bcaab3d204}"
+  guid="{67424d2e-eb0e-d9a0-fbb7-9926caada801}"
   description="Quadrotor dynamics of eq. (1) of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos;, with the paper&apos;s wind and payload disturbances, a cable-suspended payload, Dryden wind with drag, rotor lag and saturation, and sensor noise."
   author="The quadrotor-fmu authors"
-  version="0.1.0"
+  version="0.2.0"
   copyright="Copyright (c) 2026 The quadrotor-fmu authors"
   license="MIT OR Apache-2.0 (either licence at your option; the texts are in documentation/licenses/)"
-  generationTool="quadrotor-fmu 0.1.0 (Rust FMI 2.0 co-simulation layer)"
+  generationTool="quadrotor-fmu 0.2.0 (Rust FMI 2.0 co-simulation layer)"
   variableNamingConvention="flat"
   numberOfEventIndicators="0">
   <CoSimulation

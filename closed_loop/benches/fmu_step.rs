@@ -4,7 +4,9 @@
 //! the connected outputs read after it.
 //!
 //! Method. For each configuration a closed loop of the two FMUs is flown first (the controller
-//! on the paper's Case 2 helix) and the inputs of the unit under test are recorded. A fresh
+//! on the paper's Case 2 helix, in the paper's configuration as Case 2 is flown — every
+//! parameter at its preset — and once more, `controller/eso_rbf@defaults`, at the FMU's start
+//! values) and the inputs of the unit under test are recorded. A fresh
 //! instance then replays them, which reproduces the recorded flight bit for bit (checked), so
 //! every timed call sees realistic inputs and state. Each call is timed on its own with
 //! `Instant` (the TSC through the vDSO here); the timer's own cost, the median of back-to-back
@@ -127,6 +129,10 @@ type Ctl = [f64; 4];
 struct CtrlCfg {
     name: String,
     algorithm: i32,
+    /// Every parameter at its preset (the parameter set `paper`, as Case 2 is flown: the
+    /// paper's attitude loop and gains), or the FMU's start values (the cascaded loop and mixer,
+    /// the tuned gains).
+    paper: bool,
     adfoc_memory: Option<i32>,
     /// `adfoc_fractional_method` (1 exact, 2 sum of exponentials), or the default.
     adfoc_method: Option<i32>,
@@ -163,6 +169,20 @@ fn controller(api: Api, cfg: &CtrlCfg) -> Inst {
         &fmi2::guid(quadrotor_controller::fmu::info()),
         "controller",
     );
+    if cfg.paper {
+        for v in quadrotor_controller::fmu::info().variables {
+            match (v.preset, v.ty) {
+                (Some(p), fmi2::variables::Type::Real { .. }) => c.set_real1(v.vr, p),
+                (
+                    Some(p),
+                    fmi2::variables::Type::Integer { .. }
+                    | fmi2::variables::Type::Enumeration { .. },
+                ) => c.set_integer(v.vr, p as i32),
+                (Some(p), fmi2::variables::Type::Boolean { .. }) => c.set_boolean(v.vr, p != 0.0),
+                (None, _) => {}
+            }
+        }
+    }
     c.set_integer(cvr("algorithm"), cfg.algorithm);
     c.set_integer(cvr("trajectory"), 3); // case2
     if let Some(n) = cfg.adfoc_memory {
@@ -512,9 +532,11 @@ fn main() {
     );
     println!("fmu_step: in-process FMI 2.0 C calls, 1 ms steps; per-call times with the timer overhead ({overhead:.1} ns) removed");
 
+    // The plant's flights: eso_rbf at the FMU's start values.
     let eso = CtrlCfg {
         name: "eso_rbf".into(),
         algorithm: 1,
+        paper: false,
         adfoc_memory: None,
         adfoc_method: None,
     };
@@ -529,6 +551,7 @@ fn main() {
         .map(|a| CtrlCfg {
             name: a.name().into(),
             algorithm: a.index(),
+            paper: true,
             adfoc_memory: None,
             adfoc_method: None,
         })
@@ -537,10 +560,19 @@ fn main() {
             [(1, "adfoc_exact"), (2, "adfoc_soe")].map(|(m, name)| CtrlCfg {
                 name: name.into(),
                 algorithm: 5,
+                paper: true,
                 adfoc_memory: None,
                 adfoc_method: Some(m),
             }),
         )
+        // The paper's law at the FMU's start values: the cascaded loop and the mixer too.
+        .chain(std::iter::once(CtrlCfg {
+            name: "eso_rbf@defaults".into(),
+            algorithm: 1,
+            paper: false,
+            adfoc_memory: None,
+            adfoc_method: None,
+        }))
         .filter(|c| want(&format!("controller/{}", c.name)))
         .collect();
     if !algs.is_empty() {
@@ -703,6 +735,7 @@ fn main() {
                 let cfg = CtrlCfg {
                     name: format!("{prefix}/{len}"),
                     algorithm: 5,
+                    paper: true,
                     adfoc_memory: Some(len),
                     adfoc_method: Some(method),
                 };

@@ -49,10 +49,6 @@ NOT_SCANNED = (
     "fuzz/regressions/",
 )
 
-# Files whose text is being rewritten elsewhere; each with the reason. The test reports their
-# hits as an expected failure and fails on every other file.
-PENDING_REWRITE: dict[str, str] = {
-}
 
 _WORDS = [(what, re.compile(p, re.IGNORECASE)) for what, p in HISTORY_WORDS]
 _ALLOWED = re.compile("|".join(ALLOWED), re.IGNORECASE)
@@ -109,15 +105,7 @@ def found():
 
 
 def test_no_tracked_file_speaks_of_the_projects_history(found) -> None:
-    own = {f: h for f, h in found.items() if _matches(f, PENDING_REWRITE) is None}
-    assert not own, "words about the project's development (move history to CHANGELOG.md):\n" + _report(own)
-
-
-@pytest.mark.parametrize("prefix", sorted(PENDING_REWRITE))
-def test_files_being_rewritten(found, prefix) -> None:
-    pending = {f: h for f, h in found.items() if _matches(f, (prefix,)) is not None}
-    if pending:
-        pytest.xfail(f"{PENDING_REWRITE[prefix]}:\n" + _report(pending))
+    assert not found, "words about the project's development (move history to CHANGELOG.md):\n" + _report(found)
 
 
 @pytest.mark.parametrize(

@@ -1192,16 +1192,11 @@ mod tests {
             "margins below 45° (attitude) or 30° (position): {bad:#?}"
         );
         // At the default scale 1 the tuned smc, adfoc and pid keep less than 30° behind 72 ms
-        // rotors, and smc behind 30 ms ones (the default stays 1: flown, those vehicles fare
-        // better unscaled; docs/controller.md, "Position laws behind a slow attitude loop").
+        // rotors (the default stays 1: flown, that vehicle fares better unscaled;
+        // docs/controller.md, "Position laws behind a slow attitude loop").
         assert_eq!(
             short,
-            [
-                "crazyflie2 smc",
-                "crazyflie2 adfoc",
-                "crazyflie2 pid",
-                "test-only 0.5 kg, 30 ms smc"
-            ]
+            ["crazyflie2 smc", "crazyflie2 adfoc", "crazyflie2 pid"]
         );
     }
 

@@ -2,8 +2,8 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{d785177e-10fe-d7e4-7d23-ea8708c35949}"
-  description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper&apos;s reference trajectories."
+  guid="{07ea611e-0a92-6b9c-f689-986d6531f5f5}"
+  description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22) and comparison controllers, the position law chosen by algorithm: eso_rbf, ladrc, smc, mftsmc, adfoc, pid, each a law of its own; the paper&apos;s feedback-linearising attitude loop or a cascaded angle -&gt; rate loop with a prioritised rotor mixer (inner_loop); the paper&apos;s reference trajectories or an external reference."
   author="The quadrotor-fmu authors"
   version="0.2.0"
   copyright="Copyright (c) 2026 The quadrotor-fmu authors"

@@ -140,7 +140,7 @@ pub fn info() -> &'static ModelInfo {
         ModelInfo {
             model_name: "QuadrotorController",
             model_identifier: "QuadrotorController",
-            description: "Quadrotor position controller of 'ESO based adaptive neural network control for a quadrotor against wind and payload disturbances' (ESO + adaptive RBF network, eqs. 4-22), with the comparison controllers LADRC, SMC, MFTSMC and ADFOC, a feedback-linearising attitude loop and the paper's reference trajectories.",
+            description: crate::control::algorithms::MODEL_DESCRIPTION,
             version: env!("CARGO_PKG_VERSION"),
             variables,
             enum_types,

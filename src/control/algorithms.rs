@@ -29,6 +29,13 @@ macro_rules! algorithms {
             }
         }
 
+        /// The controller's model description text, its list of laws from the rows below.
+        pub const MODEL_DESCRIPTION: &str = concat!(
+            "Quadrotor position controller of 'ESO based adaptive neural network control for a quadrotor against wind and payload disturbances' (ESO + adaptive RBF network, eqs. 4-22) and comparison controllers, the position law chosen by algorithm: ",
+            $( $name, ", ", )+
+            "each a law of its own; the paper's feedback-linearising attitude loop or a cascaded angle -> rate loop with a prioritised rotor mixer (inner_loop); the paper's reference trajectories or an external reference."
+        );
+
         fmi2::block! {
             /// Every algorithm's gains; only the selected algorithm's are used (and validated).
             #[derive(Copy)]

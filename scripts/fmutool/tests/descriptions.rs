@@ -17,8 +17,8 @@ fn check(info: &ModelInfo) {
     assert!(committed.contains(&format!("guid=\"{}\"", fmi2::guid(info))));
 }
 
-/// A released variable keeps its value reference: the committed list may only grow.
-fn check_value_references(info: &ModelInfo) {
+/// The committed value-reference list of `info`'s model: its path and its entries.
+fn committed_vrs(info: &ModelInfo) -> (String, Vec<fmutool::vrs::Entry>) {
     let path = format!(
         "{}/../../modelDescription/{}.vrs",
         env!("CARGO_MANIFEST_DIR"),
@@ -26,6 +26,12 @@ fn check_value_references(info: &ModelInfo) {
     );
     let text = std::fs::read_to_string(&path).expect("the committed value-reference list");
     let list = fmutool::vrs::parse(&text).unwrap();
+    (path, list)
+}
+
+/// A released variable keeps its value reference: the committed list may only grow.
+fn check_value_references(info: &ModelInfo) {
+    let (path, list) = committed_vrs(info);
     assert!(list.len() >= 89, "{path} lost entries");
     let errs = fmutool::vrs::violations(&list, info.variables);
     assert!(errs.is_empty(), "{path}:\n{}", errs.join("\n"));
@@ -44,13 +50,7 @@ fn plant_value_references_are_stable() {
 /// `fmutool next-vr`'s free value references are free: none is listed (released or retired)
 /// or declared by the model.
 fn check_free_value_references(info: &ModelInfo) {
-    let path = format!(
-        "{}/../../modelDescription/{}.vrs",
-        env!("CARGO_MANIFEST_DIR"),
-        info.model_identifier
-    );
-    let text = std::fs::read_to_string(&path).expect("the committed value-reference list");
-    let list = fmutool::vrs::parse(&text).unwrap();
+    let (path, list) = committed_vrs(info);
     for f in fmutool::vrs::free(&list, info.variables) {
         let is_free = |vr: u32| vr >= f.next || f.gaps.iter().any(|&(a, b)| a <= vr && vr <= b);
         for e in list.iter().filter(|e| e.base == f.base) {

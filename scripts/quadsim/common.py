@@ -25,34 +25,30 @@ class UsageError(Exception):
 # --- argument types -----------------------------------------------------------------------------
 
 
-def positive_arg(kind: str) -> Callable[[str], float]:
-    """An argparse type: a positive finite number; ``kind`` (the option) names it in the message."""
+def _number_arg(kind: str, ok: Callable[[float], bool], requirement: str) -> Callable[[str], float]:
+    """An argparse type: a finite number for which ``ok`` holds; the message says ``kind`` (the
+    option) must be ``requirement``."""
 
     def parse(text: str) -> float:
         try:
             v = float(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{kind} must be a number, not {text!r}") from None
-        if not math.isfinite(v) or v <= 0:
-            raise argparse.ArgumentTypeError(f"{kind} must be positive and finite, not {text}")
+        if not math.isfinite(v) or not ok(v):
+            raise argparse.ArgumentTypeError(f"{kind} must be {requirement}, not {text}")
         return v
 
     return parse
+
+
+def positive_arg(kind: str) -> Callable[[str], float]:
+    """An argparse type: a positive finite number; ``kind`` (the option) names it in the message."""
+    return _number_arg(kind, lambda v: v > 0, "positive and finite")
 
 
 def nonnegative_arg(kind: str) -> Callable[[str], float]:
     """An argparse type: a finite number, not negative."""
-
-    def parse(text: str) -> float:
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{kind} must be a number, not {text!r}") from None
-        if not math.isfinite(v) or v < 0:
-            raise argparse.ArgumentTypeError(f"{kind} must be finite and not negative, not {text}")
-        return v
-
-    return parse
+    return _number_arg(kind, lambda v: v >= 0, "finite and not negative")
 
 
 def seed_arg(text: str) -> int:

@@ -51,6 +51,7 @@ from pathlib import Path
 from typing import Any
 
 from . import scenarios as S
+from .campaign import stats as ST
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 RESULTS_DOCS = os.path.join("docs", "results")
@@ -74,8 +75,6 @@ METRIC_WORDS = {
 GAIN_WORDS = {"default": "published", "tuned": "tuned"}
 """How the pages name a comparison's gain sets (``default`` with ``--params realistic`` or
 ``paper`` is the published gains)."""
-MIN_SEEDS_FOR_A_VERDICT = 10
-"""Below this many seeds the signed-rank test cannot reach p < 0.05 after Holm's correction."""
 
 
 @dataclass(frozen=True)
@@ -491,14 +490,6 @@ def render_realistic(data: dict[str, dict]) -> str:
 # --- comparisons ----------------------------------------------------------------------------------
 
 
-def too_few_seeds(seeds: int) -> str:
-    """Why a comparison with fewer than MIN_SEEDS_FOR_A_VERDICT seeds cannot give a verdict."""
-    return (
-        f"with {seeds} seeds no claim can be significant: the signed-rank test's smallest two-sided p is "
-        f"2/2^{seeds} = {2 / 2**seeds:.3g} before Holm's correction"
-    )
-
-
 def _gains_text(doc: dict) -> list[str]:
     out = []
     for label in doc["gains"]:
@@ -568,8 +559,8 @@ def render_comparison(data: dict[str, dict], key: str, title: str, command: str)
         "",
         f"Statistics: {doc['statistics']}.",
     ]
-    if seeds < MIN_SEEDS_FOR_A_VERDICT:
-        intro += ["", f'**Every verdict below is "not significant" by construction:** {too_few_seeds(seeds)}.']
+    if seeds < ST.MIN_SEEDS_FOR_A_VERDICT:
+        intro += ["", f'**Every verdict below is "not significant" by construction:** {ST.too_few_seeds(seeds)}.']
     tuned_keys = [
         f"tuned/{a}"
         for a in doc["algorithms"]
@@ -784,8 +775,8 @@ def findings(data: dict[str, dict]) -> list[str]:
         f"`{d['command']}` on {d['measured'][:10]} ({_machine_text(d['machine'])}); every table in "
         f"[docs/results/{page}.md](docs/results/{page}.md).",
     ]
-    if doc["seeds"] < MIN_SEEDS_FOR_A_VERDICT:
-        lines += ["", f"(Quick mode: {too_few_seeds(doc['seeds'])}.)"]
+    if doc["seeds"] < ST.MIN_SEEDS_FOR_A_VERDICT:
+        lines += ["", f"(Quick mode: {ST.too_few_seeds(doc['seeds'])}.)"]
     return [claims_sentence(doc), ""] + lines
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from quadsim import results_pages as R
+from quadsim.campaign import stats as ST
 
 ROOT = Path(R.ROOT)
 
@@ -88,7 +89,7 @@ def test_findings_say_what_the_seed_count_can_show(seeds: int) -> None:
     d = json.loads(json.dumps(data[key]))
     d["content"]["seeds"] = seeds
     text = "\n".join(R.findings({key: d}))
-    assert ("no claim can be significant" in text) == (seeds < R.MIN_SEEDS_FOR_A_VERDICT)
+    assert ("no claim can be significant" in text) == (seeds < ST.MIN_SEEDS_FOR_A_VERDICT)
     assert text.startswith("**")
 
 

@@ -78,10 +78,6 @@ from . import stats as ST
 from .tune import TUNED_DIR, load_tuned
 
 FORMAT = 1
-MIN_SEEDS_FOR_A_VERDICT = 10
-"""Below this many seeds the summary says that no verdict can be significant: the exact
-signed-rank test's smallest two-sided p with n pairs is 2/2^n, and Holm multiplies it by up to
-12 (four rivals x three axes): 2 * 12 / 2^n < 0.05 needs n >= 9."""
 METRICS = ("rmse", "rmse_after_onset", "mean_abs_error_after_onset")
 EFFORT = (
     "thrust_rate_rms",
@@ -437,7 +433,7 @@ def summary_text(doc: dict) -> str:
                     + f"  lost {c['lost']}, excursions {c['excursions']}"
                 )
     lines.append("Verdicts:")
-    if doc["seeds"] < MIN_SEEDS_FOR_A_VERDICT:
+    if doc["seeds"] < ST.MIN_SEEDS_FOR_A_VERDICT:
         lines.append(f"  ({too_few_seeds(doc['seeds'])})")
     for v in doc["verdicts"]:
         lines.append(f"  [{v['gains']}] {v['claim']}: {v['result']}")
@@ -445,12 +441,8 @@ def summary_text(doc: dict) -> str:
 
 
 def too_few_seeds(seeds: int) -> str:
-    """Why no verdict of a comparison with fewer than MIN_SEEDS_FOR_A_VERDICT seeds can be
-    significant, in one sentence."""
-    return (
-        f"with {seeds} seeds no claim can be significant: the signed-rank test's smallest two-sided p is "
-        f"2/2^{seeds} = {2 / 2**seeds:.3g} before Holm's correction; use --seeds 30"
-    )
+    """:func:`stats.too_few_seeds` with the remedy, for the console and the report."""
+    return f"{ST.too_few_seeds(seeds)}; use --seeds 30"
 
 
 def write_report(out: str, doc: dict, scenarios: list, figures: list) -> None:
@@ -468,7 +460,7 @@ def write_report(out: str, doc: dict, scenarios: list, figures: list) -> None:
         "",
         *(
             [f'**Every verdict below is "not significant" by construction:** {too_few_seeds(doc["seeds"])}.', ""]
-            if doc["seeds"] < MIN_SEEDS_FOR_A_VERDICT
+            if doc["seeds"] < ST.MIN_SEEDS_FOR_A_VERDICT
             else []
         ),
         *verdict_table(doc["verdicts"]),

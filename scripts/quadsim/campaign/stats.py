@@ -25,6 +25,20 @@ the same on every machine and every run."""
 
 ALPHA = 0.05
 
+MIN_SEEDS_FOR_A_VERDICT = 10
+"""Below this many seeds no verdict can be significant: the exact signed-rank test's smallest
+two-sided p with n pairs is 2/2^n, and Holm multiplies it by up to 12 (four rivals x three axes):
+2 * 12 / 2^n < 0.05 needs n >= 9."""
+
+
+def too_few_seeds(seeds: int) -> str:
+    """Why no verdict of a comparison with fewer than :data:`MIN_SEEDS_FOR_A_VERDICT` seeds can be
+    significant, in one clause."""
+    return (
+        f"with {seeds} seeds no claim can be significant: the signed-rank test's smallest two-sided p is "
+        f"2/2^{seeds} = {2 / 2**seeds:.3g} before Holm's correction"
+    )
+
 
 def values(xs: Sequence[float | None]) -> np.ndarray:
     """The errors as an array, a missing or non-finite one as :data:`FAIL_VALUE`."""

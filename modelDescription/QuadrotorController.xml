@@ -2,13 +2,13 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{07ea611e-0a92-6b9c-f689-986d6531f5f5}"
+  guid="{d82f09c2-42f7-dd62-0fc6-b8c86bf3ffa1}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22) and comparison controllers, the position law chosen by algorithm: eso_rbf, ladrc, smc, mftsmc, adfoc, pid, each a law of its own; the paper&apos;s feedback-linearising attitude loop or a cascaded angle -&gt; rate loop with a prioritised rotor mixer (inner_loop); the paper&apos;s reference trajectories or an external reference."
   author="The quadrotor-fmu authors"
-  version="0.2.0"
+  version="0.3.0"
   copyright="Copyright (c) 2026 The quadrotor-fmu authors"
   license="MIT OR Apache-2.0 (either licence at your option; the texts are in documentation/licenses/)"
-  generationTool="quadrotor-fmu 0.2.0 (Rust FMI 2.0 co-simulation layer)"
+  generationTool="quadrotor-fmu 0.3.0 (Rust FMI 2.0 co-simulation layer)"
   variableNamingConvention="flat"
   numberOfEventIndicators="0">
   <CoSimulation
@@ -126,6 +126,12 @@
       <Enumeration>
         <Item name="plus" value="1" description="Plus: rotor 1 on +x, 2 on -y, 3 on -x, 4 on +y, at distance l"/>
         <Item name="x" value="2" description="X: rotor 1 front-right (+x,-y), 2 rear-right (-x,-y), 3 rear-left (-x,+y), 4 front-left (+x,+y), at l/sqrt(2) from both axes"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="TiltHeading" description="The heading at which the desired roll and pitch are solved from the force demand.">
+      <Enumeration>
+        <Item name="desired" value="1" description="At the desired yaw psi_d (the paper&apos;s configuration)."/>
+        <Item name="measured" value="2" description="At the measured yaw psi, so a yaw error (a rotor fault, saturated rotors) does not turn the thrust away from the demand."/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -716,26 +722,30 @@
       <Enumeration declaredType="Frame" start="1"/>
     </ScalarVariable>
     <!-- index 145 -->
+    <ScalarVariable name="tilt_heading" valueReference="42" description="The heading at which the desired roll and pitch are solved from the force demand: measured (default: the measured yaw, so the thrust points where the position law asks while the yaw is off) or desired (the paper&apos;s: psi_d)." causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="TiltHeading" start="2"/>
+    </ScalarVariable>
+    <!-- index 146 -->
     <ScalarVariable name="start_at_reference_velocity" valueReference="0" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 146 -->
+    <!-- index 147 -->
     <ScalarVariable name="ladrc_use_paper_gains" valueReference="1" description="ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 147 -->
+    <!-- index 148 -->
     <ScalarVariable name="ladrc_start_at_reference_velocity" valueReference="2" description="ladrc: start the ESO velocity at the reference velocity." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 148 -->
+    <!-- index 149 -->
     <ScalarVariable name="adfoc_steady_history" valueReference="3" description="adfoc: fill the fractional memory with the initial error at reset." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 149 -->
+    <!-- index 150 -->
     <ScalarVariable name="airmode" valueReference="10" description="Airmode: at low thrust the collective rises so roll/pitch are kept; off: only lowered at high thrust, roll/pitch scaled at low thrust (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 150 -->
+    <!-- index 151 -->
     <ScalarVariable name="weight_projection" valueReference="20" description="eso_rbf: project the weights onto the ball |W - W0| &lt;= weight_projection_radius after every update (Ioannou &amp; Sun 1996), with any adaptive_law." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>

@@ -35,7 +35,20 @@
 //!    part has priority — altitude is kept while the horizontal demand saturates.
 //! 3. **Thrust.** `u1` is clamped to `[u1_min, u1_max]` (N; `u1_max` derived by default as
 //!    what the four rotors give, the paper's configuration uses 30 N ≈ 2.5 mg for its 1.2 kg).
-//!    The direction (hence `φ_d`, `θ_d`) is kept.
+//!    The direction (hence `φ_d`, `θ_d`) is kept. (The thrust the rotors run short of first is
+//!    usually the mixer's, not this limit: behind `inner_loop = cascaded` the roll and pitch
+//!    torques have priority over the collective thrust, see [`mixer`](super::mixer).)
+//!
+//! # The heading of the tilt
+//!
+//! `φ_d`, `θ_d` solve `F = u1·b3(φ_d, θ_d, ψ)` at a heading ψ chosen by [`TiltHeading`]: the
+//! measured yaw (default) or the desired yaw `ψ_d` (the paper's configuration). Both agree when
+//! the yaw is tracked. When it is not — a rotor fault or saturated rotors make the mixer give up
+//! yaw first, and the vehicle turns — the roll and pitch solved at `ψ_d` point the thrust the
+//! wrong way by the yaw error (at 90° a roll command pitches, beyond it the position loop pushes
+//! away from the reference and the flight diverges). Solved at the measured yaw, the thrust
+//! points where the position law asks, whatever the heading, while the yaw loop brings the
+//! heading back.
 //!
 //! A non-finite demand component (which a law can only produce from absurd inputs) is treated
 //! as zero and huge ones are capped at ±[`FORCE_CAP`], so the allocation never emits NaN.
@@ -58,6 +71,18 @@ const P: Kind = Kind::FixedParameter;
 /// Force components beyond this magnitude (N) are capped before the allocation.
 pub const FORCE_CAP: f64 = 1e9;
 
+fmi2::enumeration! {
+    /// The heading at which the desired roll and pitch are solved (see the module documentation).
+    #[derive(Default)]
+    TiltHeading, "tilt_heading", "TiltHeading", "The heading at which the desired roll and pitch are solved from the force demand." {
+        /// At the desired yaw ψ_d (the paper's configuration).
+        Desired = 1, "desired", "At the desired yaw psi_d (the paper's configuration).";
+        /// At the measured yaw ψ, so a yaw error does not turn the thrust away from the demand.
+        #[default]
+        Measured = 2, "measured", "At the measured yaw psi, so a yaw error (a rotor fault, saturated rotors) does not turn the thrust away from the demand.";
+    }
+}
+
 fmi2::block! {
     /// Limits of the allocation.
     #[derive(Copy)]
@@ -73,6 +98,8 @@ fmi2::block! {
         pub u1_max: f64 = 9 => Variable::real(P, 0.0, "N", "Maximum total thrust. 0 (default): derived, 4 x rotor_thrust_max (what the four rotors give).").min(0.0).preset(30.0),
         /// Minimum vertical force demand, N (> 0). Default 0: derived, `0.1 m g`.
         pub fz_min: f64 = 10 => Variable::real(P, 0.0, "N", "Minimum vertical thrust component kept by the tilt limit. 0 (default): derived, 0.1 m g.").min(0.0).preset(1.0),
+        /// The heading at which φ_d, θ_d are solved. Default `measured`.
+        pub tilt_heading: TiltHeading = 42 => Variable::enumeration_of::<TiltHeading>(P, 2, "The heading at which the desired roll and pitch are solved from the force demand: measured (default: the measured yaw, so the thrust points where the position law asks while the yaw is off) or desired (the paper's: psi_d).").preset(1.0),
     }
 }
 impl AllocationParams {
@@ -155,10 +182,11 @@ fn sanitize(v: f64) -> f64 {
     }
 }
 
-/// Allocates the virtual forces `f = [u_x, u_y, u_z]` (N, world frame) at the desired yaw
-/// `psi_d` (rad) with the limits `p` (see the module documentation).
+/// Allocates the virtual forces `f = [u_x, u_y, u_z]` (N, world frame) at the heading `psi`
+/// (rad; the measured or the desired yaw, [`TiltHeading`]) with the limits `p` (see the module
+/// documentation).
 #[inline]
-pub fn allocate(f: [f64; 3], psi_d: f64, p: &AllocationParams) -> Allocation {
+pub fn allocate(f: [f64; 3], psi: f64, p: &AllocationParams) -> Allocation {
     let (mut fx, mut fy, mut fz) = (sanitize(f[0]), sanitize(f[1]), sanitize(f[2]));
     let mut tilt_limited = false;
     if fz < p.fz_min {
@@ -176,7 +204,7 @@ pub fn allocate(f: [f64; 3], psi_d: f64, p: &AllocationParams) -> Allocation {
     let norm = (fx * fx + fy * fy + fz * fz).sqrt();
     let u1 = norm.clamp(p.u1_min, p.u1_max);
     let thrust_limited = u1 != norm;
-    let (sp, cp) = libm::sincos(psi_d);
+    let (sp, cp) = libm::sincos(psi);
     let phi_d = libm::asin(((fx * sp - fy * cp) / norm).clamp(-1.0, 1.0));
     let theta_d = libm::atan2(fx * cp + fy * sp, fz);
     let s = u1 / norm;
@@ -266,6 +294,24 @@ mod tests {
         // NaN demand falls back to a vertical minimum thrust, no NaN out.
         let a = allocate([f64::NAN, f64::NAN, f64::NAN], 0.0, &p);
         assert_eq!((a.u1, a.phi_d, a.theta_d), (p.fz_min, 0.0, 0.0));
+    }
+
+    #[test]
+    fn the_tilt_solved_at_the_measured_heading_points_the_thrust_at_the_demand() {
+        // The vehicle is turned 100 degrees away from psi_d = 0: solved at psi_d, the thrust
+        // would point 100 degrees off; solved at the measured yaw it points at the demand.
+        let p = AllocationParams::preset();
+        let f = [3.0, 1.0, 12.0];
+        let psi = 100f64.to_radians();
+        let at_measured = allocate(f, psi, &p);
+        let b = applied_forces(at_measured.u1, at_measured.phi_d, at_measured.theta_d, psi);
+        for i in 0..3 {
+            assert!((b[i] - f[i]).abs() < 1e-12, "{b:?}");
+        }
+        let at_desired = allocate(f, 0.0, &p);
+        let b = applied_forces(at_desired.u1, at_desired.phi_d, at_desired.theta_d, psi);
+        let cos = (b[0] * f[0] + b[1] * f[1]) / (libm::hypot(b[0], b[1]) * libm::hypot(f[0], f[1]));
+        assert!((libm::acos(cos).to_degrees() - 100.0).abs() < 1e-9);
     }
 
     #[test]

@@ -11,8 +11,9 @@
 //!    a non-zero reference input is ignored, and said once (a `logEvents` notice).
 //! 2. Each axis law ([`AxisLaw::update`]) turns its measured position and reference into a
 //!    virtual force `u_i` (N, world frame; `u_z` includes the weight support).
-//! 3. [`allocate`]: `(u_x, u_y, u_z)` and `ψ_d` → total thrust `u1` and raw `φ_d`, `θ_d`, by exact
-//!    inversion of eq. (1), with the tilt and thrust limits.
+//! 3. [`allocate`]: `(u_x, u_y, u_z)` and a heading (the measured yaw, or `ψ_d`: `tilt_heading`)
+//!    → total thrust `u1` and raw `φ_d`, `θ_d`, by exact inversion of eq. (1), with the tilt and
+//!    thrust limits (`thrust_limit`: what gives way first).
 //! 4. The force actually applied, `u1·b3(φ, θ, ψ)` with the *measured* attitude
 //!    ([`applied_forces`]), goes back to each law ([`AxisLaw::applied`]) so observers do not
 //!    mistake saturation or attitude lag for disturbance.
@@ -21,8 +22,9 @@
 //! 6. The attitude loop ([`AttitudeController`]) gives `u2`, `u3` (N) and `u4` (N·m), eq. (1)'s
 //!    units (errata item 12).
 //!
-//! The output `a_cmd` is step 3's force as an acceleration: `u1·b3(φ_d, θ_d, ψ_d)/m − g·e_z`
-//! (m/s², world frame, z up, gravity excluded, so 0 at hover) with the allocation's thrust and
+//! The output `a_cmd` is step 3's force as an acceleration: `u1·b3(φ_d, θ_d, ψ)/m − g·e_z`
+//! (ψ the heading of `tilt_heading`; m/s², world frame, z up, gravity excluded, so 0 at hover)
+//! with the allocation's thrust and
 //! unfiltered desired angles — what the position loop asks of the vehicle after the tilt and
 //! thrust limits. A user with a point-mass plant `ẍ = a_cmd (+ disturbances)` feeds back the
 //! attitude that realises it; the controller's `phi_d`, `theta_d`, `psi_d` (command-filtered,
@@ -42,7 +44,7 @@
 //! The parameters live in [`params`](super::params), the inputs and outputs in
 //! [`signals`](super::signals); both are re-exported here.
 
-use super::allocation::{allocate, applied_forces, Allocation};
+use super::allocation::{allocate, applied_forces, Allocation, TiltHeading};
 use super::attitude::{wrap_pi, AttitudeCommand, AttitudeController};
 use super::cascade::{CascadedAttitude, InnerLoop};
 use super::command_filter::CommandFilter;
@@ -303,7 +305,11 @@ impl Controller {
         for i in 0..3 {
             f[i] = self.laws[i].update(pos[i], &r.axes[i]);
         }
-        let a = allocate(f, r.psi, &self.p.allocation);
+        let heading = match self.p.allocation.tilt_heading {
+            TiltHeading::Measured => meas.psi,
+            TiltHeading::Desired => r.psi,
+        };
+        let a = allocate(f, heading, &self.p.allocation);
         if self.p.inner_loop == InnerLoop::PaperPd {
             let applied = applied_forces(a.u1, meas.phi, meas.theta, meas.psi);
             for (law, &fa) in self.laws.iter_mut().zip(&applied) {

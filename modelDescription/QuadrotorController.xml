@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{07ea611e-0a92-6b9c-f689-986d6531f5f5}"
+  guid="{2d1302b2-fe80-3b2a-aa9c-89af47fb9c8b}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22) and comparison controllers, the position law chosen by algorithm: eso_rbf, ladrc, smc, mftsmc, adfoc, pid, each a law of its own; the paper&apos;s feedback-linearising attitude loop or a cascaded angle -&gt; rate loop with a prioritised rotor mixer (inner_loop); the paper&apos;s reference trajectories or an external reference."
   author="The quadrotor-fmu authors"
   version="0.2.0"
@@ -214,18 +214,38 @@
     <!-- index 19 -->
     <ScalarVariable name="omega_o" valueReference="18" description="eso_rbf: ESO bandwidth; beta = 3w, 3w^2, w^3 (the paper&apos;s 20: 60, 1200, 8000)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0.0" max="10000.0" start="16.809626240743928"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="eso_rbf" low="5.0" high="80.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable name="kp" valueReference="19" description="eso_rbf: position gain kp of eq. (21)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s2" min="0.0" max="10000.0" start="5.516643873413477"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="eso_rbf" low="0.5" high="40.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 21 -->
     <ScalarVariable name="kd" valueReference="20" description="eso_rbf: velocity gain kd of eq. (21)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0.0" max="10000.0" start="6.087936244745289"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="eso_rbf" low="1.0" high="20.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 22 -->
     <ScalarVariable name="gamma" valueReference="21" description="eso_rbf: adaptation gain of eq. (22) (0 freezes the weights). Declared dimensionless: eq. (22) is not dimensionally homogeneous (its Xi solves eq. 29 with the identity, mixing m and m/s), so gamma is the paper&apos;s number applied to SI values." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="1000000000.0" start="0.11852756502140667"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="eso_rbf" low="0.1" high="10000.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 23 -->
     <ScalarVariable name="rbf_center_span" valueReference="22" description="eso_rbf: RBF centres evenly on [-span, span], the same on both inputs (1: the paper&apos;s c = -1, -0.5, 0, 0.5, 1). Declared dimensionless: it applies to q in m and to q-dot in m/s alike, as in the paper." causality="parameter" variability="fixed" initial="exact">
@@ -250,10 +270,20 @@
     <!-- index 28 -->
     <ScalarVariable name="ladrc_omega_o" valueReference="27" description="ladrc: ESO bandwidth." causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0.0" max="10000.0" start="17.16227215072406"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="ladrc" low="5.0" high="80.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="ladrc_omega_c" valueReference="28" description="ladrc: controller bandwidth (the paper&apos;s configuration: sqrt(5), the same kp = 5 as the paper&apos;s law)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0.0" max="10000.0" start="2.9128736315322072"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="ladrc" low="0.5" high="10.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 30 -->
     <ScalarVariable name="ladrc_kp" valueReference="29" description="ladrc: position gain with ladrc_use_paper_gains." causality="parameter" variability="fixed" initial="exact">
@@ -266,22 +296,47 @@
     <!-- index 32 -->
     <ScalarVariable name="smc_lambda" valueReference="31" description="smc: sliding-surface slope." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0.0" max="10000.0" start="5.9439104802476495"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="smc" low="0.3" high="10.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="smc_k" valueReference="32" description="smc: linear reaching gain." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0.0" max="10000.0" start="1.7161984495244216"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="smc" low="0.3" high="20.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="smc_eta" valueReference="33" description="smc: switching gain (above the largest expected disturbance)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0.0" max="10000.0" start="16.5432991881969"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="smc" low="0.1" high="20.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 35 -->
     <ScalarVariable name="smc_phi" valueReference="34" description="smc: boundary-layer thickness." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" min="0.0" max="10000.0" start="4.8224361346529765"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="smc" low="0.01" high="5.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="smc_observer_omega" valueReference="35" description="smc: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0.0" max="10000.0" start="39.941948802345905"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="smc" low="5.0" high="100.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 37 -->
     <ScalarVariable name="mftsmc_alpha_ratio" valueReference="36" description="mftsmc: alpha of the ultra-local model as a multiple of 1/m." causality="parameter" variability="fixed" initial="exact">
@@ -290,10 +345,20 @@
     <!-- index 38 -->
     <ScalarVariable name="mftsmc_filter_omega" valueReference="37" description="mftsmc: low-pass cut-off of the time-delay estimate of F." causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0.0" max="10000.0" start="2.736047987429444"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="mftsmc" low="2.0" high="60.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 39 -->
     <ScalarVariable name="mftsmc_beta" valueReference="38" description="mftsmc: terminal-surface gain beta of s = e + |e-dot|^r sgn(e-dot)/beta. Its SI unit, (m/s)^r/m with r = mftsmc_p/mftsmc_q, depends on those parameters and has no fixed FMI unit: declared dimensionless, applied to SI values." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="10000.0" start="1.1331133947106613"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="mftsmc" low="0.2" high="10.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 40 -->
     <ScalarVariable name="mftsmc_p" valueReference="39" description="mftsmc: exponent numerator p (1 &lt; p/q &lt; 2)." causality="parameter" variability="fixed" initial="exact">
@@ -306,26 +371,56 @@
     <!-- index 42 -->
     <ScalarVariable name="mftsmc_k" valueReference="41" description="mftsmc: reaching gain." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0.0" max="10000.0" start="4.02580967930948"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="mftsmc" low="0.3" high="30.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 43 -->
     <ScalarVariable name="mftsmc_phi" valueReference="42" description="mftsmc: boundary layer on s." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" max="10000.0" start="0.19649676924469112"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="mftsmc" low="0.01" high="5.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 44 -->
     <ScalarVariable name="mftsmc_observer_omega" valueReference="43" description="mftsmc: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0.0" max="10000.0" start="43.19281766433985"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="mftsmc" low="5.0" high="100.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 45 -->
     <ScalarVariable name="adfoc_c1" valueReference="44" description="adfoc: backstepping gain on e1." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0.0" max="10000.0" start="1.749405360749877"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="adfoc" low="0.3" high="10.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 46 -->
     <ScalarVariable name="adfoc_c2" valueReference="45" description="adfoc: backstepping gain on e2." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0.0" max="10000.0" start="8.591078419874945"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="adfoc" low="0.3" high="20.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 47 -->
     <ScalarVariable name="adfoc_lambda" valueReference="46" description="adfoc: weight of the fractional integral in the surface s = e2 + lambda D^(a-1) e2. Its SI unit, s^(a-1) with a = adfoc_order, depends on that parameter and has no fixed FMI unit: declared dimensionless, applied to SI values." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="1000.0" start="0.10125526079076318"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="adfoc" low="0.1" high="10.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 48 -->
     <ScalarVariable name="adfoc_order" valueReference="47" description="adfoc: fractional order a in (0, 1); the surface uses D^(a-1)." causality="parameter" variability="fixed" initial="exact">
@@ -334,14 +429,29 @@
     <!-- index 49 -->
     <ScalarVariable name="adfoc_gamma" valueReference="48" description="adfoc: adaptation rate gamma of the switching gain, d(rho)/dt = gamma (|s| - sigma rho)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s2" min="0.0" max="1000000.0" start="0.9125632813259702"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="adfoc" low="0.1" high="100.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 50 -->
     <ScalarVariable name="adfoc_sigma" valueReference="49" description="adfoc: sigma-modification of the adaptive gain." causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.0" max="1000.0" start="0.1575232675986566"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="adfoc" low="0.01" high="10.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 51 -->
     <ScalarVariable name="adfoc_epsilon" valueReference="50" description="adfoc: width of the smooth switching function tanh(s/epsilon)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" min="0.0" max="1000.0" start="0.07803790272410384"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="adfoc" low="0.01" high="2.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 52 -->
     <ScalarVariable name="adfoc_rho0" valueReference="51" description="adfoc: initial switching gain." causality="parameter" variability="fixed" initial="exact">
@@ -350,6 +460,11 @@
     <!-- index 53 -->
     <ScalarVariable name="adfoc_observer_omega" valueReference="52" description="adfoc: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0.0" max="10000.0" start="40.3988097527087"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="adfoc" low="5.0" high="100.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 54 -->
     <ScalarVariable name="x" valueReference="53" description="Measured position x, world frame (z up)." causality="input" variability="continuous">
@@ -534,14 +649,29 @@
     <!-- index 99 -->
     <ScalarVariable name="pid_kp" valueReference="98" description="pid: proportional gain Kp ((s^2 + 8 s + 5)(s + 0.25) = s^3 + Kd s^2 + Kp s + Ki)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s2" min="0.0" max="10000.0" start="31.32722985902759"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="pid" low="0.5" high="40.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 100 -->
     <ScalarVariable name="pid_integral_time" valueReference="99" description="pid: integral time Ti; the integral gain is Ki = pid_kp/Ti." causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.0" max="10000.0" start="1.5029520084834351"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="pid" low="0.3" high="30.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 101 -->
     <ScalarVariable name="pid_kd" valueReference="100" description="pid: derivative gain Kd (on the measured velocity; the reference enters through its own velocity)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0.0" max="10000.0" start="8.262728721431849"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="pid" low="1.0" high="20.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 102 -->
     <ScalarVariable name="pid_tracking_time" valueReference="101" description="pid: anti-windup back-calculation time constant T_t. 0 (default): derived, sqrt(Ti Td) with Td = pid_kd/pid_kp (Astrom&apos;s rule)." causality="parameter" variability="fixed" initial="exact">
@@ -554,6 +684,11 @@
     <!-- index 104 -->
     <ScalarVariable name="pid_observer_omega" valueReference="103" description="pid: bandwidth of the velocity observer (the derivative filter)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0.0" max="10000.0" start="42.57812673957068"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="pid" low="5.0" high="100.0" log="true"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 105 -->
     <ScalarVariable name="rotor_thrust_min" valueReference="120" description="Minimum thrust of one rotor (inner_loop = cascaded; the plant&apos;s default)." causality="parameter" variability="fixed" initial="exact">
@@ -702,6 +837,11 @@
     <!-- index 141 -->
     <ScalarVariable name="adaptive_law" valueReference="20" description="eso_rbf: weight update: paper (eq. 22), e_modification (Narendra &amp; Annaswamy 1987) or normalized (Ioannou &amp; Sun 1996, ch. 8)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="AdaptiveLaw" start="3"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="eso_rbf" choices="paper e_modification normalized"/>
+        </Tool>
+      </Annotations>
     </ScalarVariable>
     <!-- index 142 -->
     <ScalarVariable name="adfoc_fractional_method" valueReference="30" description="adfoc: evaluation of the Gruenwald-Letnikov sums: sum_of_exponentials (default; cost logarithmic in the memory, RMSE within 1e-9 of exact) or exact (linear in the memory)." causality="parameter" variability="fixed" initial="exact">

@@ -135,6 +135,7 @@ pub fn info() -> &'static ModelInfo {
             ExternalReference::declare(&mut vars);
             ControllerOutput::declare(&mut vars);
             InUse::declare(&mut vars);
+            crate::control::algorithms::name_tuning_groups(&mut vars);
             vars
         });
         ModelInfo {
@@ -360,6 +361,31 @@ impl Model for ControllerModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every tuning box in the table is in the group of an algorithm
+    /// (`algorithms::name_tuning_groups`): a gain of that algorithm's parameter block, whose
+    /// description starts with the algorithm's name.
+    #[test]
+    fn every_tuning_box_names_the_algorithm_of_its_gain() {
+        let mut tuned = 0;
+        for v in info().variables.iter() {
+            let Some(t) = v.tuning else { continue };
+            assert!(
+                Algorithm::from_name(t.group).is_some(),
+                "{}: its tuning box is in the group {:?}, no algorithm",
+                v.name,
+                t.group
+            );
+            assert!(
+                v.description.starts_with(&format!("{}: ", t.group)),
+                "{} is tuned with {} but its description does not name it",
+                v.name,
+                t.group
+            );
+            tuned += 1;
+        }
+        assert!(tuned > 0, "no tuning box at all");
+    }
 
     #[test]
     fn start_values_read_back_as_the_blocks_defaults() {

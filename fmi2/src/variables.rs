@@ -180,8 +180,33 @@ impl BaseType {
     }
 }
 
+/// Where a tuner searches a parameter: its box, written into the model description as the
+/// variable's annotation (`<Annotations><Tool name="quadsim"><Tuning …/>`, [`TUNING_TOOL`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Search {
+    /// A Real within `[low, high]` (inside its declared range), on a log scale (`log`, as where
+    /// the box spans a decade or more) or a linear one.
+    Range { low: f64, high: f64, log: bool },
+    /// An Enumeration among all its items, in item order.
+    Items,
+}
+
+/// A parameter's tuning box ([`Variable::tune_log`], [`Variable::tune_linear`],
+/// [`Variable::tune_items`]) and the group of parameters it is tuned with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tuning {
+    pub search: Search,
+    /// The parameters searched together carry the same group (the controller's: the name of
+    /// the algorithm whose gains they are, [`Variable::tuning_group`]); empty until the model
+    /// names it.
+    pub group: &'static str,
+}
+
+/// The `name` of the `<Tool>` element under which the model description carries each tuning box.
+pub const TUNING_TOOL: &str = "quadsim";
+
 /// One declared variable.
-#[derive(Debug, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub struct Variable {
     pub name: &'static str,
     /// Value reference, unique among the variables of the same base type. Written explicitly
@@ -195,6 +220,8 @@ pub struct Variable {
     /// [`Variable::preset`]); in the unit of the variable, Integer/Enumeration values and
     /// Booleans (0 or 1) as numbers.
     pub preset: Option<f64>,
+    /// The box a tuner searches this parameter in, if it is tuned ([`Tuning`]).
+    pub tuning: Option<Tuning>,
 }
 
 impl Variable {
@@ -216,6 +243,7 @@ impl Variable {
             kind,
             description,
             preset: None,
+            tuning: None,
         }
     }
     pub const fn integer(kind: Kind, start: i32, description: &'static str) -> Self {
@@ -230,6 +258,7 @@ impl Variable {
             kind,
             description,
             preset: None,
+            tuning: None,
         }
     }
     pub const fn enumeration(
@@ -245,6 +274,7 @@ impl Variable {
             kind,
             description,
             preset: None,
+            tuning: None,
         }
     }
     /// An enumeration variable of a Rust enum declared with [`enumeration!`](crate::enumeration).
@@ -263,6 +293,7 @@ impl Variable {
             kind,
             description,
             preset: None,
+            tuning: None,
         }
     }
     /// Lower bound (inclusive) of a Real or Integer variable.
@@ -290,6 +321,39 @@ impl Variable {
     /// 0 or 1.
     pub const fn preset(mut self, v: f64) -> Self {
         self.preset = Some(v);
+        self
+    }
+    /// Tuned within `[low, high]` on a log scale (a Real parameter; `0 < low < high`, inside
+    /// its declared range, which [`check_table`] checks).
+    pub const fn tune_log(self, low: f64, high: f64) -> Self {
+        self.tune(Search::Range {
+            low,
+            high,
+            log: true,
+        })
+    }
+    /// Tuned within `[low, high]` on a linear scale (a Real parameter; `low < high`, inside its
+    /// declared range).
+    pub const fn tune_linear(self, low: f64, high: f64) -> Self {
+        self.tune(Search::Range {
+            low,
+            high,
+            log: false,
+        })
+    }
+    /// Tuned among all the items of its Enumeration.
+    pub const fn tune_items(self) -> Self {
+        self.tune(Search::Items)
+    }
+    const fn tune(mut self, search: Search) -> Self {
+        self.tuning = Some(Tuning { search, group: "" });
+        self
+    }
+    /// The tuning box, if any, in the group `group` (a variable without a box is returned as it is).
+    pub const fn tuning_group(mut self, group: &'static str) -> Self {
+        if let Some(t) = &mut self.tuning {
+            t.group = group;
+        }
         self
     }
     /// This declaration with its preset value as the start value (itself without a preset).
@@ -326,6 +390,25 @@ impl Variable {
     /// Whether the variable is a Real declared [`DIMENSIONLESS`].
     pub fn is_dimensionless(&self) -> bool {
         self.unit() == Some(DIMENSIONLESS)
+    }
+}
+
+/// The fields as `#[derive(Debug)]` writes them, `tuning` only where there is a box: the GUID
+/// hashes this text ([`crate::model::guid`]), so a model that declares no tuning box keeps its
+/// GUID.
+impl std::fmt::Debug for Variable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut d = f.debug_struct("Variable");
+        d.field("name", &self.name)
+            .field("vr", &self.vr)
+            .field("ty", &self.ty)
+            .field("kind", &self.kind)
+            .field("description", &self.description)
+            .field("preset", &self.preset);
+        if let Some(t) = &self.tuning {
+            d.field("tuning", t);
+        }
+        d.finish()
     }
 }
 
@@ -484,8 +567,52 @@ pub fn check_table(vars: &[Variable]) -> Result<(), String> {
             }
             Type::Boolean { .. } => {}
         }
+        check_tuning(v)?;
     }
     Ok(())
+}
+
+/// A tuning box is on a parameter, its range inside the declared one (a log scale above 0) or
+/// its items those of an Enumeration.
+fn check_tuning(v: &Variable) -> Result<(), String> {
+    let Some(t) = v.tuning else { return Ok(()) };
+    if !matches!(v.kind, Kind::FixedParameter | Kind::TunableParameter) {
+        return Err(format!(
+            "{} has a tuning box but is not a parameter.",
+            v.name
+        ));
+    }
+    match (t.search, v.ty) {
+        (Search::Range { low, high, log }, Type::Real { min, max, .. }) => {
+            if !(low.is_finite() && high.is_finite() && low < high && (!log || low > 0.0)) {
+                return Err(format!(
+                    "{}: the tuning box [{low}, {high}] needs finite bounds, low < high{}.",
+                    v.name,
+                    if log {
+                        " and low > 0 on a log scale"
+                    } else {
+                        ""
+                    }
+                ));
+            }
+            if min.is_some_and(|lo| low < lo) || max.is_some_and(|hi| high > hi) {
+                return Err(format!(
+                    "{}: the tuning box [{low}, {high}] leaves the declared range.",
+                    v.name
+                ));
+            }
+            Ok(())
+        }
+        (Search::Items, Type::Enumeration { .. }) => Ok(()),
+        (Search::Range { .. }, _) => Err(format!(
+            "{}: a tuning range applies to a Real only.",
+            v.name
+        )),
+        (Search::Items, _) => Err(format!(
+            "{}: tuning among items applies to an Enumeration only.",
+            v.name
+        )),
+    }
 }
 
 /// The enumeration types the variables use, each once, in order of first use.
@@ -517,5 +644,56 @@ mod tests {
         // Integer, enumeration and Boolean variables have no unit in FMI 2.0.
         let i = Variable::integer(Kind::FixedParameter, 3, "A count.").named("n", 0);
         assert!(check_table(&[i]).is_ok() && i.unit().is_none());
+    }
+
+    #[test]
+    fn a_tuning_box_is_on_a_parameter_inside_its_range() {
+        const P: Kind = Kind::FixedParameter;
+        let gain = |v: Variable| check_table(&[v.named("k", 0)]);
+        let real = Variable::real(P, 1.0, "1/s", "A gain.").min(0.0).max(100.0);
+        assert!(gain(real.tune_log(0.5, 40.0)).is_ok());
+        assert!(gain(real.tune_linear(0.0, 100.0)).is_ok());
+        for (bad, why) in [
+            (real.tune_log(0.0, 40.0), "low > 0 on a log scale"),
+            (real.tune_log(40.0, 0.5), "low < high"),
+            (real.tune_linear(1.0, f64::INFINITY), "finite bounds"),
+            (real.tune_log(0.5, 400.0), "leaves the declared range"),
+            (
+                Variable::real(Kind::Output, 1.0, "1/s", "An output.").tune_log(0.5, 4.0),
+                "is not a parameter",
+            ),
+            (
+                Variable::integer(P, 3, "A count.").tune_log(1.0, 4.0),
+                "applies to a Real only",
+            ),
+            (real.tune_items(), "applies to an Enumeration only"),
+        ] {
+            let e = gain(bad).unwrap_err();
+            assert!(e.contains(why), "{e}");
+        }
+        static TY: EnumType = EnumType {
+            name: "Law",
+            description: "",
+            items: &[("a", 1, ""), ("b", 2, "")],
+        };
+        let items = Variable::enumeration(P, &TY, 1, "A law.").tune_items();
+        assert!(gain(items).is_ok());
+        // the group names the box; a variable without a box stays without one
+        let t = real.tune_log(0.5, 40.0).tuning_group("pid").tuning.unwrap();
+        assert_eq!(t.group, "pid");
+        assert_eq!(
+            t.search,
+            Search::Range {
+                low: 0.5,
+                high: 40.0,
+                log: true
+            }
+        );
+        assert!(real.tuning_group("pid").tuning.is_none());
+        // the GUID's text names a box only where there is one
+        assert!(!format!("{real:?}").contains("tuning"));
+        assert!(
+            format!("{:?}", real.tune_log(0.5, 40.0)).contains("tuning: Tuning { search: Range")
+        );
     }
 }

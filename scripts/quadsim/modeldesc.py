@@ -125,3 +125,73 @@ def color(algorithm: str, controller_fmu: str | None = None) -> str:
 
     cmap = colormaps[PALETTE]
     return str(to_hex(cmap(names.index(algorithm) % cmap.N)))
+
+
+TUNING_TOOL = "quadsim"
+"""The ``name`` of the ``<Tool>`` annotation under which a parameter's ScalarVariable carries
+its tuning box (``fmi2::variables::TUNING_TOOL``, written by ``fmutool``)."""
+
+
+@dataclass(frozen=True)
+class TuningBox:
+    """One parameter's tuning box, as its declaration gives it (``.tune_log(low, high)``,
+    ``.tune_linear``, ``.tune_items()`` in the law's file): a Real in [low, high] on a log scale
+    or not, or an Enumeration among ``choices``; ``group`` is the algorithm whose gains it is."""
+
+    variable: str
+    group: str
+    low: float = 0.0
+    high: float = 0.0
+    log: bool = True
+    choices: tuple[str, ...] = ()
+
+
+def _xml_text(path: str) -> bytes:
+    import zipfile
+
+    if zipfile.is_zipfile(path):
+        with zipfile.ZipFile(path) as z:
+            return z.read("modelDescription.xml")
+    with open(path, "rb") as f:
+        return f.read()
+
+
+@functools.lru_cache(maxsize=16)
+def _tuning_boxes(path: str, mtime_ns: int, size: int) -> tuple[TuningBox, ...]:
+    import xml.etree.ElementTree as ET
+
+    where = os.path.basename(path)
+    try:
+        root = ET.fromstring(_xml_text(path))
+    except (OSError, KeyError, ET.ParseError) as e:
+        raise ModelDescriptionError(f"cannot read the model description of {where}: {e}") from None
+    out = []
+    for sv in root.iter("ScalarVariable"):
+        for tool in sv.findall(f"Annotations/Tool[@name='{TUNING_TOOL}']"):
+            t = tool.find("Tuning")
+            if t is None:
+                continue
+            name = sv.get("name", "")
+            a = t.attrib
+            try:
+                if "choices" in a:
+                    box = TuningBox(name, a["group"], choices=tuple(a["choices"].split()))
+                else:
+                    if a["log"] not in ("true", "false"):
+                        raise ValueError(f"log={a['log']!r}")
+                    box = TuningBox(name, a["group"], float(a["low"]), float(a["high"]), a["log"] == "true")
+            except (KeyError, ValueError) as e:
+                raise ModelDescriptionError(f"{where}: the tuning box of {name} is malformed ({e})") from None
+            out.append(box)
+    return tuple(out)
+
+
+def tuning_boxes(path: str) -> tuple[TuningBox, ...]:
+    """Every tuning box the FMU (or a modelDescription.xml) declares, in the order of its
+    ``<ModelVariables>`` (fmpy keeps no variable annotations, so the XML is read here)."""
+    path = os.path.abspath(path)
+    try:
+        st = os.stat(path)
+    except OSError as e:
+        raise ModelDescriptionError(f"cannot read {path}: {e.strerror or e}") from None
+    return _tuning_boxes(path, st.st_mtime_ns, st.st_size)

@@ -8,8 +8,9 @@
 //! implementing [`AxisLaw`] with the constructor `new(&Params, &AxisContext) -> Result<Self,
 //! String>`; add `pub mod NAME;` to `control/mod.rs` and one row below. Then
 //! `cargo run -p fmutool -- xml` regenerates the model description (and appends the new
-//! variables to the `.vrs` list); the conformance suite (`control/conformance.rs`) runs the
-//! new law through every test, and the Python tools find it in the model description.
+//! variables to the `.vrs` list); the gains declared with a tuning box (`.tune_log(low, high)`)
+//! are what `scripts/fly tune NAME` searches; the conformance suite (`control/conformance.rs`)
+//! runs the new law through every test, and the Python tools find it in the model description.
 
 use super::controller::{axis_contexts, ControllerParams};
 use super::law::{AxisContext, AxisLaw};
@@ -43,6 +44,18 @@ macro_rules! algorithms {
             nested {
                 $( pub $field: $params, )+
             }
+        }
+
+        /// `vars` with every algorithm's tuning boxes ([`fmi2::Variable::tune_log`], declared
+        /// with the gains in the law's file) in the group of that algorithm's name: the gains
+        /// `scripts/fly tune NAME` searches, read from the model description.
+        pub fn name_tuning_groups(vars: &mut [fmi2::Variable]) {
+            $(
+                let own = <$params as fmi2::Block>::variables();
+                for v in vars.iter_mut().filter(|v| own.iter().any(|o| o.name == v.name)) {
+                    *v = v.tuning_group($name);
+                }
+            )+
         }
 
         /// The three axis laws of `algorithm`, built for the controller's sample period and

@@ -108,16 +108,15 @@ def test_every_box_is_inside_the_declared_range_and_holds_the_defaults(controlle
     from quadsim import cli
 
     md = modeldesc.model_description(controller_fmu)
-    algs = [a for a in modeldesc.algorithm_names(controller_fmu) if a in T.SPACES]
-    assert not T.SPACE_ERRORS, T.SPACE_ERRORS
-    assert set(T.SPACES) <= set(modeldesc.algorithm_names(controller_fmu)), "a search space of an unknown law"
-    tuned = {p.name[: -len(".json")] for p in pathlib.Path(T.TUNED_DIR).glob("*.json") if ".space." not in p.name}
-    assert tuned <= set(T.SPACES), "every tuned law declares the search space it was tuned in"
-    T.check_spaces(md, algs)
+    spaces = T.load_spaces(controller_fmu)
+    algs = [a for a in modeldesc.algorithm_names(controller_fmu) if a in spaces]
+    tuned = {p.name[: -len(".json")] for p in pathlib.Path(T.TUNED_DIR).glob("*.json")}
+    assert tuned <= set(spaces), "every tuned law declares the search space it was tuned in"
+    T.check_spaces(md, algs, spaces)
     sc = cli.load_scenario(TRAIN, params)
     for a in algs:
-        d = T.default_gains(sc, a, md)
-        for g in T.SPACES[a]:
+        d = T.default_gains(sc, a, md, spaces[a])
+        for g in spaces[a]:
             if g.choices:
                 assert d[g.name] in g.choices
             else:
@@ -172,7 +171,7 @@ def test_tiny_tune_writes_gains_ssv_and_trials(tiny_tune, controller_fmu):
         assert len(trials) == 1 + 3
         values = [float(line.split(",")[1]) for line in trials[1:]]
         assert doc["objective"]["value"] == min(values) <= doc["objective"]["default_gains_value"] == values[0]
-        assert set(doc["gains"]) == {g.name for g in T.SPACES[a]}
+        assert set(doc["gains"]) == {g.name for g in T.load_spaces(controller_fmu)[a]}
         root = ET.parse(out / f"{a}.ssv").getroot()
         names = [
             p.get("name") for p in root.iter("{http://ssp-standard.org/SSP1/SystemStructureParameterValues}Parameter")
@@ -181,7 +180,7 @@ def test_tiny_tune_writes_gains_ssv_and_trials(tiny_tune, controller_fmu):
     # trial 0 is the default gains
     md = modeldesc.model_description(controller_fmu)
     ladrc = json.loads((out / "ladrc.json").read_text())
-    assert ladrc["default_gains"] == T.default_gains(S.load(TRAIN), "ladrc", md)
+    assert ladrc["default_gains"] == T.default_gains(S.load(TRAIN), "ladrc", md, T.load_spaces(controller_fmu)["ladrc"])
 
 
 def test_tune_is_the_same_on_dask_workers(tiny_tune, tmp_path):
@@ -414,23 +413,28 @@ def _fixture_fmus(monkeypatch, controller_fmu, plant_fmu) -> None:
     monkeypatch.setattr(quadsim.build, "ensure_fmus", lambda quiet=False: (controller_fmu, plant_fmu))
 
 
+def _without(monkeypatch, drop) -> None:
+    """T.load_spaces leaves out the laws for which ``drop(name)`` is true."""
+    load = T.load_spaces
+    monkeypatch.setattr(T, "load_spaces", lambda fmu: {a: g for a, g in load(fmu).items() if not drop(a)})
+
+
 def test_tune_refuses_a_law_without_a_search_space_in_one_line(monkeypatch, tmp_path, capsys, _fixture_fmus):
     from quadsim import cli
 
-    monkeypatch.delitem(T.SPACES, "pid")
+    _without(monkeypatch, lambda a: a == "pid")
     with pytest.raises(SystemExit) as e:
         cli.main(["tune", "pid", "--train", TRAIN, "--seeds", "1", "--budget", "1", "--out", str(tmp_path / "t")])
     assert e.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "pid has no search space" in err[0] and "pid.space.json" in err[0], err
+    assert len(err) == 1 and "pid has no search space" in err[0] and "src/control/pid.rs" in err[0], err
     assert not (tmp_path / "t").exists()
 
 
 def test_tune_all_leaves_out_a_law_without_a_search_space(monkeypatch, tmp_path, capsys, _fixture_fmus):
     from quadsim import cli
 
-    for a in [a for a in T.SPACES if a != "ladrc"]:
-        monkeypatch.delitem(T.SPACES, a)
+    _without(monkeypatch, lambda a: a != "ladrc")
     short = short_copy(tmp_path, TRAIN, duration=1.5, onset=0.5)
     args = ["tune", "all", "--train", short, "--seeds", "1", "--budget", "1", "--workers", "0", "--quiet"]
     assert cli.main([*args, "--out", str(tmp_path / "t")]) == 0
@@ -440,19 +444,52 @@ def test_tune_all_leaves_out_a_law_without_a_search_space(monkeypatch, tmp_path,
     assert sorted(p.name for p in (tmp_path / "t").glob("*.json")) == ["ladrc.json", "tune.json"]
 
 
-def test_a_malformed_search_space_is_named(tmp_path):
-    (tmp_path / "x.space.json").write_text('{"gains": [{"name": "k", "low": 2, "high": 1, "log": false}]}')
-    (tmp_path / "y.space.json").write_text('{"gains": [{"name": "k", "low": 0.1, "high": 10, "log": true}]}')
-    (tmp_path / "z.space.json").write_text('{"algorithm": "y", "gains": [{"name": "k", "choices": ["a"]}]}')
-    spaces, errors = T.load_spaces(str(tmp_path))
-    assert spaces == {"y": (T.Gain("k", 0.1, 10.0, log=True),)}
-    assert sorted(errors) == ["x", "z"] and "x.space.json: k needs 0 < low < high" in errors["x"]
-    assert "names the algorithm 'y'" in errors["z"]
+def _description(controller_fmu, tmp_path, edit) -> str:
+    """The controller FMU's modelDescription.xml with ``edit(text)`` applied, as a file."""
+    import zipfile
+
+    with zipfile.ZipFile(controller_fmu) as z:
+        text = z.read("modelDescription.xml").decode()
+    folder = tmp_path / f"description{len(list(tmp_path.iterdir()))}"
+    folder.mkdir()
+    path = folder / "modelDescription.xml"
+    path.write_text(edit(text))
+    return str(path)
+
+
+def test_the_boxes_come_from_the_fmus_declarations_in_their_order(controller_fmu, tmp_path):
+    """Each law's box is read from the annotations of its gains in the model description, in
+    its order; the committed tuned gains were tuned in exactly these boxes."""
+    spaces = T.load_spaces(controller_fmu)
+    assert set(spaces) <= set(modeldesc.algorithm_names(controller_fmu)), sorted(spaces)
+    order = [v.name for v in modeldesc.model_description(controller_fmu).modelVariables]
+    for space in spaces.values():
+        names = [g.name for g in space]
+        assert names == sorted(names, key=order.index)
+    assert spaces["pid"][0] == T.Gain("pid_kp", 0.5, 40.0, log=True)
+    assert spaces["eso_rbf"][-1] == T.Gain("adaptive_law", choices=("paper", "e_modification", "normalized"))
+    for a in _tuned_laws(controller_fmu):
+        assert T.search_space_doc(spaces[a]) == T.load_tuned(T.TUNED_DIR, a)["search_space"], a
+    # the same from a modelDescription.xml on its own
+    assert T.load_spaces(_description(controller_fmu, tmp_path, lambda t: t)) == spaces
+
+
+def test_a_box_of_no_algorithm_or_malformed_is_named(controller_fmu, tmp_path):
+    from quadsim.common import UsageError
+
+    stray = _description(controller_fmu, tmp_path, lambda t: t.replace('group="pid"', 'group="nope"', 1))
+    with pytest.raises(
+        UsageError, match="tuning box of pid_kp is in the group 'nope', which is none of its algorithms"
+    ):
+        T.load_spaces(stray)
+    bad = _description(controller_fmu, tmp_path, lambda t: t.replace('log="true"', 'log="yes"', 1))
+    with pytest.raises(UsageError, match="the tuning box of omega_o is malformed"):
+        T.load_spaces(bad)
 
 
 def _tuned_laws(controller_fmu) -> list[str]:
     """The controller's laws that have committed tuned gains; a tuned file of an unknown law fails."""
-    files = {p.name[: -len(".json")] for p in pathlib.Path(T.TUNED_DIR).glob("*.json") if ".space." not in p.name}
+    files = {p.name[: -len(".json")] for p in pathlib.Path(T.TUNED_DIR).glob("*.json")}
     algs = modeldesc.algorithm_names(controller_fmu)
     assert files <= set(algs), f"tuned gains of unknown laws: {sorted(files - set(algs))}"
     return [a for a in algs if a in files]
@@ -469,7 +506,7 @@ def test_committed_tuned_gains_are_complete(controller_fmu):
         doc = T.load_tuned(TUNED_DIR, a)
         assert doc["command"].startswith("scripts/fly tune ")
         assert all(S.is_training(n) for n in doc["training"]["scenarios"])
-        for g in T.SPACES[a]:
+        for g in T.load_spaces(controller_fmu)[a]:
             v = doc["gains"][g.name]
             assert (v in g.choices) if g.choices else (g.low <= v <= g.high)
 

@@ -32,7 +32,7 @@ def _starts(model: str) -> dict:
     for v in root.iter("ScalarVariable"):
         if v.get("causality") != "parameter":
             continue
-        (kind,) = list(v)
+        kind = v[0]  # the type element; the Annotations (a tuning box) follow it
         start = kind.get("start", "")
         if kind.tag == "Real":
             out[v.get("name", "")] = float(start)

@@ -4,7 +4,7 @@
 
 use fmi2::logging::{Category, LOG_ALL};
 use fmi2::model::ModelInfo;
-use fmi2::variables::{BaseType, Type, Variable};
+use fmi2::variables::{BaseType, Search, Type, Variable, TUNING_TOOL};
 
 /// The GUID written into the description: the runtime's own, computed from the same
 /// declarations (see [`fmi2::guid`]), so the binary and its XML agree by construction.
@@ -156,7 +156,40 @@ fn variable_xml(out: &mut String, v: &Variable, index: usize) {
             }
         }
     }
-    out.push_str("/>\n    </ScalarVariable>\n");
+    out.push_str("/>\n");
+    tuning_xml(out, v);
+    out.push_str("    </ScalarVariable>\n");
+}
+
+/// A tuned parameter's box as its annotation: `<Tuning group low high log/>` for a Real,
+/// `<Tuning group choices/>` (the item names in item order, space-separated) for an
+/// Enumeration, in the `<Tool>` [`TUNING_TOOL`].
+fn tuning_xml(out: &mut String, v: &Variable) {
+    let Some(t) = v.tuning else { return };
+    let _ = write!(
+        out,
+        "      <Annotations>\n        <Tool name=\"{}\">\n          <Tuning group=\"{}\"",
+        escape(TUNING_TOOL),
+        escape(t.group)
+    );
+    match (t.search, v.ty) {
+        (Search::Range { low, high, log }, _) => {
+            let _ = write!(
+                out,
+                " low=\"{}\" high=\"{}\" log=\"{log}\"",
+                real(low),
+                real(high)
+            );
+        }
+        (Search::Items, Type::Enumeration { ty, .. }) => {
+            let mut items = ty.items.to_vec();
+            items.sort_by_key(|(_, value, _)| *value);
+            let names: Vec<&str> = items.iter().map(|(n, _, _)| *n).collect();
+            let _ = write!(out, " choices=\"{}\"", escape(&names.join(" ")));
+        }
+        (Search::Items, _) => {}
+    }
+    out.push_str("/>\n        </Tool>\n      </Annotations>\n");
 }
 
 fn render(info: &ModelInfo, guid: &str) -> String {

@@ -7,10 +7,13 @@ budget, on training scenarios that no table reports on.
 
 **The rule, the same for every controller.** Optuna's TPE sampler (multivariate, ``--seed``,
 its default 10 random start-up trials, the constant liar for trials asked together) searches
-the controller's gains in the box of :data:`SPACES` (``tuned/ALGORITHM.space.json``: each gain's
-range and whether it is searched on a log scale, as where the box spans a decade or more). Each box lies inside the FMU's declared [min, max] (checked against the modelDescription
-before anything flies): the declared ranges are what the FMU accepts (up to 10^4 rad/s), far too
-wide to search with 200 trials, so the boxes are about a decade either side of the published
+the controller's gains in their boxes (:func:`load_spaces`: each gain's range and whether it is
+searched on a log scale, as where the box spans a decade or more, declared with the gain in the
+law's file, ``.tune_log(low, high)``, and read from the controller FMU's modelDescription).
+Only the position law's own gains have boxes; the shared inner loop is not tuned. Each box lies
+inside the FMU's declared [min, max] (checked by the FMU's build and again against the
+modelDescription before anything flies): the declared ranges are what the FMU accepts (up to
+10^4 rad/s), far too wide to search with 200 trials, so the boxes are about a decade either side of the published
 gains, and every box holds them. Trial 0 of every study is the controller's default gains (its
 published ones, or the parameter set's), so the tuned gains are never worse than the defaults on
 the training objective. Every algorithm gets ``--budget`` trials; trials are asked in rounds of
@@ -103,89 +106,49 @@ class Gain:
 
 
 TUNED_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tuned")
-"""The committed tuned gains (``scripts/fly tune all --out scripts/quadsim/tuned ...``) and each
-law's search space (``ALGORITHM.space.json``)."""
+"""The committed tuned gains (``scripts/fly tune all --out scripts/quadsim/tuned ...``)."""
 
 
-def space_path(alg: str, directory: str = TUNED_DIR) -> str:
-    return os.path.join(directory, f"{alg}.space.json")
+Spaces = dict[str, tuple[Gain, ...]]
+"""{algorithm: the gains it is tuned in, in the order of the model description}."""
 
 
-def read_space(path: str) -> tuple[Gain, ...]:
-    """The search space of one law from its ``ALGORITHM.space.json``: ``{"algorithm": NAME,
-    "about": TEXT, "gains": [{"name", "low", "high", "log"} | {"name", "choices"}, ...]}``, the
-    gains in the order they are searched. ValueError (one line) for another shape."""
-    where = os.path.basename(path)
+def load_spaces(controller_fmu: str) -> Spaces:
+    """Each controller's searched gains: the tuning boxes the controller FMU declares
+    (:func:`quadsim.modeldesc.tuning_boxes`), each in the group of its algorithm. A law whose
+    gains have no box is not tuned: ``scripts/fly tune`` says so and flies nothing for it.
+    UsageError (one line) for a box of no algorithm."""
+    names = modeldesc.algorithm_names(controller_fmu)
+    spaces: dict[str, list[Gain]] = {}
     try:
-        with open(path) as f:
-            doc = json.load(f)
-    except (OSError, json.JSONDecodeError) as e:
-        raise ValueError(f"{where}: cannot read the search space: {e}") from None
-    gains = doc.get("gains") if isinstance(doc, dict) else None
-    named = doc.get("algorithm") if isinstance(doc, dict) else None
-    if named is not None and f"{named}.space.json" != where:
-        raise ValueError(f"{where}: names the algorithm {named!r}; the file is ALGORITHM.space.json of its own law")
-    if not isinstance(gains, list) or not gains:
-        raise ValueError(f"{where}: a search space is an object with a non-empty list 'gains'")
-    out = []
-    for g in gains:
-        if not isinstance(g, dict) or not isinstance(g.get("name"), str):
-            raise ValueError(f"{where}: every gain is an object with a 'name'")
-        if "choices" in g:
-            if not isinstance(g["choices"], list) or not g["choices"] or set(g) - {"name", "choices"}:
-                raise ValueError(f"{where}: {g['name']}: 'choices' is a non-empty list of item names, alone")
-            out.append(Gain(g["name"], choices=tuple(g["choices"])))
-            continue
-        low, high, log = g.get("low"), g.get("high"), g.get("log")
-        if (
-            not isinstance(low, (int, float))
-            or not isinstance(high, (int, float))
-            or isinstance(low, bool)
-            or isinstance(high, bool)
-            or not isinstance(log, bool)
-            or not 0 < low < high < math.inf
-        ):
-            raise ValueError(f"{where}: {g['name']} needs 0 < low < high (finite numbers) and log true or false")
-        out.append(Gain(g["name"], float(low), float(high), log=log))
-    return tuple(out)
+        boxes = modeldesc.tuning_boxes(controller_fmu)
+    except modeldesc.ModelDescriptionError as e:
+        raise UsageError(str(e)) from None
+    for b in boxes:
+        if b.group not in names:
+            raise UsageError(
+                f"{os.path.basename(controller_fmu)}: the tuning box of {b.variable} is in the group {b.group!r}, "
+                f"which is none of its algorithms ({', '.join(names)})"
+            )
+        gain = Gain(b.variable, choices=b.choices) if b.choices else Gain(b.variable, b.low, b.high, log=b.log)
+        spaces.setdefault(b.group, []).append(gain)
+    return {a: tuple(g) for a, g in spaces.items()}
 
-
-def load_spaces(directory: str = TUNED_DIR) -> tuple[dict[str, tuple[Gain, ...]], dict[str, str]]:
-    """({algorithm: its search space}, {algorithm: why its file cannot be used}) of every
-    ``ALGORITHM.space.json`` in ``directory``."""
-    spaces, errors = {}, {}
-    for name in sorted(os.listdir(directory)):
-        if name.endswith(".space.json"):
-            alg = name[: -len(".space.json")]
-            try:
-                spaces[alg] = read_space(os.path.join(directory, name))
-            except ValueError as e:
-                errors[alg] = str(e)
-    return spaces, errors
-
-
-SPACES, SPACE_ERRORS = load_spaces()
-"""Each controller's searched gains, declared beside its tuned gains in
-``scripts/quadsim/tuned/ALGORITHM.space.json`` (the position law's own gains; the shared inner
-loop is not tuned; ``about`` says why the box is what it is). A law without such a file is not
-tuned: ``scripts/fly tune`` says so and flies nothing for it."""
 
 FIXED: dict[str, dict[str, Any]] = {}
 """Set with every trial of an algorithm (and written with its gains), for a searched gain that
 acts only with another parameter set; none today."""
 
 
-def check_spaces(controller_md, algorithms: list[str]) -> None:
+def check_spaces(controller_md, algorithms: list[str], spaces: Spaces) -> None:
     """Every searched gain is a parameter of the controller FMU with its box inside the declared
     range (an Enumeration's choices among its items); UsageError otherwise."""
 
     variables = {v.name: v for v in controller_md.modelVariables}
     for alg in algorithms:
-        if alg in SPACE_ERRORS:
-            raise UsageError(f"{alg}: {SPACE_ERRORS[alg]}")
-        if alg not in SPACES:
+        if alg not in spaces:
             raise UsageError(no_space_text(alg))
-        for g in SPACES[alg]:
+        for g in spaces[alg]:
             v = variables.get(g.name)
             if v is None or v.causality != "parameter":
                 raise UsageError(f"{alg}: the controller FMU has no parameter {g.name!r} to tune")
@@ -201,8 +164,9 @@ def check_spaces(controller_md, algorithms: list[str]) -> None:
 
 def no_space_text(alg: str) -> str:
     return (
-        f"{alg} has no search space, so it cannot be tuned: declare the box of each of its gains in "
-        f"{os.path.relpath(space_path(alg), ROOT)} (as the other laws' *.space.json); until then it flies its defaults"
+        f"{alg} has no search space, so it cannot be tuned: declare the box of each of its gains with its "
+        f"declaration (.tune_log(low, high), as the other laws' gains, in src/control/{alg}.rs); "
+        "until then it flies its defaults"
     )
 
 
@@ -222,12 +186,12 @@ def flight_cost(row: dict) -> float:
     return sum(float(v) for v in rmse if v is not None) / 3.0 + effort
 
 
-def default_gains(sc: S.Scenario, alg: str, controller_md) -> dict:
-    """The gains a training flight would fly without tuning: the scenario's (with the parameter
-    set), else the FMU's start values; Enumerations by item name."""
+def default_gains(sc: S.Scenario, alg: str, controller_md, space: tuple[Gain, ...]) -> dict:
+    """The gains ``space`` of a training flight would fly without tuning: the scenario's (with the
+    parameter set), else the FMU's start values; Enumerations by item name."""
     cp, _ = sc.parameters(alg)
     out = {}
-    for g in SPACES[alg]:
+    for g in space:
         if g.name in cp:
             out[g.name] = cp[g.name]
             continue
@@ -249,10 +213,10 @@ def _optuna():
     return optuna
 
 
-def distributions(alg: str) -> dict:
+def distributions(space: tuple[Gain, ...]) -> dict:
     optuna = _optuna()
     d = {}
-    for g in SPACES[alg]:
+    for g in space:
         if g.choices:
             d[g.name] = optuna.distributions.CategoricalDistribution(list(g.choices))
         else:
@@ -281,12 +245,12 @@ def _study(seed: int):
     return optuna.create_study(direction="minimize", sampler=sampler)
 
 
-def search_space_doc(alg: str) -> list:
+def search_space_doc(space: tuple[Gain, ...]) -> list:
     return [
         {"name": g.name, "choices": list(g.choices)}
         if g.choices
         else {"name": g.name, "low": g.low, "high": g.high, "log": g.log}
-        for g in SPACES[alg]
+        for g in space
     ]
 
 
@@ -301,6 +265,7 @@ class Tuning:
     controller_fmu: str
     plant_fmu: str
     command: str
+    spaces: Spaces
 
     def definition(self, hashes: tuple) -> dict:
         return {
@@ -313,7 +278,7 @@ class Tuning:
             "seed": self.seed,
             "parameter_set": self.parameter_set or None,
             "objective": OBJECTIVE_TEXT,
-            "search_space": {a: search_space_doc(a) for a in self.algorithms},
+            "search_space": {a: search_space_doc(self.spaces[a]) for a in self.algorithms},
             "sampler": sampler_description(self.seed),
             "fmu_sha256": {"controller": hashes[0], "plant": hashes[1]},
         }
@@ -333,8 +298,8 @@ def run_tuning(tuning: Tuning, out: str, fleet: F.Fleet, cache: F.FlightCache, p
         fleet.scenarios[sc.name] = sc
     md = modeldesc.model_description(tuning.controller_fmu)
     studies = {a: _study(tuning.seed) for a in tuning.algorithms}
-    dists = {a: distributions(a) for a in tuning.algorithms}
-    defaults = {a: default_gains(tuning.train[0], a, md) for a in tuning.algorithms}
+    dists = {a: distributions(tuning.spaces[a]) for a in tuning.algorithms}
+    defaults = {a: default_gains(tuning.train[0], a, md, tuning.spaces[a]) for a in tuning.algorithms}
     for a, st in studies.items():
         st.enqueue_trial(defaults[a])
     asked = dict.fromkeys(tuning.algorithms, 0)
@@ -349,7 +314,7 @@ def run_tuning(tuning: Tuning, out: str, fleet: F.Fleet, cache: F.FlightCache, p
             for a in tuning.algorithms:
                 for _ in range(min(BATCH, tuning.budget - asked[a])):
                     trial = studies[a].ask(dists[a])
-                    gains = {g.name: trial.params[g.name] for g in SPACES[a]}
+                    gains = {g.name: trial.params[g.name] for g in tuning.spaces[a]}
                     batch.append((a, trial, gains, _trial_flights(tuning, a, trial.number, gains)))
                     asked[a] += 1
             flights = [f for *_, fl in batch for f in fl]
@@ -402,7 +367,7 @@ def write_algorithm(tuning: Tuning, out: str, alg: str, trials: list, hashes: tu
             "flights_per_trial": len(tuning.train) * tuning.seeds,
         },
         "parameter_set": tuning.parameter_set or None,
-        "search_space": search_space_doc(alg),
+        "search_space": search_space_doc(tuning.spaces[alg]),
         "default_gains": default["gains"],
         "sampler": sampler_description(tuning.seed),
         "fmu_sha256": {"controller": hashes[0], "plant": hashes[1]},
@@ -416,7 +381,7 @@ def write_algorithm(tuning: Tuning, out: str, alg: str, trials: list, hashes: tu
         f.write(ssv_xml(models, f"tuned-{alg}", [("controller", k, v) for k, v in gains.items()]))
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    names = [g.name for g in SPACES[alg]]
+    names = [g.name for g in tuning.spaces[alg]]
     w.writerow(["trial", "objective", "lost_flights", *names])
     for t in trials:
         w.writerow(
@@ -498,16 +463,17 @@ def main(args, argv: list) -> int:
         return 1
     controller_fmu, plant_fmu = fmus
     algorithms = parse_algorithms(args.algorithm, modeldesc.algorithm_names(controller_fmu))
+    spaces = load_spaces(controller_fmu)
     if args.algorithm.strip() == "all":
         # every law that declares a search space; a named law without one is refused below
-        for a in [a for a in algorithms if a not in SPACES and a not in SPACE_ERRORS]:
+        for a in [a for a in algorithms if a not in spaces]:
             print(f"quadsim: tune all: left out: {no_space_text(a)}", file=sys.stderr)
             algorithms.remove(a)
         if not algorithms:
             raise UsageError("tune all: no algorithm declares a search space")
     cmd_md = modeldesc.model_description(controller_fmu)
     pmd = modeldesc.model_description(plant_fmu)
-    check_spaces(cmd_md, algorithms)
+    check_spaces(cmd_md, algorithms, spaces)
     from ..runner import check_parameters
 
     for sc in train:
@@ -527,6 +493,7 @@ def main(args, argv: list) -> int:
         controller_fmu,
         plant_fmu,
         F.reproducing_command(argv),
+        spaces,
     )
     fleet = F.Fleet(controller_fmu, plant_fmu, args.workers, args.scheduler)
     doc = tuning.definition(fleet.hashes)

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{23c98a22-62fc-cc0c-1dfb-ff0d661f4603}"
+  guid="{9c6e6a9d-e5ba-a387-46e5-73f9cf03714c}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22) and comparison controllers, the position law chosen by algorithm: eso_rbf, ladrc, smc, mftsmc, adfoc, pid, each a law of its own; the paper&apos;s feedback-linearising attitude loop or a cascaded angle -&gt; rate loop with a prioritised rotor mixer (inner_loop); the paper&apos;s reference trajectories or an external reference."
   author="The quadrotor-fmu authors"
   version="0.3.0"
@@ -219,7 +219,7 @@
     </ScalarVariable>
     <!-- index 19 -->
     <ScalarVariable name="omega_o" valueReference="18" description="eso_rbf: ESO bandwidth; beta = 3w, 3w^2, w^3 (the paper&apos;s 20: 60, 1200, 8000)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="16.809626240743928"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="17.117559511383437"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="eso_rbf" low="5.0" high="80.0" log="true"/>
@@ -228,7 +228,7 @@
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable name="kp" valueReference="19" description="eso_rbf: position gain kp of eq. (21)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s2" min="0.0" max="10000.0" start="5.516643873413477"/>
+      <Real unit="1/s2" min="0.0" max="10000.0" start="5.727610440470225"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="eso_rbf" low="0.5" high="40.0" log="true"/>
@@ -237,7 +237,7 @@
     </ScalarVariable>
     <!-- index 21 -->
     <ScalarVariable name="kd" valueReference="20" description="eso_rbf: velocity gain kd of eq. (21)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="10000.0" start="6.087936244745289"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="6.011848644094179"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="eso_rbf" low="1.0" high="20.0" log="true"/>
@@ -246,7 +246,7 @@
     </ScalarVariable>
     <!-- index 22 -->
     <ScalarVariable name="gamma" valueReference="21" description="eso_rbf: adaptation gain of eq. (22) (0 freezes the weights). Declared dimensionless: eq. (22) is not dimensionally homogeneous (its Xi solves eq. 29 with the identity, mixing m and m/s), so gamma is the paper&apos;s number applied to SI values." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.0" max="1000000000.0" start="0.11852756502140667"/>
+      <Real unit="1" min="0.0" max="1000000000.0" start="0.156923686305338"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="eso_rbf" low="0.1" high="10000.0" log="true"/>
@@ -275,7 +275,7 @@
     </ScalarVariable>
     <!-- index 28 -->
     <ScalarVariable name="ladrc_omega_o" valueReference="27" description="ladrc: ESO bandwidth." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="17.16227215072406"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="16.9302685903736"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="ladrc" low="5.0" high="80.0" log="true"/>
@@ -284,7 +284,7 @@
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="ladrc_omega_c" valueReference="28" description="ladrc: controller bandwidth (the paper&apos;s configuration: sqrt(5), the same kp = 5 as the paper&apos;s law)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="2.9128736315322072"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="2.9564064721206664"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="ladrc" low="0.5" high="10.0" log="true"/>
@@ -301,7 +301,7 @@
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable name="smc_lambda" valueReference="31" description="smc: sliding-surface slope." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="10000.0" start="5.9439104802476495"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="5.837529441429814"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="smc" low="0.3" high="10.0" log="true"/>
@@ -310,7 +310,7 @@
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="smc_k" valueReference="32" description="smc: linear reaching gain." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="10000.0" start="1.7161984495244216"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="2.95281555822558"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="smc" low="0.3" high="20.0" log="true"/>
@@ -319,7 +319,7 @@
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="smc_eta" valueReference="33" description="smc: switching gain (above the largest expected disturbance)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" min="0.0" max="10000.0" start="16.5432991881969"/>
+      <Real unit="m/s2" min="0.0" max="10000.0" start="8.313316083448946"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="smc" low="0.1" high="20.0" log="true"/>
@@ -328,7 +328,7 @@
     </ScalarVariable>
     <!-- index 35 -->
     <ScalarVariable name="smc_phi" valueReference="34" description="smc: boundary-layer thickness." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" min="0.0" max="10000.0" start="4.8224361346529765"/>
+      <Real unit="m/s" min="0.0" max="10000.0" start="3.6992609415226525"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="smc" low="0.01" high="5.0" log="true"/>
@@ -337,7 +337,7 @@
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="smc_observer_omega" valueReference="35" description="smc: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="39.941948802345905"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="39.586006775063865"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="smc" low="5.0" high="100.0" log="true"/>
@@ -350,7 +350,7 @@
     </ScalarVariable>
     <!-- index 38 -->
     <ScalarVariable name="mftsmc_filter_omega" valueReference="37" description="mftsmc: low-pass cut-off of the time-delay estimate of F." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="2.736047987429444"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="2.533521828841754"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="mftsmc" low="2.0" high="60.0" log="true"/>
@@ -359,7 +359,7 @@
     </ScalarVariable>
     <!-- index 39 -->
     <ScalarVariable name="mftsmc_beta" valueReference="38" description="mftsmc: terminal-surface gain beta of s = e + |e-dot|^r sgn(e-dot)/beta. Its SI unit, (m/s)^r/m with r = mftsmc_p/mftsmc_q, depends on those parameters and has no fixed FMI unit: declared dimensionless, applied to SI values." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.0" max="10000.0" start="1.1331133947106613"/>
+      <Real unit="1" min="0.0" max="10000.0" start="1.137270679756365"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="mftsmc" low="0.2" high="10.0" log="true"/>
@@ -376,7 +376,7 @@
     </ScalarVariable>
     <!-- index 42 -->
     <ScalarVariable name="mftsmc_k" valueReference="41" description="mftsmc: reaching gain." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" min="0.0" max="10000.0" start="4.02580967930948"/>
+      <Real unit="m/s2" min="0.0" max="10000.0" start="4.528631161711829"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="mftsmc" low="0.3" high="30.0" log="true"/>
@@ -385,7 +385,7 @@
     </ScalarVariable>
     <!-- index 43 -->
     <ScalarVariable name="mftsmc_phi" valueReference="42" description="mftsmc: boundary layer on s." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0.0" max="10000.0" start="0.19649676924469112"/>
+      <Real unit="m" min="0.0" max="10000.0" start="0.23354112720943654"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="mftsmc" low="0.01" high="5.0" log="true"/>
@@ -394,7 +394,7 @@
     </ScalarVariable>
     <!-- index 44 -->
     <ScalarVariable name="mftsmc_observer_omega" valueReference="43" description="mftsmc: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="43.19281766433985"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="45.357124370423755"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="mftsmc" low="5.0" high="100.0" log="true"/>
@@ -403,7 +403,7 @@
     </ScalarVariable>
     <!-- index 45 -->
     <ScalarVariable name="adfoc_c1" valueReference="44" description="adfoc: backstepping gain on e1." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="10000.0" start="1.749405360749877"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="1.7980295193440974"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="adfoc" low="0.3" high="10.0" log="true"/>
@@ -412,7 +412,7 @@
     </ScalarVariable>
     <!-- index 46 -->
     <ScalarVariable name="adfoc_c2" valueReference="45" description="adfoc: backstepping gain on e2." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="10000.0" start="8.591078419874945"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="7.596044367266323"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="adfoc" low="0.3" high="20.0" log="true"/>
@@ -421,7 +421,7 @@
     </ScalarVariable>
     <!-- index 47 -->
     <ScalarVariable name="adfoc_lambda" valueReference="46" description="adfoc: weight of the fractional integral in the surface s = e2 + lambda D^(a-1) e2. Its SI unit, s^(a-1) with a = adfoc_order, depends on that parameter and has no fixed FMI unit: declared dimensionless, applied to SI values." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.0" max="1000.0" start="0.10125526079076318"/>
+      <Real unit="1" min="0.0" max="1000.0" start="0.10089635260642703"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="adfoc" low="0.1" high="10.0" log="true"/>
@@ -434,7 +434,7 @@
     </ScalarVariable>
     <!-- index 49 -->
     <ScalarVariable name="adfoc_gamma" valueReference="48" description="adfoc: adaptation rate gamma of the switching gain, d(rho)/dt = gamma (|s| - sigma rho)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s2" min="0.0" max="1000000.0" start="0.9125632813259702"/>
+      <Real unit="1/s2" min="0.0" max="1000000.0" start="0.7542260203614817"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="adfoc" low="0.1" high="100.0" log="true"/>
@@ -443,7 +443,7 @@
     </ScalarVariable>
     <!-- index 50 -->
     <ScalarVariable name="adfoc_sigma" valueReference="49" description="adfoc: sigma-modification of the adaptive gain." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0.0" max="1000.0" start="0.1575232675986566"/>
+      <Real unit="s" min="0.0" max="1000.0" start="0.07914579460108966"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="adfoc" low="0.01" high="10.0" log="true"/>
@@ -452,7 +452,7 @@
     </ScalarVariable>
     <!-- index 51 -->
     <ScalarVariable name="adfoc_epsilon" valueReference="50" description="adfoc: width of the smooth switching function tanh(s/epsilon)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" min="0.0" max="1000.0" start="0.07803790272410384"/>
+      <Real unit="m/s" min="0.0" max="1000.0" start="0.14259031028791058"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="adfoc" low="0.01" high="2.0" log="true"/>
@@ -465,7 +465,7 @@
     </ScalarVariable>
     <!-- index 53 -->
     <ScalarVariable name="adfoc_observer_omega" valueReference="52" description="adfoc: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="40.3988097527087"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="36.209486944215556"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="adfoc" low="5.0" high="100.0" log="true"/>
@@ -654,7 +654,7 @@
     </ScalarVariable>
     <!-- index 99 -->
     <ScalarVariable name="pid_kp" valueReference="98" description="pid: proportional gain Kp ((s^2 + 8 s + 5)(s + 0.25) = s^3 + Kd s^2 + Kp s + Ki)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s2" min="0.0" max="10000.0" start="31.32722985902759"/>
+      <Real unit="1/s2" min="0.0" max="10000.0" start="30.78511912374429"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="pid" low="0.5" high="40.0" log="true"/>
@@ -663,7 +663,7 @@
     </ScalarVariable>
     <!-- index 100 -->
     <ScalarVariable name="pid_integral_time" valueReference="99" description="pid: integral time Ti; the integral gain is Ki = pid_kp/Ti." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0.0" max="10000.0" start="1.5029520084834351"/>
+      <Real unit="s" min="0.0" max="10000.0" start="1.5592690587465015"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="pid" low="0.3" high="30.0" log="true"/>
@@ -672,7 +672,7 @@
     </ScalarVariable>
     <!-- index 101 -->
     <ScalarVariable name="pid_kd" valueReference="100" description="pid: derivative gain Kd (on the measured velocity; the reference enters through its own velocity)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="10000.0" start="8.262728721431849"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="8.163395076679185"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="pid" low="1.0" high="20.0" log="true"/>
@@ -689,7 +689,7 @@
     </ScalarVariable>
     <!-- index 104 -->
     <ScalarVariable name="pid_observer_omega" valueReference="103" description="pid: bandwidth of the velocity observer (the derivative filter)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="42.57812673957068"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="42.21731382133863"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="pid" low="5.0" high="100.0" log="true"/>

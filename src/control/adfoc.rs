@@ -143,19 +143,19 @@ fmi2::block! {
     #[derive(Copy)]
     pub struct AdfocParams {
         /// Backstepping gain on e1, 1/s.
-        pub adfoc_c1: f64 = 44 => Variable::real(P, 1.749405360749877, "1/s", "adfoc: backstepping gain on e1.").min(0.0).max(10000.0).preset(2.0).tune_log(0.3, 10.0),
+        pub adfoc_c1: f64 = 44 => Variable::real(P, 1.7980295193440974, "1/s", "adfoc: backstepping gain on e1.").min(0.0).max(10000.0).preset(2.0).tune_log(0.3, 10.0),
         /// Backstepping gain on e2, 1/s.
-        pub adfoc_c2: f64 = 45 => Variable::real(P, 8.591078419874945, "1/s", "adfoc: backstepping gain on e2.").min(0.0).max(10000.0).preset(3.0).tune_log(0.3, 20.0),
+        pub adfoc_c2: f64 = 45 => Variable::real(P, 7.596044367266323, "1/s", "adfoc: backstepping gain on e2.").min(0.0).max(10000.0).preset(3.0).tune_log(0.3, 20.0),
         /// Weight of the fractional integral in s, s^{a−1}.
-        pub adfoc_lambda: f64 = 46 => Variable::real(P, 0.10125526079076318, DIMENSIONLESS, "adfoc: weight of the fractional integral in the surface s = e2 + lambda D^(a-1) e2. Its SI unit, s^(a-1) with a = adfoc_order, depends on that parameter and has no fixed FMI unit: declared dimensionless, applied to SI values.").min(0.0).max(1000.0).preset(1.0).tune_log(0.1, 10.0),
+        pub adfoc_lambda: f64 = 46 => Variable::real(P, 0.10089635260642703, DIMENSIONLESS, "adfoc: weight of the fractional integral in the surface s = e2 + lambda D^(a-1) e2. Its SI unit, s^(a-1) with a = adfoc_order, depends on that parameter and has no fixed FMI unit: declared dimensionless, applied to SI values.").min(0.0).max(1000.0).preset(1.0).tune_log(0.1, 10.0),
         /// Fractional order a ∈ (0, 1).
         pub adfoc_order: f64 = 47 => Variable::real(P, 0.8, DIMENSIONLESS, "adfoc: fractional order a in (0, 1); the surface uses D^(a-1).").min(0.0).max(1.0),
         /// Adaptation rate γ, 1/s².
-        pub adfoc_gamma: f64 = 48 => Variable::real(P, 0.9125632813259702, "1/s2", "adfoc: adaptation rate gamma of the switching gain, d(rho)/dt = gamma (|s| - sigma rho).").min(0.0).max(1000000.0).preset(5.0).tune_log(0.1, 100.0),
+        pub adfoc_gamma: f64 = 48 => Variable::real(P, 0.7542260203614817, "1/s2", "adfoc: adaptation rate gamma of the switching gain, d(rho)/dt = gamma (|s| - sigma rho).").min(0.0).max(1000000.0).preset(5.0).tune_log(0.1, 100.0),
         /// σ-modification, s.
-        pub adfoc_sigma: f64 = 49 => Variable::real(P, 0.1575232675986566, "s", "adfoc: sigma-modification of the adaptive gain.").min(0.0).max(1000.0).preset(0.05).tune_log(0.01, 10.0),
+        pub adfoc_sigma: f64 = 49 => Variable::real(P, 0.07914579460108966, "s", "adfoc: sigma-modification of the adaptive gain.").min(0.0).max(1000.0).preset(0.05).tune_log(0.01, 10.0),
         /// Width of tanh(s/ε), m/s.
-        pub adfoc_epsilon: f64 = 50 => Variable::real(P, 0.07803790272410384, "m/s", "adfoc: width of the smooth switching function tanh(s/epsilon).").min(0.0).max(1000.0).preset(0.2).tune_log(0.01, 2.0),
+        pub adfoc_epsilon: f64 = 50 => Variable::real(P, 0.14259031028791058, "m/s", "adfoc: width of the smooth switching function tanh(s/epsilon).").min(0.0).max(1000.0).preset(0.2).tune_log(0.01, 2.0),
         /// Initial switching gain ρ̂(0), m/s².
         pub adfoc_rho0: f64 = 51 => Variable::real(P, 0.0, "m/s2", "adfoc: initial switching gain.").min(0.0).max(10000.0),
         /// GL memory in samples.
@@ -164,7 +164,7 @@ fmi2::block! {
         /// empty (lower terminal at the reset).
         pub adfoc_steady_history: bool = 3 => Variable::boolean(P, false, "adfoc: fill the fractional memory with the initial error at reset."),
         /// Velocity-observer bandwidth, rad/s.
-        pub adfoc_observer_omega: f64 = 52 => Variable::real(P, 40.3988097527087, "rad/s", "adfoc: bandwidth of the velocity observer.").min(0.0).max(10000.0).preset(40.0).tune_log(5.0, 100.0),
+        pub adfoc_observer_omega: f64 = 52 => Variable::real(P, 36.209486944215556, "rad/s", "adfoc: bandwidth of the velocity observer.").min(0.0).max(10000.0).preset(40.0).tune_log(5.0, 100.0),
         /// How the GL sums are evaluated.
         pub adfoc_fractional_method: FractionalMethod = 30 => Variable::enumeration_of::<FractionalMethod>(P, 2, "adfoc: evaluation of the Gruenwald-Letnikov sums: sum_of_exponentials (default; cost logarithmic in the memory, RMSE within 1e-9 of exact) or exact (linear in the memory)."),
     }

@@ -59,9 +59,9 @@
 //! | adfoc (ρ̂ = ρ̂(0) = 0) | 9.00 rad/s | 95° | 12.1 dB |
 //! | pid | 7.75 rad/s | 66° | 11.8 dB |
 //!
-//! and at the FMU's defaults (the committed tuning), behind the same loop: eso_rbf 7.03 rad/s,
-//! 62°, 12.5 dB; ladrc 6.66 rad/s, 58°, 13.0 dB; smc 13.4 rad/s, 41°, 6.8 dB; adfoc 11.3 rad/s,
-//! 54°, 9.2 dB; pid 8.89 rad/s, 47°, 10.2 dB; mftsmc as below.
+//! and at the FMU's defaults (the committed tuning), behind the same loop: eso_rbf 5.98 rad/s,
+//! 65°, 14.0 dB; ladrc 5.99 rad/s, 60°, 14.0 dB; smc 11.4 rad/s, 47°, 8.2 dB; adfoc 9.65 rad/s,
+//! 59°, 10.7 dB; pid 7.24 rad/s, 49°, 12.5 dB; mftsmc as below.
 //!
 //! MFTSMC's equivalent term, continued linearly below v0, is a velocity gain 1/(2h) = 500 1/s
 //! whatever its gains, so no gain set gives it 30° at small signals; by its describing function

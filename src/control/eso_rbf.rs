@@ -136,14 +136,14 @@ fmi2::block! {
     pub struct EsoRbfParams {
         /// Observer bandwidth ω_o, rad/s (β = 3ω, 3ω², ω³). Default: the committed tuning (the paper's 20:
         /// β = 60, 1200, 8000).
-        pub omega_o: f64 = 18 => Variable::real(P, 16.809626240743928, "rad/s", "eso_rbf: ESO bandwidth; beta = 3w, 3w^2, w^3 (the paper's 20: 60, 1200, 8000).").min(0.0).max(10000.0).preset(20.0).tune_log(5.0, 80.0),
+        pub omega_o: f64 = 18 => Variable::real(P, 17.117559511383437, "rad/s", "eso_rbf: ESO bandwidth; beta = 3w, 3w^2, w^3 (the paper's 20: 60, 1200, 8000).").min(0.0).max(10000.0).preset(20.0).tune_log(5.0, 80.0),
         /// Position gain kp, 1/s². Default: the committed tuning (the paper's 5).
-        pub kp: f64 = 19 => Variable::real(P, 5.516643873413477, "1/s2", "eso_rbf: position gain kp of eq. (21).").min(0.0).max(10000.0).preset(5.0).tune_log(0.5, 40.0),
+        pub kp: f64 = 19 => Variable::real(P, 5.727610440470225, "1/s2", "eso_rbf: position gain kp of eq. (21).").min(0.0).max(10000.0).preset(5.0).tune_log(0.5, 40.0),
         /// Velocity gain kd, 1/s. Default: the committed tuning (the paper's 8).
-        pub kd: f64 = 20 => Variable::real(P, 6.087936244745289, "1/s", "eso_rbf: velocity gain kd of eq. (21).").min(0.0).max(10000.0).preset(8.0).tune_log(1.0, 20.0),
+        pub kd: f64 = 20 => Variable::real(P, 6.011848644094179, "1/s", "eso_rbf: velocity gain kd of eq. (21).").min(0.0).max(10000.0).preset(8.0).tune_log(1.0, 20.0),
         /// Adaptation gain γ of eq. (22) (≥ 0; 0 freezes the weights). Default: the committed tuning
         /// (`scripts/quadsim/tuned/eso_rbf.json`; the paper's 1000 with `adaptive_law = paper`).
-        pub gamma: f64 = 21 => Variable::real(P, 0.11852756502140667, DIMENSIONLESS, "eso_rbf: adaptation gain of eq. (22) (0 freezes the weights). Declared dimensionless: eq. (22) is not dimensionally homogeneous (its Xi solves eq. 29 with the identity, mixing m and m/s), so gamma is the paper's number applied to SI values.").min(0.0).max(1000000000.0).preset(1000.0).tune_log(0.1, 10000.0),
+        pub gamma: f64 = 21 => Variable::real(P, 0.156923686305338, DIMENSIONLESS, "eso_rbf: adaptation gain of eq. (22) (0 freezes the weights). Declared dimensionless: eq. (22) is not dimensionally homogeneous (its Xi solves eq. 29 with the identity, mixing m and m/s), so gamma is the paper's number applied to SI values.").min(0.0).max(1000000000.0).preset(1000.0).tune_log(0.1, 10000.0),
         /// Number of Gaussian nodes (1 … 64). Default 5.
         pub rbf_nodes: usize = 3 => Variable::integer(P, 5, "eso_rbf: number of Gaussian nodes (eq. 20).").min(1.0).max(64.0),
         /// Centres evenly on `[−span, span]` (same value on both inputs). Default 1 (the paper's

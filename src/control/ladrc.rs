@@ -38,9 +38,9 @@ fmi2::block! {
     #[derive(Copy)]
     pub struct LadrcParams {
         /// Observer bandwidth ω_o, rad/s. Default: the committed tuning (preset 20, as the paper's ESO).
-        pub omega_o: f64 = 27 as "ladrc_omega_o" => Variable::real(P, 17.16227215072406, "rad/s", "ladrc: ESO bandwidth.").min(0.0).max(10000.0).preset(20.0).tune_log(5.0, 80.0),
+        pub omega_o: f64 = 27 as "ladrc_omega_o" => Variable::real(P, 16.9302685903736, "rad/s", "ladrc: ESO bandwidth.").min(0.0).max(10000.0).preset(20.0).tune_log(5.0, 80.0),
         /// Controller bandwidth ω_c, rad/s. Default: the committed tuning (preset √5 ≈ 2.236).
-        pub omega_c: f64 = 28 as "ladrc_omega_c" => Variable::real(P, 2.9128736315322072, "rad/s", "ladrc: controller bandwidth (the paper's configuration: sqrt(5), the same kp = 5 as the paper's law).").min(0.0).max(10000.0).preset(2.236_067_977_499_79).tune_log(0.5, 10.0),
+        pub omega_c: f64 = 28 as "ladrc_omega_c" => Variable::real(P, 2.9564064721206664, "rad/s", "ladrc: controller bandwidth (the paper's configuration: sqrt(5), the same kp = 5 as the paper's law).").min(0.0).max(10000.0).preset(2.236_067_977_499_79).tune_log(0.5, 10.0),
         /// Use `kp`, `kd` instead of `ω_c²`, `2ω_c`. Default false.
         pub use_paper_gains: bool = 1 as "ladrc_use_paper_gains" => Variable::boolean(P, false, "ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c."),
         /// Position gain used with `use_paper_gains`, 1/s². Default 5.

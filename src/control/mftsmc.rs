@@ -109,22 +109,22 @@ fmi2::block! {
         /// α / b0, dimensionless.
         pub mftsmc_alpha_ratio: f64 = 36 => Variable::real(P, 1.0, DIMENSIONLESS, "mftsmc: alpha of the ultra-local model as a multiple of 1/m.").min(0.0).max(1000.0),
         /// Low-pass cut-off on F̂, rad/s.
-        pub mftsmc_filter_omega: f64 = 37 => Variable::real(P, 2.736047987429444, "rad/s", "mftsmc: low-pass cut-off of the time-delay estimate of F.").min(0.0).max(10000.0).preset(30.0).tune_log(2.0, 60.0),
+        pub mftsmc_filter_omega: f64 = 37 => Variable::real(P, 2.533521828841754, "rad/s", "mftsmc: low-pass cut-off of the time-delay estimate of F.").min(0.0).max(10000.0).preset(30.0).tune_log(2.0, 60.0),
         /// Order of the low-pass filter on F̂: 1 (the published first-order filter) or 2 (two
         /// identical first-order stages, for noisy position measurements).
         pub mftsmc_filter_order: u32 = 4 => Variable::integer(P, 2, "mftsmc: order of the low-pass filter on the estimate of F (1 or 2).").min(1.0).max(2.0).preset(1.0),
         /// Terminal-surface gain β, (m/s)^{p/q}/m.
-        pub mftsmc_beta: f64 = 38 => Variable::real(P, 1.1331133947106613, DIMENSIONLESS, "mftsmc: terminal-surface gain beta of s = e + |e-dot|^r sgn(e-dot)/beta. Its SI unit, (m/s)^r/m with r = mftsmc_p/mftsmc_q, depends on those parameters and has no fixed FMI unit: declared dimensionless, applied to SI values.").min(0.0).max(10000.0).preset(1.5).tune_log(0.2, 10.0),
+        pub mftsmc_beta: f64 = 38 => Variable::real(P, 1.137270679756365, DIMENSIONLESS, "mftsmc: terminal-surface gain beta of s = e + |e-dot|^r sgn(e-dot)/beta. Its SI unit, (m/s)^r/m with r = mftsmc_p/mftsmc_q, depends on those parameters and has no fixed FMI unit: declared dimensionless, applied to SI values.").min(0.0).max(10000.0).preset(1.5).tune_log(0.2, 10.0),
         /// Exponent numerator p.
         pub mftsmc_p: f64 = 39 => Variable::real(P, 5.0, DIMENSIONLESS, "mftsmc: exponent numerator p (1 < p/q < 2).").min(0.0).max(1000.0),
         /// Exponent denominator q.
         pub mftsmc_q: f64 = 40 => Variable::real(P, 3.0, DIMENSIONLESS, "mftsmc: exponent denominator q.").min(0.0).max(1000.0),
         /// Reaching gain k, m/s².
-        pub mftsmc_k: f64 = 41 => Variable::real(P, 4.02580967930948, "m/s2", "mftsmc: reaching gain.").min(0.0).max(10000.0).preset(5.0).tune_log(0.3, 30.0),
+        pub mftsmc_k: f64 = 41 => Variable::real(P, 4.528631161711829, "m/s2", "mftsmc: reaching gain.").min(0.0).max(10000.0).preset(5.0).tune_log(0.3, 30.0),
         /// Boundary layer Φ on s, m.
-        pub mftsmc_phi: f64 = 42 => Variable::real(P, 0.19649676924469112, "m", "mftsmc: boundary layer on s.").min(0.0).max(10000.0).preset(0.1).tune_log(0.01, 5.0),
+        pub mftsmc_phi: f64 = 42 => Variable::real(P, 0.23354112720943654, "m", "mftsmc: boundary layer on s.").min(0.0).max(10000.0).preset(0.1).tune_log(0.01, 5.0),
         /// Velocity-observer bandwidth, rad/s.
-        pub mftsmc_observer_omega: f64 = 43 => Variable::real(P, 43.19281766433985, "rad/s", "mftsmc: bandwidth of the velocity observer.").min(0.0).max(10000.0).preset(40.0).tune_log(5.0, 100.0),
+        pub mftsmc_observer_omega: f64 = 43 => Variable::real(P, 45.357124370423755, "rad/s", "mftsmc: bandwidth of the velocity observer.").min(0.0).max(10000.0).preset(40.0).tune_log(5.0, 100.0),
     }
 }
 impl MftsmcParams {

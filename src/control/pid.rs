@@ -91,18 +91,18 @@ fmi2::block! {
     #[derive(Copy)]
     pub struct PidParams {
         /// Proportional gain Kp, 1/s².
-        pub pid_kp: f64 = 98 => Variable::real(P, 31.32722985902759, "1/s2", "pid: proportional gain Kp ((s^2 + 8 s + 5)(s + 0.25) = s^3 + Kd s^2 + Kp s + Ki).").min(0.0).max(10000.0).preset(7.0).tune_log(0.5, 40.0),
+        pub pid_kp: f64 = 98 => Variable::real(P, 30.78511912374429, "1/s2", "pid: proportional gain Kp ((s^2 + 8 s + 5)(s + 0.25) = s^3 + Kd s^2 + Kp s + Ki).").min(0.0).max(10000.0).preset(7.0).tune_log(0.5, 40.0),
         /// Integral time T_i (Ki = Kp/T_i), s.
-        pub pid_integral_time: f64 = 99 => Variable::real(P, 1.5029520084834351, "s", "pid: integral time Ti; the integral gain is Ki = pid_kp/Ti.").min(0.0).max(10000.0).preset(5.6).tune_log(0.3, 30.0),
+        pub pid_integral_time: f64 = 99 => Variable::real(P, 1.5592690587465015, "s", "pid: integral time Ti; the integral gain is Ki = pid_kp/Ti.").min(0.0).max(10000.0).preset(5.6).tune_log(0.3, 30.0),
         /// Derivative gain Kd, 1/s.
-        pub pid_kd: f64 = 100 => Variable::real(P, 8.262728721431849, "1/s", "pid: derivative gain Kd (on the measured velocity; the reference enters through its own velocity).").min(0.0).max(10000.0).preset(8.25).tune_log(1.0, 20.0),
+        pub pid_kd: f64 = 100 => Variable::real(P, 8.163395076679185, "1/s", "pid: derivative gain Kd (on the measured velocity; the reference enters through its own velocity).").min(0.0).max(10000.0).preset(8.25).tune_log(1.0, 20.0),
         /// Back-calculation tracking time constant T_t, s; 0 = derived, √(T_i T_d)
         /// ([`PidParams::tracking_time`]).
         pub pid_tracking_time: f64 = 101 => Variable::real(P, 0.0, "s", "pid: anti-windup back-calculation time constant T_t. 0 (default): derived, sqrt(Ti Td) with Td = pid_kd/pid_kp (Astrom's rule).").min(0.0).max(10000.0).preset(2.57),
         /// Bound on the integral term, m/s².
         pub pid_integral_limit: f64 = 102 => Variable::real(P, 8.0, "m/s2", "pid: bound on the magnitude of the integral term.").min(0.0).max(10000.0),
         /// Velocity-observer bandwidth, rad/s.
-        pub pid_observer_omega: f64 = 103 => Variable::real(P, 42.57812673957068, "rad/s", "pid: bandwidth of the velocity observer (the derivative filter).").min(0.0).max(10000.0).preset(40.0).tune_log(5.0, 100.0),
+        pub pid_observer_omega: f64 = 103 => Variable::real(P, 42.21731382133863, "rad/s", "pid: bandwidth of the velocity observer (the derivative filter).").min(0.0).max(10000.0).preset(40.0).tune_log(5.0, 100.0),
     }
 }
 

@@ -64,15 +64,15 @@ fmi2::block! {
     #[derive(Copy)]
     pub struct SmcParams {
         /// Sliding-surface slope λ, 1/s.
-        pub smc_lambda: f64 = 31 => Variable::real(P, 5.9439104802476495, "1/s", "smc: sliding-surface slope.").min(0.0).max(10000.0).preset(2.5).tune_log(0.3, 10.0),
+        pub smc_lambda: f64 = 31 => Variable::real(P, 5.837529441429814, "1/s", "smc: sliding-surface slope.").min(0.0).max(10000.0).preset(2.5).tune_log(0.3, 10.0),
         /// Linear reaching gain k, 1/s.
-        pub smc_k: f64 = 32 => Variable::real(P, 1.7161984495244216, "1/s", "smc: linear reaching gain.").min(0.0).max(10000.0).preset(3.0).tune_log(0.3, 20.0),
+        pub smc_k: f64 = 32 => Variable::real(P, 2.95281555822558, "1/s", "smc: linear reaching gain.").min(0.0).max(10000.0).preset(3.0).tune_log(0.3, 20.0),
         /// Switching gain η, m/s².
-        pub smc_eta: f64 = 33 => Variable::real(P, 16.5432991881969, "m/s2", "smc: switching gain (above the largest expected disturbance).").min(0.0).max(10000.0).preset(8.0).tune_log(0.1, 20.0),
+        pub smc_eta: f64 = 33 => Variable::real(P, 8.313316083448946, "m/s2", "smc: switching gain (above the largest expected disturbance).").min(0.0).max(10000.0).preset(8.0).tune_log(0.1, 20.0),
         /// Boundary-layer thickness Φ, m/s.
-        pub smc_phi: f64 = 34 => Variable::real(P, 4.8224361346529765, "m/s", "smc: boundary-layer thickness.").min(0.0).max(10000.0).preset(1.0).tune_log(0.01, 5.0),
+        pub smc_phi: f64 = 34 => Variable::real(P, 3.6992609415226525, "m/s", "smc: boundary-layer thickness.").min(0.0).max(10000.0).preset(1.0).tune_log(0.01, 5.0),
         /// Velocity-observer bandwidth, rad/s.
-        pub smc_observer_omega: f64 = 35 => Variable::real(P, 39.941948802345905, "rad/s", "smc: bandwidth of the velocity observer.").min(0.0).max(10000.0).preset(40.0).tune_log(5.0, 100.0),
+        pub smc_observer_omega: f64 = 35 => Variable::real(P, 39.586006775063865, "rad/s", "smc: bandwidth of the velocity observer.").min(0.0).max(10000.0).preset(40.0).tune_log(5.0, 100.0),
     }
 }
 impl SmcParams {

@@ -1,0 +1,67 @@
+//! The C types of `fmi3PlatformTypes.h` and `fmi3FunctionTypes.h` (FMI 3.0, §2.2.1 "Header
+//! Files and Naming of Functions", §2.2.2 "Platform Dependent Definitions"), spelled as the
+//! headers spell them. `fmi3/tests/layer.rs` proves at compile time that the exported
+//! functions, built from these, have exactly the signatures of the standard's headers.
+
+#![allow(non_camel_case_types, non_snake_case, non_upper_case_globals)]
+
+use std::os::raw::{c_char, c_void};
+
+pub type fmi3Instance = *mut c_void;
+pub type fmi3InstanceEnvironment = *mut c_void;
+pub type fmi3FMUState = *mut c_void;
+pub type fmi3ValueReference = u32;
+pub type fmi3Float32 = f32;
+pub type fmi3Float64 = f64;
+pub type fmi3Int8 = i8;
+pub type fmi3UInt8 = u8;
+pub type fmi3Int16 = i16;
+pub type fmi3UInt16 = u16;
+pub type fmi3Int32 = i32;
+pub type fmi3UInt32 = u32;
+pub type fmi3Int64 = i64;
+pub type fmi3UInt64 = u64;
+/// C `bool`. Arrays of it are read as bytes (any non-zero byte is true), so a caller's byte
+/// other than 0 or 1 is never read as a Rust `bool`.
+pub type fmi3Boolean = bool;
+pub type fmi3Char = c_char;
+pub type fmi3String = *const fmi3Char;
+pub type fmi3Byte = u8;
+pub type fmi3Binary = *const fmi3Byte;
+pub type fmi3Clock = bool;
+
+/// `fmi3Status` (a C enum: `int`-sized, unsigned as bindgen renders it).
+pub type fmi3Status = u32;
+pub const fmi3OK: fmi3Status = 0;
+pub const fmi3Warning: fmi3Status = 1;
+pub const fmi3Discard: fmi3Status = 2;
+pub const fmi3Error: fmi3Status = 3;
+pub const fmi3Fatal: fmi3Status = 4;
+
+pub type fmi3DependencyKind = u32;
+pub type fmi3IntervalQualifier = u32;
+
+pub type fmi3LogMessageCallback = Option<
+    unsafe extern "C" fn(
+        instanceEnvironment: fmi3InstanceEnvironment,
+        status: fmi3Status,
+        category: fmi3String,
+        message: fmi3String,
+    ),
+>;
+pub type fmi3ClockUpdateCallback =
+    Option<unsafe extern "C" fn(instanceEnvironment: fmi3InstanceEnvironment)>;
+pub type fmi3IntermediateUpdateCallback = Option<
+    unsafe extern "C" fn(
+        instanceEnvironment: fmi3InstanceEnvironment,
+        intermediateUpdateTime: fmi3Float64,
+        intermediateVariableSetRequested: fmi3Boolean,
+        intermediateVariableGetAllowed: fmi3Boolean,
+        intermediateStepFinished: fmi3Boolean,
+        canReturnEarly: fmi3Boolean,
+        earlyReturnRequested: *mut fmi3Boolean,
+        earlyReturnTime: *mut fmi3Float64,
+    ),
+>;
+pub type fmi3LockPreemptionCallback = Option<unsafe extern "C" fn()>;
+pub type fmi3UnlockPreemptionCallback = Option<unsafe extern "C" fn()>;

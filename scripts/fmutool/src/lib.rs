@@ -2,6 +2,7 @@
 //! none of it is in the FMUs' shared libraries.
 //!
 //! - [`xml`]: `modelDescription.xml` from a model's declarations.
+//! - [`xml3`]: the FMI 3.0 `modelDescription.xml` from the same declarations.
 //! - [`docs`]: `documentation/index.html`: the model's equations and conventions, the variable
 //!   table, the paper's equations and the decisions on its misprints (from `docs/*.md`).
 //! - [`licenses`]: `documentation/licenses/`, the licence texts and the third-party components.
@@ -19,3 +20,4 @@ pub mod package;
 pub mod preset;
 pub mod vrs;
 pub mod xml;
+pub mod xml3;

@@ -1,7 +1,8 @@
 //! `fmutool`: the packager of the two FMUs.
 //!
 //! ```text
-//! fmutool xml [--check]                       write (or check) modelDescription/*.xml,
+//! fmutool xml [--check]                       write (or check) modelDescription/*.xml and
+//!                                             their FMI 3.0 twins modelDescription/fmi3/*.xml,
 //!                                             append new variables to modelDescription/*.vrs,
 //!                                             and write (or check) the controller's preset as
 //!                                             scripts/quadsim/parameter_sets/paper.json, and
@@ -24,7 +25,7 @@
 
 use fmi2::ModelInfo;
 use fmutool::package::{self, Platform};
-use fmutool::{vrs, xml};
+use fmutool::{vrs, xml, xml3};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -47,6 +48,13 @@ fn root() -> PathBuf {
 fn description_path(info: &ModelInfo) -> PathBuf {
     root()
         .join("modelDescription")
+        .join(format!("{}.xml", info.model_identifier))
+}
+
+/// The FMI 3.0 description of the model: `modelDescription/fmi3/<id>.xml`.
+fn description3_path(info: &ModelInfo) -> PathBuf {
+    root()
+        .join("modelDescription/fmi3")
         .join(format!("{}.xml", info.model_identifier))
 }
 
@@ -113,6 +121,15 @@ fn main() -> ExitCode {
             for (info, _) in models() {
                 let path = description_path(info);
                 match generated(&path, &xml::model_description(info), check) {
+                    Ok(fresh) => stale |= !fresh,
+                    Err(code) => return code,
+                }
+                // The FMI 3.0 description of the same declarations.
+                match generated(
+                    &description3_path(info),
+                    &xml3::model_description(info),
+                    check,
+                ) {
                     Ok(fresh) => stale |= !fresh,
                     Err(code) => return code,
                 }

@@ -1,5 +1,6 @@
 //! The committed `modelDescription/*.xml` are exactly what the declarations generate, and the
-//! GUID in each is the one the shared library checks at `fmi2Instantiate`.
+//! GUID in each is the one the shared library checks at `fmi2Instantiate`; the same for the FMI
+//! 3.0 descriptions in `modelDescription/fmi3/`.
 
 use fmi2::ModelInfo;
 
@@ -149,4 +150,26 @@ fn every_controller_real_has_a_declared_unit() {
 #[test]
 fn every_plant_real_has_a_declared_unit() {
     check_units(quadrotor_plant::fmu::info());
+}
+
+/// The committed FMI 3.0 descriptions (`modelDescription/fmi3/*.xml`) are what the same
+/// declarations generate, with the instantiation token the library checks.
+fn check3(info: &ModelInfo) {
+    let path = format!(
+        "{}/../../modelDescription/fmi3/{}.xml",
+        env!("CARGO_MANIFEST_DIR"),
+        info.model_identifier
+    );
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        committed == fmutool::xml3::model_description(info),
+        "{path} differs from what the code generates: run `cargo run -p fmutool -- xml`"
+    );
+    assert!(committed.contains(&format!("instantiationToken=\"{}\"", fmi2::guid(info))));
+}
+
+#[test]
+fn committed_fmi3_descriptions_are_the_generated_ones() {
+    check3(quadrotor_controller::fmu::info());
+    check3(quadrotor_plant::fmu::info());
 }

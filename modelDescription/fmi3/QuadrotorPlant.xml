@@ -1,0 +1,289 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription
+  fmiVersion="3.0"
+  modelName="QuadrotorPlant"
+  instantiationToken="{67424d2e-eb0e-d9a0-fbb7-9926caada801}"
+  description="Quadrotor dynamics of eq. (1) of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos;, with the paper&apos;s wind and payload disturbances, a cable-suspended payload, Dryden wind with drag, rotor lag and saturation, and sensor noise."
+  author="The quadrotor-fmu authors"
+  version="0.2.0"
+  copyright="Copyright (c) 2026 The quadrotor-fmu authors"
+  license="MIT OR Apache-2.0 (either licence at your option; the texts are in documentation/licenses/)"
+  generationTool="quadrotor-fmu 0.2.0 (Rust FMI 3.0 co-simulation layer)"
+  variableNamingConvention="flat">
+  <CoSimulation
+    modelIdentifier="QuadrotorPlant"
+    needsExecutionTool="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canGetAndSetFMUState="true"
+    canSerializeFMUState="true"
+    providesDirectionalDerivatives="false"
+    providesAdjointDerivatives="false"
+    providesPerElementDependencies="false"
+    canHandleVariableCommunicationStepSize="true"
+    maxOutputDerivativeOrder="0"
+    providesIntermediateUpdate="false"
+    mightReturnEarlyFromDoStep="false"
+    canReturnEarlyAfterIntermediateUpdate="false"
+    hasEventMode="false"
+    providesEvaluateDiscreteStates="false"/>
+  <UnitDefinitions>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="N.s2/m2">
+      <BaseUnit kg="1" m="-1"/>
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <EnumerationType name="PayloadModel" description="The payload disturbance d_q of eq. (1).">
+      <Item name="none" value="1" description="No payload disturbance"/>
+      <Item name="paper_case1" value="2" description="Paper Case 1: d_q1 = -1.6 sin(0.1t) + 0.8 sin(0.44t), d_q2 = 1.5 sin(0.4t) + 1.5 cos(0.7t), d_q3 = cos(0.7t)"/>
+      <Item name="paper_case2" value="3" description="Paper Case 2: d_q1 = -1.5 sin(0.2t) + 0.7 cos(0.6t), d_q2 = 2 sin(t), d_q3 = 2 cos(0.3t)"/>
+      <Item name="pendulum" value="4" description="Point-mass payload on a tension-only spring-damper cable"/>
+    </EnumerationType>
+    <EnumerationType name="WindModel" description="The wind disturbance d_w of eq. (1).">
+      <Item name="none" value="1" description="No wind"/>
+      <Item name="paper_white_noise" value="2" description="Paper wind: uniform white noise with peak wind_amplitude, held over wind_hold_period"/>
+      <Item name="dryden" value="3" description="Mean wind plus Dryden turbulence, acting through aerodynamic drag"/>
+      <Item name="constant" value="4" description="Constant mean wind, acting through aerodynamic drag"/>
+    </EnumerationType>
+    <EnumerationType name="RotorModel" description="The actuator model between requested and achieved u1..u4.">
+      <Item name="ideal" value="1" description="Achieved thrusts equal the requested ones"/>
+      <Item name="first_order" value="2" description="Four rotors with first-order lag motor_time_constant and limits [rotor_thrust_min, rotor_thrust_max]"/>
+    </EnumerationType>
+    <EnumerationType name="Frame" description="Rotor layout: which rotor thrusts make u2 (roll) and u3 (pitch).">
+      <Item name="plus" value="1" description="Plus: rotor 1 on +x, 2 on -y, 3 on -x, 4 on +y, at distance l"/>
+      <Item name="x" value="2" description="X: rotor 1 front-right (+x,-y), 2 rear-right (-x,-y), 3 rear-left (-x,+y), 4 front-left (+x,+y), at l/sqrt(2) from both axes"/>
+    </EnumerationType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Notices from the model (limits and projections activating, initialization details)."/>
+    <Category name="logStatusWarning" description="Messages of calls that return fmi3Warning."/>
+    <Category name="logStatusDiscard" description="Messages of calls that return fmi3Discard."/>
+    <Category name="logStatusError" description="Messages of calls that return fmi3Error (always with the values involved)."/>
+    <Category name="logStatusFatal" description="Messages of calls that return fmi3Fatal."/>
+    <Category name="logAll" description="All of the categories above."/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.001"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="300000" description="Simulation time." causality="independent" variability="continuous"/>
+    <Float64 name="m" valueReference="0" description="Quadrotor mass (Table 1)." causality="parameter" variability="fixed" initial="exact" unit="kg" min="1e-6" start="1.2"/>
+    <Float64 name="g" valueReference="1" description="Gravitational acceleration, along -z (Table 1)." causality="parameter" variability="fixed" initial="exact" unit="m/s2" min="0.0" start="9.8"/>
+    <Float64 name="l" valueReference="2" description="Arm length: centre of mass to rotor axis (Table 1)." causality="parameter" variability="fixed" initial="exact" unit="m" min="1e-6" start="0.16"/>
+    <Float64 name="Ix" valueReference="3" description="Roll moment of inertia (Table 1)." causality="parameter" variability="fixed" initial="exact" unit="kg.m2" min="1e-9" start="0.017"/>
+    <Float64 name="Iy" valueReference="4" description="Pitch moment of inertia (Table 1)." causality="parameter" variability="fixed" initial="exact" unit="kg.m2" min="1e-9" start="0.017"/>
+    <Float64 name="Iz" valueReference="5" description="Yaw moment of inertia (Table 1)." causality="parameter" variability="fixed" initial="exact" unit="kg.m2" min="1e-9" start="0.028"/>
+    <Float64 name="x0" valueReference="6" description="Initial position x, world frame (z up)." causality="parameter" variability="fixed" initial="exact" unit="m" start="0.0"/>
+    <Float64 name="y0" valueReference="7" description="Initial position y." causality="parameter" variability="fixed" initial="exact" unit="m" start="0.0"/>
+    <Float64 name="z0" valueReference="8" description="Initial position z." causality="parameter" variability="fixed" initial="exact" unit="m" start="0.0"/>
+    <Float64 name="vx0" valueReference="9" description="Initial velocity x." causality="parameter" variability="fixed" initial="exact" unit="m/s" start="0.0"/>
+    <Float64 name="vy0" valueReference="10" description="Initial velocity y." causality="parameter" variability="fixed" initial="exact" unit="m/s" start="0.0"/>
+    <Float64 name="vz0" valueReference="11" description="Initial velocity z." causality="parameter" variability="fixed" initial="exact" unit="m/s" start="0.0"/>
+    <Float64 name="phi0" valueReference="12" description="Initial roll angle, |phi0| &lt; pi/2." causality="parameter" variability="fixed" initial="exact" unit="rad" start="0.0"/>
+    <Float64 name="theta0" valueReference="13" description="Initial pitch angle, |theta0| &lt; pi/2." causality="parameter" variability="fixed" initial="exact" unit="rad" start="0.0"/>
+    <Float64 name="psi0" valueReference="14" description="Initial yaw angle." causality="parameter" variability="fixed" initial="exact" unit="rad" start="0.0"/>
+    <Float64 name="phi_dot0" valueReference="15" description="Initial roll-angle rate (eq. 1 integrates Euler-angle rates)." causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="0.0"/>
+    <Float64 name="theta_dot0" valueReference="16" description="Initial pitch-angle rate." causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="0.0"/>
+    <Float64 name="psi_dot0" valueReference="17" description="Initial yaw-angle rate." causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="0.0"/>
+    <Float64 name="solver_step" valueReference="18" description="Internal fixed RK4 step on the absolute grid start + k*solver_step (1e-4 s: omega*h &lt;= 0.015 for the attitude loop and the cable mode; a 1 ms step is 10 substeps; at least 1e-6 s)." causality="parameter" variability="fixed" initial="exact" unit="s" min="1e-6" max="0.1" start="0.0001"/>
+    <Float64 name="disturbance_onset" valueReference="19" description="Start of the paper&apos;s disturbance signals and of the payload pushes (paper: 20 s in Case 1, 25 s in Case 2)." causality="parameter" variability="fixed" initial="exact" unit="s" start="0.0"/>
+    <Float64 name="payload_mass" valueReference="20" description="Pendulum payload mass (the experiment&apos;s 200 g bottle)." causality="parameter" variability="fixed" initial="exact" unit="kg" min="1e-6" start="0.2"/>
+    <Float64 name="cable_length" valueReference="21" description="Unstretched cable length from the quadrotor&apos;s centre of mass." causality="parameter" variability="fixed" initial="exact" unit="m" min="0.001" start="0.5"/>
+    <Float64 name="cable_stiffness" valueReference="22" description="Axial cable stiffness (tension only)." causality="parameter" variability="fixed" initial="exact" unit="N/m" min="0.001" start="4000.0"/>
+    <Float64 name="cable_damping" valueReference="23" description="Axial cable damping (about 2 % of the axial mode)." causality="parameter" variability="fixed" initial="exact" unit="N.s/m" min="0.0" start="1.0"/>
+    <Float64 name="payload_drag_coefficient" valueReference="24" description="Quadratic drag coefficient of the payload, with the dryden and constant winds." causality="parameter" variability="fixed" initial="exact" unit="N.s2/m2" min="0.0" start="0.008"/>
+    <Float64 name="push_force" valueReference="25" description="Force of each random horizontal push." causality="parameter" variability="fixed" initial="exact" unit="N" min="0.0" start="1.0"/>
+    <Float64 name="push_duration" valueReference="26" description="Duration of each push." causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0" start="0.2"/>
+    <Float64 name="push_window" valueReference="27" description="Pushes start uniformly in [disturbance_onset, disturbance_onset + push_window]." causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0" start="30.0"/>
+    <Float64 name="wind_amplitude" valueReference="28" description="Peak of the paper&apos;s white-noise wind (uniform in +-amplitude), an acceleration; with disturbance_as_force = true the paper&apos;s signals are read as forces, and this is then a force in N divided by m. The applied wind is the output wind_acc_x/y/z (m/s2)." causality="parameter" variability="fixed" initial="exact" unit="m/s2" min="0.0" start="5.0"/>
+    <Float64 name="wind_hold_period" valueReference="29" description="Hold period of the paper&apos;s white-noise wind (0.1 s: Simulink&apos;s Band-Limited White Noise default sample time; the paper does not say)." causality="parameter" variability="fixed" initial="exact" unit="s" min="1e-6" start="0.1"/>
+    <Float64 name="wind_mean_x" valueReference="30" description="Mean wind velocity x (the experiment&apos;s 4 m/s fan), for dryden and constant." causality="parameter" variability="fixed" initial="exact" unit="m/s" start="4.0"/>
+    <Float64 name="wind_mean_y" valueReference="31" description="Mean wind velocity y." causality="parameter" variability="fixed" initial="exact" unit="m/s" start="0.0"/>
+    <Float64 name="wind_mean_z" valueReference="32" description="Mean wind velocity z." causality="parameter" variability="fixed" initial="exact" unit="m/s" start="0.0"/>
+    <Float64 name="turbulence_sigma" valueReference="33" description="Dryden turbulence intensity per axis." causality="parameter" variability="fixed" initial="exact" unit="m/s" min="0.0" start="0.4"/>
+    <Float64 name="turbulence_length" valueReference="34" description="Dryden scale length (correlation time L/V)." causality="parameter" variability="fixed" initial="exact" unit="m" min="1e-6" start="1.0"/>
+    <Float64 name="turbulence_period" valueReference="35" description="Sample period of the Dryden process on the absolute grid." causality="parameter" variability="fixed" initial="exact" unit="s" min="1e-7" start="0.001"/>
+    <Float64 name="drag_linear" valueReference="36" description="Linear aerodynamic drag coefficient." causality="parameter" variability="fixed" initial="exact" unit="N.s/m" min="0.0" start="0.25"/>
+    <Float64 name="drag_quadratic" valueReference="37" description="Quadratic aerodynamic drag coefficient 0.5*rho*Cd*A." causality="parameter" variability="fixed" initial="exact" unit="N.s2/m2" min="0.0" start="0.03"/>
+    <Float64 name="rotor_yaw_coefficient" valueReference="38" description="Yaw reaction-torque coefficient: u4 = k(f1 - f2 + f3 - f4)." causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.016"/>
+    <Float64 name="motor_time_constant" valueReference="39" description="First-order rotor time constant while the thrust rises (f_cmd &gt;= f); also while it falls when motor_time_constant_down is 0." causality="parameter" variability="fixed" initial="exact" unit="s" min="1e-6" start="0.02"/>
+    <Float64 name="rotor_thrust_min" valueReference="40" description="Minimum thrust of one rotor." causality="parameter" variability="fixed" initial="exact" unit="N" start="0.0"/>
+    <Float64 name="rotor_thrust_max" valueReference="41" description="Maximum thrust of one rotor." causality="parameter" variability="fixed" initial="exact" unit="N" start="8.0"/>
+    <Float64 name="position_noise_std" valueReference="42" description="Position measurement noise standard deviation." causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.002"/>
+    <Float64 name="attitude_noise_std" valueReference="43" description="Attitude measurement noise standard deviation." causality="parameter" variability="fixed" initial="exact" unit="rad" min="0.0" start="0.002"/>
+    <Float64 name="rate_noise_std" valueReference="44" description="Rate measurement noise standard deviation." causality="parameter" variability="fixed" initial="exact" unit="rad/s" min="0.0" start="0.01"/>
+    <Float64 name="noise_period" valueReference="45" description="Measurement noise sample period on the absolute grid." causality="parameter" variability="fixed" initial="exact" unit="s" min="1e-7" start="0.001"/>
+    <Float64 name="u1" valueReference="46" description="Total thrust, along the body z axis." causality="input" variability="continuous" unit="N" start="0.0"/>
+    <Float64 name="u2" valueReference="47" description="Roll input; enters as (l/Ix)*u2 (eq. 1; a force, erratum 12)." causality="input" variability="continuous" unit="N" start="0.0"/>
+    <Float64 name="u3" valueReference="48" description="Pitch input; enters as (l/Iy)*u3 (eq. 1; a force)." causality="input" variability="continuous" unit="N" start="0.0"/>
+    <Float64 name="u4" valueReference="49" description="Yaw torque; enters as u4/Iz (eq. 1)." causality="input" variability="continuous" unit="N.m" start="0.0"/>
+    <Float64 name="d_ext_x" valueReference="50" description="Extra disturbance acceleration x, for any signal an importer injects." causality="input" variability="continuous" unit="m/s2" start="0.0"/>
+    <Float64 name="d_ext_y" valueReference="51" description="Extra disturbance acceleration y." causality="input" variability="continuous" unit="m/s2" start="0.0"/>
+    <Float64 name="d_ext_z" valueReference="52" description="Extra disturbance acceleration z." causality="input" variability="continuous" unit="m/s2" start="0.0"/>
+    <Float64 name="x" valueReference="53" description="Measured position x (with measurement noise when on)." causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="y" valueReference="54" description="Measured position y." causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="z" valueReference="55" description="Measured position z." causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="vx" valueReference="56" description="Velocity x (true)." causality="output" variability="continuous" initial="calculated" unit="m/s"/>
+    <Float64 name="vy" valueReference="57" description="Velocity y (true)." causality="output" variability="continuous" initial="calculated" unit="m/s"/>
+    <Float64 name="vz" valueReference="58" description="Velocity z (true)." causality="output" variability="continuous" initial="calculated" unit="m/s"/>
+    <Float64 name="phi" valueReference="59" description="Measured roll angle." causality="output" variability="continuous" initial="calculated" unit="rad"/>
+    <Float64 name="theta" valueReference="60" description="Measured pitch angle." causality="output" variability="continuous" initial="calculated" unit="rad"/>
+    <Float64 name="psi" valueReference="61" description="Measured yaw angle." causality="output" variability="continuous" initial="calculated" unit="rad"/>
+    <Float64 name="phi_dot" valueReference="62" description="Measured roll-angle rate." causality="output" variability="continuous" initial="calculated" unit="rad/s"/>
+    <Float64 name="theta_dot" valueReference="63" description="Measured pitch-angle rate." causality="output" variability="continuous" initial="calculated" unit="rad/s"/>
+    <Float64 name="psi_dot" valueReference="64" description="Measured yaw-angle rate." causality="output" variability="continuous" initial="calculated" unit="rad/s"/>
+    <Float64 name="x_true" valueReference="65" description="True position x (no noise)." causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="y_true" valueReference="66" description="True position y." causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="z_true" valueReference="67" description="True position z." causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="d_x" valueReference="68" description="True total disturbance acceleration x: everything beyond eq. 1&apos;s thrust and gravity (what an observer should estimate)." causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="d_y" valueReference="69" description="True total disturbance acceleration y." causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="d_z" valueReference="70" description="True total disturbance acceleration z." causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="payload_x" valueReference="71" description="Payload position x (the quadrotor&apos;s position without a pendulum)." causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="payload_y" valueReference="72" description="Payload position y." causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="payload_z" valueReference="73" description="Payload position z." causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="cable_tension" valueReference="74" description="Cable tension (0 when slack or without a pendulum)." causality="output" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="u1_actual" valueReference="75" description="Achieved total thrust (after rotor lag and limits)." causality="output" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="u2_actual" valueReference="76" description="Achieved roll input." causality="output" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="u3_actual" valueReference="77" description="Achieved pitch input." causality="output" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="u4_actual" valueReference="78" description="Achieved yaw torque." causality="output" variability="continuous" initial="calculated" unit="N.m"/>
+    <Float64 name="wind_x" valueReference="79" description="Wind velocity x, world frame (wind_model = dryden, constant; it acts through drag); 0 for none and paper_white_noise (whose wind is the acceleration wind_acc_x)." causality="output" variability="continuous" initial="calculated" unit="m/s"/>
+    <Float64 name="wind_y" valueReference="80" description="Wind velocity y (as wind_x)." causality="output" variability="continuous" initial="calculated" unit="m/s"/>
+    <Float64 name="wind_z" valueReference="81" description="Wind velocity z, up (as wind_x)." causality="output" variability="continuous" initial="calculated" unit="m/s"/>
+    <Float64 name="rotor_efficiency_1" valueReference="82" description="Thrust efficiency of rotor 1 (plus: +x; x: front-right): its thrust is this times its motor&apos;s lagged thrust (limits bound the motor command). first_order rotors only; ignored by ideal rotors." causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" max="1.5" start="1.0"/>
+    <Float64 name="rotor_efficiency_2" valueReference="83" description="Thrust efficiency of rotor 2 (plus: -y; x: rear-right), as rotor_efficiency_1." causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" max="1.5" start="1.0"/>
+    <Float64 name="rotor_efficiency_3" valueReference="84" description="Thrust efficiency of rotor 3 (plus: -x; x: rear-left), as rotor_efficiency_1." causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" max="1.5" start="1.0"/>
+    <Float64 name="rotor_efficiency_4" valueReference="85" description="Thrust efficiency of rotor 4 (plus: +y; x: front-left), as rotor_efficiency_1." causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" max="1.5" start="1.0"/>
+    <Float64 name="fault_efficiency" valueReference="86" description="Factor on the failing rotor&apos;s efficiency from fault_onset on (0.7: 30 % thrust loss)." causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" max="1.0" start="0.7"/>
+    <Float64 name="fault_onset" valueReference="87" description="Time of the rotor fault: it switches at the first solver grid point at or after this time." causality="parameter" variability="fixed" initial="exact" unit="s" start="0.0"/>
+    <Float64 name="rotor_thrust_1" valueReference="88" description="Thrust of rotor 1 (plus: +x; x: front-right): achieved (efficiency times lagged motor thrust) with first_order rotors; the unmixed request (no limits) with ideal rotors." causality="output" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="rotor_thrust_2" valueReference="89" description="Thrust of rotor 2 (plus: -y; x: rear-right), as rotor_thrust_1." causality="output" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="rotor_thrust_3" valueReference="90" description="Thrust of rotor 3 (plus: -x; x: rear-left), as rotor_thrust_1." causality="output" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="rotor_thrust_4" valueReference="91" description="Thrust of rotor 4 (plus: +y; x: front-left), as rotor_thrust_1." causality="output" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="rotors_at_limit" valueReference="92" description="Number of rotors (0-4) whose unmixed thrust request (the held u1..u4) is at or beyond [rotor_thrust_min, rotor_thrust_max]: clamped there by first_order rotors; with ideal rotors the rotors real limits would clip." causality="output" variability="continuous" initial="calculated" unit="1"/>
+    <Float64 name="wind_acc_x" valueReference="100" description="White-noise wind acceleration x as applied (wind_model = paper_white_noise: uniform in +-wind_amplitude, held wind_hold_period, divided by m with disturbance_as_force); 0 for the other wind models. Part of d_x." causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="wind_acc_y" valueReference="101" description="White-noise wind acceleration y (as wind_acc_x)." causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="wind_acc_z" valueReference="102" description="White-noise wind acceleration z (as wind_acc_x)." causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="motor_time_constant_down" valueReference="103" description="First-order rotor time constant while the thrust falls (f_cmd &lt; f); 0 (default): the same as motor_time_constant." causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0" start="0.0"/>
+    <Int32 name="seed" valueReference="100000" description="Seed of every random process (each process and axis has its own stream)." causality="parameter" variability="fixed" initial="exact" start="1"/>
+    <Int32 name="push_count" valueReference="100001" description="Number of random pushes on the payload (the experiment&apos;s manual adjustments)." causality="parameter" variability="fixed" initial="exact" min="0" max="10000" start="0"/>
+    <Enumeration name="payload_model" valueReference="100002" description="Payload disturbance model." causality="parameter" variability="fixed" initial="exact" declaredType="PayloadModel" start="1"/>
+    <Enumeration name="wind_model" valueReference="100003" description="Wind disturbance model." causality="parameter" variability="fixed" initial="exact" declaredType="WindModel" start="1"/>
+    <Enumeration name="rotor_model" valueReference="100004" description="Actuator model." causality="parameter" variability="fixed" initial="exact" declaredType="RotorModel" start="1"/>
+    <Int32 name="fault_rotor" valueReference="100005" description="Rotor that fails: 0 = none (default), 1..4. From fault_onset on its efficiency is multiplied by fault_efficiency. first_order rotors only." causality="parameter" variability="fixed" initial="exact" min="0" max="4" start="0"/>
+    <Enumeration name="frame" valueReference="100006" description="Rotor layout (plus: rotor 1 on +x, 2 on -y, 3 on -x, 4 on +y; x: the plus layout turned by -45 deg about z, rotor 1 front-right, 2 rear-right, 3 rear-left, 4 front-left). Maps rotor thrusts to u1..u4 for first_order rotors, and names the rotors of rotor_thrust_1..4 and rotors_at_limit." causality="parameter" variability="fixed" initial="exact" declaredType="Frame" start="1"/>
+    <Boolean name="disturbance_as_force" valueReference="200000" description="Erratum 2: false (default) reads the paper&apos;s disturbance signals as accelerations (m/s2, the unit the paper gives); true reads them as forces divided by m, as eq. 1 writes." causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Boolean name="measurement_noise" valueReference="200001" description="Adds seeded Gaussian noise to the measured position, attitude and rate outputs." causality="parameter" variability="fixed" initial="exact" start="false"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="53" dependencies=""/>
+    <Output valueReference="54" dependencies=""/>
+    <Output valueReference="55" dependencies=""/>
+    <Output valueReference="56" dependencies=""/>
+    <Output valueReference="57" dependencies=""/>
+    <Output valueReference="58" dependencies=""/>
+    <Output valueReference="59" dependencies=""/>
+    <Output valueReference="60" dependencies=""/>
+    <Output valueReference="61" dependencies=""/>
+    <Output valueReference="62" dependencies=""/>
+    <Output valueReference="63" dependencies=""/>
+    <Output valueReference="64" dependencies=""/>
+    <Output valueReference="65" dependencies=""/>
+    <Output valueReference="66" dependencies=""/>
+    <Output valueReference="67" dependencies=""/>
+    <Output valueReference="68" dependencies=""/>
+    <Output valueReference="69" dependencies=""/>
+    <Output valueReference="70" dependencies=""/>
+    <Output valueReference="71" dependencies=""/>
+    <Output valueReference="72" dependencies=""/>
+    <Output valueReference="73" dependencies=""/>
+    <Output valueReference="74" dependencies=""/>
+    <Output valueReference="75" dependencies=""/>
+    <Output valueReference="76" dependencies=""/>
+    <Output valueReference="77" dependencies=""/>
+    <Output valueReference="78" dependencies=""/>
+    <Output valueReference="79" dependencies=""/>
+    <Output valueReference="80" dependencies=""/>
+    <Output valueReference="81" dependencies=""/>
+    <Output valueReference="88" dependencies=""/>
+    <Output valueReference="89" dependencies=""/>
+    <Output valueReference="90" dependencies=""/>
+    <Output valueReference="91" dependencies=""/>
+    <Output valueReference="92" dependencies=""/>
+    <Output valueReference="100" dependencies=""/>
+    <Output valueReference="101" dependencies=""/>
+    <Output valueReference="102" dependencies=""/>
+    <InitialUnknown valueReference="53"/>
+    <InitialUnknown valueReference="54"/>
+    <InitialUnknown valueReference="55"/>
+    <InitialUnknown valueReference="56"/>
+    <InitialUnknown valueReference="57"/>
+    <InitialUnknown valueReference="58"/>
+    <InitialUnknown valueReference="59"/>
+    <InitialUnknown valueReference="60"/>
+    <InitialUnknown valueReference="61"/>
+    <InitialUnknown valueReference="62"/>
+    <InitialUnknown valueReference="63"/>
+    <InitialUnknown valueReference="64"/>
+    <InitialUnknown valueReference="65"/>
+    <InitialUnknown valueReference="66"/>
+    <InitialUnknown valueReference="67"/>
+    <InitialUnknown valueReference="68"/>
+    <InitialUnknown valueReference="69"/>
+    <InitialUnknown valueReference="70"/>
+    <InitialUnknown valueReference="71"/>
+    <InitialUnknown valueReference="72"/>
+    <InitialUnknown valueReference="73"/>
+    <InitialUnknown valueReference="74"/>
+    <InitialUnknown valueReference="75"/>
+    <InitialUnknown valueReference="76"/>
+    <InitialUnknown valueReference="77"/>
+    <InitialUnknown valueReference="78"/>
+    <InitialUnknown valueReference="79"/>
+    <InitialUnknown valueReference="80"/>
+    <InitialUnknown valueReference="81"/>
+    <InitialUnknown valueReference="88"/>
+    <InitialUnknown valueReference="89"/>
+    <InitialUnknown valueReference="90"/>
+    <InitialUnknown valueReference="91"/>
+    <InitialUnknown valueReference="92"/>
+    <InitialUnknown valueReference="100"/>
+    <InitialUnknown valueReference="101"/>
+    <InitialUnknown valueReference="102"/>
+  </ModelStructure>
+</fmiModelDescription>

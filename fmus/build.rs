@@ -1,4 +1,5 @@
-//! The build script of both FMU libraries (`fmus/controller`, `fmus/plant`; each Cargo.toml names
+//! The build script of the FMU libraries (`fmus/controller`, `fmus/plant` with the FMI 2.0
+//! entry points, `fmus/controller3`, `fmus/plant3` with the FMI 3.0 ones; each Cargo.toml names
 //! this file): the linker arguments that keep each library's exports to the FMI functions on the
 //! platforms where the linker does not get them from rustc.
 //!
@@ -13,8 +14,10 @@
 //! - Linux: nothing to add; rustc's version script keeps only the FMI functions global.
 //!
 //! The list of functions is not written here: it is read from the one place that defines them,
-//! the `fmi2_export!` macro in `fmi2/src/export.rs` (every `extern "C" fn fmi2…` in it), and must
-//! name the 34 functions of an FMI 2.0 co-simulation FMU.
+//! the layer's export macro (`fmi2_export!` in `fmi2/src/export.rs`, or `fmi3_export!` in
+//! `fmi3/src/export.rs` for a package whose name ends in `_fmu3`: every `extern "C" fn fmi2…`
+//! or `fmi3…` in it), and must name the 34 functions of an FMI 2.0 co-simulation FMU or the 75
+//! of `fmi3Functions.h`.
 
 use std::collections::BTreeSet;
 use std::env;
@@ -24,10 +27,19 @@ use std::path::PathBuf;
 /// FMI 2.0 co-simulation: 17 common functions, 8 for FMU states and derivatives, 9 of
 /// co-simulation (FMI 2.0.4, sections 2.1 and 4.2).
 const FMI2_CS_FUNCTION_COUNT: usize = 34;
+/// FMI 3.0: every function of `fmi3Functions.h`, which an FMU exports whatever interfaces it
+/// supports (FMI 3.0 §2.2.1).
+const FMI3_FUNCTION_COUNT: usize = 75;
 
 fn main() {
     let manifest_dir = PathBuf::from(env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets it"));
-    let export_rs = manifest_dir.join("../../fmi2/src/export.rs");
+    let package = env::var("CARGO_PKG_NAME").expect("cargo sets it");
+    let (layer, count) = if package.ends_with("_fmu3") {
+        ("fmi3", FMI3_FUNCTION_COUNT)
+    } else {
+        ("fmi2", FMI2_CS_FUNCTION_COUNT)
+    };
+    let export_rs = manifest_dir.join(format!("../../{layer}/src/export.rs"));
     println!("cargo:rerun-if-changed={}", export_rs.display());
     let source = fs::read_to_string(&export_rs).unwrap_or_else(|e| {
         panic!(
@@ -35,10 +47,10 @@ fn main() {
             export_rs.display()
         )
     });
-    let functions = exported_functions(&source);
-    if functions.len() != FMI2_CS_FUNCTION_COUNT {
+    let functions = exported_functions(&source, layer);
+    if functions.len() != count {
         panic!(
-            "{} defines {} distinct `extern \"C\" fn fmi2…` functions, but an FMI 2.0 co-simulation FMU exports {FMI2_CS_FUNCTION_COUNT}: {}.",
+            "{} defines {} distinct `extern \"C\" fn {layer}…` functions, but an {layer} FMU exports {count}: {}.",
             export_rs.display(),
             functions.len(),
             functions.iter().cloned().collect::<Vec<_>>().join(", ")
@@ -59,7 +71,6 @@ fn main() {
             println!("cargo:rustc-cdylib-link-arg={}", path.display());
         }
         "macos" => {
-            let package = env::var("CARGO_PKG_NAME").expect("cargo sets it");
             println!("cargo:rustc-cdylib-link-arg=-install_name");
             println!("cargo:rustc-cdylib-link-arg=@rpath/lib{package}.dylib");
         }
@@ -67,8 +78,8 @@ fn main() {
     }
 }
 
-/// The names of the `extern "C" fn fmi2…` items in `source`, sorted.
-fn exported_functions(source: &str) -> BTreeSet<String> {
+/// The names of the `extern "C" fn fmi2…` (or `fmi3…`: `layer`) items in `source`, sorted.
+fn exported_functions(source: &str, layer: &str) -> BTreeSet<String> {
     const MARK: &str = "extern \"C\" fn ";
     source
         .match_indices(MARK)
@@ -78,6 +89,6 @@ fn exported_functions(source: &str) -> BTreeSet<String> {
                 .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
                 .collect::<String>()
         })
-        .filter(|name| name.starts_with("fmi2"))
+        .filter(|name| name.starts_with(layer))
         .collect()
 }

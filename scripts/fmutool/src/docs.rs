@@ -12,7 +12,7 @@
 
 use crate::xml::{escape, guid, real, AUTHOR, COPYRIGHT, LICENSE_SPDX};
 use fmi2::model::ModelInfo;
-use fmi2::variables::{BaseType, Type};
+use fmi2::variables::{BaseType, Type, Variable};
 use pulldown_cmark::{CowStr, Event, HeadingLevel, Options, Parser, Tag, TagEnd};
 use std::fmt::Write;
 
@@ -360,14 +360,49 @@ h2{border-bottom:1px solid #ccc;margin-top:2em;}section{margin-bottom:1em;}";
 
 /// The whole `documentation/index.html` of a model.
 pub fn index_html(info: &ModelInfo) -> String {
+    index_html_for(info, &FMI2)
+}
+
+/// How the documentation names the FMI interface of the archive it is packaged into.
+pub struct Interface {
+    /// "FMI 2.0 Co-Simulation".
+    pub standard: &'static str,
+    /// What the description calls the declaration's hash ("GUID", "instantiation token").
+    pub token: &'static str,
+    /// HTML after the first lines (empty for FMI 2.0).
+    pub note: &'static str,
+    /// A variable's value reference in this interface.
+    pub vr: fn(&Variable) -> u32,
+    /// The type names of Real, Integer and Boolean variables.
+    pub types: [&'static str; 3],
+}
+
+fn declared_vr(v: &Variable) -> u32 {
+    v.vr
+}
+
+/// The FMI 2.0 interface.
+pub const FMI2: Interface = Interface {
+    standard: "FMI 2.0 Co-Simulation",
+    token: "GUID",
+    note: "",
+    vr: declared_vr,
+    types: ["Real", "Integer", "Boolean"],
+};
+
+/// `documentation/index.html` of the archive of `iface`.
+pub fn index_html_for(info: &ModelInfo, iface: &Interface) -> String {
     let mut docs: Vec<Doc> = model_doc(info).into_iter().collect();
     let model_docs = docs.len();
     docs.extend([PAPER, ERRATA]);
     let mut o = String::new();
     let _ = write!(
         o,
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{name}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<h1>{name}</h1>\n<p>{desc}</p>\n<p class=\"meta\">FMI 2.0 Co-Simulation, modelIdentifier <code>{id}</code>, version {ver}, GUID <code>{guid}</code>.</p>\n<p class=\"meta\">{copyright}. Licence: {spdx}, either at your option (<a href=\"licenses/license.txt\">licenses/license.txt</a>, with <a href=\"licenses/LICENSE-MIT\">LICENSE-MIT</a> and <a href=\"licenses/LICENSE-APACHE\">LICENSE-APACHE</a>). Author: {author}.</p>\n<p id=\"cite\">Cite the paper this FMU implements: {authors}, <cite>{title}</cite> (<a href=\"#doc-paper\">the paper and its equations</a>).</p>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{name}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<h1>{name}</h1>\n<p>{desc}</p>\n<p class=\"meta\">{standard}, modelIdentifier <code>{id}</code>, version {ver}, {token} <code>{guid}</code>.</p>\n{note}<p class=\"meta\">{copyright}. Licence: {spdx}, either at your option (<a href=\"licenses/license.txt\">licenses/license.txt</a>, with <a href=\"licenses/LICENSE-MIT\">LICENSE-MIT</a> and <a href=\"licenses/LICENSE-APACHE\">LICENSE-APACHE</a>). Author: {author}.</p>\n<p id=\"cite\">Cite the paper this FMU implements: {authors}, <cite>{title}</cite> (<a href=\"#doc-paper\">the paper and its equations</a>).</p>\n",
         name = escape(info.model_name),
+        standard = iface.standard,
+        token = iface.token,
+        note = iface.note,
         desc = linkify(info.description),
         id = escape(info.model_identifier),
         ver = escape(info.version),
@@ -421,7 +456,7 @@ pub fn index_html(info: &ModelInfo) -> String {
             markdown_html(d.markdown)
         );
     }
-    variables_html(&mut o, info);
+    variables_html(&mut o, info, iface);
     for d in &docs[model_docs..] {
         let _ = writeln!(
             o,
@@ -439,7 +474,7 @@ pub fn index_html(info: &ModelInfo) -> String {
     o
 }
 
-fn variables_html(o: &mut String, info: &ModelInfo) {
+fn variables_html(o: &mut String, info: &ModelInfo, iface: &Interface) {
     o.push_str("<section id=\"variables\">\n<h2>Variables</h2>\n<table>\n<tr><th>name</th><th>value reference</th><th>type</th><th>causality</th><th>variability</th><th>unit</th><th>start</th><th>range</th><th>description</th></tr>\n");
     for v in info.variables {
         let is_real = v.base_type() == BaseType::Real;
@@ -450,13 +485,13 @@ fn variables_html(o: &mut String, info: &ModelInfo) {
                 min,
                 max,
             } => (
-                "Real".to_string(),
+                iface.types[0].to_string(),
                 unit.to_string(),
                 real(start),
                 range(min.map(real), max.map(real)),
             ),
             Type::Integer { start, min, max } => (
-                "Integer".into(),
+                iface.types[1].into(),
                 String::new(),
                 start.to_string(),
                 range(min.map(|x| x.to_string()), max.map(|x| x.to_string())),
@@ -472,7 +507,7 @@ fn variables_html(o: &mut String, info: &ModelInfo) {
                     .join(", "),
             ),
             Type::Boolean { start } => (
-                "Boolean".into(),
+                iface.types[2].into(),
                 String::new(),
                 start.to_string(),
                 String::new(),
@@ -487,7 +522,7 @@ fn variables_html(o: &mut String, info: &ModelInfo) {
             o,
             "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             escape(v.name).replace('_', "_<wbr>"),
-            v.vr,
+            (iface.vr)(v),
             escape(&ty),
             v.kind.causality(),
             v.kind.variability(is_real),

@@ -197,6 +197,9 @@ mod tests {
                 .map(|c| (c.name.into(), c.version.into(), c.license.into()))
                 .collect();
             assert_eq!(listed, cargo_tree(package), "{id} ({package})");
+            // The FMI 3.0 library of the same model contains the same crates.
+            let package3 = format!("{package}3");
+            assert_eq!(listed, cargo_tree(&package3), "{id} ({package3})");
         }
     }
 

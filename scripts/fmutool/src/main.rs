@@ -20,11 +20,17 @@
 //!                                             linux64, win64 or darwin64, each given once, but
 //!                                             darwin64 once per architecture (the dylibs become
 //!                                             one universal file)
+//! fmutool package3 --lib-dir TUPLE=DIR... --out DIR
+//!                                             the FMI 3.0 archives, <DIR>/<id>.fmu, with the
+//!                                             library of each platform tuple (x86_64-linux,
+//!                                             aarch64-linux, x86_64-windows, x86_64-darwin,
+//!                                             aarch64-darwin; each once) of the `_fmu3` crates
 //! ```
 //! Bad arguments: a one-line message and exit code 2.
 
 use fmi2::ModelInfo;
 use fmutool::package::{self, Platform};
+use fmutool::package3::{self, Platform3};
 use fmutool::{vrs, xml, xml3};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -103,7 +109,7 @@ fn markdown_files() -> Vec<PathBuf> {
 
 fn usage(msg: &str) -> ExitCode {
     eprintln!(
-        "fmutool: {msg} (usage: fmutool xml [--check] | fmutool next-vr | fmutool package --lib-dir PLATFORM=DIR... --out DIR)"
+        "fmutool: {msg} (usage: fmutool xml [--check] | fmutool next-vr | fmutool package --lib-dir PLATFORM=DIR... --out DIR | fmutool package3 --lib-dir TUPLE=DIR... --out DIR)"
     );
     ExitCode::from(2)
 }
@@ -294,6 +300,60 @@ fn main() -> ExitCode {
                 }
                 let fmu = out.join(format!("{}.fmu", info.model_identifier));
                 if let Err(e) = package::write_fmu(info, &libraries, &fmu) {
+                    eprintln!("fmutool: {e}");
+                    return ExitCode::FAILURE;
+                }
+                println!("wrote {}", fmu.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Some("package3") => {
+            let mut lib_dirs: Vec<(Platform3, PathBuf)> = Vec::new();
+            let mut out = None;
+            let mut it = args[1..].iter();
+            while let Some(a) = it.next() {
+                match a.as_str() {
+                    "--lib-dir" => {
+                        let Some(value) = it.next() else {
+                            return usage("--lib-dir needs PLATFORM=DIR");
+                        };
+                        let names: Vec<&str> = Platform3::ALL.iter().map(|p| p.name()).collect();
+                        match value.split_once('=') {
+                            Some((p, dir)) if !dir.is_empty() => match Platform3::parse(p) {
+                                Some(p) if lib_dirs.iter().any(|(q, _)| *q == p) => {
+                                    return usage(&format!(
+                                        "--lib-dir {} is given more than once",
+                                        p.name()
+                                    ))
+                                }
+                                Some(p) => lib_dirs.push((p, PathBuf::from(dir))),
+                                None => {
+                                    return usage(&format!(
+                                    "--lib-dir {value}: {p} is not an FMI 3.0 platform tuple ({})",
+                                    names.join(", ")
+                                ))
+                                }
+                            },
+                            _ => return usage(&format!("--lib-dir {value} is not PLATFORM=DIR")),
+                        }
+                    }
+                    "--out" => out = it.next().map(PathBuf::from),
+                    other => return usage(&format!("unknown option {other}")),
+                }
+            }
+            let Some(out) = out.filter(|_| !lib_dirs.is_empty()) else {
+                return usage("package3 needs --lib-dir and --out");
+            };
+            for (info, package) in models() {
+                let libraries = match package3::libraries_of(&lib_dirs, &format!("{package}3")) {
+                    Ok(l) => l,
+                    Err(e) => {
+                        eprintln!("fmutool: {e}");
+                        return ExitCode::FAILURE;
+                    }
+                };
+                let fmu = out.join(format!("{}.fmu", info.model_identifier));
+                if let Err(e) = package3::write_fmu3(info, &libraries, &fmu) {
                     eprintln!("fmutool: {e}");
                     return ExitCode::FAILURE;
                 }

@@ -156,6 +156,12 @@ pub fn write_fmu(
     for (name, data) in crate::licenses::files(info.model_identifier) {
         entries.push((name, data, 0o644));
     }
+    write_archive(entries, out)
+}
+
+/// Writes the deterministic archive of `entries` (name, data, Unix permissions) at `out`:
+/// sorted, each name once, every timestamp 1980-01-01 00:00:00.
+pub fn write_archive(mut entries: Vec<(String, Vec<u8>, u32)>, out: &Path) -> Result<(), String> {
     entries.sort_by(|a, b| a.0.cmp(&b.0));
     if let Some(w) = entries.windows(2).find(|w| w[0].0 == w[1].0) {
         return Err(format!(

@@ -11,17 +11,24 @@ FMU_DIR = os.path.join(ROOT, "build", "fmu")
 CONTROLLER_FMU = os.path.join(FMU_DIR, "QuadrotorController.fmu")
 PLANT_FMU = os.path.join(FMU_DIR, "QuadrotorPlant.fmu")
 FMUS = (CONTROLLER_FMU, PLANT_FMU)
+FMI3_DIR = os.path.join(FMU_DIR, "fmi3")
+"""The FMI 3.0 archives of the same models (``scripts/fly run --fmi 3``)."""
+CONTROLLER_FMU3 = os.path.join(FMI3_DIR, "QuadrotorController.fmu")
+PLANT_FMU3 = os.path.join(FMI3_DIR, "QuadrotorPlant.fmu")
 NATIVE_LOOP = os.path.join(ROOT, "build", "lib", "libquadsim_cosim_loop.so")
 """The master's native stepping loop (crate cosim_loop), built by scripts/build-fmus with the FMUs."""
-BUILT = (*FMUS, NATIVE_LOOP)
+BUILT = (*FMUS, CONTROLLER_FMU3, PLANT_FMU3, NATIVE_LOOP)
 
-# What the FMUs are built from: the FMI layer, both models, the two shared-library crates, the
+# What the FMUs are built from: the FMI layers, both models, the shared-library crates, the
 # packager, the manifests.
 CRATES = (
     "fmi2",
+    "fmi3",
     "plant_fmu",
     os.path.join("fmus", "controller"),
     os.path.join("fmus", "plant"),
+    os.path.join("fmus", "controller3"),
+    os.path.join("fmus", "plant3"),
     os.path.join("scripts", "fmutool"),
     "cosim_loop",
 )
@@ -85,8 +92,9 @@ def stale_reason(root: str = ROOT) -> str | None:
     return None
 
 
-def ensure_fmus(quiet: bool = False) -> tuple[str, str]:
-    """Builds the FMUs if needed (scripts/build-fmus) and returns their paths."""
+def ensure_fmus(quiet: bool = False, fmi: int = 2) -> tuple[str, str]:
+    """Builds the FMUs if needed (scripts/build-fmus) and returns the paths of the controller and
+    plant archives of FMI version ``fmi`` (2 or 3)."""
     reason = stale_reason()
     if reason:
         if not quiet:
@@ -97,4 +105,4 @@ def ensure_fmus(quiet: bool = False) -> tuple[str, str]:
         still = stale_reason()
         if still and not quiet:
             print(f"warning: after scripts/build-fmus, {still}", file=sys.stderr, flush=True)
-    return CONTROLLER_FMU, PLANT_FMU
+    return (CONTROLLER_FMU3, PLANT_FMU3) if fmi == 3 else (CONTROLLER_FMU, PLANT_FMU)

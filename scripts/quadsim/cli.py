@@ -184,6 +184,14 @@ def build_parser() -> argparse.ArgumentParser:
         "step: the same time series and metrics as --engine ssp, bit for bit)",
     )
     r.add_argument(
+        "--fmi",
+        type=int,
+        choices=(2, 3),
+        default=2,
+        help="master engine: fly the FMI 2.0 archives build/fmu/*.fmu (default) or the FMI 3.0 ones "
+        "build/fmu/fmi3/*.fmu (the same models: the same flights bit for bit)",
+    )
+    r.add_argument(
         "--allow-undisturbed",
         action="store_true",
         help="fly even when the flight ends at or before the disturbance onset (refused otherwise); "
@@ -275,9 +283,12 @@ def cmd_run(args, parser, argv) -> int:
     if args.engine == "ssp" and (sc.path != os.path.join(S.SCENARIO_DIR, sc.name + ".json")):
         raise UsageError(f"--engine ssp flies the scenarios packaged in the SSP only ({', '.join(S.ordered_names())})")
 
+    if args.engine == "ssp" and args.fmi != 2:
+        raise UsageError("--fmi 3 applies to --engine master (the SSP packages the FMI 2.0 archives)")
+
     from . import report, runner
 
-    fmus = built_fmus()
+    fmus = built_fmus(args.fmi)
     if fmus is None:
         return 1
     controller_fmu, plant_fmu = fmus

@@ -21,6 +21,12 @@ itself runs in native code when ``build/lib/libquadsim_cosim_loop.so`` is there
 the function pointers of the libraries fmpy loaded, so the same results bit for bit at twice the
 speed; otherwise in :func:`run_steps`.
 
+The FMI 3.0 archives (``build/fmu/fmi3/``, ``scripts/fly run --fmi 3``) are flown the same way:
+:class:`Slave` drives an ``fmpy.fmi3.FMU3Slave`` for a description with ``fmiVersion="3.0"``,
+and the six calls are ``fmi3GetFloat64``, ``fmi3SetFloat64`` and ``fmi3DoStep`` (FMI 3.0 §2.2.6,
+§4.2.1), in :func:`run_steps` (the native loop calls FMI 2.0 signatures only). Both versions run
+the same model code on the same values, so the two pairs fly the same flights bit for bit.
+
 The result has n + 1 rows, t_0 .. t_n. Row k < n holds y(t_k) and the outputs of the
 controller's sample k (u_k, and the reference x_d(t_k) it used); the last row holds y(t_n)
 beside the outputs of sample n - 1, still held (there is no sample at the stop time).
@@ -49,6 +55,7 @@ from fmpy.fmi2 import (
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
 )
+from fmpy.fmi3 import FMU3Slave
 
 try:
     from fmpy.logging import addLoggerProxy
@@ -57,6 +64,21 @@ except Exception:  # pragma: no cover - fmpy ships the proxy for linux64
 
 STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
 COUPLINGS = ("gauss-seidel", "jacobi", "fmpy-jacobi")
+REAL_TYPES = ("Real", "Float64")
+"""fmpy's type name of a 64-bit floating-point variable in FMI 2.0 and in FMI 3.0."""
+FMI3_FUNCTIONS = {
+    "fmi2Instantiate": "fmi3InstantiateCoSimulation",
+    "fmi2SetReal": "fmi3SetFloat64",
+    "fmi2SetInteger": "fmi3SetInt32",
+    "fmi2SetBoolean": "fmi3SetBoolean",
+    "fmi2GetReal": "fmi3GetFloat64",
+    "fmi2DoStep": "fmi3DoStep",
+    "fmi2SetupExperiment": "fmi3EnterInitializationMode",
+    "fmi2EnterInitializationMode": "fmi3EnterInitializationMode",
+    "fmi2ExitInitializationMode": "fmi3ExitInitializationMode",
+    "fmi2Reset": "fmi3Reset",
+}
+"""The FMI 3.0 function that does what an FMI 2.0 one does here (for call names in errors)."""
 IN_USE = "_in_use"
 """The suffix of the controller's calculated parameters: the value in use of a parameter that
 may be derived from the vehicle (``max_tilt_in_use``, ...)."""
@@ -133,6 +155,18 @@ class Slave:
         self.messages: list[tuple[int, str, str]] = []
         self._own_unzipdir = unzipdir is None
         self.unzipdir = unzipdir or extract(path)
+        self.fmi3 = str(self.md.fmiVersion).startswith("3")
+        if self.fmi3:
+            # FMI 3.0's logger takes no format arguments: fmpy calls a Python function directly.
+            self.fmu: Any = FMU3Slave(
+                guid=self.md.guid,
+                unzipDirectory=self.unzipdir,
+                modelIdentifier=self.md.coSimulation.modelIdentifier,
+                instanceName=instance_name,
+            )
+            self._call("fmi2Instantiate", lambda: self.fmu.instantiate(loggingOn=False, logMessage=self._log3), 0.0)
+            self.time = 0.0
+            return
         # fmpy's native logger proxy keeps ONE global target (the logger of the last callbacks
         # struct it was given), so every FMU in the process logs through whichever Python
         # logger was registered last. One process-wide dispatcher, never freed, routes each
@@ -159,10 +193,18 @@ class Slave:
     def _log(self, status, category, message) -> None:
         self.messages.append((status, category.decode(errors="replace"), message.decode(errors="replace")))
 
+    def _log3(self, env, status, category, message) -> None:
+        self._log(status, category or b"", message or b"")
+
+    def function(self, fmi2_name: str) -> str:
+        """The name of the FMI function of this FMU's version that does what ``fmi2_name`` does."""
+        return FMI3_FUNCTIONS.get(fmi2_name, fmi2_name) if self.fmi3 else fmi2_name
+
     def error_messages(self) -> list[str]:
         return [m for s, _, m in self.messages if s >= 2]
 
     def _call(self, function: str, thunk: Callable[[], Any], t: float) -> Any:
+        function = self.function(function)
         try:
             return thunk()
         except FMICallException as e:
@@ -198,8 +240,8 @@ class Slave:
         reference would read some other Real)."""
         for name in names:
             v = self.variables.get(name)
-            if v is None or v.type != "Real":
-                outputs = [x.name for x in self.md.modelVariables if x.causality == "output" and x.type == "Real"]
+            if v is None or v.type not in REAL_TYPES:
+                outputs = [x.name for x in self.md.modelVariables if x.causality == "output" and x.type in REAL_TYPES]
                 why = "has no variable" if v is None else f"can record Real variables only, not the {v.type}"
                 raise ValueError(
                     f"{what}: the {self.name} FMU ({self.md.modelName}) {why} {name!r}; its Real outputs are: "
@@ -213,7 +255,9 @@ class Slave:
         for name, value in values.items():
             v = self.variables[name]
             vr = [v.valueReference]
-            if v.type == "Real":
+            if self.fmi3:
+                self._set3(v, vr, value)
+            elif v.type == "Real":
                 self._call("fmi2SetReal", partial(self.fmu.setReal, vr, [float(value)]), self.time)
             elif v.type in ("Integer", "Enumeration"):
                 if isinstance(value, str):
@@ -224,10 +268,35 @@ class Slave:
             else:
                 raise TypeError(f"{name}: variables of type {v.type} are not supported")
 
+    def _set3(self, v, vr: list[int], value) -> None:
+        """One FMI 3.0 set: Float64, Int32, Enumeration (with fmi3SetInt64, FMI 3.0 §2.4.7.4),
+        Boolean."""
+        if v.type == "Float64":
+            self._call("fmi3SetFloat64", partial(self.fmu.setFloat64, vr, [float(value)]), self.time)
+        elif v.type in ("Int32", "Enumeration"):
+            if isinstance(value, str):
+                value = {i.name: i.value for i in v.declaredType.items}[value]
+            if v.type == "Int32":
+                self._call("fmi3SetInt32", partial(self.fmu.setInt32, vr, [int(value)]), self.time)
+            else:
+                self._call("fmi3SetInt64", partial(self.fmu.setInt64, vr, [int(value)]), self.time)
+        elif v.type == "Boolean":
+            self._call("fmi3SetBoolean", partial(self.fmu.setBoolean, vr, [bool(value)]), self.time)
+        else:
+            raise TypeError(f"{v.name}: variables of type {v.type} are not supported")
+
     def get(self, name: str) -> float:
+        if self.fmi3:
+            return float(self.fmu.getFloat64([self.vr(name)])[0])
         return self.fmu.getReal([self.vr(name)])[0]
 
     def initialize(self, start: float, stop: float | None) -> None:
+        if self.fmi3:
+            enter = partial(self.fmu.enterInitializationMode, startTime=start, stopTime=stop)
+            self._call("fmi3EnterInitializationMode", enter, start)
+            self._call("fmi3ExitInitializationMode", self.fmu.exitInitializationMode, start)
+            self.time = start
+            return
         self._call("fmi2SetupExperiment", lambda: self.fmu.setupExperiment(startTime=start, stopTime=stop), start)
         self._call("fmi2EnterInitializationMode", self.fmu.enterInitializationMode, start)
         self._call("fmi2ExitInitializationMode", self.fmu.exitInitializationMode, start)
@@ -251,7 +320,7 @@ class Slave:
             shutil.rmtree(self.unzipdir, ignore_errors=True)
 
 
-def _raw(fmu: FMU2Slave, name: str) -> Callable[..., int]:
+def _raw(fmu: Any, name: str) -> Callable[..., int]:
     """A fresh ctypes function object for one FMI function of ``fmu``'s library, with no
     ``argtypes``: the loop passes ready-made ctypes objects (pointers, sizes, doubles), so no
     argument is converted per call (``argtypes`` conversion was 27 % of the loop's Python cost,
@@ -279,6 +348,8 @@ STEP_CALLS = (
     ("plant", "fmi2DoStep"),
 )
 """The six FMI calls of one Gauss-Seidel macro step, in order: (unit, function)."""
+STEP_CALLS3 = tuple((unit, FMI3_FUNCTIONS[f]) for unit, f in STEP_CALLS)
+"""The same with FMI 3.0's functions."""
 
 Statuses = tuple[int, int, int, int, int, int]
 
@@ -330,6 +401,8 @@ class StepCalls:
         def uints(vrs: list[int]) -> ctypes.Array[ctypes.c_uint]:
             return (ctypes.c_uint * len(vrs))(*vrs)
 
+        if isinstance(controller, FMU3Slave):
+            return cls._raw3(controller, plant, uints, vr_p_out, vr_c_in, vr_c_out, vr_p_in, step)
         return cls(
             p_get=_raw(plant, "fmi2GetReal"),
             c_set=_raw(controller, "fmi2SetReal"),
@@ -349,6 +422,45 @@ class StepCalls:
             n_p_in=ctypes.c_size_t(len(vr_p_in)),
             h=ctypes.c_double(step),
             no_set_prior=ctypes.c_int(1),
+        )
+
+    @classmethod
+    def _raw3(cls, controller, plant, uints, vr_p_out, vr_c_in, vr_c_out, vr_p_in, step: float) -> StepCalls:
+        """:meth:`raw` for FMI 3.0 FMUs: the same four-argument get/set and doStep calls, each a
+        closure that adds what FMI 3.0 adds -- ``nValues`` (= the number of value references: every
+        variable is a scalar) and ``fmi3DoStep``'s four out-arguments (FMU-owned flags, never set:
+        the FMUs have no event mode and never return early)."""
+        flags = [ctypes.c_bool() for _ in range(3)]
+        last = ctypes.c_double()
+        outs = (*(ctypes.byref(f) for f in flags), ctypes.byref(last))
+
+        def getset(fmu: Any, name: str) -> Callable[..., int]:
+            f = _raw(fmu, name)
+            return lambda inst, vr, n, values: f(inst, vr, n, values, n)
+
+        def do_step(fmu: Any) -> Callable[..., int]:
+            f = _raw(fmu, "fmi3DoStep")
+            return lambda inst, t, h, no_set_prior: f(inst, t, h, no_set_prior, *outs)
+
+        return cls(
+            p_get=getset(plant, "fmi3GetFloat64"),
+            c_set=getset(controller, "fmi3SetFloat64"),
+            c_step=do_step(controller),
+            c_get=getset(controller, "fmi3GetFloat64"),
+            p_set=getset(plant, "fmi3SetFloat64"),
+            p_step=do_step(plant),
+            plant=ctypes.c_void_p(plant.component),
+            controller=ctypes.c_void_p(controller.component),
+            vr_p_out=uints(vr_p_out),
+            n_p_out=ctypes.c_size_t(len(vr_p_out)),
+            vr_c_in=uints(vr_c_in),
+            n_c_in=ctypes.c_size_t(len(vr_c_in)),
+            vr_c_out=uints(vr_c_out),
+            n_c_out=ctypes.c_size_t(len(vr_c_out)),
+            vr_p_in=uints(vr_p_in),
+            n_p_in=ctypes.c_size_t(len(vr_p_in)),
+            h=ctypes.c_double(step),
+            no_set_prior=ctypes.c_bool(True),
         )
 
 
@@ -507,7 +619,7 @@ class CoSimulation:
         self.in_use_names = [
             v.name
             for v in self.controller.md.modelVariables
-            if v.causality == "calculatedParameter" and v.name.endswith(IN_USE) and v.type == "Real"
+            if v.causality == "calculatedParameter" and v.name.endswith(IN_USE) and v.type in REAL_TYPES
         ]
         self.to_controller = [n for n in c_in if n in p_out]
         self.to_plant = [n for n in p_in if n in c_out]
@@ -610,7 +722,7 @@ class CoSimulation:
         error = None
         k = n_steps
         t = stop
-        native = native_loop()
+        native = None if c.fmi3 else native_loop()
         if native is not None:
             wall0 = time.perf_counter()
             failed = run_steps_native(native, calls, times, addr_p, c_in_addr, addr_c, p_in_addr)
@@ -625,7 +737,7 @@ class CoSimulation:
             tc, statuses = failed
             t = tc.value
             k = int(round((t - start) / step))
-            for status, (unit, fn) in zip(statuses, STEP_CALLS):
+            for status, (unit, fn) in zip(statuses, STEP_CALLS3 if c.fmi3 else STEP_CALLS):
                 if status > 1:
                     slave = c if unit == "controller" else p
                     msgs = slave.error_messages() or [
@@ -639,7 +751,8 @@ class CoSimulation:
             s2 = calls.c_get(calls.controller, calls.vr_c_out, calls.n_c_out, ptr(base_c + stride_c * n_steps))
             if s1 > 1 or s2 > 1:
                 slave = p if s1 > 1 else c
-                error = FmuError(slave.name, "fmi2GetReal", t, slave.error_messages() or ["fmi2GetReal failed"])
+                fn = slave.function("fmi2GetReal")
+                error = FmuError(slave.name, fn, t, slave.error_messages() or [f"{fn} failed"])
                 k = n_steps
         wall = time.perf_counter() - wall0
         last = n_steps + 1 if error is None else k

@@ -14,12 +14,13 @@ from . import vehicles as V
 from .common import UsageError
 
 
-def built_fmus() -> tuple[str, str] | None:
-    """The controller and plant FMUs, built first when missing or older than the sources
-    (:func:`quadsim.build.ensure_fmus`); on a build failure its message goes to stderr as
-    ``quadsim: ...`` and the result is None (the command then exits with status 1)."""
+def built_fmus(fmi: int = 2) -> tuple[str, str] | None:
+    """The controller and plant FMUs (of FMI version ``fmi``: build/fmu/ or build/fmu/fmi3/),
+    built first when missing or older than the sources (:func:`quadsim.build.ensure_fmus`); on a
+    build failure its message goes to stderr as ``quadsim: ...`` and the result is None (the
+    command then exits with status 1)."""
     try:
-        return build.ensure_fmus()
+        return build.ensure_fmus(fmi=fmi)
     except build.BuildError as e:
         print(f"quadsim: {e}", file=sys.stderr)
         return None

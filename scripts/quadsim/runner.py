@@ -233,7 +233,8 @@ def check_value(unit: str, v: Any, value: Any) -> str | None:
     """Why ``value`` cannot be set to the FMU variable ``v`` (fmpy's ModelVariable) of ``unit``
     (one clause, no subject), or None when it can: its type (Real: a finite number, Integer: an
     integer, Boolean: true/false, Enumeration: an item name or an item's value) and its declared
-    range ``[min, max]``, as the FMU itself would check it at ``fmi2Set*``."""
+    range ``[min, max]``, as the FMU itself would check it at ``fmi2Set*`` (FMI 3.0: ``Float64`` is a
+    Real, ``Int32`` an Integer)."""
     name = f"{unit}.{v.name}"
     if v.type == "Enumeration":
         items = {i.name: int(i.value) for i in v.declaredType.items}
@@ -247,7 +248,7 @@ def check_value(unit: str, v: Any, value: Any) -> str | None:
         return f"{name} takes one of {listed}, not {value!r}"
     if v.type == "Boolean":
         return None if isinstance(value, bool) else f"{name} takes true or false, not {value!r}"
-    if v.type == "Integer":
+    if v.type in ("Integer", "Int32"):
         if not isinstance(value, int) or isinstance(value, bool):
             return f"{name} takes an integer, not {value!r}"
         lo, hi = _bound(v, "min"), _bound(v, "max")
@@ -256,7 +257,7 @@ def check_value(unit: str, v: Any, value: Any) -> str | None:
         if not lo_ <= value <= hi_:
             return f"{value} is outside the FMU's declared range [{int(lo_)}, {int(hi_)}]"
         return None
-    if v.type == "Real":
+    if v.type in ("Real", "Float64"):
         if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
             return f"{name} takes a finite number, not {value!r}"
         lo, hi = _bound(v, "min"), _bound(v, "max")

@@ -20,7 +20,7 @@ def built_fmus(fmi: int = 2) -> tuple[str, str] | None:
     build failure its message goes to stderr as ``quadsim: ...`` and the result is None (the
     command then exits with status 1)."""
     try:
-        return build.ensure_fmus(fmi=fmi)
+        return build.ensure_fmus() if fmi == 2 else build.ensure_fmus(fmi=fmi)
     except build.BuildError as e:
         print(f"quadsim: {e}", file=sys.stderr)
         return None

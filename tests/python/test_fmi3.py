@@ -32,7 +32,7 @@ import pytest
 from fmpy.model_description import read_model_description
 from fmpy.validation import validate_fmu
 
-from quadsim import modeldesc, scenarios
+from quadsim import cli, modeldesc, scenarios
 from quadsim.master import fly
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -123,30 +123,33 @@ def test_every_scenario_flies_bit_identically_with_the_fmi3_pair(scenario):
         assert _series_bits(r3) == _series_bits(r2), f"{scenario} with {algorithm}"
 
 
-def test_fly_run_with_fmi3_writes_the_same_files(tmp_path):
+def _use_built_fmus(monkeypatch) -> None:
+    """The CLI flies the archives of the pytest run and never starts a cargo build from a test."""
+    import quadsim.build
+
+    paths = {
+        2: (fmu2("QuadrotorController"), fmu2("QuadrotorPlant")),
+        3: (fmu3("QuadrotorController"), fmu3("QuadrotorPlant")),
+    }
+    monkeypatch.setattr(quadsim.build, "ensure_fmus", lambda quiet=False, fmi=2: paths[fmi])
+
+
+def test_fly_run_with_fmi3_writes_the_same_files(tmp_path, monkeypatch, capsys):
+    _use_built_fmus(monkeypatch)
     out = {}
     for fmi in ("2", "3"):
         out[fmi] = tmp_path / f"fmi{fmi}"
-        args = ["case2", "--duration", "1", "--onset", "0.5", "--fmi", fmi, "--algorithms", "eso_rbf,pid"]
-        run = subprocess.run(
-            [str(ROOT / "scripts" / "fly"), "run", *args, "--out", str(out[fmi]), "--no-figures", "--quiet"],
-            capture_output=True,
-            text=True,
-            timeout=300,
-        )
-        assert run.returncode == 0, run.stderr
+        args = ["run", "case2", "--duration", "1", "--onset", "0.5", "--fmi", fmi, "--algorithms", "eso_rbf,pid"]
+        assert cli.main([*args, "--out", str(out[fmi]), "--no-figures", "--quiet"]) == 0, capsys.readouterr().err
     for csv in ("eso_rbf.csv", "pid.csv"):
         assert (out["2"] / csv).read_bytes() == (out["3"] / csv).read_bytes(), csv
 
 
-def test_fly_run_refuses_fmi3_with_the_ssp_engine():
-    run = subprocess.run(
-        [str(ROOT / "scripts" / "fly"), "run", "case1", "--engine", "ssp", "--fmi", "3", "--duration", "30"],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert run.returncode == 2 and "--fmi 3 applies to --engine master" in run.stderr, run.stderr
+def test_fly_run_refuses_fmi3_with_the_ssp_engine(monkeypatch, capsys):
+    _use_built_fmus(monkeypatch)
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["run", "case1", "--engine", "ssp", "--fmi", "3", "--duration", "30"])
+    assert exit_.value.code == 2 and "--fmi 3 applies to --engine master" in capsys.readouterr().err
 
 
 # ---- the aarch64-linux libraries under qemu ---------------------------------------------------

@@ -28,7 +28,7 @@ use std::path::PathBuf;
 /// co-simulation (FMI 2.0.4, sections 2.1 and 4.2).
 const FMI2_CS_FUNCTION_COUNT: usize = 34;
 /// FMI 3.0: every function of `fmi3Functions.h`, which an FMU exports whatever interfaces it
-/// supports (FMI 3.0 §2.2.1).
+/// supports (FMI 3.0 §2.5).
 const FMI3_FUNCTION_COUNT: usize = 75;
 
 fn main() {

@@ -20,8 +20,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 use std::ptr;
 
-/// Generates the 75 functions of `fmi3Functions.h` (FMI 3.0 §2.2: an FMU exports every
-/// function of the standard, also those of the interface types it does not support) for a
+/// Generates the 75 functions of `fmi3Functions.h` (FMI 3.0 §2.5: "The FMU must implement all
+/// API functions declared in fmi3Functions.h", also those of interface types it does not support) for a
 /// model type in a module `fmi3_exports`, as unmangled C symbols. Invoke it in the FMU's own
 /// `cdylib` crate only (`fmus/*3/src/lib.rs`), for the reason `fmi2_export!` gives.
 ///
@@ -355,7 +355,7 @@ unsafe fn c_str<'a>(p: *const c_char) -> Option<std::borrow::Cow<'a, str>> {
 }
 
 /// Every variable of this layer is a scalar, so `nValues` must equal `nValueReferences`
-/// (FMI 3.0 §2.2.6.2: nValues is the total number of elements).
+/// (FMI 3.0 §2.2.7.2: nValues is the total number of elements).
 fn check_counts(f: Function, n_vr: usize, n_values: usize) -> CallResult {
     if n_values == n_vr {
         Ok(())
@@ -403,6 +403,24 @@ impl LogSink for CallbackSink {
     }
 }
 
+/// An instance's logger with FMI 3.0's default categories (§2.2.4 "Status Returned by Functions
+/// and Logging Mechanism"): with `loggingOn` every category; without it only the messages of
+/// fmi3Error and fmi3Fatal, which the standard asks for whatever the logging settings, and no
+/// warnings, discards or notices. `fmi3SetDebugLogging` changes any of them.
+pub fn logger(name: String, sink: Box<dyn LogSink>, logging_on: bool) -> Logger {
+    let mut logger = Logger::new(name, sink, logging_on);
+    if !logging_on {
+        let quiet = [
+            Category::StatusWarning.name(),
+            Category::StatusDiscard.name(),
+        ];
+        logger
+            .set_debug_logging(false, &quiet)
+            .expect("both are declared categories");
+    }
+    logger
+}
+
 // ---- functions without an instance ------------------------------------------------------------
 
 pub unsafe fn version() -> *const c_char {
@@ -422,7 +440,7 @@ pub unsafe fn refuse_interface<M: Model>(
         let name = c_str(instance_name)
             .map(|s| s.into_owned())
             .unwrap_or_default();
-        let logger = Logger::new(name, Box::new(CallbackSink { log, env }), false);
+        let logger = logger(name, Box::new(CallbackSink { log, env }), false);
         logger.status(
             Status::Error,
             &format!(
@@ -434,7 +452,7 @@ pub unsafe fn refuse_interface<M: Model>(
     ptr::null_mut()
 }
 
-/// `fmi3InstantiateCoSimulation` (FMI 3.0 §4.2.1). Refuses a NULL or empty instance name,
+/// `fmi3InstantiateCoSimulation` (FMI 3.0 §2.3.1). Refuses a NULL or empty instance name,
 /// another instantiation token, event mode and required intermediate variables (this FMU
 /// declares neither); `earlyReturnAllowed` is accepted (it never returns early).
 pub unsafe fn instantiate_co_simulation<M: Model>(
@@ -451,7 +469,7 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
 ) -> fmi3Instance {
     let result = catch_unwind(AssertUnwindSafe(|| {
         let name = c_str(instance_name).map(|s| s.into_owned());
-        let logger = Logger::new(
+        let logger = logger(
             name.clone().unwrap_or_default(),
             Box::new(CallbackSink { log, env }),
             logging_on,
@@ -794,7 +812,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi3Instance, state: *mut fmi3FMUState)
                 snap,
             })) as fmi3FMUState;
         } else {
-            // A state returned earlier: overwrite it in place (FMI 3.0 §2.2.6.4).
+            // A state returned earlier: overwrite it in place (FMI 3.0 §2.2.7.4).
             let b = state_box::<M>(*slot).ok_or_else(|| {
                 Fail::error(
                     "fmi3GetFMUState: *FMUState is neither NULL nor an FMU state of this FMU.",
@@ -928,4 +946,30 @@ pub unsafe fn do_step<M: Model>(
         *last = inst.do_step(t, h)?;
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Drop;
+    impl LogSink for Drop {
+        fn emit(&self, _: &str, _: Status, _: &str, _: &str) {}
+    }
+
+    #[test]
+    fn without_logging_on_only_errors_and_fatal_errors_are_logged() {
+        let quiet = logger("a".into(), Box::new(Drop), false);
+        for (c, on) in [
+            (Category::Events, false),
+            (Category::StatusWarning, false),
+            (Category::StatusDiscard, false),
+            (Category::StatusError, true),
+            (Category::StatusFatal, true),
+        ] {
+            assert_eq!(quiet.is_enabled(c), on, "{}", c.name());
+        }
+        let loud = logger("a".into(), Box::new(Drop), true);
+        assert!(Category::ALL.iter().all(|c| loud.is_enabled(*c)));
+    }
 }

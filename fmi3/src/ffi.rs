@@ -1,5 +1,5 @@
-//! The C types of `fmi3PlatformTypes.h` and `fmi3FunctionTypes.h` (FMI 3.0, §2.2.1 "Header
-//! Files and Naming of Functions", §2.2.2 "Platform Dependent Definitions"), spelled as the
+//! The C types of `fmi3PlatformTypes.h` and `fmi3FunctionTypes.h` (FMI 3.0, §2.2.2 "Header
+//! Files and Naming of Functions", §2.2.3 "Platform Dependent Definitions"), spelled as the
 //! headers spell them. `fmi3/tests/layer.rs` proves at compile time that the exported
 //! functions, built from these, have exactly the signatures of the standard's headers.
 

@@ -159,7 +159,7 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    // ---- get/set (FMI 3.0 §2.2.6) ------------------------------------------------------
+    // ---- get/set (FMI 3.0 §2.2.7.2) ------------------------------------------------------
 
     /// What `vr` names, for a function of the type `access` ("Float64", "Int32", "Int64",
     /// "Boolean", or a type this FMU has no variables of).
@@ -240,7 +240,7 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// Enumerations (FMI 3.0 §2.4.7.4: "fmi3GetInt64 and fmi3SetInt64 are used").
+    /// Enumerations (FMI 3.0 §2.2.7.2: "fmi3SetInt64 and fmi3GetInt64 must be used").
     pub fn get_int64(&mut self, vrs: &[u32], out: &mut [i64]) -> CallResult {
         let targets = self.lookup_all(Function::GetInt64, "Int64", vrs)?;
         self.refresh_initial_outputs();
@@ -445,7 +445,7 @@ impl<M: Model> Instance<M> {
         Ok(t_end)
     }
 
-    // ---- FMU states (FMI 3.0 §2.2.6.4), in the FMI 2.0 layer's snapshot format ---------------
+    // ---- FMU states (FMI 3.0 §2.2.7.4), in the FMI 2.0 layer's snapshot format ---------------
 
     pub fn snapshot(&self) -> Snapshot<M> {
         Snapshot {

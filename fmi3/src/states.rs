@@ -1,5 +1,5 @@
 //! The FMI 3.0 co-simulation state machine (FMI 3.0 §4.2 "State Machine for Co-Simulation",
-//! and §2.3 "Common State Machine" with its table of the functions allowed in each state), as
+//! and §2.3 "State Machine and Semantics" with the functions allowed in each state), as
 //! one table: a row per function.
 //!
 //! This FMU never uses event mode, configuration mode, clocks or intermediate update

@@ -1,7 +1,7 @@
 //! The FMI 3.0 view of the shared declarations (`fmi2::variables`): each variable's FMI 3.0
 //! type and value reference.
 //!
-//! FMI 3.0 requires value references unique across all variables of an FMU (§2.4.7.1, the
+//! FMI 3.0 requires value references unique across all variables of an FMU (§2.4.7.4, the
 //! `valueReference` attribute), where FMI 2.0 only requires them unique per base type. The
 //! declarations keep the FMI 2.0 numbering, and the FMI 3.0 value reference is derived from it
 //! by a fixed rule, so both model descriptions come from the same declaration and a released
@@ -11,9 +11,9 @@
 //! |---|---|---|
 //! | Real | `Float64` | the same number |
 //! | Integer | `Int32` | [`INTEGER_BASE`] + the number |
-//! | Enumeration | `Enumeration` (get/set with `fmi3GetInt64`/`fmi3SetInt64`, §2.4.7.4) | [`INTEGER_BASE`] + the number |
+//! | Enumeration | `Enumeration` (get/set with `fmi3GetInt64`/`fmi3SetInt64`, §2.2.7.2) | [`INTEGER_BASE`] + the number |
 //! | Boolean | `Boolean` | [`BOOLEAN_BASE`] + the number |
-//! | — | the independent variable `time` (`Float64`, §2.4.7.3) | [`TIME_VR`] |
+//! | — | the independent variable `time` (`Float64`, causality `independent`, §2.4.7.4) | [`TIME_VR`] |
 
 use fmi2::variables::{BaseType, Type, Variable};
 

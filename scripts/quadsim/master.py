@@ -23,7 +23,7 @@ speed; otherwise in :func:`run_steps`.
 
 The FMI 3.0 archives (``build/fmu/fmi3/``, ``scripts/fly run --fmi 3``) are flown the same way:
 :class:`Slave` drives an ``fmpy.fmi3.FMU3Slave`` for a description with ``fmiVersion="3.0"``,
-and the six calls are ``fmi3GetFloat64``, ``fmi3SetFloat64`` and ``fmi3DoStep`` (FMI 3.0 §2.2.6,
+and the six calls are ``fmi3GetFloat64``, ``fmi3SetFloat64`` and ``fmi3DoStep`` (FMI 3.0 §2.2.7.2,
 §4.2.1), in :func:`run_steps` (the native loop calls FMI 2.0 signatures only). Both versions run
 the same model code on the same values, so the two pairs fly the same flights bit for bit.
 
@@ -269,7 +269,7 @@ class Slave:
                 raise TypeError(f"{name}: variables of type {v.type} are not supported")
 
     def _set3(self, v, vr: list[int], value) -> None:
-        """One FMI 3.0 set: Float64, Int32, Enumeration (with fmi3SetInt64, FMI 3.0 §2.4.7.4),
+        """One FMI 3.0 set: Float64, Int32, Enumeration (with fmi3SetInt64, FMI 3.0 §2.2.7.2),
         Boolean."""
         if v.type == "Float64":
             self._call("fmi3SetFloat64", partial(self.fmu.setFloat64, vr, [float(value)]), self.time)

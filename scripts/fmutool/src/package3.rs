@@ -14,7 +14,7 @@ use fmi2::model::ModelInfo;
 use fmi2::variables::Variable;
 use std::path::{Path, PathBuf};
 
-/// A platform tuple of FMI 3.0 §2.5.1.1, and how its libraries look.
+/// A platform tuple of FMI 3.0 §2.5.1.4.1, and how its libraries look.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Platform3 {
     Aarch64Darwin,

@@ -2,15 +2,15 @@
 //! from the same declarations as the FMI 2.0 one ([`crate::xml`]): the same names, units,
 //! ranges, start values, enumerations and descriptions. What FMI 3.0 defines differently:
 //!
-//! - value references are unique across all variables (§2.4.7.1): the FMI 3.0 number of each
+//! - value references are unique across all variables (§2.4.7.4): the FMI 3.0 number of each
 //!   declaration is `fmi3::vr3` (Real: the same, Integer/Enumeration: 100000 +, Boolean:
-//!   200000 +), and the independent variable `time` is declared with `fmi3::TIME_VR` (§2.4.7.3);
+//!   200000 +), and the independent variable `time` is declared with `fmi3::TIME_VR` (§2.4.7.4);
 //! - the types are `Float64`, `Int32`, `Enumeration` (with `EnumerationType`, §2.4.4) and
 //!   `Boolean`, each a variable element of its own;
 //! - `<ModelStructure>` lists `<Output>` and `<InitialUnknown>` by value reference (§2.4.8);
 //! - `instantiationToken` takes the place of the GUID (the same value: the declaration's hash,
 //!   which `fmi3InstantiateCoSimulation` checks);
-//! - the co-simulation capabilities (§4.3.1): no event mode, no intermediate update, no early
+//! - the co-simulation capabilities (§4.4): no event mode, no intermediate update, no early
 //!   return, fixed-size variables only.
 
 use crate::xml::{escape, real, used_units, AUTHOR, COPYRIGHT, LICENSE, UNITS};

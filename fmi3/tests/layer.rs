@@ -311,209 +311,33 @@ impl Drop for Fmu {
     }
 }
 
-const STATES: [&str; 5] = [
-    "Instantiated",
-    "Initialization Mode",
-    "Step Mode",
-    "Terminated",
-    "Error",
-];
-
-/// A fresh instance in the named state.
-fn in_state(state: &str) -> Fmu {
+/// A fresh, initialized instance in Step Mode.
+fn in_step_mode() -> Fmu {
     let f = Fmu::new();
-    match state {
-        "Instantiated" => {}
-        "Initialization Mode" => assert_eq!(f.enter_init(None), OK),
-        "Step Mode" => f.initialize(),
-        "Terminated" => {
-            f.initialize();
-            assert_eq!(unsafe { m::fmi3Terminate(f.c) } as u32, OK);
-        }
-        "Error" => {
-            f.initialize();
-            assert_eq!(f.do_step(5.0, 0.01).0, ERROR);
-        }
-        _ => unreachable!(),
-    }
+    f.initialize();
     f
 }
 
-/// Calls `func` with valid arguments (an empty list of value references for get/set).
-fn call(f: &Fmu, func: &str) -> u32 {
-    let c = f.c;
-    let no: [u32; 0] = [];
-    let n = no.as_ptr();
-    let mut f64s = [0.0f64; 1];
-    let mut st: sys::fmi3FMUState = ptr::null_mut();
-    let mut size = 0usize;
-    let mut b = [false; 4];
-    let mut t = 0.0;
-    unsafe {
-        (match func {
-            "fmi3SetDebugLogging" => m::fmi3SetDebugLogging(c, true, 0, ptr::null()),
-            "fmi3EnterInitializationMode" => {
-                m::fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0)
-            }
-            "fmi3ExitInitializationMode" => m::fmi3ExitInitializationMode(c),
-            "fmi3EnterEventMode" => m::fmi3EnterEventMode(c),
-            "fmi3Terminate" => m::fmi3Terminate(c),
-            "fmi3Reset" => m::fmi3Reset(c),
-            "fmi3GetFloat64" => m::fmi3GetFloat64(c, n, 0, f64s.as_mut_ptr(), 0),
-            "fmi3GetInt32" => m::fmi3GetInt32(c, n, 0, ptr::null_mut(), 0),
-            "fmi3GetInt64" => m::fmi3GetInt64(c, n, 0, ptr::null_mut(), 0),
-            "fmi3GetBoolean" => m::fmi3GetBoolean(c, n, 0, ptr::null_mut(), 0),
-            "fmi3GetFloat32" => m::fmi3GetFloat32(c, n, 0, ptr::null_mut(), 0),
-            "fmi3GetString" => m::fmi3GetString(c, n, 0, ptr::null_mut(), 0),
-            "fmi3GetBinary" => m::fmi3GetBinary(c, n, 0, ptr::null_mut(), ptr::null_mut(), 0),
-            "fmi3GetClock" => m::fmi3GetClock(c, n, 0, ptr::null_mut()),
-            "fmi3SetFloat64" => m::fmi3SetFloat64(c, n, 0, ptr::null(), 0),
-            "fmi3SetInt32" => m::fmi3SetInt32(c, n, 0, ptr::null(), 0),
-            "fmi3SetInt64" => m::fmi3SetInt64(c, n, 0, ptr::null(), 0),
-            "fmi3SetBoolean" => m::fmi3SetBoolean(c, n, 0, ptr::null(), 0),
-            "fmi3SetUInt8" => m::fmi3SetUInt8(c, n, 0, ptr::null(), 0),
-            "fmi3SetBinary" => m::fmi3SetBinary(c, n, 0, ptr::null(), ptr::null(), 0),
-            "fmi3SetClock" => m::fmi3SetClock(c, n, 0, ptr::null()),
-            "fmi3GetNumberOfVariableDependencies" => {
-                m::fmi3GetNumberOfVariableDependencies(c, 0, &mut size)
-            }
-            "fmi3GetFMUState" => {
-                let s = m::fmi3GetFMUState(c, &mut st);
-                m::fmi3FreeFMUState(c, &mut st);
-                s
-            }
-            "fmi3SerializedFMUStateSize" => {
-                let s = m::fmi3GetFMUState(c, &mut st);
-                let s2 = m::fmi3SerializedFMUStateSize(c, st, &mut size);
-                m::fmi3FreeFMUState(c, &mut st);
-                s.max(s2)
-            }
-            "fmi3FreeFMUState" => m::fmi3FreeFMUState(c, &mut st),
-            "fmi3GetDirectionalDerivative" => {
-                m::fmi3GetDirectionalDerivative(c, n, 0, n, 0, ptr::null(), 0, ptr::null_mut(), 0)
-            }
-            "fmi3EnterConfigurationMode" => m::fmi3EnterConfigurationMode(c),
-            "fmi3ExitConfigurationMode" => m::fmi3ExitConfigurationMode(c),
-            "fmi3GetShiftDecimal" => m::fmi3GetShiftDecimal(c, n, 0, ptr::null_mut()),
-            "fmi3EvaluateDiscreteStates" => m::fmi3EvaluateDiscreteStates(c),
-            "fmi3UpdateDiscreteStates" => {
-                let [a, bb, cc, d] = &mut b;
-                m::fmi3UpdateDiscreteStates(c, a, bb, cc, d, &mut false, &mut t)
-            }
-            "fmi3SetTime" => m::fmi3SetTime(c, 0.0),
-            "fmi3GetNumberOfContinuousStates" => m::fmi3GetNumberOfContinuousStates(c, &mut size),
-            "fmi3EnterStepMode" => m::fmi3EnterStepMode(c),
-            "fmi3GetOutputDerivatives" => {
-                m::fmi3GetOutputDerivatives(c, n, 0, ptr::null(), ptr::null_mut(), 0)
-            }
-            "fmi3DoStep" => {
-                let [a, bb, cc, _] = &mut b;
-                m::fmi3DoStep(c, 0.0, 0.01, true, a, bb, cc, &mut t)
-            }
-            "fmi3ActivateModelPartition" => m::fmi3ActivateModelPartition(c, 0, 0.0),
-            other => panic!("no call for {other}"),
-        }) as u32
-    }
-}
+#[path = "matrix.rs"]
+#[macro_use]
+mod matrix;
 
-/// The expected table, written from the standard (FMI 3.0 §2.3, §4.2) independently of
-/// `fmi3/src/states.rs`: the states each function is allowed in and what it returns there.
-fn expected_table() -> Vec<(&'static str, Vec<&'static str>, u32)> {
-    let live = STATES.to_vec();
-    let get = vec!["Initialization Mode", "Step Mode", "Terminated", "Error"];
-    let set = vec!["Instantiated", "Initialization Mode", "Step Mode"];
-    vec![
-        ("fmi3SetDebugLogging", live.clone(), OK),
-        ("fmi3EnterInitializationMode", vec!["Instantiated"], OK),
-        (
-            "fmi3ExitInitializationMode",
-            vec!["Initialization Mode"],
-            OK,
-        ),
-        ("fmi3EnterEventMode", vec!["Step Mode"], ERROR),
-        ("fmi3Terminate", vec!["Step Mode"], OK),
-        ("fmi3Reset", live.clone(), OK),
-        ("fmi3GetFloat64", get.clone(), OK),
-        ("fmi3GetInt32", get.clone(), OK),
-        ("fmi3GetInt64", get.clone(), OK),
-        ("fmi3GetBoolean", get.clone(), OK),
-        ("fmi3GetFloat32", get.clone(), OK),
-        ("fmi3GetString", get.clone(), OK),
-        ("fmi3GetBinary", get.clone(), OK),
-        ("fmi3GetClock", live.clone(), ERROR),
-        ("fmi3SetFloat64", set.clone(), OK),
-        ("fmi3SetInt32", set.clone(), OK),
-        ("fmi3SetInt64", set.clone(), OK),
-        ("fmi3SetBoolean", set.clone(), OK),
-        ("fmi3SetUInt8", set.clone(), OK),
-        ("fmi3SetBinary", set.clone(), OK),
-        ("fmi3SetClock", live.clone(), ERROR),
-        ("fmi3GetNumberOfVariableDependencies", live.clone(), ERROR),
-        ("fmi3GetFMUState", live.clone(), OK),
-        ("fmi3SerializedFMUStateSize", live.clone(), OK),
-        ("fmi3FreeFMUState", live.clone(), OK),
-        (
-            "fmi3GetDirectionalDerivative",
-            vec!["Initialization Mode", "Step Mode", "Terminated"],
-            ERROR,
-        ),
-        (
-            "fmi3EnterConfigurationMode",
-            vec!["Instantiated", "Step Mode"],
-            ERROR,
-        ),
-        ("fmi3ExitConfigurationMode", vec![], ERROR),
-        ("fmi3GetShiftDecimal", live.clone(), ERROR),
-        ("fmi3EvaluateDiscreteStates", live.clone(), ERROR),
-        ("fmi3UpdateDiscreteStates", vec![], ERROR),
-        ("fmi3SetTime", live.clone(), ERROR),
-        ("fmi3GetNumberOfContinuousStates", live.clone(), ERROR),
-        ("fmi3EnterStepMode", vec![], ERROR),
-        (
-            "fmi3GetOutputDerivatives",
-            vec!["Step Mode", "Terminated"],
-            ERROR,
-        ),
-        ("fmi3DoStep", vec!["Step Mode"], OK),
-        ("fmi3ActivateModelPartition", live, ERROR),
-    ]
-}
+fmi3_state_matrix!(
+    counter_matrix,
+    crate::counter_fmi,
+    fmi2::guid(crate::counter::info())
+);
 
 #[test]
 fn every_function_in_every_state() {
-    let mut checked = 0;
-    for (func, allowed, expect) in expected_table() {
-        for state in STATES {
-            let f = in_state(state);
-            let got = call(&f, func);
-            let msg = f.last_message();
-            if allowed.contains(&state) {
-                assert_eq!(got, expect, "{func} in {state}: {msg}");
-                if expect != OK {
-                    assert!(msg.contains(func), "{func} in {state}: {msg}");
-                }
-            } else {
-                assert_eq!(got, ERROR, "{func} must be refused in {state}");
-                assert!(
-                    msg.contains(func) && msg.contains(&format!("state {state}")),
-                    "{func} in {state}: the message must name the function and the state: {msg}"
-                );
-                if state != "Error" {
-                    assert_eq!(f.do_step(0.0, 0.01).0, ERROR);
-                    assert!(
-                        f.last_message().contains("state Error"),
-                        "{}",
-                        f.last_message()
-                    );
-                }
-            }
-            checked += 1;
-        }
-    }
-    assert_eq!(checked, 37 * 5);
+    assert_eq!(counter_matrix::run(), 37 * 5);
     // After fatal only fmi3FreeInstance: provoke a panic, then every other call is refused.
-    let f = in_state("Step Mode");
-    assert_eq!(f.set_f64(&[vr("u")], &[13.0]), OK);
+    let f = counter_matrix::in_state("Step Mode");
+    let u = vr("u");
+    assert_eq!(
+        unsafe { m::fmi3SetFloat64(f.c, &u, 1, &13.0, 1) } as u32,
+        OK
+    );
     assert_eq!(f.do_step(0.0, 0.01).0, FATAL);
     assert!(
         f.last_message()
@@ -521,8 +345,8 @@ fn every_function_in_every_state() {
         "{}",
         f.last_message()
     );
-    for (func, _, _) in expected_table() {
-        assert_eq!(call(&f, func), ERROR, "{func} after fatal");
+    for (func, _, _) in counter_matrix::expected_table() {
+        assert_eq!(counter_matrix::call(&f, func), ERROR, "{func} after fatal");
         assert!(
             f.last_message().contains("state Fatal"),
             "{}",
@@ -712,7 +536,7 @@ fn get_set_refuse_bad_values_and_change_nothing() {
     );
     assert_eq!(b, [true]);
     // In Step Mode: a fixed parameter and an output cannot be set; the tunable one can.
-    let f = in_state("Step Mode");
+    let f = in_step_mode();
     assert_eq!(f.set_f64(&[vr("gain")], &[2.0]), OK);
     assert_eq!(f.set_f64(&[k], &[2.0]), ERROR);
     assert!(
@@ -721,7 +545,7 @@ fn get_set_refuse_bad_values_and_change_nothing() {
         "{}",
         f.last_message()
     );
-    let f = in_state("Step Mode");
+    let f = in_step_mode();
     assert_eq!(f.set_f64(&[vr("y")], &[2.0]), ERROR);
     assert!(
         f.last_message().contains("outputs are computed by the FMU"),
@@ -773,7 +597,7 @@ fn do_step_checks_time_and_model_errors_become_error() {
         "{}",
         f.last_message()
     );
-    let g = in_state("Step Mode");
+    let g = in_step_mode();
     assert_eq!(g.set_f64(&[vr("u")], &[66.0]), OK);
     assert_eq!(g.do_step(0.0, 0.01).0, ERROR);
     assert!(
@@ -786,7 +610,7 @@ fn do_step_checks_time_and_model_errors_become_error() {
 
 #[test]
 fn state_round_trips_are_bit_exact_and_damage_is_refused() {
-    let f = in_state("Step Mode");
+    let f = in_step_mode();
     f.run(0.0, 20);
     let (s, st) = f.get_state();
     assert_eq!(s, OK);
@@ -869,7 +693,7 @@ fn fmi2_serialized_states_of_the_same_model_are_read() {
 
 #[test]
 fn debug_logging_categories_and_reset() {
-    let f = in_state("Step Mode");
+    let f = in_step_mode();
     let cats = [c"logEvents".as_ptr(), c"logNonsense".as_ptr()];
     assert_eq!(
         unsafe { m::fmi3SetDebugLogging(f.c, true, 2, cats.as_ptr()) } as u32,
@@ -881,7 +705,7 @@ fn debug_logging_categories_and_reset() {
         "{}",
         f.last_message()
     );
-    let f = in_state("Step Mode");
+    let f = in_step_mode();
     assert_eq!(
         unsafe { m::fmi3SetDebugLogging(f.c, true, 1, cats.as_ptr()) } as u32,
         OK

@@ -1,8 +1,8 @@
 //! Both models behind the FMI 3.0 layer: every function in every state (the matrix of
-//! `fmi3/tests/matrix.rs`, as `fmi3/tests/layer.rs` runs it on the layer's test model), through
+//! `fmi3/tests/matrix/mod.rs`, as `fmi3/tests/layer.rs` runs it on the layer's test model), through
 //! in-process copies of the exported functions typed by the standard's headers.
 
-#[path = "../../fmi3/tests/matrix.rs"]
+#[path = "../../fmi3/tests/matrix/mod.rs"]
 #[macro_use]
 mod matrix;
 

@@ -318,7 +318,7 @@ fn in_step_mode() -> Fmu {
     f
 }
 
-#[path = "matrix.rs"]
+#[path = "matrix/mod.rs"]
 #[macro_use]
 mod matrix;
 

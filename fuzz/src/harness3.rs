@@ -271,6 +271,17 @@ const SPECIAL_REALS: [f64; 12] = [
     1e6,
 ];
 
+/// Communication steps an importer should never send (and the smallest positive one).
+const BAD_STEPS: [f64; 7] = [
+    f64::NAN,
+    f64::INFINITY,
+    f64::NEG_INFINITY,
+    -1.0,
+    0.0,
+    -0.0,
+    5e-324,
+];
+
 /// A value for `var`: mostly inside its declared range, sometimes at or past its bounds, or
 /// one of the values an importer should never send.
 fn real_for(b: &mut Bytes, var: &Variable) -> f64 {
@@ -735,8 +746,10 @@ unsafe fn call_one(
                 1 => now + 1e-3,
                 _ => now,
             };
+            // Never a long finite step: a step of 1e6 s is valid and takes as long as the
+            // flight it asks for (a timeout of the fuzzer, not a fault of the FMU).
             let h = match b.u8() % 8 {
-                0 => b.pick(&SPECIAL_REALS),
+                0 => b.pick(&BAD_STEPS),
                 1 => 1e-12,
                 2 => 0.01,
                 _ => 1e-3,

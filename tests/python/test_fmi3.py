@@ -13,13 +13,15 @@ qemu-aarch64 against the x86_64-linux ones.
   libraries (the aarch64 one under Debian's ``qemu-aarch64`` with the ``libc6-arm64-cross``
   glibc, both installed by scripts/setup): every final output is bit-identical, and equal to
   the master's flight.
-* Each Linux library exports exactly the 75 functions of ``fmi3Functions.h``.
+* Each library, of every platform tuple, exports exactly the 75 functions of ``fmi3Functions.h``
+  and meets the FMI 2.0 libraries' portability rules (:mod:`test_binaries`).
 """
 
 from __future__ import annotations
 
 import os
 import pathlib
+import re
 import shutil
 import struct
 import subprocess
@@ -32,6 +34,7 @@ import pytest
 from fmpy.model_description import read_model_description
 from fmpy.validation import validate_fmu
 
+import test_binaries as TB
 from quadsim import cli, modeldesc, scenarios
 from quadsim.master import fly
 
@@ -155,14 +158,6 @@ def test_fly_run_refuses_fmi3_with_the_ssp_engine(monkeypatch, capsys):
 # ---- the aarch64-linux libraries under qemu ---------------------------------------------------
 
 
-def _exported_fmi3_functions(library: pathlib.Path) -> list[str]:
-    nm = shutil.which("nm")
-    if nm is None:
-        pytest.fail("nm (binutils) is needed to read the libraries' dynamic symbols.")
-    out = subprocess.run([nm, "-D", "--defined-only", str(library)], capture_output=True, text=True, check=True).stdout
-    return sorted(line.split()[-1] for line in out.splitlines() if line.split())
-
-
 @pytest.fixture(scope="module")
 def unpacked(tmp_path_factory: pytest.TempPathFactory) -> dict[str, pathlib.Path]:
     out = {}
@@ -174,11 +169,56 @@ def unpacked(tmp_path_factory: pytest.TempPathFactory) -> dict[str, pathlib.Path
     return out
 
 
-@pytest.mark.parametrize("tuple_", ZIG_TARGETS)
-def test_the_linux_libraries_export_the_fmi3_functions_only(unpacked, tuple_):
-    for model, d in unpacked.items():
-        names = _exported_fmi3_functions(d / "binaries" / tuple_ / f"{model}.so")
-        assert len(names) == FMI3_FUNCTION_COUNT and all(n.startswith("fmi3") for n in names), (model, names)
+LIBRARIES = {
+    "x86_64-linux": ".so",
+    "aarch64-linux": ".so",
+    "x86_64-windows": ".dll",
+    "x86_64-darwin": ".dylib",
+    "aarch64-darwin": ".dylib",
+}
+"""The platform tuples of the FMI 3.0 archives and their libraries' suffixes."""
+
+
+def fmi3_functions() -> frozenset[str]:
+    """Every function of ``fmi3Functions.h`` (fmpy's copy of the standard's headers)."""
+    header = (pathlib.Path(fmpy.__file__).parent / "c-code" / "fmi3FunctionTypes.h").read_text()
+    return frozenset(re.findall(r"\b(fmi3\w+)TYPE\b", header))
+
+
+@pytest.mark.parametrize("model", MODELS)
+@pytest.mark.parametrize("tuple_", LIBRARIES)
+def test_each_library_exports_the_fmi3_functions_and_is_portable(model, tuple_):
+    """As tests/python/test_binaries.py checks the FMI 2.0 libraries (with its readers): exactly
+    the 75 functions, glibc 2.17, Windows 10's DLLs, macOS 11 with libSystem only, no maths
+    function of the host, at most 2 MB; the two macOS architectures as two thin files."""
+    functions = fmi3_functions()
+    assert len(functions) == FMI3_FUNCTION_COUNT
+    with zipfile.ZipFile(fmu3(model)) as z:
+        data = z.read(f"binaries/{tuple_}/{model}{LIBRARIES[tuple_]}")
+    where = f"{model}.fmu:binaries/{tuple_}"
+    assert len(data) <= TB.MAX_BYTES, f"{where} is {len(data)} bytes"
+    lib: TB.Elf | TB.Pe | TB.MachO
+    if tuple_.endswith("linux"):
+        lib = TB.read_elf(data)
+        assert {sym.name for sym in lib.symbols if sym.exported} == functions, where
+        versions = [v for _, v in lib.needed_versions if v.startswith("GLIBC_")]
+        assert versions and all((TB.glibc_version(v) or (99,)) <= TB.MAX_GLIBC for v in versions), (where, versions)
+    elif tuple_.endswith("windows"):
+        lib = TB.read_pe(data)
+        assert TB.pe_violations(lib, len(data)) == [], where
+        assert set(lib.exports) == functions and lib.export_count == len(functions), where
+    else:
+        lib = TB.read_macho(data)
+        assert not lib.universal and len(lib.slices) == 1, where
+        sl = lib.slices[0]
+        assert sl.architecture == ("x86_64" if tuple_.startswith("x86_64") else "arm64"), where
+        assert set(sl.exports) == functions and set(sl.defined_external) == functions, where
+        assert sl.min_macos is not None and sl.min_macos <= TB.MAX_MACOS, (where, sl.min_macos)
+        assert sl.dylibs == [TB.LIBSYSTEM] and set(sl.undefined) <= {TB.LIBSYSTEM}, (where, sl.dylibs)
+        assert sl.install_name is None or sl.install_name.startswith("@rpath/"), (where, sl.install_name)
+        if sl.architecture == "arm64":
+            assert sl.code_signature and not sl.signature_mismatches, where
+    assert TB.maths_imports(lib) == {}, (where, TB.maths_imports(lib))
 
 
 @pytest.fixture(scope="module")

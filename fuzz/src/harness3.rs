@@ -925,6 +925,8 @@ pub fn params(fmu: &Fmu, data: &[u8]) {
     let a = &fmu.api;
     let c = instantiate(fmu);
     let mut state_ok = true;
+    // `FUZZ_TRACE=1` prints what an input sets (to triage a slow or failing input).
+    let trace = std::env::var_os("FUZZ_TRACE").is_some();
     unsafe {
         for v in fmu.info.variables {
             if !matches!(
@@ -940,6 +942,9 @@ pub fn params(fmu: &Fmu, data: &[u8]) {
             let s = match fmi3_type(v) {
                 Fmi3Type::Float64 => {
                     let x = real_for(&mut b, v);
+                    if trace {
+                        eprintln!("{}: {} = {x:e}", fmu.name, v.name);
+                    }
                     (a.set_float64.unwrap())(c, &vr, 1, &x, 1)
                 }
                 Fmi3Type::Int32 => {
@@ -955,6 +960,9 @@ pub fn params(fmu: &Fmu, data: &[u8]) {
                     (a.set_boolean.unwrap())(c, &vr, 1, &x, 1)
                 }
             };
+            if trace {
+                eprintln!("{}: set {} -> status {s}", fmu.name, v.name);
+            }
             assert!(
                 s == OK || s == ERROR,
                 "{}: set {} returned {s}",

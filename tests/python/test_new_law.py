@@ -153,10 +153,11 @@ def tree() -> list[str]:
     env = {**os.environ, "CARGO_TARGET_DIR": str(TARGET)}
     # without debug information: a first build (the dependencies too) takes half the time
     run(["cargo", "build", "-q", "--config", "profile.dev.debug=0", "-p", "fmutool", "-p", "quadrotor_controller_fmu",
-         "-p", "quadrotor_plant_fmu"], TREE, env)  # fmt: skip
+         "-p", "quadrotor_plant_fmu", "-p", "quadrotor_controller_fmu3", "-p", "quadrotor_plant_fmu3"], TREE, env)  # fmt: skip
     fmutool = TARGET / "debug" / "fmutool"
     run([fmutool, "xml"], TREE, env)
     run([fmutool, "package", "--lib-dir", f"linux64={TARGET / 'debug'}", "--out", TREE / "build" / "fmu"], TREE, env)
+    run([fmutool, "package3", "--lib-dir", f"x86_64-linux={TARGET / 'debug'}", "--out", TREE / "build" / "fmu" / "fmi3"], TREE, env)  # fmt: skip
     # the master's native stepping loop knows no model: the project's own, stamped after the sources
     (TREE / "build" / "lib").mkdir(parents=True, exist_ok=True)
     shutil.copyfile(build.NATIVE_LOOP, TREE / "build" / "lib" / os.path.basename(build.NATIVE_LOOP))
@@ -168,6 +169,7 @@ def test_only_the_laws_file_and_its_two_lines_are_written_by_hand(tree):
     changed = differing(tree)
     generated = {
         "modelDescription/QuadrotorController.xml",
+        "modelDescription/fmi3/QuadrotorController.xml",
         "modelDescription/QuadrotorController.vrs",
         "ARCHITECTURE.md",
         "docs/controller.md",

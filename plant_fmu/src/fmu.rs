@@ -8,7 +8,7 @@
 
 use crate::physics::{Plant, PlantInputs, PlantOutputs, PlantParams};
 use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
-use fmi2::variables::{Kind, Values, Variable};
+use fmi2::variables::{BaseType, Kind, Values, Variable};
 use fmi2::{Block, Context, DefaultExperiment, Model, ModelInfo};
 use std::sync::OnceLock;
 
@@ -47,6 +47,34 @@ fn inputs_from(v: &Values) -> Result<PlantInputs, String> {
 
 fn write_outputs(o: &PlantOutputs, v: &mut Values) {
     o.write(v);
+}
+
+/// The outputs written at time `t` (s), refused if one is not finite. The state's own check
+/// ([`Plant::step`]) catches a diverging integration; an output can still overflow from a
+/// parameter far beyond any physical range (an initial speed of 1e308 m/s through the wind's
+/// drag, say), and an importer must never read inf or NaN with `fmi2OK`.
+fn check_outputs(v: &Values, t: f64) -> Result<(), String> {
+    static OUTPUTS: OnceLock<Vec<(usize, &'static str)>> = OnceLock::new();
+    let outputs = OUTPUTS.get_or_init(|| {
+        info()
+            .variables
+            .iter()
+            .filter(|var| var.kind.is_output() && var.base_type() == BaseType::Real)
+            .map(|var| (var.vr as usize, var.name))
+            .collect()
+    });
+    if outputs.iter().all(|&(vr, _)| v.real[vr].is_finite()) {
+        return Ok(());
+    }
+    let bad: Vec<String> = outputs
+        .iter()
+        .filter(|&&(vr, _)| !v.real[vr].is_finite())
+        .map(|&(vr, name)| format!("{name} = {}", v.real[vr]))
+        .collect();
+    Err(format!(
+        "At t = {t} s the plant's outputs are not finite ({}): a parameter lies far outside the range the model is valid for (the initial state, gravity, the cable, the wind or the sensor noise).",
+        bad.join(", ")
+    ))
 }
 
 /// The model's facts and its variable table: the parameters, inputs and outputs blocks.
@@ -158,6 +186,7 @@ impl Model for PlantModel {
             ));
         }
         write_outputs(&plant.outputs(), values);
+        check_outputs(values, start_time)?;
         self.plant = Some(plant);
         Ok(())
     }
@@ -165,7 +194,7 @@ impl Model for PlantModel {
     fn do_step(
         &mut self,
         values: &mut Values,
-        _t: f64,
+        t: f64,
         h: f64,
         _ctx: &Context<'_>,
     ) -> Result<(), String> {
@@ -175,7 +204,7 @@ impl Model for PlantModel {
             .ok_or("the plant was not initialized (internal error).")?;
         plant.step(&inputs_from(values)?, h)?;
         write_outputs(&plant.outputs(), values);
-        Ok(())
+        check_outputs(values, t + h)
     }
 }
 
@@ -187,6 +216,30 @@ mod tests {
     fn start_values_are_the_physics_defaults() {
         let v = Values::from_start(info().variables);
         assert_eq!(params_from(&v).unwrap(), PlantParams::default());
+    }
+
+    #[test]
+    fn an_overflowing_output_is_refused_with_its_name() {
+        // vz0 = f64::MAX through the Dryden wind's drag: the state is finite, the disturbance
+        // output is not.
+        let mut v = Values::from_start(info().variables);
+        let var = |name: &str| info().variables.iter().find(|x| x.name == name).unwrap();
+        v.real[var("vz0").vr as usize] = f64::MAX;
+        let dryden = crate::physics::WindModel::Dryden as i32;
+        v.integer[var("wind_model").vr as usize] = dryden;
+        let plant = Plant::new(params_from(&v).unwrap(), 0.0).unwrap();
+        write_outputs(&plant.outputs(), &mut v);
+        let e = check_outputs(&v, 0.0).unwrap_err();
+        assert!(
+            e.starts_with("At t = 0 s the plant's outputs are not finite (")
+                && e.contains(" = inf"),
+            "{e}"
+        );
+        // At the start values every output is finite.
+        let mut ok = Values::from_start(info().variables);
+        let plant = Plant::new(params_from(&ok).unwrap(), 0.0).unwrap();
+        write_outputs(&plant.outputs(), &mut ok);
+        assert_eq!(check_outputs(&ok, 0.0), Ok(()));
     }
 
     #[test]

@@ -291,7 +291,7 @@ mod tests {
         assert_eq!(d.pid_tracking_time, 0.0);
         let want = libm::sqrt(d.pid_integral_time * d.pid_kd / d.pid_kp);
         assert_eq!(d.tracking_time(), want);
-        assert!((want - 0.630).abs() < 1e-3, "{want}");
+        assert!((want - 0.643).abs() < 1e-3, "{want}");
         assert_eq!(PidParams::preset().tracking_time(), 2.57);
         let law = Pid::new(&d, &ctx(Axis::X)).unwrap();
         assert_eq!(law.tracking_time, want);

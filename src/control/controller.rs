@@ -13,7 +13,7 @@
 //!    virtual force `u_i` (N, world frame; `u_z` includes the weight support).
 //! 3. [`allocate`]: `(u_x, u_y, u_z)` and a heading (the measured yaw, or `ψ_d`: `tilt_heading`)
 //!    → total thrust `u1` and raw `φ_d`, `θ_d`, by exact inversion of eq. (1), with the tilt and
-//!    thrust limits (`thrust_limit`: what gives way first).
+//!    thrust limits.
 //! 4. The force actually applied, `u1·b3(φ, θ, ψ)` with the *measured* attitude
 //!    ([`applied_forces`]), goes back to each law ([`AxisLaw::applied`]) so observers do not
 //!    mistake saturation or attitude lag for disturbance.

@@ -2,8 +2,8 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{9c6e6a9d-e5ba-a387-46e5-73f9cf03714c}"
-  description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22) and comparison controllers, the position law chosen by algorithm: eso_rbf, ladrc, smc, mftsmc, adfoc, pid, each a law of its own; the paper&apos;s feedback-linearising attitude loop or a cascaded angle -&gt; rate loop with a prioritised rotor mixer (inner_loop); the paper&apos;s reference trajectories or an external reference."
+  guid="{668c0f07-425c-ed02-1e0d-795420c7df77}"
+  description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22) and comparison controllers, the position law chosen by algorithm: eso_rbf, ladrc, smc, mftsmc, adfoc, pid, geometric, l1, indi, each a law of its own; the paper&apos;s feedback-linearising attitude loop or a cascaded angle -&gt; rate loop with a prioritised rotor mixer (inner_loop); the paper&apos;s reference trajectories or an external reference."
   author="The quadrotor-fmu authors"
   version="0.3.0"
   copyright="Copyright (c) 2026 The quadrotor-fmu authors"
@@ -81,6 +81,9 @@
         <Item name="mftsmc" value="4" description="Model-free nonsingular terminal sliding mode with a time-delay estimate."/>
         <Item name="adfoc" value="5" description="Adaptive fractional-order sliding mode with backstepping (Gruenwald-Letnikov)."/>
         <Item name="pid" value="6" description="PID with derivative on the measurement and back-calculation anti-windup (Astrom &amp; Hagglund)."/>
+        <Item name="geometric" value="7" description="Geometric tracking control on SE(3), position part (Lee, Leok &amp; McClamroch 2010)."/>
+        <Item name="l1" value="8" description="L1 adaptive augmentation of the geometric controller: state predictor, piecewise-constant adaptation, low-pass filter (Wu et al., L1Quad, 2023)."/>
+        <Item name="indi" value="9" description="Incremental nonlinear dynamic inversion of the translational dynamics from the measured acceleration and thrust (Smeur et al. 2018, Tal &amp; Karaman 2021)."/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="Trajectory" description="The reference the controller follows.">
@@ -132,6 +135,12 @@
       <Enumeration>
         <Item name="desired" value="1" description="At the desired yaw psi_d (the paper&apos;s configuration)."/>
         <Item name="measured" value="2" description="At the measured yaw psi, so a yaw error (a rotor fault, saturated rotors) does not turn the thrust away from the demand."/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="ActuatorFeedback" description="Where the rotors&apos; present thrust comes from, for the laws that use the actuator state (indi).">
+      <Enumeration>
+        <Item name="model" value="1" description="The controller&apos;s first-order model of the rotors it commanded (time constant motor_time_constant): needs no input."/>
+        <Item name="telemetry" value="2" description="The sum of the inputs rotor_thrust_1..4 (ESC telemetry, N)."/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -813,34 +822,189 @@
       <Real unit="s"/>
     </ScalarVariable>
     <!-- index 134 -->
-    <ScalarVariable name="algorithm" valueReference="0" description="The position-control law." causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Algorithm" start="1"/>
+    <ScalarVariable name="acc_x" valueReference="197" description="Accelerometer: specific force along body x (read by algorithm = indi only; the others ignore it)." causality="input" variability="continuous">
+      <Real unit="m/s2" start="0.0"/>
     </ScalarVariable>
     <!-- index 135 -->
+    <ScalarVariable name="acc_y" valueReference="198" description="Accelerometer: specific force along body y (as acc_x)." causality="input" variability="continuous">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 136 -->
+    <ScalarVariable name="acc_z" valueReference="199" description="Accelerometer: specific force along body z, +g at rest and level (as acc_x)." causality="input" variability="continuous">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 137 -->
+    <ScalarVariable name="rotor_thrust_1" valueReference="200" description="Thrust of rotor 1 as ESC telemetry reports it (read only with actuator_feedback = telemetry, by the laws that use the actuator state: indi)." causality="input" variability="continuous">
+      <Real unit="N" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 138 -->
+    <ScalarVariable name="rotor_thrust_2" valueReference="201" description="Thrust of rotor 2 (as rotor_thrust_1)." causality="input" variability="continuous">
+      <Real unit="N" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 139 -->
+    <ScalarVariable name="rotor_thrust_3" valueReference="202" description="Thrust of rotor 3 (as rotor_thrust_1)." causality="input" variability="continuous">
+      <Real unit="N" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 140 -->
+    <ScalarVariable name="rotor_thrust_4" valueReference="203" description="Thrust of rotor 4 (as rotor_thrust_1)." causality="input" variability="continuous">
+      <Real unit="N" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 141 -->
+    <ScalarVariable name="geometric_kx" valueReference="204" description="geometric: position gain k_x/m of Lee et al. 2010 (per unit of nominal mass)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s2" min="0.0" max="10000.0" start="5.0"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="geometric" low="0.5" high="40.0" log="true"/>
+        </Tool>
+      </Annotations>
+    </ScalarVariable>
+    <!-- index 142 -->
+    <ScalarVariable name="geometric_kv" valueReference="205" description="geometric: velocity gain k_v/m (per unit of nominal mass; on the observer&apos;s velocity)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0.0" max="10000.0" start="8.0"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="geometric" low="1.0" high="20.0" log="true"/>
+        </Tool>
+      </Annotations>
+    </ScalarVariable>
+    <!-- index 143 -->
+    <ScalarVariable name="geometric_observer_omega" valueReference="206" description="geometric: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="geometric" low="5.0" high="100.0" log="true"/>
+        </Tool>
+      </Annotations>
+    </ScalarVariable>
+    <!-- index 144 -->
+    <ScalarVariable name="l1_kx" valueReference="207" description="l1: baseline (geometric) position gain k_x/m." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s2" min="0.0" max="10000.0" start="5.0"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="l1" low="0.5" high="40.0" log="true"/>
+        </Tool>
+      </Annotations>
+    </ScalarVariable>
+    <!-- index 145 -->
+    <ScalarVariable name="l1_kv" valueReference="208" description="l1: baseline (geometric) velocity gain k_v/m." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0.0" max="10000.0" start="8.0"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="l1" low="1.0" high="20.0" log="true"/>
+        </Tool>
+      </Annotations>
+    </ScalarVariable>
+    <!-- index 146 -->
+    <ScalarVariable name="l1_observer_omega" valueReference="209" description="l1: bandwidth of the velocity observer whose velocity the state predictor follows." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="l1" low="5.0" high="100.0" log="true"/>
+        </Tool>
+      </Annotations>
+    </ScalarVariable>
+    <!-- index 147 -->
+    <ScalarVariable name="l1_predictor_pole" valueReference="210" description="l1: -A_s, the pole of the state predictor dv_hat/dt = b0 u - g + sigma_hat + A_s (v_hat - v); below 0.5/sample_period." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="10000.0" start="20.0"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="l1" low="1.0" high="200.0" log="true"/>
+        </Tool>
+      </Annotations>
+    </ScalarVariable>
+    <!-- index 148 -->
+    <ScalarVariable name="l1_filter_omega" valueReference="211" description="l1: bandwidth of the low-pass filter C(s) = w/(s + w) on the adaptive input: the uncertainty below it is cancelled." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="10000.0" start="5.0"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="l1" low="0.5" high="60.0" log="true"/>
+        </Tool>
+      </Annotations>
+    </ScalarVariable>
+    <!-- index 149 -->
+    <ScalarVariable name="l1_sigma_max" valueReference="212" description="l1: bound on the magnitude of the uncertainty estimate sigma_hat (the projection of the adaptation law)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" min="0.0" max="10000.0" start="20.0"/>
+    </ScalarVariable>
+    <!-- index 150 -->
+    <ScalarVariable name="indi_kp" valueReference="213" description="indi: position gain k_p of the wanted acceleration." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s2" min="0.0" max="10000.0" start="5.0"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="indi" low="0.5" high="40.0" log="true"/>
+        </Tool>
+      </Annotations>
+    </ScalarVariable>
+    <!-- index 151 -->
+    <ScalarVariable name="indi_kd" valueReference="214" description="indi: velocity gain k_d of the wanted acceleration." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0.0" max="10000.0" start="8.0"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="indi" low="1.0" high="20.0" log="true"/>
+        </Tool>
+      </Annotations>
+    </ScalarVariable>
+    <!-- index 152 -->
+    <ScalarVariable name="indi_filter_omega" valueReference="215" description="indi: natural frequency of the second-order Butterworth filter applied alike to the measured acceleration and the measured thrust." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="10000.0" start="20.0"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="indi" low="2.0" high="100.0" log="true"/>
+        </Tool>
+      </Annotations>
+    </ScalarVariable>
+    <!-- index 153 -->
+    <ScalarVariable name="indi_observer_omega" valueReference="216" description="indi: bandwidth of the velocity observer (fed with the measured acceleration)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <Tuning group="indi" low="5.0" high="100.0" log="true"/>
+        </Tool>
+      </Annotations>
+    </ScalarVariable>
+    <!-- index 154 -->
+    <ScalarVariable name="algorithm" valueReference="0" description="The position-control law." causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Algorithm" start="1"/>
+      <Annotations>
+        <Tool name="quadsim">
+          <ItemGroups>
+            <ItemGroup item="eso_rbf" group="paper"/>
+            <ItemGroup item="ladrc" group="baseline"/>
+            <ItemGroup item="smc" group="baseline"/>
+            <ItemGroup item="mftsmc" group="baseline"/>
+            <ItemGroup item="adfoc" group="baseline"/>
+            <ItemGroup item="pid" group="baseline"/>
+            <ItemGroup item="geometric" group="state_of_the_art"/>
+            <ItemGroup item="l1" group="state_of_the_art"/>
+            <ItemGroup item="indi" group="state_of_the_art"/>
+          </ItemGroups>
+        </Tool>
+      </Annotations>
+    </ScalarVariable>
+    <!-- index 155 -->
     <ScalarVariable name="trajectory" valueReference="1" description="The reference: a built-in trajectory of the paper (case1, case2, hover), or external (the inputs x_ref ... psi_ref, through reference_filter)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Trajectory" start="2"/>
     </ScalarVariable>
-    <!-- index 136 -->
+    <!-- index 156 -->
     <ScalarVariable name="adaptation" valueReference="2" description="eso_rbf: discretisation of the weight update (22); semi_implicit by default; erratum 10 gives the reason and the measured figures." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Adaptation" start="2"/>
     </ScalarVariable>
-    <!-- index 137 -->
+    <!-- index 157 -->
     <ScalarVariable name="rbf_nodes" valueReference="3" description="eso_rbf: number of Gaussian nodes (eq. 20)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="64" start="5"/>
     </ScalarVariable>
-    <!-- index 138 -->
+    <!-- index 158 -->
     <ScalarVariable name="mftsmc_filter_order" valueReference="4" description="mftsmc: order of the low-pass filter on the estimate of F (1 or 2)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="2"/>
     </ScalarVariable>
-    <!-- index 139 -->
+    <!-- index 159 -->
     <ScalarVariable name="adfoc_memory_length" valueReference="5" description="adfoc: Gruenwald-Letnikov memory in samples (5000 = 5 s at 1 kHz)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="600000" start="5000"/>
     </ScalarVariable>
-    <!-- index 140 -->
+    <!-- index 160 -->
     <ScalarVariable name="inner_loop" valueReference="10" description="The attitude loop and rotor allocation: cascaded (default: angle -&gt; rate loop designed for the rotor lag, prioritised mixer into the rotor envelope) or paper_pd (the paper&apos;s feedback-linearising PD, u2..u4 unlimited by the rotors)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="InnerLoop" start="2"/>
     </ScalarVariable>
-    <!-- index 141 -->
+    <!-- index 161 -->
     <ScalarVariable name="adaptive_law" valueReference="20" description="eso_rbf: weight update: paper (eq. 22), e_modification (Narendra &amp; Annaswamy 1987) or normalized (Ioannou &amp; Sun 1996, ch. 8)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="AdaptiveLaw" start="3"/>
       <Annotations>
@@ -849,43 +1013,47 @@
         </Tool>
       </Annotations>
     </ScalarVariable>
-    <!-- index 142 -->
+    <!-- index 162 -->
     <ScalarVariable name="adfoc_fractional_method" valueReference="30" description="adfoc: evaluation of the Gruenwald-Letnikov sums: sum_of_exponentials (default; cost logarithmic in the memory, RMSE within 1e-9 of exact) or exact (linear in the memory)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="FractionalMethod" start="2"/>
     </ScalarVariable>
-    <!-- index 143 -->
+    <!-- index 163 -->
     <ScalarVariable name="reference_filter" valueReference="40" description="trajectory = external only (no effect on case1, case2, hover): third_order (default) takes the positions x_ref, y_ref, z_ref and derives velocity and acceleration with a type-3 tracking loop, ignoring vx_ref..az_ref; none uses x_ref..az_ref as given." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="ReferenceFilter" start="2"/>
     </ScalarVariable>
-    <!-- index 144 -->
+    <!-- index 164 -->
     <ScalarVariable name="frame" valueReference="41" description="Rotor layout the mixer allocates into (inner_loop = cascaded): plus (rotor 1 on +x, 2 on -y, 3 on -x, 4 on +y) or x (plus turned by -45 deg about z: 1 front-right, 2 rear-right, 3 rear-left, 4 front-left); must be the plant&apos;s frame." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Frame" start="1"/>
     </ScalarVariable>
-    <!-- index 145 -->
+    <!-- index 165 -->
     <ScalarVariable name="tilt_heading" valueReference="42" description="The heading at which the desired roll and pitch are solved from the force demand: measured (default: the measured yaw, so the thrust points where the position law asks while the yaw is off) or desired (the paper&apos;s: psi_d)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="TiltHeading" start="2"/>
     </ScalarVariable>
-    <!-- index 146 -->
+    <!-- index 166 -->
+    <ScalarVariable name="actuator_feedback" valueReference="43" description="Where the rotors&apos; present thrust comes from, for the laws that use the actuator state (algorithm = indi; the others ignore it): model (default: the controller&apos;s first-order model of its commanded rotors, time constant motor_time_constant with inner_loop = cascaded, the command itself with paper_pd) or telemetry (the sum of the inputs rotor_thrust_1..4)." causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="ActuatorFeedback" start="1"/>
+    </ScalarVariable>
+    <!-- index 167 -->
     <ScalarVariable name="start_at_reference_velocity" valueReference="0" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 147 -->
+    <!-- index 168 -->
     <ScalarVariable name="ladrc_use_paper_gains" valueReference="1" description="ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 148 -->
+    <!-- index 169 -->
     <ScalarVariable name="ladrc_start_at_reference_velocity" valueReference="2" description="ladrc: start the ESO velocity at the reference velocity." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 149 -->
+    <!-- index 170 -->
     <ScalarVariable name="adfoc_steady_history" valueReference="3" description="adfoc: fill the fractional memory with the initial error at reset." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 150 -->
+    <!-- index 171 -->
     <ScalarVariable name="airmode" valueReference="10" description="Airmode: at low thrust the collective rises so roll/pitch are kept; off: only lowered at high thrust, roll/pitch scaled at low thrust (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 151 -->
+    <!-- index 172 -->
     <ScalarVariable name="weight_projection" valueReference="20" description="eso_rbf: project the weights onto the ball |W - W0| &lt;= weight_projection_radius after every update (Ioannou &amp; Sun 1996), with any adaptive_law." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>

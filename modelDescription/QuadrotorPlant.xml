@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorPlant"
-  guid="{8520ff31-96a6-1363-5f17-d5282ade24de}"
+  guid="{330d9a8d-275c-876f-b6c8-332a3ea80b54}"
   description="Quadrotor dynamics of eq. (1) of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos;, with the paper&apos;s wind and payload disturbances, a cable-suspended payload, Dryden wind with drag, rotor lag and saturation, and sensor noise."
   author="The quadrotor-fmu authors"
   version="0.3.0"
@@ -495,38 +495,66 @@
       <Real unit="s" min="0.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 98 -->
+    <ScalarVariable name="acc_x" valueReference="104" description="Accelerometer: specific force along body x, R^T (a + g e_z) with the true attitude, plus accel_bias_x and (with measurement_noise) noise of accel_noise_std; reads (0, 0, g) at rest." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 99 -->
+    <ScalarVariable name="acc_y" valueReference="105" description="Accelerometer: specific force along body y (as acc_x)." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 100 -->
+    <ScalarVariable name="acc_z" valueReference="106" description="Accelerometer: specific force along body z (as acc_x; +g at rest and level)." causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 101 -->
+    <ScalarVariable name="accel_noise_std" valueReference="107" description="Accelerometer noise standard deviation per body axis (with measurement_noise; sampled every noise_period)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" min="0.0" start="0.03"/>
+    </ScalarVariable>
+    <!-- index 102 -->
+    <ScalarVariable name="accel_bias_x" valueReference="108" description="Accelerometer bias along body x, added to acc_x (with or without measurement_noise)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 103 -->
+    <ScalarVariable name="accel_bias_y" valueReference="109" description="Accelerometer bias along body y (as accel_bias_x)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 104 -->
+    <ScalarVariable name="accel_bias_z" valueReference="110" description="Accelerometer bias along body z (as accel_bias_x)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 105 -->
     <ScalarVariable name="seed" valueReference="0" description="Seed of every random process (each process and axis has its own stream)." causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>
     </ScalarVariable>
-    <!-- index 99 -->
+    <!-- index 106 -->
     <ScalarVariable name="push_count" valueReference="1" description="Number of random pushes on the payload (the experiment&apos;s manual adjustments)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="10000" start="0"/>
     </ScalarVariable>
-    <!-- index 100 -->
+    <!-- index 107 -->
     <ScalarVariable name="payload_model" valueReference="2" description="Payload disturbance model." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="PayloadModel" start="1"/>
     </ScalarVariable>
-    <!-- index 101 -->
+    <!-- index 108 -->
     <ScalarVariable name="wind_model" valueReference="3" description="Wind disturbance model." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="WindModel" start="1"/>
     </ScalarVariable>
-    <!-- index 102 -->
+    <!-- index 109 -->
     <ScalarVariable name="rotor_model" valueReference="4" description="Actuator model." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="RotorModel" start="1"/>
     </ScalarVariable>
-    <!-- index 103 -->
+    <!-- index 110 -->
     <ScalarVariable name="fault_rotor" valueReference="5" description="Rotor that fails: 0 = none (default), 1..4. From fault_onset on its efficiency is multiplied by fault_efficiency. first_order rotors only." causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="4" start="0"/>
     </ScalarVariable>
-    <!-- index 104 -->
+    <!-- index 111 -->
     <ScalarVariable name="frame" valueReference="6" description="Rotor layout (plus: rotor 1 on +x, 2 on -y, 3 on -x, 4 on +y; x: the plus layout turned by -45 deg about z, rotor 1 front-right, 2 rear-right, 3 rear-left, 4 front-left). Maps rotor thrusts to u1..u4 for first_order rotors, and names the rotors of rotor_thrust_1..4 and rotors_at_limit." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Frame" start="1"/>
     </ScalarVariable>
-    <!-- index 105 -->
+    <!-- index 112 -->
     <ScalarVariable name="disturbance_as_force" valueReference="0" description="Erratum 2: false (default) reads the paper&apos;s disturbance signals as accelerations (m/s2, the unit the paper gives); true reads them as forces divided by m, as eq. 1 writes." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 106 -->
+    <!-- index 113 -->
     <ScalarVariable name="measurement_noise" valueReference="1" description="Adds seeded Gaussian noise to the measured position, attitude and rate outputs." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
@@ -570,6 +598,9 @@
       <Unknown index="94" dependencies=""/>
       <Unknown index="95" dependencies=""/>
       <Unknown index="96" dependencies=""/>
+      <Unknown index="98" dependencies=""/>
+      <Unknown index="99" dependencies=""/>
+      <Unknown index="100" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="54"/>
@@ -609,6 +640,9 @@
       <Unknown index="94"/>
       <Unknown index="95"/>
       <Unknown index="96"/>
+      <Unknown index="98"/>
+      <Unknown index="99"/>
+      <Unknown index="100"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

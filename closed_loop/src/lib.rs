@@ -18,6 +18,13 @@ pub fn measurement(y: &PlantOutputs) -> Measurement {
         phi_dot: y.phi_dot,
         theta_dot: y.theta_dot,
         psi_dot: y.psi_dot,
+        acc_x: y.acc_x,
+        acc_y: y.acc_y,
+        acc_z: y.acc_z,
+        rotor_thrust_1: y.rotor_thrust_1,
+        rotor_thrust_2: y.rotor_thrust_2,
+        rotor_thrust_3: y.rotor_thrust_3,
+        rotor_thrust_4: y.rotor_thrust_4,
     }
 }
 

@@ -222,6 +222,9 @@ pub struct Variable {
     pub preset: Option<f64>,
     /// The box a tuner searches this parameter in, if it is tuned ([`Tuning`]).
     pub tuning: Option<Tuning>,
+    /// For an Enumeration: `(item name, group)` pairs a tool reads to sort the items into groups
+    /// (the controller's algorithms by family); empty for most variables.
+    pub item_groups: &'static [(&'static str, &'static str)],
 }
 
 impl Variable {
@@ -244,6 +247,7 @@ impl Variable {
             description,
             preset: None,
             tuning: None,
+            item_groups: &[],
         }
     }
     pub const fn integer(kind: Kind, start: i32, description: &'static str) -> Self {
@@ -259,6 +263,7 @@ impl Variable {
             description,
             preset: None,
             tuning: None,
+            item_groups: &[],
         }
     }
     pub const fn enumeration(
@@ -275,6 +280,7 @@ impl Variable {
             description,
             preset: None,
             tuning: None,
+            item_groups: &[],
         }
     }
     /// An enumeration variable of a Rust enum declared with [`enumeration!`](crate::enumeration).
@@ -294,6 +300,7 @@ impl Variable {
             description,
             preset: None,
             tuning: None,
+            item_groups: &[],
         }
     }
     /// Lower bound (inclusive) of a Real or Integer variable.
@@ -321,6 +328,11 @@ impl Variable {
     /// 0 or 1.
     pub const fn preset(mut self, v: f64) -> Self {
         self.preset = Some(v);
+        self
+    }
+    /// The groups of an Enumeration's items, `(item name, group)` ([`Variable::item_groups`]).
+    pub const fn item_groups(mut self, groups: &'static [(&'static str, &'static str)]) -> Self {
+        self.item_groups = groups;
         self
     }
     /// Tuned within `[low, high]` on a log scale (a Real parameter; `0 < low < high`, inside

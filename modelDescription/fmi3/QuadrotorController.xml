@@ -2,8 +2,8 @@
 <fmiModelDescription
   fmiVersion="3.0"
   modelName="QuadrotorController"
-  instantiationToken="{9c6e6a9d-e5ba-a387-46e5-73f9cf03714c}"
-  description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22) and comparison controllers, the position law chosen by algorithm: eso_rbf, ladrc, smc, mftsmc, adfoc, pid, each a law of its own; the paper&apos;s feedback-linearising attitude loop or a cascaded angle -&gt; rate loop with a prioritised rotor mixer (inner_loop); the paper&apos;s reference trajectories or an external reference."
+  instantiationToken="{668c0f07-425c-ed02-1e0d-795420c7df77}"
+  description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22) and comparison controllers, the position law chosen by algorithm: eso_rbf, ladrc, smc, mftsmc, adfoc, pid, geometric, l1, indi, each a law of its own; the paper&apos;s feedback-linearising attitude loop or a cascaded angle -&gt; rate loop with a prioritised rotor mixer (inner_loop); the paper&apos;s reference trajectories or an external reference."
   author="The quadrotor-fmu authors"
   version="0.3.0"
   copyright="Copyright (c) 2026 The quadrotor-fmu authors"
@@ -84,6 +84,9 @@
       <Item name="mftsmc" value="4" description="Model-free nonsingular terminal sliding mode with a time-delay estimate."/>
       <Item name="adfoc" value="5" description="Adaptive fractional-order sliding mode with backstepping (Gruenwald-Letnikov)."/>
       <Item name="pid" value="6" description="PID with derivative on the measurement and back-calculation anti-windup (Astrom &amp; Hagglund)."/>
+      <Item name="geometric" value="7" description="Geometric tracking control on SE(3), position part (Lee, Leok &amp; McClamroch 2010)."/>
+      <Item name="l1" value="8" description="L1 adaptive augmentation of the geometric controller: state predictor, piecewise-constant adaptation, low-pass filter (Wu et al., L1Quad, 2023)."/>
+      <Item name="indi" value="9" description="Incremental nonlinear dynamic inversion of the translational dynamics from the measured acceleration and thrust (Smeur et al. 2018, Tal &amp; Karaman 2021)."/>
     </EnumerationType>
     <EnumerationType name="Trajectory" description="The reference the controller follows.">
       <Item name="external" value="1" description="The reference inputs x_ref ... psi_ref, through reference_filter (default third_order: positions only, velocity and acceleration derived)."/>
@@ -119,6 +122,10 @@
     <EnumerationType name="TiltHeading" description="The heading at which the desired roll and pitch are solved from the force demand.">
       <Item name="desired" value="1" description="At the desired yaw psi_d (the paper&apos;s configuration)."/>
       <Item name="measured" value="2" description="At the measured yaw psi, so a yaw error (a rotor fault, saturated rotors) does not turn the thrust away from the demand."/>
+    </EnumerationType>
+    <EnumerationType name="ActuatorFeedback" description="Where the rotors&apos; present thrust comes from, for the laws that use the actuator state (indi).">
+      <Item name="model" value="1" description="The controller&apos;s first-order model of the rotors it commanded (time constant motor_time_constant): needs no input."/>
+      <Item name="telemetry" value="2" description="The sum of the inputs rotor_thrust_1..4 (ESC telemetry, N)."/>
     </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
@@ -265,6 +272,26 @@
     <Float64 name="position_time_scale" valueReference="194" description="Time scale s of the position laws, 0 &lt; s &lt;= 1: every law runs s times slower than its gains say (its linear poles, crossover and filters times s, its linear margins unchanged), to keep it below a slow attitude loop. 1 (default): as tuned. 0: derived, min(1, rate_crossover/30 rad/s) with inner_loop = cascaded -- 30 rad/s is the attitude loop the committed gains were tuned behind (20 ms rotors) -- and 1 with inner_loop = paper_pd. The laws&apos; nonlinear terms with absolute units (MFTSMC&apos;s rate clamp, eso_rbf&apos;s RBF centres and normalisation force) are not scaled, so a scaled law is not its own flight slowed down: see the documentation before using it." causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" max="1.0" start="1.0"/>
     <Float64 name="position_time_scale_in_use" valueReference="195" description="The position laws&apos; time scale in use: position_time_scale, or min(1, rate_crossover_in_use/30 rad/s) when it is 0 (inner_loop = cascaded; 1 with paper_pd)." causality="calculatedParameter" variability="fixed" initial="calculated" unit="1"/>
     <Float64 name="pid_tracking_time_in_use" valueReference="196" description="pid&apos;s anti-windup time constant in use: pid_tracking_time, or sqrt(Ti Td) of pid&apos;s gains when it is 0." causality="calculatedParameter" variability="fixed" initial="calculated" unit="s"/>
+    <Float64 name="acc_x" valueReference="197" description="Accelerometer: specific force along body x (read by algorithm = indi only; the others ignore it)." causality="input" variability="continuous" unit="m/s2" start="0.0"/>
+    <Float64 name="acc_y" valueReference="198" description="Accelerometer: specific force along body y (as acc_x)." causality="input" variability="continuous" unit="m/s2" start="0.0"/>
+    <Float64 name="acc_z" valueReference="199" description="Accelerometer: specific force along body z, +g at rest and level (as acc_x)." causality="input" variability="continuous" unit="m/s2" start="0.0"/>
+    <Float64 name="rotor_thrust_1" valueReference="200" description="Thrust of rotor 1 as ESC telemetry reports it (read only with actuator_feedback = telemetry, by the laws that use the actuator state: indi)." causality="input" variability="continuous" unit="N" start="0.0"/>
+    <Float64 name="rotor_thrust_2" valueReference="201" description="Thrust of rotor 2 (as rotor_thrust_1)." causality="input" variability="continuous" unit="N" start="0.0"/>
+    <Float64 name="rotor_thrust_3" valueReference="202" description="Thrust of rotor 3 (as rotor_thrust_1)." causality="input" variability="continuous" unit="N" start="0.0"/>
+    <Float64 name="rotor_thrust_4" valueReference="203" description="Thrust of rotor 4 (as rotor_thrust_1)." causality="input" variability="continuous" unit="N" start="0.0"/>
+    <Float64 name="geometric_kx" valueReference="204" description="geometric: position gain k_x/m of Lee et al. 2010 (per unit of nominal mass)." causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0.0" max="10000.0" start="5.0"/>
+    <Float64 name="geometric_kv" valueReference="205" description="geometric: velocity gain k_v/m (per unit of nominal mass; on the observer&apos;s velocity)." causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0.0" max="10000.0" start="8.0"/>
+    <Float64 name="geometric_observer_omega" valueReference="206" description="geometric: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact" unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
+    <Float64 name="l1_kx" valueReference="207" description="l1: baseline (geometric) position gain k_x/m." causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0.0" max="10000.0" start="5.0"/>
+    <Float64 name="l1_kv" valueReference="208" description="l1: baseline (geometric) velocity gain k_v/m." causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0.0" max="10000.0" start="8.0"/>
+    <Float64 name="l1_observer_omega" valueReference="209" description="l1: bandwidth of the velocity observer whose velocity the state predictor follows." causality="parameter" variability="fixed" initial="exact" unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
+    <Float64 name="l1_predictor_pole" valueReference="210" description="l1: -A_s, the pole of the state predictor dv_hat/dt = b0 u - g + sigma_hat + A_s (v_hat - v); below 0.5/sample_period." causality="parameter" variability="fixed" initial="exact" unit="rad/s" min="0.0" max="10000.0" start="20.0"/>
+    <Float64 name="l1_filter_omega" valueReference="211" description="l1: bandwidth of the low-pass filter C(s) = w/(s + w) on the adaptive input: the uncertainty below it is cancelled." causality="parameter" variability="fixed" initial="exact" unit="rad/s" min="0.0" max="10000.0" start="5.0"/>
+    <Float64 name="l1_sigma_max" valueReference="212" description="l1: bound on the magnitude of the uncertainty estimate sigma_hat (the projection of the adaptation law)." causality="parameter" variability="fixed" initial="exact" unit="m/s2" min="0.0" max="10000.0" start="20.0"/>
+    <Float64 name="indi_kp" valueReference="213" description="indi: position gain k_p of the wanted acceleration." causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0.0" max="10000.0" start="5.0"/>
+    <Float64 name="indi_kd" valueReference="214" description="indi: velocity gain k_d of the wanted acceleration." causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0.0" max="10000.0" start="8.0"/>
+    <Float64 name="indi_filter_omega" valueReference="215" description="indi: natural frequency of the second-order Butterworth filter applied alike to the measured acceleration and the measured thrust." causality="parameter" variability="fixed" initial="exact" unit="rad/s" min="0.0" max="10000.0" start="20.0"/>
+    <Float64 name="indi_observer_omega" valueReference="216" description="indi: bandwidth of the velocity observer (fed with the measured acceleration)." causality="parameter" variability="fixed" initial="exact" unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
     <Enumeration name="algorithm" valueReference="100000" description="The position-control law." causality="parameter" variability="fixed" initial="exact" declaredType="Algorithm" start="1"/>
     <Enumeration name="trajectory" valueReference="100001" description="The reference: a built-in trajectory of the paper (case1, case2, hover), or external (the inputs x_ref ... psi_ref, through reference_filter)." causality="parameter" variability="fixed" initial="exact" declaredType="Trajectory" start="2"/>
     <Enumeration name="adaptation" valueReference="100002" description="eso_rbf: discretisation of the weight update (22); semi_implicit by default; erratum 10 gives the reason and the measured figures." causality="parameter" variability="fixed" initial="exact" declaredType="Adaptation" start="2"/>
@@ -277,6 +304,7 @@
     <Enumeration name="reference_filter" valueReference="100040" description="trajectory = external only (no effect on case1, case2, hover): third_order (default) takes the positions x_ref, y_ref, z_ref and derives velocity and acceleration with a type-3 tracking loop, ignoring vx_ref..az_ref; none uses x_ref..az_ref as given." causality="parameter" variability="fixed" initial="exact" declaredType="ReferenceFilter" start="2"/>
     <Enumeration name="frame" valueReference="100041" description="Rotor layout the mixer allocates into (inner_loop = cascaded): plus (rotor 1 on +x, 2 on -y, 3 on -x, 4 on +y) or x (plus turned by -45 deg about z: 1 front-right, 2 rear-right, 3 rear-left, 4 front-left); must be the plant&apos;s frame." causality="parameter" variability="fixed" initial="exact" declaredType="Frame" start="1"/>
     <Enumeration name="tilt_heading" valueReference="100042" description="The heading at which the desired roll and pitch are solved from the force demand: measured (default: the measured yaw, so the thrust points where the position law asks while the yaw is off) or desired (the paper&apos;s: psi_d)." causality="parameter" variability="fixed" initial="exact" declaredType="TiltHeading" start="2"/>
+    <Enumeration name="actuator_feedback" valueReference="100043" description="Where the rotors&apos; present thrust comes from, for the laws that use the actuator state (algorithm = indi; the others ignore it): model (default: the controller&apos;s first-order model of its commanded rotors, time constant motor_time_constant with inner_loop = cascaded, the command itself with paper_pd) or telemetry (the sum of the inputs rotor_thrust_1..4)." causality="parameter" variability="fixed" initial="exact" declaredType="ActuatorFeedback" start="1"/>
     <Boolean name="start_at_reference_velocity" valueReference="200000" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact" start="false"/>
     <Boolean name="ladrc_use_paper_gains" valueReference="200001" description="ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c." causality="parameter" variability="fixed" initial="exact" start="false"/>
     <Boolean name="ladrc_start_at_reference_velocity" valueReference="200002" description="ladrc: start the ESO velocity at the reference velocity." causality="parameter" variability="fixed" initial="exact" start="false"/>

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="3.0"
   modelName="QuadrotorPlant"
-  instantiationToken="{8520ff31-96a6-1363-5f17-d5282ade24de}"
+  instantiationToken="{330d9a8d-275c-876f-b6c8-332a3ea80b54}"
   description="Quadrotor dynamics of eq. (1) of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos;, with the paper&apos;s wind and payload disturbances, a cable-suspended payload, Dryden wind with drag, rotor lag and saturation, and sensor noise."
   author="The quadrotor-fmu authors"
   version="0.3.0"
@@ -200,6 +200,13 @@
     <Float64 name="wind_acc_y" valueReference="101" description="White-noise wind acceleration y (as wind_acc_x)." causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
     <Float64 name="wind_acc_z" valueReference="102" description="White-noise wind acceleration z (as wind_acc_x)." causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
     <Float64 name="motor_time_constant_down" valueReference="103" description="First-order rotor time constant while the thrust falls (f_cmd &lt; f); 0 (default): the same as motor_time_constant." causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0" start="0.0"/>
+    <Float64 name="acc_x" valueReference="104" description="Accelerometer: specific force along body x, R^T (a + g e_z) with the true attitude, plus accel_bias_x and (with measurement_noise) noise of accel_noise_std; reads (0, 0, g) at rest." causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="acc_y" valueReference="105" description="Accelerometer: specific force along body y (as acc_x)." causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="acc_z" valueReference="106" description="Accelerometer: specific force along body z (as acc_x; +g at rest and level)." causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="accel_noise_std" valueReference="107" description="Accelerometer noise standard deviation per body axis (with measurement_noise; sampled every noise_period)." causality="parameter" variability="fixed" initial="exact" unit="m/s2" min="0.0" start="0.03"/>
+    <Float64 name="accel_bias_x" valueReference="108" description="Accelerometer bias along body x, added to acc_x (with or without measurement_noise)." causality="parameter" variability="fixed" initial="exact" unit="m/s2" start="0.0"/>
+    <Float64 name="accel_bias_y" valueReference="109" description="Accelerometer bias along body y (as accel_bias_x)." causality="parameter" variability="fixed" initial="exact" unit="m/s2" start="0.0"/>
+    <Float64 name="accel_bias_z" valueReference="110" description="Accelerometer bias along body z (as accel_bias_x)." causality="parameter" variability="fixed" initial="exact" unit="m/s2" start="0.0"/>
     <Int32 name="seed" valueReference="100000" description="Seed of every random process (each process and axis has its own stream)." causality="parameter" variability="fixed" initial="exact" start="1"/>
     <Int32 name="push_count" valueReference="100001" description="Number of random pushes on the payload (the experiment&apos;s manual adjustments)." causality="parameter" variability="fixed" initial="exact" min="0" max="10000" start="0"/>
     <Enumeration name="payload_model" valueReference="100002" description="Payload disturbance model." causality="parameter" variability="fixed" initial="exact" declaredType="PayloadModel" start="1"/>
@@ -248,6 +255,9 @@
     <Output valueReference="100" dependencies=""/>
     <Output valueReference="101" dependencies=""/>
     <Output valueReference="102" dependencies=""/>
+    <Output valueReference="104" dependencies=""/>
+    <Output valueReference="105" dependencies=""/>
+    <Output valueReference="106" dependencies=""/>
     <InitialUnknown valueReference="53"/>
     <InitialUnknown valueReference="54"/>
     <InitialUnknown valueReference="55"/>
@@ -285,5 +295,8 @@
     <InitialUnknown valueReference="100"/>
     <InitialUnknown valueReference="101"/>
     <InitialUnknown valueReference="102"/>
+    <InitialUnknown valueReference="104"/>
+    <InitialUnknown valueReference="105"/>
+    <InitialUnknown valueReference="106"/>
   </ModelStructure>
 </fmiModelDescription>

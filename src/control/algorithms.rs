@@ -20,7 +20,7 @@ use super::{adfoc, eso_rbf, ladrc, mftsmc, smc};
 /// Generates the enumeration, the parameter blocks and the builder from the rows.
 macro_rules! algorithms {
     ($(
-        $idx:literal $variant:ident $name:literal, $field:ident: $params:ty => $new:path, $desc:literal;
+        $idx:literal $variant:ident $name:literal $family:literal, $field:ident: $params:ty => $new:path, $desc:literal;
     )+) => {
         fmi2::enumeration! {
             /// The `algorithm` enumeration: the position-control law (1-based, as the FMU
@@ -29,6 +29,12 @@ macro_rules! algorithms {
                 $( $variant = $idx, $name, $desc; )+
             }
         }
+
+        /// Each algorithm's family, `(name, family)`: `paper` (the paper's method), `baseline`
+        /// (the paper's comparison laws and the classic PID) or `state_of_the_art` (what
+        /// quadrotor practitioners fly today). The model description carries it on the
+        /// `algorithm` variable; the comparison's verdicts group the rivals by it.
+        pub const FAMILIES: &[(&str, &str)] = &[$( ($name, $family), )+];
 
         /// The controller's model description text, its list of laws from the rows below.
         pub const MODEL_DESCRIPTION: &str = concat!(
@@ -82,12 +88,15 @@ macro_rules! algorithms {
 }
 
 algorithms! {
-    1 EsoRbf "eso_rbf", eso_rbf: eso_rbf::EsoRbfParams => eso_rbf::EsoRbf::new, "The paper's ESO + adaptive RBF-network controller, eqs. (4)-(22).";
-    2 Ladrc "ladrc", ladrc: ladrc::LadrcParams => ladrc::Ladrc::new, "Linear ADRC, Gao's bandwidth form: the same ESO with a fixed input gain.";
-    3 Smc "smc", smc: smc::SmcParams => smc::Smc::new, "Classical sliding mode with a boundary layer, no disturbance estimate.";
-    4 Mftsmc "mftsmc", mftsmc: mftsmc::MftsmcParams => mftsmc::Mftsmc::new, "Model-free nonsingular terminal sliding mode with a time-delay estimate.";
-    5 Adfoc "adfoc", adfoc: adfoc::AdfocParams => adfoc::Adfoc::new, "Adaptive fractional-order sliding mode with backstepping (Gruenwald-Letnikov).";
-    6 Pid "pid", pid: super::pid::PidParams => super::pid::Pid::new, "PID with derivative on the measurement and back-calculation anti-windup (Astrom & Hagglund).";
+    1 EsoRbf "eso_rbf" "paper", eso_rbf: eso_rbf::EsoRbfParams => eso_rbf::EsoRbf::new, "The paper's ESO + adaptive RBF-network controller, eqs. (4)-(22).";
+    2 Ladrc "ladrc" "baseline", ladrc: ladrc::LadrcParams => ladrc::Ladrc::new, "Linear ADRC, Gao's bandwidth form: the same ESO with a fixed input gain.";
+    3 Smc "smc" "baseline", smc: smc::SmcParams => smc::Smc::new, "Classical sliding mode with a boundary layer, no disturbance estimate.";
+    4 Mftsmc "mftsmc" "baseline", mftsmc: mftsmc::MftsmcParams => mftsmc::Mftsmc::new, "Model-free nonsingular terminal sliding mode with a time-delay estimate.";
+    5 Adfoc "adfoc" "baseline", adfoc: adfoc::AdfocParams => adfoc::Adfoc::new, "Adaptive fractional-order sliding mode with backstepping (Gruenwald-Letnikov).";
+    6 Pid "pid" "baseline", pid: super::pid::PidParams => super::pid::Pid::new, "PID with derivative on the measurement and back-calculation anti-windup (Astrom & Hagglund).";
+    7 Geometric "geometric" "state_of_the_art", geometric: super::geometric::GeometricParams => super::geometric::Geometric::new, "Geometric tracking control on SE(3), position part (Lee, Leok & McClamroch 2010).";
+    8 L1 "l1" "state_of_the_art", l1: super::l1::L1Params => super::l1::L1::new, "L1 adaptive augmentation of the geometric controller: state predictor, piecewise-constant adaptation, low-pass filter (Wu et al., L1Quad, 2023).";
+    9 Indi "indi" "state_of_the_art", indi: super::indi::IndiParams => super::indi::Indi::new, "Incremental nonlinear dynamic inversion of the translational dynamics from the measured acceleration and thrust (Smeur et al. 2018, Tal & Karaman 2021).";
 }
 
 /// One law per axis, each built by the law's constructor.

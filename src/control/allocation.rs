@@ -166,6 +166,19 @@ pub fn body_z(phi: f64, theta: f64, psi: f64) -> [f64; 3] {
     [cf * cp * st + sf * sp, cf * st * sp - cp * sf, ct * cf]
 }
 
+/// The body-frame vector `f` in the world frame, `R f` with `R = Rz(ψ) Ry(θ) Rx(φ)` of eq. (1)
+/// (its third column is [`body_z`]).
+#[inline]
+pub fn body_to_world(f: [f64; 3], phi: f64, theta: f64, psi: f64) -> [f64; 3] {
+    let (sf, cf) = libm::sincos(phi);
+    let (st, ct) = libm::sincos(theta);
+    let (sp, cp) = libm::sincos(psi);
+    let b1 = [cp * ct, sp * ct, -st];
+    let b2 = [cp * st * sf - sp * cf, sp * st * sf + cp * cf, ct * sf];
+    let b3 = [cf * cp * st + sf * sp, cf * st * sp - cp * sf, ct * cf];
+    std::array::from_fn(|i| b1[i] * f[0] + b2[i] * f[1] + b3[i] * f[2])
+}
+
 /// The force (N, world frame) the thrust `u1` (N) produces at the attitude `φ, θ, ψ` (rad):
 /// `u1·b3`, fed back to the axis laws (see the module documentation for why).
 #[inline]

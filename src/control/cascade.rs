@@ -306,6 +306,12 @@ impl CascadedAttitude {
         mean
     }
 
+    /// The collective thrust the rotor model says the rotors give now, at the end of the last
+    /// [`Self::realised_collective`] sample, N (NaN before the first).
+    pub fn collective_now(&self) -> f64 {
+        self.u1_realised
+    }
+
     /// The rate integrators' outputs, rad/s².
     pub fn integrators(&self) -> [f64; 3] {
         self.integ
@@ -385,6 +391,9 @@ mod tests {
     use crate::control::eso::Eso;
     use crate::control::eso_rbf::EsoRbfParams;
     use crate::control::fractional::GlWeights;
+    use crate::control::geometric::GeometricParams;
+    use crate::control::indi::IndiParams;
+    use crate::control::l1::L1Params;
     use crate::control::ladrc::LadrcParams;
     use crate::control::law::AxisContext;
     use crate::control::mftsmc::{Mftsmc, MftsmcParams};
@@ -774,6 +783,20 @@ mod tests {
         -u
     }
 
+    /// geometric (geometric.rs, `thrust_vector`), l1 and indi at the nominal model: u = (ẍ_d +
+    /// k_x e + k_v ė + g)/b0, e = x_d − x, ė = ẋ_d − v̂. The augmentations drop out of the
+    /// linear nominal loop: l1's σ̂ estimates what the predictor's model misses (nothing here,
+    /// the applied force being exact), and indi's increment `H u_meas + (ν − H a_meas)/b0` is
+    /// ν/b0 when the measured acceleration is the applied force's (`a_meas = b0 P u`); its
+    /// observer integrates that acceleration, which is the applied force again. So their
+    /// margins are those of the PD at their gains; what they add shows only under a
+    /// disturbance or a model error.
+    fn pd_loop(kx: f64, kv: f64, omega: f64, a: &AxisLoop) -> C {
+        let (_, v) = velocity_observer(a, omega);
+        let (e, de) = (-a.y, -v);
+        -(e * kx + de * kv)
+    }
+
     /// One gain set of one law: its name and the loop gain as a function of the loop.
     type GainSet = (&'static str, Box<dyn Fn(&AxisLoop) -> C>);
 
@@ -793,6 +816,13 @@ mod tests {
         };
         let adfoc = |p: AdfocParams| Box::new(move |a: &AxisLoop| adfoc_loop(&p, a)) as _;
         let pid = |p: PidParams| Box::new(move |a: &AxisLoop| pid_loop(&p, a)) as _;
+        let pd = |kx: f64, kv: f64, omega: f64| {
+            Box::new(move |a: &AxisLoop| pd_loop(kx, kv, omega, a)) as _
+        };
+        let geometric =
+            |p: GeometricParams| pd(p.geometric_kx, p.geometric_kv, p.geometric_observer_omega);
+        let l1 = |p: L1Params| pd(p.l1_kx, p.l1_kv, p.l1_observer_omega);
+        let indi = |p: IndiParams| pd(p.indi_kp, p.indi_kd, p.indi_observer_omega);
         // "defaults": the FMU's start values (the committed tuning); "paper": the preset (the
         // paper's configuration); "realistic": the preset with realistic.json's filters.
         vec![
@@ -852,6 +882,27 @@ mod tests {
                 vec![
                     ("defaults", pid(PidParams::default())),
                     ("paper", pid(PidParams::preset())),
+                ],
+            ),
+            (
+                "geometric",
+                vec![
+                    ("defaults", geometric(GeometricParams::default())),
+                    ("paper", geometric(GeometricParams::preset())),
+                ],
+            ),
+            (
+                "l1",
+                vec![
+                    ("defaults", l1(L1Params::default())),
+                    ("paper", l1(L1Params::preset())),
+                ],
+            ),
+            (
+                "indi",
+                vec![
+                    ("defaults", indi(IndiParams::default())),
+                    ("paper", indi(IndiParams::preset())),
                 ],
             ),
         ]

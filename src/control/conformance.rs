@@ -135,9 +135,11 @@ fn recovers_after_saturation() {
             let mut toy = Toy::new(&c, 1.0, 1.0);
             l.reset(1.0, &reference(0.0));
             let (mut at_release, mut late) = (0.0_f64, 0.0_f64);
+            let mut held = hover;
             for k in 0..40_000 {
                 let t = k as f64 * c.dt;
                 let r = reference(t);
+                l.sense(&toy.sensing(held, 0.0));
                 let u = l.update(toy.pos, &r);
                 assert!(
                     is_finite(u, l.as_ref()),
@@ -150,6 +152,7 @@ fn recovers_after_saturation() {
                     u
                 };
                 l.applied(applied);
+                held = applied;
                 if (t - 10.0).abs() < 0.5 * c.dt {
                     at_release = (toy.pos - r.pos).abs();
                 }

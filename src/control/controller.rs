@@ -44,12 +44,13 @@
 //! The parameters live in [`params`](super::params), the inputs and outputs in
 //! [`signals`](super::signals); both are re-exported here.
 
-use super::allocation::{allocate, applied_forces, Allocation, TiltHeading};
+use super::allocation::{allocate, applied_forces, body_to_world, body_z, Allocation, TiltHeading};
 use super::attitude::{wrap_pi, AttitudeCommand, AttitudeController};
 use super::cascade::{CascadedAttitude, InnerLoop};
 use super::command_filter::CommandFilter;
-use super::law::AxisLaw;
+use super::law::{AxisLaw, AxisSensing};
 use super::reference_filter::{AxisTracker, ReferenceFilter};
+use super::signals::ActuatorFeedback;
 use super::trajectory::{ReferencePoint, Trajectory};
 use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
 use fmi2::persist_fields;
@@ -82,6 +83,9 @@ pub struct Controller {
     thrust_limited_samples: u64,
     /// Samples in which the mixer cut roll/pitch, thrust or yaw (cascaded only).
     mixer_limited_samples: u64,
+    /// The collective thrust the rotors give now by the actuator model, N: the command with
+    /// paper_pd, the first-order rotor model with cascaded (NaN before the first sample).
+    thrust_now: f64,
     /// The reference filter's tracking loops, x, y, z (trajectory = external, reference_filter
     /// = third_order).
     trackers: [AxisTracker; 3],
@@ -119,6 +123,7 @@ impl Controller {
             tilt_limited_samples: 0,
             thrust_limited_samples: 0,
             mixer_limited_samples: 0,
+            thrust_now: f64::NAN,
             trackers: std::array::from_fn(|_| {
                 AxisTracker::new(params.reference_filter_bandwidth, params.dt)
             }),
@@ -276,7 +281,33 @@ impl Controller {
         self.tilt_limited_samples = 0;
         self.thrust_limited_samples = 0;
         self.mixer_limited_samples = 0;
+        self.thrust_now = f64::NAN;
         self.cascade.reset();
+    }
+
+    /// The sensors of this sample per axis ([`AxisSensing`]): the accelerometer's specific
+    /// force turned into the world frame by the measured attitude, gravity removed, and the
+    /// collective thrust the rotors give now (`actuator_feedback`) along the measured body z.
+    /// Before the first sample the model's thrust is the hover trim.
+    fn sensing(&self, meas: &Measurement) -> [AxisSensing; 3] {
+        let (phi, theta, psi) = (meas.phi, meas.theta, meas.psi);
+        let mut acc = body_to_world([meas.acc_x, meas.acc_y, meas.acc_z], phi, theta, psi);
+        acc[2] -= self.p.gravity;
+        let thrust = match self.p.actuator_feedback {
+            ActuatorFeedback::Model if self.thrust_now.is_finite() => self.thrust_now,
+            ActuatorFeedback::Model => self.p.mass * self.p.gravity,
+            ActuatorFeedback::Telemetry => {
+                meas.rotor_thrust_1
+                    + meas.rotor_thrust_2
+                    + meas.rotor_thrust_3
+                    + meas.rotor_thrust_4
+            }
+        };
+        let b = body_z(phi, theta, psi);
+        std::array::from_fn(|i| AxisSensing {
+            acc: acc[i],
+            force: thrust * b[i],
+        })
     }
 
     /// A notice the controller or one of the laws wants logged (e.g. an ignored reference
@@ -301,8 +332,10 @@ impl Controller {
         }
         let r = self.reference(t, ext_ref);
         let pos = [meas.x, meas.y, meas.z];
+        let sensing = self.sensing(meas);
         let mut f = [0.0; 3];
         for i in 0..3 {
+            self.laws[i].sense(&sensing[i]);
             f[i] = self.laws[i].update(pos[i], &r.axes[i]);
         }
         let heading = match self.p.allocation.tilt_heading {
@@ -332,6 +365,7 @@ impl Controller {
         let [u1, u2, u3, u4] = match self.p.inner_loop {
             InnerLoop::PaperPd => {
                 let [u2, u3, u4] = self.attitude.control(&cmd, angle, rate);
+                self.thrust_now = a.u1;
                 [a.u1, u2, u3, u4]
             }
             InnerLoop::Cascaded => {
@@ -342,6 +376,7 @@ impl Controller {
                 // The thrust the rotors deliver over the coming sample (the commanded one
                 // through the rotor lag), along the measured attitude.
                 let u1_realised = self.cascade.realised_collective(m.u[0]);
+                self.thrust_now = self.cascade.collective_now();
                 let applied = applied_forces(u1_realised, meas.phi, meas.theta, meas.psi);
                 for (law, &fa) in self.laws.iter_mut().zip(&applied) {
                     law.applied(fa);
@@ -414,6 +449,7 @@ impl Persist for Controller {
         self.thrust_limited_samples.save(w);
         self.mixer_limited_samples.save(w);
         self.cascade.save(w);
+        self.thrust_now.save(w);
         self.trackers.save(w);
         self.ignored_input_noticed.save(w);
         self.ignored_derivative_noticed.save(w);
@@ -431,6 +467,7 @@ impl Persist for Controller {
         self.thrust_limited_samples.load(r)?;
         self.mixer_limited_samples.load(r)?;
         self.cascade.load(r)?;
+        self.thrust_now.load(r)?;
         self.trackers.load(r)?;
         self.ignored_input_noticed.load(r)?;
         self.ignored_derivative_noticed.load(r)?;
@@ -557,6 +594,13 @@ mod tests {
                         phi_dot: wide(&mut rng, 1.0),
                         theta_dot: wide(&mut rng, 1.0),
                         psi_dot: wide(&mut rng, 1.0),
+                        acc_x: wide(&mut rng, 10.0),
+                        acc_y: wide(&mut rng, 10.0),
+                        acc_z: wide(&mut rng, 10.0),
+                        rotor_thrust_1: wide(&mut rng, 10.0),
+                        rotor_thrust_2: wide(&mut rng, 10.0),
+                        rotor_thrust_3: wide(&mut rng, 10.0),
+                        rotor_thrust_4: wide(&mut rng, 10.0),
                     };
                     let e = ExternalReference {
                         x_ref: wide(&mut rng, 1.0),

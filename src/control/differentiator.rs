@@ -223,7 +223,7 @@ impl Differentiator {
 /// Shared by the laws' tests: a toy double integrator, references, disturbances.
 #[cfg(test)]
 pub(crate) mod testkit {
-    use crate::control::law::{Axis, AxisContext, AxisLaw, AxisReference};
+    use crate::control::law::{Axis, AxisContext, AxisLaw, AxisReference, AxisSensing};
     use fmi2::persist::{StateReader, StateWriter};
 
     pub const MASS: f64 = 1.2;
@@ -273,6 +273,15 @@ pub(crate) mod testkit {
                 vel,
                 gain: ctx.nominal_gain,
                 gravity: ctx.gravity,
+            }
+        }
+
+        /// What an ideal accelerometer and actuator telemetry report with the force `held` (N)
+        /// acting and the disturbance `d` (m/s²): the acceleration and that force.
+        pub fn sensing(&self, held: f64, d: f64) -> AxisSensing {
+            AxisSensing {
+                acc: self.gain * held - self.gravity + d,
+                force: held,
             }
         }
 
@@ -367,10 +376,14 @@ pub(crate) mod testkit {
         law.reset(x0, &reference(0.0));
         let n = libm::round(t_end / ctx.dt) as usize;
         let mut out = Vec::with_capacity(n);
+        // The force the toy's actuator holds (instant: the last command; hover before the first).
+        let mut held = ctx.gravity / ctx.nominal_gain;
         for k in 0..n {
             let t = k as f64 * ctx.dt;
             let r = reference(t);
+            law.sense(&toy.sensing(held, d(t)));
             let u = law.update(toy.pos, &r);
+            held = u;
             assert!(u.is_finite(), "non-finite control {u} at t = {t}");
             law.applied(u);
             let s = Sample {

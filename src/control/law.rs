@@ -71,11 +71,33 @@ pub struct AxisEstimates {
     pub switching_gain: f64,
 }
 
+/// What the vehicle's own sensors say about one axis at a sample, world frame (z up): the
+/// measured acceleration and the actuator state, for the laws that control the increment of
+/// acceleration (INDI). Built by the controller from the accelerometer and the rotors
+/// ([`Controller::sample`](super::controller::Controller::sample)).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct AxisSensing {
+    /// Measured acceleration along this axis, m/s², gravity excluded (0 at hover): `R f − g e_z`
+    /// with `f` the accelerometer's specific force (body frame) and `R` the measured attitude.
+    pub acc: f64,
+    /// The thrust force along this axis the rotors produce now, N: the collective thrust
+    /// (`actuator_feedback`: the controller's first-order model of the commanded rotors, or the
+    /// sum of the rotor-thrust telemetry) along the measured body z axis.
+    pub force: f64,
+}
+
+fmi2::persist_fields!(AxisSensing { acc, force });
+
 /// One position-control algorithm on one axis.
 pub trait AxisLaw: Persist + Send + Sync + std::fmt::Debug {
     /// Returns to the start state. `pos` is the first measured position (m) and `reference` the
     /// first reference, so observers and filters can start without an artificial transient.
     fn reset(&mut self, pos: f64, reference: &AxisReference);
+
+    /// The sensors of the coming sample, given just before [`AxisLaw::update`]. Most laws see
+    /// only the position and ignore it (the default); the laws that use measured acceleration
+    /// and the actuator state read it here.
+    fn sense(&mut self, _sensing: &AxisSensing) {}
 
     /// One sample: the measured position (m) and the reference give the virtual control along
     /// this axis (N, world frame; on z it includes the weight support).

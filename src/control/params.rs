@@ -8,6 +8,7 @@ use super::cascade::{CascadeParams, InnerLoop};
 use super::law::{require, Axis, AxisContext};
 use super::mixer::RotorParams;
 use super::reference_filter::{check_bandwidth, ReferenceFilter};
+use super::signals::ActuatorFeedback;
 use super::time_scale::derived_scale;
 use super::trajectory::{check_speed, Trajectory, SPEED_MAX, SPEED_MIN};
 use fmi2::variables::{Kind, Variable, DIMENSIONLESS};
@@ -53,6 +54,9 @@ fmi2::block! {
         /// rad/s)` with inner_loop = cascaded (30 rad/s: the attitude loop the gains were tuned
         /// behind), 1 with paper_pd.
         pub position_time_scale: f64 = 194 => Variable::real(P, 1.0, DIMENSIONLESS, "Time scale s of the position laws, 0 < s <= 1: every law runs s times slower than its gains say (its linear poles, crossover and filters times s, its linear margins unchanged), to keep it below a slow attitude loop. 1 (default): as tuned. 0: derived, min(1, rate_crossover/30 rad/s) with inner_loop = cascaded -- 30 rad/s is the attitude loop the committed gains were tuned behind (20 ms rotors) -- and 1 with inner_loop = paper_pd. The laws' nonlinear terms with absolute units (MFTSMC's rate clamp, eso_rbf's RBF centres and normalisation force) are not scaled, so a scaled law is not its own flight slowed down: see the documentation before using it.").min(0.0).max(1.0),
+        /// Where the rotors' present thrust comes from for the laws that use the actuator
+        /// state (indi). Default model.
+        pub actuator_feedback: ActuatorFeedback = 43 => Variable::enumeration_of::<ActuatorFeedback>(P, 1, "Where the rotors' present thrust comes from, for the laws that use the actuator state (algorithm = indi; the others ignore it): model (default: the controller's first-order model of its commanded rotors, time constant motor_time_constant with inner_loop = cascaded, the command itself with paper_pd) or telemetry (the sum of the inputs rotor_thrust_1..4)."),
         pub inner_loop: InnerLoop = 10 => Variable::enumeration_of::<InnerLoop>(P, 2, "The attitude loop and rotor allocation: cascaded (default: angle -> rate loop designed for the rotor lag, prioritised mixer into the rotor envelope) or paper_pd (the paper's feedback-linearising PD, u2..u4 unlimited by the rotors).").preset(1.0),
     }
     nested {

@@ -9,6 +9,19 @@ use fmi2::variables::{Kind, Variable};
 
 const OUT: Kind = Kind::DiscreteOutput;
 
+fmi2::enumeration! {
+    /// Where the actuator state the acceleration-increment laws (indi) need comes from.
+    #[derive(Default)]
+    ActuatorFeedback, "actuator_feedback", "ActuatorFeedback", "Where the rotors' present thrust comes from, for the laws that use the actuator state (indi)." {
+        /// The controller's own first-order model of its commanded rotors (time constant
+        /// `motor_time_constant`; INDI's standard actuator model): needs no input.
+        #[default]
+        Model = 1, "model", "The controller's first-order model of the rotors it commanded (time constant motor_time_constant): needs no input.";
+        /// The sum of the rotor-thrust inputs `rotor_thrust_1..4` (ESC telemetry).
+        Telemetry = 2, "telemetry", "The sum of the inputs rotor_thrust_1..4 (ESC telemetry, N).";
+    }
+}
+
 const IN: Kind = Kind::Input;
 
 fmi2::block! {
@@ -27,6 +40,18 @@ fmi2::block! {
         pub phi_dot: f64 = 59 => Variable::real(IN, 0.0, "rad/s", "Measured roll-angle rate."),
         pub theta_dot: f64 = 60 => Variable::real(IN, 0.0, "rad/s", "Measured pitch-angle rate."),
         pub psi_dot: f64 = 61 => Variable::real(IN, 0.0, "rad/s", "Measured yaw-angle rate."),
+        /// Accelerometer: specific force in the body frame, m/s² (+g on body z at rest). Read
+        /// only by the laws that use measured acceleration (indi); the plant's outputs of the
+        /// same names.
+        pub acc_x: f64 = 197 => Variable::real(IN, 0.0, "m/s2", "Accelerometer: specific force along body x (read by algorithm = indi only; the others ignore it)."),
+        pub acc_y: f64 = 198 => Variable::real(IN, 0.0, "m/s2", "Accelerometer: specific force along body y (as acc_x)."),
+        pub acc_z: f64 = 199 => Variable::real(IN, 0.0, "m/s2", "Accelerometer: specific force along body z, +g at rest and level (as acc_x)."),
+        /// Rotor thrusts as the ESCs report them, N (rotor numbering of `frame`). Read only with
+        /// `actuator_feedback = telemetry`.
+        pub rotor_thrust_1: f64 = 200 => Variable::real(IN, 0.0, "N", "Thrust of rotor 1 as ESC telemetry reports it (read only with actuator_feedback = telemetry, by the laws that use the actuator state: indi)."),
+        pub rotor_thrust_2: f64 = 201 => Variable::real(IN, 0.0, "N", "Thrust of rotor 2 (as rotor_thrust_1)."),
+        pub rotor_thrust_3: f64 = 202 => Variable::real(IN, 0.0, "N", "Thrust of rotor 3 (as rotor_thrust_1)."),
+        pub rotor_thrust_4: f64 = 203 => Variable::real(IN, 0.0, "N", "Thrust of rotor 4 (as rotor_thrust_1)."),
     }
 }
 

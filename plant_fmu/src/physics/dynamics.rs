@@ -23,7 +23,7 @@ use super::grid;
 use super::params::{Frame, PayloadModel, PlantParams, RotorModel, WindModel};
 use super::payload::{self, Pushes};
 use super::rotors;
-use super::sensors::SensorNoise;
+use super::sensors::{Accelerometer, SensorNoise};
 use super::wind::{self, Dryden, WhiteNoise};
 use std::cell::{Cell, RefCell};
 
@@ -190,6 +190,8 @@ pub struct Model {
     /// `fault_onset` (outputs at this time and substeps after it see the fault).
     pub fault_time: f64,
     pub noise: Option<SensorNoise>,
+    /// The accelerometer (its noise only with measurement noise).
+    pub accelerometer: Accelerometer,
     /// The paper signal's anchored evaluation ([`payload::PaperSignal`]: one sin/cos pair per
     /// frequency per 1 ms instead of 150 trig calls; equal to the formulas to 1.3e−14 m/s²) and the
     /// last value, keyed by the bits of its time: a substep's end time is the next substep's
@@ -282,6 +284,17 @@ impl Model {
             fault_rotor: (p.fault_rotor > 0).then(|| (p.fault_rotor - 1) as usize),
             fault_factor: p.fault_efficiency,
             fault_time: fault_grid_time(p.fault_onset, start_time, p.solver_step),
+            accelerometer: Accelerometer::new(
+                p.seed,
+                if p.measurement_noise {
+                    p.accel_noise_std
+                } else {
+                    0.0
+                },
+                [p.accel_bias_x, p.accel_bias_y, p.accel_bias_z],
+                start_time,
+                p.noise_period,
+            ),
             noise: p.measurement_noise.then(|| {
                 SensorNoise::new(
                     p.seed,

@@ -236,6 +236,15 @@ pub struct PlantParams {
     pub rate_noise_std: f64 = 44 => Variable::real(P, 0.01, "rad/s", "Rate measurement noise standard deviation.").min(0.0),
     /// Noise sample period, s (default 1e-3), on the absolute grid from start_time.
     pub noise_period: f64 = 45 => Variable::real(P, 1e-3, "s", "Measurement noise sample period on the absolute grid.").min(1e-7),
+    /// Accelerometer noise standard deviation per body axis, m/s² (default 0.03: a MEMS
+    /// accelerometer's 150 µg/√Hz over a 500 Hz bandwidth); acts with `measurement_noise`.
+    pub accel_noise_std: f64 = 107 => Variable::real(P, 0.03, "m/s2", "Accelerometer noise standard deviation per body axis (with measurement_noise; sampled every noise_period).").min(0.0),
+    /// Accelerometer bias, body x, m/s² (default 0); always added.
+    pub accel_bias_x: f64 = 108 => Variable::real(P, 0.0, "m/s2", "Accelerometer bias along body x, added to acc_x (with or without measurement_noise)."),
+    /// Accelerometer bias, body y, m/s².
+    pub accel_bias_y: f64 = 109 => Variable::real(P, 0.0, "m/s2", "Accelerometer bias along body y (as accel_bias_x)."),
+    /// Accelerometer bias, body z, m/s².
+    pub accel_bias_z: f64 = 110 => Variable::real(P, 0.0, "m/s2", "Accelerometer bias along body z (as accel_bias_x)."),
 
     // ---- Rotor efficiency and fault (first-order rotors only) ------------------------------------
     /// Thrust efficiency η1 of rotor 1 (plus frame: on +x; x frame: front-right),
@@ -492,6 +501,18 @@ impl PlantParams {
             "the rate noise standard deviation",
         )?;
         positive("noise_period", self.noise_period, "the noise sample period")?;
+        non_negative(
+            "accel_noise_std",
+            self.accel_noise_std,
+            "the accelerometer noise standard deviation",
+        )?;
+        for (name, v) in [
+            ("accel_bias_x", self.accel_bias_x),
+            ("accel_bias_y", self.accel_bias_y),
+            ("accel_bias_z", self.accel_bias_z),
+        ] {
+            finite(name, v, "the accelerometer bias")?;
+        }
 
         for (name, v) in [
             ("rotor_efficiency_1", self.rotor_efficiency_1),

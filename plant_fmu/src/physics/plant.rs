@@ -136,6 +136,13 @@ outputs_struct! {
     /// unmixed for the vehicle's `frame`) is at or beyond [rotor_thrust_min, rotor_thrust_max]: first-order rotors clamp
     /// it there; ideal rotors do not, and this counts the rotors a real vehicle would clip.
     rotors_at_limit = 92 => Variable::real(OUT, 0.0, DIMENSIONLESS, "Number of rotors (0-4) whose unmixed thrust request (the held u1..u4) is at or beyond [rotor_thrust_min, rotor_thrust_max]: clamped there by first_order rotors; with ideal rotors the rotors real limits would clip."),
+    /// Accelerometer, body x, m/s²: the specific force `Rᵀ(a + g e_z)` on body x with the
+    /// accelerometer's bias and noise ([`Accelerometer`](super::sensors::Accelerometer)).
+    acc_x = 104 => Variable::real(OUT, 0.0, "m/s2", "Accelerometer: specific force along body x, R^T (a + g e_z) with the true attitude, plus accel_bias_x and (with measurement_noise) noise of accel_noise_std; reads (0, 0, g) at rest."),
+    /// Accelerometer, body y, m/s².
+    acc_y = 105 => Variable::real(OUT, 0.0, "m/s2", "Accelerometer: specific force along body y (as acc_x)."),
+    /// Accelerometer, body z, m/s² (+g at rest).
+    acc_z = 106 => Variable::real(OUT, 0.0, "m/s2", "Accelerometer: specific force along body z (as acc_x; +g at rest and level)."),
 }
 
 // Plant::check sums the state's blocks in pairs.
@@ -445,6 +452,12 @@ impl Plant {
             .filter(|&&f| f <= m.f_min || f >= m.f_max)
             .count() as f64;
         let y = &self.y;
+        let acc = m.accelerometer.read(
+            t,
+            [dy[VX], dy[VX + 1], dy[VX + 2]],
+            [y[PHI], y[THETA], y[PSI]],
+            m.g,
+        );
         let payload = if m.pendulum {
             [y[PX], y[PX + 1], y[PX + 2]]
         } else {
@@ -488,6 +501,9 @@ impl Plant {
             rotor_thrust_3: rotor[2],
             rotor_thrust_4: rotor[3],
             rotors_at_limit: at_limit,
+            acc_x: acc[0],
+            acc_y: acc[1],
+            acc_z: acc[2],
         }
     }
 }

@@ -37,6 +37,8 @@ pub mod streams {
     pub const PUSH_TIME: u64 = 0x0400;
     /// Push directions.
     pub const PUSH_DIRECTION: u64 = 0x0401;
+    /// Accelerometer noise, body axis 0..3 added.
+    pub const ACCELEROMETER: u64 = 0x0500;
 }
 
 /// One independent random stream, addressed by a 64-bit sample index.

@@ -164,14 +164,37 @@ fn variable_xml(out: &mut String, v: &Variable, index: usize) {
 /// A tuned parameter's box as its annotation: `<Tuning group low high log/>` for a Real,
 /// `<Tuning group choices/>` (the item names in item order, space-separated) for an
 /// Enumeration, in the `<Tool>` [`TUNING_TOOL`].
+/// The item groups of an Enumeration as one `<ItemGroups>` element of `<ItemGroup item group/>`
+/// (the schema allows one element per `<Tool>`, so a variable carries a tuning box or item
+/// groups, not both).
 fn tuning_xml(out: &mut String, v: &Variable) {
-    let Some(t) = v.tuning else { return };
+    if v.tuning.is_none() && v.item_groups.is_empty() {
+        return;
+    }
+    assert!(
+        v.tuning.is_none() || v.item_groups.is_empty(),
+        "{}: a variable carries a tuning box or item groups, not both",
+        v.name
+    );
     let _ = write!(
         out,
-        "      <Annotations>\n        <Tool name=\"{}\">\n          <Tuning group=\"{}\"",
-        escape(TUNING_TOOL),
-        escape(t.group)
+        "      <Annotations>\n        <Tool name=\"{}\">\n",
+        escape(TUNING_TOOL)
     );
+    let Some(t) = v.tuning else {
+        out.push_str("          <ItemGroups>\n");
+        for (item, group) in v.item_groups {
+            let _ = writeln!(
+                out,
+                "            <ItemGroup item=\"{}\" group=\"{}\"/>",
+                escape(item),
+                escape(group)
+            );
+        }
+        out.push_str("          </ItemGroups>\n        </Tool>\n      </Annotations>\n");
+        return;
+    };
+    let _ = write!(out, "          <Tuning group=\"{}\"", escape(t.group));
     match (t.search, v.ty) {
         (Search::Range { low, high, log }, _) => {
             let _ = write!(

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{668c0f07-425c-ed02-1e0d-795420c7df77}"
+  guid="{a64bf202-b4c1-372d-dd75-739c0586791e}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22) and comparison controllers, the position law chosen by algorithm: eso_rbf, ladrc, smc, mftsmc, adfoc, pid, geometric, l1, indi, each a law of its own; the paper&apos;s feedback-linearising attitude loop or a cascaded angle -&gt; rate loop with a prioritised rotor mixer (inner_loop); the paper&apos;s reference trajectories or an external reference."
   author="The quadrotor-fmu authors"
   version="0.3.0"
@@ -851,7 +851,7 @@
     </ScalarVariable>
     <!-- index 141 -->
     <ScalarVariable name="geometric_kx" valueReference="204" description="geometric: position gain k_x/m of Lee et al. 2010 (per unit of nominal mass)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s2" min="0.0" max="10000.0" start="5.0"/>
+      <Real unit="1/s2" min="0.0" max="10000.0" start="36.23243773436805"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="geometric" low="0.5" high="40.0" log="true"/>
@@ -860,7 +860,7 @@
     </ScalarVariable>
     <!-- index 142 -->
     <ScalarVariable name="geometric_kv" valueReference="205" description="geometric: velocity gain k_v/m (per unit of nominal mass; on the observer&apos;s velocity)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="10000.0" start="8.0"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="5.679435634268826"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="geometric" low="1.0" high="20.0" log="true"/>
@@ -869,7 +869,7 @@
     </ScalarVariable>
     <!-- index 143 -->
     <ScalarVariable name="geometric_observer_omega" valueReference="206" description="geometric: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="54.93037131510087"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="geometric" low="5.0" high="100.0" log="true"/>
@@ -878,7 +878,7 @@
     </ScalarVariable>
     <!-- index 144 -->
     <ScalarVariable name="l1_kx" valueReference="207" description="l1: baseline (geometric) position gain k_x/m." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s2" min="0.0" max="10000.0" start="5.0"/>
+      <Real unit="1/s2" min="0.0" max="10000.0" start="5.886371809180597"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="l1" low="0.5" high="40.0" log="true"/>
@@ -887,7 +887,7 @@
     </ScalarVariable>
     <!-- index 145 -->
     <ScalarVariable name="l1_kv" valueReference="208" description="l1: baseline (geometric) velocity gain k_v/m." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="10000.0" start="8.0"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="5.822601874391448"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="l1" low="1.0" high="20.0" log="true"/>
@@ -896,7 +896,7 @@
     </ScalarVariable>
     <!-- index 146 -->
     <ScalarVariable name="l1_observer_omega" valueReference="209" description="l1: bandwidth of the velocity observer whose velocity the state predictor follows." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="33.77279755310483"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="l1" low="5.0" high="100.0" log="true"/>
@@ -905,7 +905,7 @@
     </ScalarVariable>
     <!-- index 147 -->
     <ScalarVariable name="l1_predictor_pole" valueReference="210" description="l1: -A_s, the pole of the state predictor dv_hat/dt = b0 u - g + sigma_hat + A_s (v_hat - v); below 0.5/sample_period." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="20.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="8.648161646017284"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="l1" low="1.0" high="200.0" log="true"/>
@@ -914,7 +914,7 @@
     </ScalarVariable>
     <!-- index 148 -->
     <ScalarVariable name="l1_filter_omega" valueReference="211" description="l1: bandwidth of the low-pass filter C(s) = w/(s + w) on the adaptive input: the uncertainty below it is cancelled." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="5.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="5.309109715650979"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="l1" low="0.5" high="60.0" log="true"/>
@@ -927,7 +927,7 @@
     </ScalarVariable>
     <!-- index 150 -->
     <ScalarVariable name="indi_kp" valueReference="213" description="indi: position gain k_p of the wanted acceleration." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s2" min="0.0" max="10000.0" start="5.0"/>
+      <Real unit="1/s2" min="0.0" max="10000.0" start="3.990127255340326"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="indi" low="0.5" high="40.0" log="true"/>
@@ -936,7 +936,7 @@
     </ScalarVariable>
     <!-- index 151 -->
     <ScalarVariable name="indi_kd" valueReference="214" description="indi: velocity gain k_d of the wanted acceleration." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="10000.0" start="8.0"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="7.4084635562288845"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="indi" low="1.0" high="20.0" log="true"/>
@@ -945,7 +945,7 @@
     </ScalarVariable>
     <!-- index 152 -->
     <ScalarVariable name="indi_filter_omega" valueReference="215" description="indi: natural frequency of the second-order Butterworth filter applied alike to the measured acceleration and the measured thrust." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="20.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="7.176841071898584"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="indi" low="2.0" high="100.0" log="true"/>
@@ -954,7 +954,7 @@
     </ScalarVariable>
     <!-- index 153 -->
     <ScalarVariable name="indi_observer_omega" valueReference="216" description="indi: bandwidth of the velocity observer (fed with the measured acceleration)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="19.432765705595667"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="indi" low="5.0" high="100.0" log="true"/>

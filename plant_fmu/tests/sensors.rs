@@ -55,3 +55,48 @@ fn measurement_noise_on_position_attitude_and_rates_only() {
         assert!((s / stds[c / 3] - 1.0).abs() < 0.05, "channel {c}: {s}");
     }
 }
+
+/// The accelerometer through the plant: in free flight it reads the thrust over the mass on
+/// body z (gravity is not felt), whatever the attitude; its noise leaves every other output
+/// bit-identical, and its bias adds per axis.
+#[test]
+fn the_accelerometer_reads_thrust_over_mass_and_disturbs_no_other_output() {
+    let p = PlantParams::default();
+    let mut clean = plant(p.clone());
+    let mut noisy = plant(PlantParams {
+        measurement_noise: true,
+        accel_bias_x: 0.2,
+        ..p.clone()
+    });
+    let mut noisy_no_accel = plant(PlantParams {
+        measurement_noise: true,
+        accel_noise_std: 0.0,
+        ..p.clone()
+    });
+    for i in 0..2000 {
+        let mut inp = block_inputs(&p, i / 10);
+        inp.d_ext = [0.0; 3];
+        clean.step(&inp, 1e-3).unwrap();
+        noisy.step(&inp, 1e-3).unwrap();
+        noisy_no_accel.step(&inp, 1e-3).unwrap();
+        let (a, b, c) = (clean.outputs(), noisy.outputs(), noisy_no_accel.outputs());
+        // Ideal rotors: the held u1 acts along body z; nothing else pushes the vehicle.
+        let f = inp.u[0] / p.m;
+        assert!(
+            a.acc_x.abs() < 1e-9 && a.acc_y.abs() < 1e-9,
+            "{} {}",
+            a.acc_x,
+            a.acc_y
+        );
+        assert!((a.acc_z - f).abs() < 1e-9 * f, "{} vs {f}", a.acc_z);
+        // The accelerometer's noise has streams of its own.
+        assert_eq!(b.x.to_bits(), c.x.to_bits());
+        assert_eq!(b.phi_dot.to_bits(), c.phi_dot.to_bits());
+        assert_eq!(c.acc_x.to_bits(), (a.acc_x).to_bits());
+        assert!(
+            (b.acc_x - a.acc_x - 0.2).abs() < 0.2,
+            "{}",
+            b.acc_x - a.acc_x
+        );
+    }
+}

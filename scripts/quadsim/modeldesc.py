@@ -195,3 +195,49 @@ def tuning_boxes(path: str) -> tuple[TuningBox, ...]:
     except OSError as e:
         raise ModelDescriptionError(f"cannot read {path}: {e.strerror or e}") from None
     return _tuning_boxes(path, st.st_mtime_ns, st.st_size)
+
+
+ALGORITHM_VARIABLE = "algorithm"
+"""The controller FMU's parameter whose items are the algorithms."""
+
+FAMILY_STATE_OF_THE_ART = "state_of_the_art"
+"""The family of the laws quadrotor practitioners fly today (the registry's third column)."""
+
+
+@functools.lru_cache(maxsize=16)
+def _item_groups(path: str, mtime_ns: int, size: int, variable: str) -> dict[str, str]:
+    import xml.etree.ElementTree as ET
+
+    where = os.path.basename(path)
+    try:
+        root = ET.fromstring(_xml_text(path))
+    except (OSError, KeyError, ET.ParseError) as e:
+        raise ModelDescriptionError(f"cannot read the model description of {where}: {e}") from None
+    out: dict[str, str] = {}
+    for sv in root.iter("ScalarVariable"):
+        if sv.get("name") != variable:
+            continue
+        for g in sv.findall(f"Annotations/Tool[@name='{TUNING_TOOL}']/ItemGroups/ItemGroup"):
+            try:
+                out[g.attrib["item"]] = g.attrib["group"]
+            except KeyError as e:
+                raise ModelDescriptionError(f"{where}: an item group of {variable} lacks {e}") from None
+    return out
+
+
+def families(controller_fmu: str | None = None) -> dict[str, str]:
+    """Each algorithm's family as the controller FMU declares it (``paper``, ``baseline``,
+    ``state_of_the_art``: the registry's rows, ``control/algorithms.rs``); empty when the FMU
+    declares none."""
+    path = os.path.abspath(controller_fmu or CONTROLLER_FMU)
+    try:
+        st = os.stat(path)
+    except OSError as e:
+        raise ModelDescriptionError(f"cannot read {path}: {e.strerror or e}") from None
+    return dict(_item_groups(path, st.st_mtime_ns, st.st_size, ALGORITHM_VARIABLE))
+
+
+def state_of_the_art(controller_fmu: str | None = None) -> list[str]:
+    """The algorithms of the family ``state_of_the_art``, in the FMU's order."""
+    fam = families(controller_fmu)
+    return [a for a in algorithm_names(controller_fmu) if fam.get(a) == FAMILY_STATE_OF_THE_ART]

@@ -53,11 +53,11 @@ fmi2::block! {
     #[derive(Copy)]
     pub struct GeometricParams {
         /// Position gain k_x/m, 1/s².
-        pub geometric_kx: f64 = 204 => Variable::real(P, 5.0, "1/s2", "geometric: position gain k_x/m of Lee et al. 2010 (per unit of nominal mass).").min(0.0).max(10000.0).preset(5.0).tune_log(0.5, 40.0),
+        pub geometric_kx: f64 = 204 => Variable::real(P, 36.23243773436805, "1/s2", "geometric: position gain k_x/m of Lee et al. 2010 (per unit of nominal mass).").min(0.0).max(10000.0).preset(5.0).tune_log(0.5, 40.0),
         /// Velocity gain k_v/m, 1/s.
-        pub geometric_kv: f64 = 205 => Variable::real(P, 8.0, "1/s", "geometric: velocity gain k_v/m (per unit of nominal mass; on the observer's velocity).").min(0.0).max(10000.0).preset(8.0).tune_log(1.0, 20.0),
+        pub geometric_kv: f64 = 205 => Variable::real(P, 5.679435634268826, "1/s", "geometric: velocity gain k_v/m (per unit of nominal mass; on the observer's velocity).").min(0.0).max(10000.0).preset(8.0).tune_log(1.0, 20.0),
         /// Velocity-observer bandwidth, rad/s.
-        pub geometric_observer_omega: f64 = 206 => Variable::real(P, 40.0, "rad/s", "geometric: bandwidth of the velocity observer.").min(0.0).max(10000.0).preset(40.0).tune_log(5.0, 100.0),
+        pub geometric_observer_omega: f64 = 206 => Variable::real(P, 54.93037131510087, "rad/s", "geometric: bandwidth of the velocity observer.").min(0.0).max(10000.0).preset(40.0).tune_log(5.0, 100.0),
     }
 }
 

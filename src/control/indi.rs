@@ -72,13 +72,13 @@ fmi2::block! {
     #[derive(Copy)]
     pub struct IndiParams {
         /// Position gain k_p, 1/s².
-        pub indi_kp: f64 = 213 => Variable::real(P, 5.0, "1/s2", "indi: position gain k_p of the wanted acceleration.").min(0.0).max(10000.0).preset(5.0).tune_log(0.5, 40.0),
+        pub indi_kp: f64 = 213 => Variable::real(P, 3.990127255340326, "1/s2", "indi: position gain k_p of the wanted acceleration.").min(0.0).max(10000.0).preset(5.0).tune_log(0.5, 40.0),
         /// Velocity gain k_d, 1/s.
-        pub indi_kd: f64 = 214 => Variable::real(P, 8.0, "1/s", "indi: velocity gain k_d of the wanted acceleration.").min(0.0).max(10000.0).preset(8.0).tune_log(1.0, 20.0),
+        pub indi_kd: f64 = 214 => Variable::real(P, 7.4084635562288845, "1/s", "indi: velocity gain k_d of the wanted acceleration.").min(0.0).max(10000.0).preset(8.0).tune_log(1.0, 20.0),
         /// ω_f of the synchronised second-order filter on the measured acceleration and thrust, rad/s.
-        pub indi_filter_omega: f64 = 215 => Variable::real(P, 20.0, "rad/s", "indi: natural frequency of the second-order Butterworth filter applied alike to the measured acceleration and the measured thrust.").min(0.0).max(10000.0).preset(20.0).tune_log(2.0, 100.0),
+        pub indi_filter_omega: f64 = 215 => Variable::real(P, 7.176841071898584, "rad/s", "indi: natural frequency of the second-order Butterworth filter applied alike to the measured acceleration and the measured thrust.").min(0.0).max(10000.0).preset(20.0).tune_log(2.0, 100.0),
         /// Velocity-observer bandwidth, rad/s.
-        pub indi_observer_omega: f64 = 216 => Variable::real(P, 40.0, "rad/s", "indi: bandwidth of the velocity observer (fed with the measured acceleration).").min(0.0).max(10000.0).preset(40.0).tune_log(5.0, 100.0),
+        pub indi_observer_omega: f64 = 216 => Variable::real(P, 19.432765705595667, "rad/s", "indi: bandwidth of the velocity observer (fed with the measured acceleration).").min(0.0).max(10000.0).preset(40.0).tune_log(5.0, 100.0),
     }
 }
 

@@ -64,15 +64,15 @@ fmi2::block! {
     #[derive(Copy)]
     pub struct L1Params {
         /// Baseline position gain k_x/m, 1/s².
-        pub l1_kx: f64 = 207 => Variable::real(P, 5.0, "1/s2", "l1: baseline (geometric) position gain k_x/m.").min(0.0).max(10000.0).preset(5.0).tune_log(0.5, 40.0),
+        pub l1_kx: f64 = 207 => Variable::real(P, 5.886371809180597, "1/s2", "l1: baseline (geometric) position gain k_x/m.").min(0.0).max(10000.0).preset(5.0).tune_log(0.5, 40.0),
         /// Baseline velocity gain k_v/m, 1/s.
-        pub l1_kv: f64 = 208 => Variable::real(P, 8.0, "1/s", "l1: baseline (geometric) velocity gain k_v/m.").min(0.0).max(10000.0).preset(8.0).tune_log(1.0, 20.0),
+        pub l1_kv: f64 = 208 => Variable::real(P, 5.822601874391448, "1/s", "l1: baseline (geometric) velocity gain k_v/m.").min(0.0).max(10000.0).preset(8.0).tune_log(1.0, 20.0),
         /// Velocity-observer bandwidth, rad/s.
-        pub l1_observer_omega: f64 = 209 => Variable::real(P, 40.0, "rad/s", "l1: bandwidth of the velocity observer whose velocity the state predictor follows.").min(0.0).max(10000.0).preset(40.0).tune_log(5.0, 100.0),
+        pub l1_observer_omega: f64 = 209 => Variable::real(P, 33.77279755310483, "rad/s", "l1: bandwidth of the velocity observer whose velocity the state predictor follows.").min(0.0).max(10000.0).preset(40.0).tune_log(5.0, 100.0),
         /// −A_s, the state predictor's pole, rad/s.
-        pub l1_predictor_pole: f64 = 210 => Variable::real(P, 20.0, "rad/s", "l1: -A_s, the pole of the state predictor dv_hat/dt = b0 u - g + sigma_hat + A_s (v_hat - v); below 0.5/sample_period.").min(0.0).max(10000.0).preset(20.0).tune_log(1.0, 200.0),
+        pub l1_predictor_pole: f64 = 210 => Variable::real(P, 8.648161646017284, "rad/s", "l1: -A_s, the pole of the state predictor dv_hat/dt = b0 u - g + sigma_hat + A_s (v_hat - v); below 0.5/sample_period.").min(0.0).max(10000.0).preset(20.0).tune_log(1.0, 200.0),
         /// ω_f, the bandwidth of the low-pass filter C(s) on the adaptive input, rad/s.
-        pub l1_filter_omega: f64 = 211 => Variable::real(P, 5.0, "rad/s", "l1: bandwidth of the low-pass filter C(s) = w/(s + w) on the adaptive input: the uncertainty below it is cancelled.").min(0.0).max(10000.0).preset(5.0).tune_log(0.5, 60.0),
+        pub l1_filter_omega: f64 = 211 => Variable::real(P, 5.309109715650979, "rad/s", "l1: bandwidth of the low-pass filter C(s) = w/(s + w) on the adaptive input: the uncertainty below it is cancelled.").min(0.0).max(10000.0).preset(5.0).tune_log(0.5, 60.0),
         /// Bound on the uncertainty estimate |σ̂|, m/s².
         pub l1_sigma_max: f64 = 212 => Variable::real(P, 20.0, "m/s2", "l1: bound on the magnitude of the uncertainty estimate sigma_hat (the projection of the adaptation law).").min(0.0).max(10000.0),
     }

@@ -265,9 +265,14 @@ def _p(p: float) -> str:
     return f"{p:.2g}" if p >= 0.001 else f"{p:.1e}"
 
 
-def ranking_claim(sc: S.Scenario, label: str, scs: dict, algorithms: list) -> dict | None:
-    """The verdict on "eso_rbf has the lowest error on x, y and z" in ``sc``."""
-    rivals = [a for a in sc.paper_algorithms if a != PAPER_METHOD and a in algorithms]
+def ranking_claim(
+    sc: S.Scenario, label: str, scs: dict, algorithms: list, state_of_the_art: list | None = None
+) -> dict | None:
+    """The verdict on "eso_rbf has the lowest error on x, y and z" in ``sc``: against the
+    scenario's paper baselines, or (``state_of_the_art``, the algorithms of that family) against
+    the laws practitioners fly today, whether the paper compared with them or not."""
+    pool = sc.paper_algorithms if state_of_the_art is None else state_of_the_art
+    rivals = [a for a in pool if a != PAPER_METHOD and a in algorithms]
     if PAPER_METHOD not in algorithms or not rivals:
         return None
     tests = [(a, ax, scs[a]["vs_eso_rbf"][ax]) for a in rivals for ax in AXES]
@@ -292,8 +297,9 @@ def ranking_claim(sc: S.Scenario, label: str, scs: dict, algorithms: list) -> di
         )
     beyond = "" if sc.name in CASE_NAMES else " (beyond the paper)"
     where = CASE_NAMES.get(sc.name, sc.name)
+    against = "" if state_of_the_art is None else f" against the state of the art ({', '.join(rivals)})"
     return {
-        "claim": f"eso_rbf has the lowest {METRIC_WORDS[sc.metric]} on x, y and z in {where}{beyond}",
+        "claim": f"eso_rbf has the lowest {METRIC_WORDS[sc.metric]} on x, y and z{against} in {where}{beyond}",
         "gains": label,
         "scenario": sc.name,
         "result": result,
@@ -327,7 +333,17 @@ def experiment_claim(sc: S.Scenario, label: str, rows: list) -> dict | None:
     }
 
 
-def verdicts(scenarios: list, algorithms: list, gain_sets: list, by_gains: dict, rows_by: dict) -> list:
+def verdicts(
+    scenarios: list,
+    algorithms: list,
+    gain_sets: list,
+    by_gains: dict,
+    rows_by: dict,
+    state_of_the_art: list | None = None,
+) -> list:
+    """The paper's claims per gain set and scenario, then (``state_of_the_art``: the algorithms
+    of that family, ``modeldesc.state_of_the_art``) eso_rbf against the state of the art on every
+    scenario, the flight experiment included."""
     out = []
     for label, _, _ in gain_sets:
         scs = by_gains[label]["scenarios"]
@@ -340,6 +356,10 @@ def verdicts(scenarios: list, algorithms: list, gain_sets: list, by_gains: dict,
                 )
             else:
                 v = ranking_claim(sc, label, scs[sc.name], algorithms)
+            if v is not None:
+                out.append(v)
+        for sc in scenarios if state_of_the_art else []:
+            v = ranking_claim(sc, label, scs[sc.name], algorithms, state_of_the_art)
             if v is not None:
                 out.append(v)
     return out
@@ -666,7 +686,9 @@ def main(args, argv: list) -> int:
             "plant_seeds": {sc.name: [run_seed(sc.seed, i) for i in range(args.seeds)] for sc in scenarios},
             "statistics": STATISTICS_TEXT,
             "by_gains": by_gains,
-            "verdicts": verdicts(scenarios, algorithms, gain_sets, by_gains, rows_by),
+            "verdicts": verdicts(
+                scenarios, algorithms, gain_sets, by_gains, rows_by, modeldesc.state_of_the_art(controller_fmu)
+            ),
             "command": command,
         }
         with open(os.path.join(out, "comparison.json"), "w") as f:

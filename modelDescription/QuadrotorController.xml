@@ -2,13 +2,13 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{a64bf202-b4c1-372d-dd75-739c0586791e}"
+  guid="{95fdcf9b-5d79-7f39-91ab-c1f4ddb860f2}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22) and comparison controllers, the position law chosen by algorithm: eso_rbf, ladrc, smc, mftsmc, adfoc, pid, geometric, l1, indi, each a law of its own; the paper&apos;s feedback-linearising attitude loop or a cascaded angle -&gt; rate loop with a prioritised rotor mixer (inner_loop); the paper&apos;s reference trajectories or an external reference."
   author="The quadrotor-fmu authors"
-  version="0.3.0"
+  version="0.4.0"
   copyright="Copyright (c) 2026 The quadrotor-fmu authors"
   license="MIT OR Apache-2.0 (either licence at your option; the texts are in documentation/licenses/)"
-  generationTool="quadrotor-fmu 0.3.0 (Rust FMI 2.0 co-simulation layer)"
+  generationTool="quadrotor-fmu 0.4.0 (Rust FMI 2.0 co-simulation layer)"
   variableNamingConvention="flat"
   numberOfEventIndicators="0">
   <CoSimulation
@@ -104,6 +104,8 @@
       <Enumeration>
         <Item name="paper_pd" value="1" description="Feedback-linearising PD on the angles (att_omega, att_zeta), u2..u4 unlimited by the rotors (the paper&apos;s configuration)."/>
         <Item name="cascaded" value="2" description="Cascaded angle -&gt; rate loop (PX4, Brescianini 2013) designed for the rotor lag, prioritised desaturating mixer into the rotor envelope."/>
+        <Item name="geometric" value="4" description="The cascaded loop with the attitude error and the desired body rates of Lee, Leok and McClamroch&apos;s geometric control on SO(3) instead of Euler-angle differences; same rate loop and mixer."/>
+        <Item name="indi" value="3" description="INDI (Smeur et al. 2016): the angle loop of cascaded, then moment increments from the measured angular acceleration and the rotors&apos; present moments, same mixer; no integrator."/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="AdaptiveLaw" description="The weight update of the ESO-RBF law (eq. 22 or a robust version).">
@@ -962,6 +964,10 @@
       </Annotations>
     </ScalarVariable>
     <!-- index 154 -->
+    <ScalarVariable name="indi_attitude_filter_omega" valueReference="217" description="inner_loop = indi: natural frequency of the second-order Butterworth filter applied alike to the differentiated measured rates and to the rotors&apos; moments (Smeur et al. 2016)." causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" max="10000.0" start="50.0"/>
+    </ScalarVariable>
+    <!-- index 155 -->
     <ScalarVariable name="algorithm" valueReference="0" description="The position-control law." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Algorithm" start="1"/>
       <Annotations>
@@ -980,31 +986,31 @@
         </Tool>
       </Annotations>
     </ScalarVariable>
-    <!-- index 155 -->
+    <!-- index 156 -->
     <ScalarVariable name="trajectory" valueReference="1" description="The reference: a built-in trajectory of the paper (case1, case2, hover), or external (the inputs x_ref ... psi_ref, through reference_filter)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Trajectory" start="2"/>
     </ScalarVariable>
-    <!-- index 156 -->
+    <!-- index 157 -->
     <ScalarVariable name="adaptation" valueReference="2" description="eso_rbf: discretisation of the weight update (22); semi_implicit by default; erratum 10 gives the reason and the measured figures." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Adaptation" start="2"/>
     </ScalarVariable>
-    <!-- index 157 -->
+    <!-- index 158 -->
     <ScalarVariable name="rbf_nodes" valueReference="3" description="eso_rbf: number of Gaussian nodes (eq. 20)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="64" start="5"/>
     </ScalarVariable>
-    <!-- index 158 -->
+    <!-- index 159 -->
     <ScalarVariable name="mftsmc_filter_order" valueReference="4" description="mftsmc: order of the low-pass filter on the estimate of F (1 or 2)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="2"/>
     </ScalarVariable>
-    <!-- index 159 -->
+    <!-- index 160 -->
     <ScalarVariable name="adfoc_memory_length" valueReference="5" description="adfoc: Gruenwald-Letnikov memory in samples (5000 = 5 s at 1 kHz)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="600000" start="5000"/>
     </ScalarVariable>
-    <!-- index 160 -->
+    <!-- index 161 -->
     <ScalarVariable name="inner_loop" valueReference="10" description="The attitude loop and rotor allocation: cascaded (default: angle -&gt; rate loop designed for the rotor lag, prioritised mixer into the rotor envelope) or paper_pd (the paper&apos;s feedback-linearising PD, u2..u4 unlimited by the rotors)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="InnerLoop" start="2"/>
     </ScalarVariable>
-    <!-- index 161 -->
+    <!-- index 162 -->
     <ScalarVariable name="adaptive_law" valueReference="20" description="eso_rbf: weight update: paper (eq. 22), e_modification (Narendra &amp; Annaswamy 1987) or normalized (Ioannou &amp; Sun 1996, ch. 8)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="AdaptiveLaw" start="3"/>
       <Annotations>
@@ -1013,47 +1019,47 @@
         </Tool>
       </Annotations>
     </ScalarVariable>
-    <!-- index 162 -->
+    <!-- index 163 -->
     <ScalarVariable name="adfoc_fractional_method" valueReference="30" description="adfoc: evaluation of the Gruenwald-Letnikov sums: sum_of_exponentials (default; cost logarithmic in the memory, RMSE within 1e-9 of exact) or exact (linear in the memory)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="FractionalMethod" start="2"/>
     </ScalarVariable>
-    <!-- index 163 -->
+    <!-- index 164 -->
     <ScalarVariable name="reference_filter" valueReference="40" description="trajectory = external only (no effect on case1, case2, hover): third_order (default) takes the positions x_ref, y_ref, z_ref and derives velocity and acceleration with a type-3 tracking loop, ignoring vx_ref..az_ref; none uses x_ref..az_ref as given." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="ReferenceFilter" start="2"/>
     </ScalarVariable>
-    <!-- index 164 -->
+    <!-- index 165 -->
     <ScalarVariable name="frame" valueReference="41" description="Rotor layout the mixer allocates into (inner_loop = cascaded): plus (rotor 1 on +x, 2 on -y, 3 on -x, 4 on +y) or x (plus turned by -45 deg about z: 1 front-right, 2 rear-right, 3 rear-left, 4 front-left); must be the plant&apos;s frame." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Frame" start="1"/>
     </ScalarVariable>
-    <!-- index 165 -->
+    <!-- index 166 -->
     <ScalarVariable name="tilt_heading" valueReference="42" description="The heading at which the desired roll and pitch are solved from the force demand: measured (default: the measured yaw, so the thrust points where the position law asks while the yaw is off) or desired (the paper&apos;s: psi_d)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="TiltHeading" start="2"/>
     </ScalarVariable>
-    <!-- index 166 -->
+    <!-- index 167 -->
     <ScalarVariable name="actuator_feedback" valueReference="43" description="Where the rotors&apos; present thrust comes from, for the laws that use the actuator state (algorithm = indi; the others ignore it): model (default: the controller&apos;s first-order model of its commanded rotors, time constant motor_time_constant with inner_loop = cascaded, the command itself with paper_pd) or telemetry (the sum of the inputs rotor_thrust_1..4)." causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="ActuatorFeedback" start="1"/>
     </ScalarVariable>
-    <!-- index 167 -->
+    <!-- index 168 -->
     <ScalarVariable name="start_at_reference_velocity" valueReference="0" description="eso_rbf: start the ESO velocity at the reference velocity (false: from rest, as the paper)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 168 -->
+    <!-- index 169 -->
     <ScalarVariable name="ladrc_use_paper_gains" valueReference="1" description="ladrc: use ladrc_kp, ladrc_kd instead of omega_c^2, 2 omega_c." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 169 -->
+    <!-- index 170 -->
     <ScalarVariable name="ladrc_start_at_reference_velocity" valueReference="2" description="ladrc: start the ESO velocity at the reference velocity." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 170 -->
+    <!-- index 171 -->
     <ScalarVariable name="adfoc_steady_history" valueReference="3" description="adfoc: fill the fractional memory with the initial error at reset." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 171 -->
+    <!-- index 172 -->
     <ScalarVariable name="airmode" valueReference="10" description="Airmode: at low thrust the collective rises so roll/pitch are kept; off: only lowered at high thrust, roll/pitch scaled at low thrust (inner_loop = cascaded)." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 172 -->
+    <!-- index 173 -->
     <ScalarVariable name="weight_projection" valueReference="20" description="eso_rbf: project the weights onto the ball |W - W0| &lt;= weight_projection_radius after every update (Ioannou &amp; Sun 1996), with any adaptive_law." causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>

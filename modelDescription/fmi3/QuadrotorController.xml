@@ -2,13 +2,13 @@
 <fmiModelDescription
   fmiVersion="3.0"
   modelName="QuadrotorController"
-  instantiationToken="{a64bf202-b4c1-372d-dd75-739c0586791e}"
+  instantiationToken="{95fdcf9b-5d79-7f39-91ab-c1f4ddb860f2}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22) and comparison controllers, the position law chosen by algorithm: eso_rbf, ladrc, smc, mftsmc, adfoc, pid, geometric, l1, indi, each a law of its own; the paper&apos;s feedback-linearising attitude loop or a cascaded angle -&gt; rate loop with a prioritised rotor mixer (inner_loop); the paper&apos;s reference trajectories or an external reference."
   author="The quadrotor-fmu authors"
-  version="0.3.0"
+  version="0.4.0"
   copyright="Copyright (c) 2026 The quadrotor-fmu authors"
   license="MIT OR Apache-2.0 (either licence at your option; the texts are in documentation/licenses/)"
-  generationTool="quadrotor-fmu 0.3.0 (Rust FMI 3.0 co-simulation layer)"
+  generationTool="quadrotor-fmu 0.4.0 (Rust FMI 3.0 co-simulation layer)"
   variableNamingConvention="flat">
   <CoSimulation
     modelIdentifier="QuadrotorController"
@@ -101,6 +101,8 @@
     <EnumerationType name="InnerLoop" description="The attitude loop and rotor allocation behind the position law.">
       <Item name="paper_pd" value="1" description="Feedback-linearising PD on the angles (att_omega, att_zeta), u2..u4 unlimited by the rotors (the paper&apos;s configuration)."/>
       <Item name="cascaded" value="2" description="Cascaded angle -&gt; rate loop (PX4, Brescianini 2013) designed for the rotor lag, prioritised desaturating mixer into the rotor envelope."/>
+      <Item name="geometric" value="4" description="The cascaded loop with the attitude error and the desired body rates of Lee, Leok and McClamroch&apos;s geometric control on SO(3) instead of Euler-angle differences; same rate loop and mixer."/>
+      <Item name="indi" value="3" description="INDI (Smeur et al. 2016): the angle loop of cascaded, then moment increments from the measured angular acceleration and the rotors&apos; present moments, same mixer; no integrator."/>
     </EnumerationType>
     <EnumerationType name="AdaptiveLaw" description="The weight update of the ESO-RBF law (eq. 22 or a robust version).">
       <Item name="paper" value="1" description="Eq. (22) with the projection of G-hat onto [g_hat_min, g_hat_max] (errata item 9)."/>
@@ -292,6 +294,7 @@
     <Float64 name="indi_kd" valueReference="214" description="indi: velocity gain k_d of the wanted acceleration." causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0.0" max="10000.0" start="7.4084635562288845"/>
     <Float64 name="indi_filter_omega" valueReference="215" description="indi: natural frequency of the second-order Butterworth filter applied alike to the measured acceleration and the measured thrust." causality="parameter" variability="fixed" initial="exact" unit="rad/s" min="0.0" max="10000.0" start="7.176841071898584"/>
     <Float64 name="indi_observer_omega" valueReference="216" description="indi: bandwidth of the velocity observer (fed with the measured acceleration)." causality="parameter" variability="fixed" initial="exact" unit="rad/s" min="0.0" max="10000.0" start="19.432765705595667"/>
+    <Float64 name="indi_attitude_filter_omega" valueReference="217" description="inner_loop = indi: natural frequency of the second-order Butterworth filter applied alike to the differentiated measured rates and to the rotors&apos; moments (Smeur et al. 2016)." causality="parameter" variability="fixed" initial="exact" unit="rad/s" min="0.0" max="10000.0" start="50.0"/>
     <Enumeration name="algorithm" valueReference="100000" description="The position-control law." causality="parameter" variability="fixed" initial="exact" declaredType="Algorithm" start="1"/>
     <Enumeration name="trajectory" valueReference="100001" description="The reference: a built-in trajectory of the paper (case1, case2, hover), or external (the inputs x_ref ... psi_ref, through reference_filter)." causality="parameter" variability="fixed" initial="exact" declaredType="Trajectory" start="2"/>
     <Enumeration name="adaptation" valueReference="100002" description="eso_rbf: discretisation of the weight update (22); semi_implicit by default; erratum 10 gives the reason and the measured figures." causality="parameter" variability="fixed" initial="exact" declaredType="Adaptation" start="2"/>

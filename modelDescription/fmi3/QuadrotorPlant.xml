@@ -2,13 +2,13 @@
 <fmiModelDescription
   fmiVersion="3.0"
   modelName="QuadrotorPlant"
-  instantiationToken="{330d9a8d-275c-876f-b6c8-332a3ea80b54}"
+  instantiationToken="{e0f4f62b-05c3-4154-08e0-d78c6041516f}"
   description="Quadrotor dynamics of eq. (1) of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos;, with the paper&apos;s wind and payload disturbances, a cable-suspended payload, Dryden wind with drag, rotor lag and saturation, and sensor noise."
   author="The quadrotor-fmu authors"
-  version="0.3.0"
+  version="0.4.0"
   copyright="Copyright (c) 2026 The quadrotor-fmu authors"
   license="MIT OR Apache-2.0 (either licence at your option; the texts are in documentation/licenses/)"
-  generationTool="quadrotor-fmu 0.3.0 (Rust FMI 3.0 co-simulation layer)"
+  generationTool="quadrotor-fmu 0.4.0 (Rust FMI 3.0 co-simulation layer)"
   variableNamingConvention="flat">
   <CoSimulation
     modelIdentifier="QuadrotorPlant"

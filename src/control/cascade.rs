@@ -85,6 +85,7 @@ use super::law::require_positive;
 use super::mixer::{desaturate, Mix, RotorParams};
 use fmi2::persist_fields;
 use fmi2::variables::{Kind, Variable};
+use nalgebra::{Matrix3, Vector3};
 
 const P: Kind = Kind::FixedParameter;
 
@@ -100,6 +101,10 @@ fmi2::enumeration! {
         /// The cascaded angle -> rate loop with the prioritised rotor mixer.
         #[default]
         Cascaded = 2, "cascaded", "Cascaded angle -> rate loop (PX4, Brescianini 2013) designed for the rotor lag, prioritised desaturating mixer into the rotor envelope.";
+        /// The cascaded loop with the attitude error on SO(3) (Lee, Leok & McClamroch 2010).
+        Geometric = 4, "geometric", "The cascaded loop with the attitude error and the desired body rates of Lee, Leok and McClamroch's geometric control on SO(3) instead of Euler-angle differences; same rate loop and mixer.";
+        /// Incremental nonlinear dynamic inversion on the angular acceleration (indi_attitude.rs).
+        Indi = 3, "indi", "INDI (Smeur et al. 2016): the angle loop of cascaded, then moment increments from the measured angular acceleration and the rotors' present moments, same mixer; no integrator.";
     }
 }
 
@@ -218,6 +223,72 @@ pub fn lag_shares(tau: f64, dt: f64) -> [f64; 2] {
     [1.0 - c_end / r, c_end]
 }
 
+/// `R = Rz(ψ) Ry(θ) Rx(φ)` of the Euler angles `[φ, θ, ψ]` (rad), body to world.
+pub fn rotation(e: [f64; 3]) -> Matrix3<f64> {
+    let (sf, cf) = libm::sincos(e[0]);
+    let (st, ct) = libm::sincos(e[1]);
+    let (sp, cp) = libm::sincos(e[2]);
+    Matrix3::new(
+        cp * ct,
+        cp * st * sf - sp * cf,
+        cp * st * cf + sp * sf,
+        sp * ct,
+        sp * st * sf + cp * cf,
+        sp * st * cf - cp * sf,
+        -st,
+        ct * sf,
+        ct * cf,
+    )
+}
+
+/// The body rates `Ω = W(φ, θ) η̇` of the Euler-angle rates `η̇` (rad/s) at the angles `e`.
+pub fn body_rates(e: [f64; 3], eta_dot: [f64; 3]) -> Vector3<f64> {
+    let (sf, cf) = libm::sincos(e[0]);
+    let (st, ct) = libm::sincos(e[1]);
+    Vector3::new(
+        eta_dot[0] - st * eta_dot[2],
+        cf * eta_dot[1] + sf * ct * eta_dot[2],
+        -sf * eta_dot[1] + cf * ct * eta_dot[2],
+    )
+}
+
+/// The Euler-angle rates `η̇ = W(φ, θ)⁻¹ Ω` of the body rates `Ω` (rad/s) at the angles `e`
+/// (|θ| < 90°, which the plant's validity range guarantees).
+pub fn euler_rates(e: [f64; 3], omega: Vector3<f64>) -> [f64; 3] {
+    let (sf, cf) = libm::sincos(e[0]);
+    let (st, ct) = libm::sincos(e[1]);
+    let t = st / ct;
+    [
+        omega[0] + sf * t * omega[1] + cf * t * omega[2],
+        cf * omega[1] - sf * omega[2],
+        (sf * omega[1] + cf * omega[2]) / ct,
+    ]
+}
+
+/// The angle loop of `inner_loop = geometric`: Lee, Leok & McClamroch, "Geometric tracking
+/// control of a quadrotor UAV on SE(3)", CDC 2010, eqs. (10)–(11). With `R` the measured and
+/// `R_d` the desired attitude (command-filtered angles) and `Ω_d` the desired body rates,
+///
+/// ```text
+///   e_R  = ½ (R_dᵀ R − Rᵀ R_d)^∨                      (rad, body frame)
+///   Ω_sp = Rᵀ R_d Ω_d − K_a e_R                       (rad/s, body frame)
+/// ```
+///
+/// so Lee's moment `−k_R e_R − k_Ω (Ω − Rᵀ R_d Ω_d)` is this angle loop and the rate loop's
+/// proportional part with `k_R = K_r K_a`, `k_Ω = K_r` (per unit inertia). The set-point is
+/// returned as Euler-angle rates (`W⁻¹ Ω_sp`), the coordinates of eq. (1) the rate loop runs in.
+/// Small errors give the Euler loop's set-point; large ones (a yaw error beside a tilt) are
+/// measured along the geodesic instead of per angle.
+pub fn so3_rate_setpoint(cmd: &AttitudeCommand, angle: [f64; 3], angle_gain: f64) -> [f64; 3] {
+    let r = rotation(angle);
+    let rd = rotation(cmd.angle);
+    let m = rd.transpose() * r - r.transpose() * rd;
+    let e_r = 0.5 * Vector3::new(m[(2, 1)], m[(0, 2)], m[(1, 0)]);
+    let omega_d = body_rates(cmd.angle, cmd.rate);
+    let sp = r.transpose() * rd * omega_d - angle_gain * e_r;
+    euler_rates(angle, sp)
+}
+
 /// The cascaded attitude controller with its mixer. State: the rate integrators and the lead
 /// filters.
 #[derive(Debug, Clone, PartialEq)]
@@ -238,6 +309,9 @@ pub struct CascadedAttitude {
     /// Over one sample: the share of a command step that reaches the rotors' mean thrust
     /// (`c_mean`) and their thrust at its end (`c_end`); see [`Self::realised_collective`].
     lag: [f64; 2],
+    /// The angle loop's error on SO(3) (`inner_loop = geometric`, [`so3_rate_setpoint`])
+    /// instead of the Euler-angle differences.
+    so3: bool,
 }
 
 persist_fields!(CascadedAttitude {
@@ -271,7 +345,14 @@ impl CascadedAttitude {
             lead_y: [0.0; 3],
             u1_realised: f64::NAN,
             lag: lag_shares(p.motor_time_constant, dt),
+            so3: false,
         }
+    }
+
+    /// The same loop with the attitude error on SO(3) (`inner_loop = geometric`).
+    pub fn with_so3_error(mut self) -> Self {
+        self.so3 = true;
+        self
     }
 
     /// Zeroes the integrators and filters; the rotor model starts at the first command.
@@ -333,13 +414,21 @@ impl CascadedAttitude {
         let mut rate_limited = [false; 2];
         let mut alpha = [0.0; 3];
         let mut e_rate = [0.0; 3];
+        let so3_sp = self
+            .so3
+            .then(|| so3_rate_setpoint(cmd, angle, p.angle_gain));
         for i in 0..3 {
-            let e = if i == 2 {
-                wrap_pi(cmd.angle[i] - angle[i])
-            } else {
-                cmd.angle[i] - angle[i]
+            let mut sp = match so3_sp {
+                Some(sp) => sp[i],
+                None => {
+                    let e = if i == 2 {
+                        wrap_pi(cmd.angle[i] - angle[i])
+                    } else {
+                        cmd.angle[i] - angle[i]
+                    };
+                    cmd.rate[i] + p.angle_gain * e
+                }
             };
-            let mut sp = cmd.rate[i] + p.angle_gain * e;
             let mut ff = cmd.acc[i];
             if i < 2 && sp.abs() > p.max_tilt_rate {
                 sp = sp.clamp(-p.max_tilt_rate, p.max_tilt_rate);
@@ -1253,7 +1342,7 @@ mod tests {
         // loop (72 ms rotors: angle crossover 2.2 rad/s) it slows every law with it. The tuned
         // geometric stays on the 30° line wherever the derived scale is 1
         // ([`SHORT_OF_30_DEGREES`]).
-        bad.retain(|b| !(b.ends_with(" geometric") && !b.starts_with("crazyflie2")));
+        bad.retain(|b| !b.ends_with(" geometric") || b.starts_with("crazyflie2"));
         assert!(
             bad.is_empty(),
             "margins below 45° (attitude) or 30° (position): {bad:#?}"
@@ -1433,5 +1522,53 @@ mod tests {
         // Non-finite commands do not poison the model.
         assert!(c.realised_collective(f64::NAN).is_nan());
         assert_eq!(c.realised_collective(5.0), 5.0);
+    }
+
+    /// `inner_loop = geometric`'s angle loop: the Euler loop's set-point for small errors, the
+    /// geodesic for large ones, and W, W⁻¹ inverse to each other.
+    #[test]
+    fn the_so3_angle_loop_is_the_geodesic_and_the_euler_loop_for_small_errors() {
+        let ka = 7.5;
+        let angle = [0.05, -0.1, 0.7];
+        let cmd = AttitudeCommand {
+            angle: [0.05 + 1e-5, -0.1 - 2e-5, 0.7 + 3e-5],
+            rate: [0.0; 3],
+            acc: [0.0; 3],
+        };
+        let sp = so3_rate_setpoint(&cmd, angle, ka);
+        for i in 0..3 {
+            let euler = ka * (cmd.angle[i] - angle[i]);
+            assert!(
+                (sp[i] - euler).abs() < 1e-3 * ka * 3e-5,
+                "{i}: {} vs {euler}",
+                sp[i]
+            );
+        }
+        // A roll error of a from level: e_R = −sin(a) e_x, so Ω_sp = K_a sin(a) on roll.
+        for a in [0.3_f64, 1.0, 1.5] {
+            let cmd = AttitudeCommand {
+                angle: [a, 0.0, 0.0],
+                rate: [0.0; 3],
+                acc: [0.0; 3],
+            };
+            let sp = so3_rate_setpoint(&cmd, [0.0; 3], ka);
+            assert!((sp[0] - ka * libm::sin(a)).abs() < 1e-12, "{a}: {sp:?}");
+            assert!(sp[1].abs() < 1e-12 && sp[2].abs() < 1e-12, "{sp:?}");
+        }
+        // Tracking at the desired rates with no error: the set-point is the desired rates.
+        let cmd = AttitudeCommand {
+            angle,
+            rate: [0.3, -0.2, 0.5],
+            acc: [0.0; 3],
+        };
+        let sp = so3_rate_setpoint(&cmd, angle, ka);
+        for i in 0..3 {
+            assert!((sp[i] - cmd.rate[i]).abs() < 1e-12, "{sp:?}");
+        }
+        let back = euler_rates(angle, body_rates(angle, [0.3, -0.2, 0.5]));
+        assert!(
+            (back[0] - 0.3).abs() < 1e-12 && (back[2] - 0.5).abs() < 1e-12,
+            "{back:?}"
+        );
     }
 }

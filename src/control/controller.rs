@@ -48,6 +48,7 @@ use super::allocation::{allocate, applied_forces, body_to_world, body_z, Allocat
 use super::attitude::{wrap_pi, AttitudeCommand, AttitudeController};
 use super::cascade::{CascadedAttitude, InnerLoop};
 use super::command_filter::CommandFilter;
+use super::indi_attitude::IndiAttitude;
 use super::law::{AxisLaw, AxisSensing};
 use super::reference_filter::{AxisTracker, ReferenceFilter};
 use super::signals::ActuatorFeedback;
@@ -75,6 +76,7 @@ pub struct Controller {
     filters: [CommandFilter; 3],
     attitude: AttitudeController,
     cascade: CascadedAttitude,
+    indi: IndiAttitude,
     out: ControllerOutput,
     alloc: Allocation,
     initialized: bool,
@@ -108,10 +110,20 @@ impl Controller {
         Ok(Controller {
             filters: [f(), f(), f()],
             attitude: AttitudeController::new(params.attitude),
-            cascade: CascadedAttitude::new(
+            cascade: {
+                let c =
+                    CascadedAttitude::new(params.attitude, params.rotor, params.cascade, params.dt);
+                if params.inner_loop == InnerLoop::Geometric {
+                    c.with_so3_error()
+                } else {
+                    c
+                }
+            },
+            indi: IndiAttitude::new(
                 params.attitude,
                 params.rotor,
                 params.cascade,
+                params.indi_attitude,
                 params.dt,
             ),
             out: ControllerOutput::hover_trim(&params),
@@ -283,6 +295,7 @@ impl Controller {
         self.mixer_limited_samples = 0;
         self.thrust_now = f64::NAN;
         self.cascade.reset();
+        self.indi.reset();
     }
 
     /// The sensors of this sample per axis ([`AxisSensing`]): the accelerometer's specific
@@ -368,7 +381,7 @@ impl Controller {
                 self.thrust_now = a.u1;
                 [a.u1, u2, u3, u4]
             }
-            InnerLoop::Cascaded => {
+            InnerLoop::Cascaded | InnerLoop::Geometric => {
                 let o = self.cascade.control(&cmd, angle, rate, a.u1);
                 let m = o.mix;
                 self.mixer_limited_samples +=
@@ -381,6 +394,30 @@ impl Controller {
                 for (law, &fa) in self.laws.iter_mut().zip(&applied) {
                     law.applied(fa);
                 }
+                m.u
+            }
+            InnerLoop::Indi => {
+                let telemetry = (self.p.actuator_feedback == ActuatorFeedback::Telemetry)
+                    .then_some([
+                        meas.rotor_thrust_1,
+                        meas.rotor_thrust_2,
+                        meas.rotor_thrust_3,
+                        meas.rotor_thrust_4,
+                    ]);
+                let o = self.indi.control(&cmd, angle, rate, a.u1, telemetry);
+                let m = o.mix;
+                self.mixer_limited_samples +=
+                    u64::from(m.roll_pitch_limited || m.thrust_limited || m.yaw_limited);
+                let applied = applied_forces(
+                    self.indi.realised_collective(),
+                    meas.phi,
+                    meas.theta,
+                    meas.psi,
+                );
+                for (law, &fa) in self.laws.iter_mut().zip(&applied) {
+                    law.applied(fa);
+                }
+                self.thrust_now = self.indi.collective_now();
                 m.u
             }
         };
@@ -450,6 +487,7 @@ impl Persist for Controller {
         self.mixer_limited_samples.save(w);
         self.cascade.save(w);
         self.thrust_now.save(w);
+        self.indi.save(w);
         self.trackers.save(w);
         self.ignored_input_noticed.save(w);
         self.ignored_derivative_noticed.save(w);
@@ -468,6 +506,7 @@ impl Persist for Controller {
         self.mixer_limited_samples.load(r)?;
         self.cascade.load(r)?;
         self.thrust_now.load(r)?;
+        self.indi.load(r)?;
         self.trackers.load(r)?;
         self.ignored_input_noticed.load(r)?;
         self.ignored_derivative_noticed.load(r)?;

@@ -31,6 +31,7 @@ pub mod cascade;
 pub mod command_filter;
 pub mod controller;
 pub mod expm;
+pub mod indi_attitude;
 pub mod mixer;
 pub mod params;
 pub mod reference_filter;

@@ -5,6 +5,7 @@
 use super::allocation::AllocationParams;
 use super::attitude::AttitudeParams;
 use super::cascade::{CascadeParams, InnerLoop};
+use super::indi_attitude::IndiAttitudeParams;
 use super::law::{require, Axis, AxisContext};
 use super::mixer::RotorParams;
 use super::reference_filter::{check_bandwidth, ReferenceFilter};
@@ -68,6 +69,8 @@ fmi2::block! {
         pub rotor: RotorParams,
         /// The cascaded angle -> rate loop (inner_loop = cascaded).
         pub cascade: CascadeParams,
+        /// The INDI attitude loop's filter (inner_loop = indi; its gains are cascade's).
+        pub indi_attitude: IndiAttitudeParams,
     }
 }
 /// Thrust kept in reserve at the derived tilt limit: at `max_tilt` the rotors still hold
@@ -134,10 +137,11 @@ impl ControllerParams {
         let rotors = 4.0 * p.rotor.rotor_thrust_max;
         if p.allocation.u1_max == 0.0 {
             p.allocation.u1_max = rotors;
-        } else if p.inner_loop == InnerLoop::Cascaded && p.allocation.u1_max > rotors {
+        } else if p.inner_loop != InnerLoop::PaperPd && p.allocation.u1_max > rotors {
             return Err(format!(
-                "Parameter u1_max = {} is invalid: with inner_loop = cascaded it cannot exceed what the four rotors give, 4 x rotor_thrust_max = {rotors} N (0 derives it).",
-                p.allocation.u1_max
+                "Parameter u1_max = {} is invalid: with inner_loop = {} it cannot exceed what the four rotors give, 4 x rotor_thrust_max = {rotors} N (0 derives it).",
+                p.allocation.u1_max,
+                p.inner_loop.name()
             ));
         }
         if p.allocation.fz_min == 0.0 {
@@ -166,7 +170,9 @@ impl ControllerParams {
             return self.position_time_scale;
         }
         match self.inner_loop {
-            InnerLoop::Cascaded => derived_scale(self.cascade.derived(self.dt).rate_crossover),
+            InnerLoop::Cascaded | InnerLoop::Indi | InnerLoop::Geometric => {
+                derived_scale(self.cascade.derived(self.dt).rate_crossover)
+            }
             InnerLoop::PaperPd => 1.0,
         }
     }
@@ -229,6 +235,7 @@ impl ControllerParams {
         self.attitude.validate()?;
         self.rotor.validate()?;
         self.cascade.validate()?;
+        self.indi_attitude.validate()?;
         let weight = self.mass * self.gravity;
         if self.allocation.u1_max <= weight {
             return Err(format!(

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="QuadrotorController"
-  guid="{95fdcf9b-5d79-7f39-91ab-c1f4ddb860f2}"
+  guid="{631f2343-a349-7e69-c9bc-081dcf9def98}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22) and comparison controllers, the position law chosen by algorithm: eso_rbf, ladrc, smc, mftsmc, adfoc, pid, geometric, l1, indi, each a law of its own; the paper&apos;s feedback-linearising attitude loop or a cascaded angle -&gt; rate loop with a prioritised rotor mixer (inner_loop); the paper&apos;s reference trajectories or an external reference."
   author="The quadrotor-fmu authors"
   version="0.4.0"
@@ -853,7 +853,7 @@
     </ScalarVariable>
     <!-- index 141 -->
     <ScalarVariable name="geometric_kx" valueReference="204" description="geometric: position gain k_x/m of Lee et al. 2010 (per unit of nominal mass)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s2" min="0.0" max="10000.0" start="36.23243773436805"/>
+      <Real unit="1/s2" min="0.0" max="10000.0" start="5.0"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="geometric" low="0.5" high="40.0" log="true"/>
@@ -862,7 +862,7 @@
     </ScalarVariable>
     <!-- index 142 -->
     <ScalarVariable name="geometric_kv" valueReference="205" description="geometric: velocity gain k_v/m (per unit of nominal mass; on the observer&apos;s velocity)." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" max="10000.0" start="5.679435634268826"/>
+      <Real unit="1/s" min="0.0" max="10000.0" start="8.0"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="geometric" low="1.0" high="20.0" log="true"/>
@@ -871,7 +871,7 @@
     </ScalarVariable>
     <!-- index 143 -->
     <ScalarVariable name="geometric_observer_omega" valueReference="206" description="geometric: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="0.0" max="10000.0" start="54.93037131510087"/>
+      <Real unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
       <Annotations>
         <Tool name="quadsim">
           <Tuning group="geometric" low="5.0" high="100.0" log="true"/>

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="3.0"
   modelName="QuadrotorController"
-  instantiationToken="{95fdcf9b-5d79-7f39-91ab-c1f4ddb860f2}"
+  instantiationToken="{631f2343-a349-7e69-c9bc-081dcf9def98}"
   description="Quadrotor position controller of &apos;ESO based adaptive neural network control for a quadrotor against wind and payload disturbances&apos; (ESO + adaptive RBF network, eqs. 4-22) and comparison controllers, the position law chosen by algorithm: eso_rbf, ladrc, smc, mftsmc, adfoc, pid, geometric, l1, indi, each a law of its own; the paper&apos;s feedback-linearising attitude loop or a cascaded angle -&gt; rate loop with a prioritised rotor mixer (inner_loop); the paper&apos;s reference trajectories or an external reference."
   author="The quadrotor-fmu authors"
   version="0.4.0"
@@ -281,9 +281,9 @@
     <Float64 name="rotor_thrust_2" valueReference="201" description="Thrust of rotor 2 (as rotor_thrust_1)." causality="input" variability="continuous" unit="N" start="0.0"/>
     <Float64 name="rotor_thrust_3" valueReference="202" description="Thrust of rotor 3 (as rotor_thrust_1)." causality="input" variability="continuous" unit="N" start="0.0"/>
     <Float64 name="rotor_thrust_4" valueReference="203" description="Thrust of rotor 4 (as rotor_thrust_1)." causality="input" variability="continuous" unit="N" start="0.0"/>
-    <Float64 name="geometric_kx" valueReference="204" description="geometric: position gain k_x/m of Lee et al. 2010 (per unit of nominal mass)." causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0.0" max="10000.0" start="36.23243773436805"/>
-    <Float64 name="geometric_kv" valueReference="205" description="geometric: velocity gain k_v/m (per unit of nominal mass; on the observer&apos;s velocity)." causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0.0" max="10000.0" start="5.679435634268826"/>
-    <Float64 name="geometric_observer_omega" valueReference="206" description="geometric: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact" unit="rad/s" min="0.0" max="10000.0" start="54.93037131510087"/>
+    <Float64 name="geometric_kx" valueReference="204" description="geometric: position gain k_x/m of Lee et al. 2010 (per unit of nominal mass)." causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0.0" max="10000.0" start="5.0"/>
+    <Float64 name="geometric_kv" valueReference="205" description="geometric: velocity gain k_v/m (per unit of nominal mass; on the observer&apos;s velocity)." causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0.0" max="10000.0" start="8.0"/>
+    <Float64 name="geometric_observer_omega" valueReference="206" description="geometric: bandwidth of the velocity observer." causality="parameter" variability="fixed" initial="exact" unit="rad/s" min="0.0" max="10000.0" start="40.0"/>
     <Float64 name="l1_kx" valueReference="207" description="l1: baseline (geometric) position gain k_x/m." causality="parameter" variability="fixed" initial="exact" unit="1/s2" min="0.0" max="10000.0" start="5.886371809180597"/>
     <Float64 name="l1_kv" valueReference="208" description="l1: baseline (geometric) velocity gain k_v/m." causality="parameter" variability="fixed" initial="exact" unit="1/s" min="0.0" max="10000.0" start="5.822601874391448"/>
     <Float64 name="l1_observer_omega" valueReference="209" description="l1: bandwidth of the velocity observer whose velocity the state predictor follows." causality="parameter" variability="fixed" initial="exact" unit="rad/s" min="0.0" max="10000.0" start="33.77279755310483"/>

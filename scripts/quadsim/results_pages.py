@@ -42,6 +42,7 @@ import datetime
 import json
 import os
 import platform
+import re
 import shutil
 import subprocess
 import sys
@@ -588,10 +589,16 @@ def render_comparison(data: dict[str, dict], key: str, title: str, command: str)
                 f"{o.get('default_gains_lost_flights', '–')} / {o.get('lost_flights', '–')} | {gains} |"
             )
         lines.append("")
-    lines += ["## Verdicts on the paper's claims", "", "| claim | gains | result | evidence |", "|---|---|---|---|"]
-    for v in doc["verdicts"]:
-        lines.append(f"| {v['claim']} | `{v['gains']}` | **{v['result']}** | {v['evidence']} |")
-    lines.append("")
+    for title, vs in (
+        ("Verdicts on the paper's claims", paper_verdicts(doc)),
+        ("eso_rbf against the state of the art", sota_verdicts(doc)),
+    ):
+        if not vs:
+            continue
+        lines += [f"## {title}", "", "| claim | gains | result | evidence |", "|---|---|---|---|"]
+        for v in vs:
+            lines.append(f"| {v['claim']} | `{v['gains']}` | **{v['result']}** | {v['evidence']} |")
+        lines.append("")
     for label, g in doc["by_gains"].items():
         lines += [f"## Gains `{label}`", ""]
         for name, cells in g["scenarios"].items():
@@ -744,7 +751,7 @@ def findings(data: dict[str, dict]) -> list[str]:
         "| verdict |",
         "|---|---|---|---|---|",
     ]
-    verdicts = {(v["scenario"], v["gains"]): v for v in doc["verdicts"]}
+    verdicts = {(v["scenario"], v["gains"]): v for v in paper_verdicts(doc)}
     for name in (*IDEAL_CASES, EXPERIMENT):
         for label in doc["gains"]:
             v = verdicts.get((name, label))
@@ -775,6 +782,7 @@ def findings(data: dict[str, dict]) -> list[str]:
         f"`{d['command']}` on {d['measured'][:10]} ({_machine_text(d['machine'])}); every table in "
         f"[docs/results/{page}.md](docs/results/{page}.md).",
     ]
+    lines += sota_findings(doc)
     if doc["seeds"] < ST.MIN_SEEDS_FOR_A_VERDICT:
         lines += ["", f"(Quick mode: {ST.too_few_seeds(doc['seeds'])}.)"]
     return [claims_sentence(doc), ""] + lines
@@ -786,9 +794,64 @@ def _count(verdicts: list[dict]) -> tuple[int, int, int]:
     return held, refuted, len(verdicts) - held - refuted
 
 
+def paper_verdicts(doc: dict) -> list[dict]:
+    """The verdicts on the paper's own claims (against its baselines; a comparison measured before
+    the state-of-the-art verdicts existed has only these)."""
+    return [v for v in doc["verdicts"] if v.get("against", "paper") == "paper"]
+
+
+def sota_verdicts(doc: dict) -> list[dict]:
+    """The verdicts on eso_rbf against the state-of-the-art laws (the registry's family)."""
+    return [v for v in doc["verdicts"] if v.get("against") == "state_of_the_art"]
+
+
+def sota_findings(doc: dict) -> list[str]:
+    """The README's paragraph on eso_rbf against the state of the art: the outcome count and, per
+    scenario and gain set, eso_rbf's medians beside the best state-of-the-art law's per axis."""
+    vs = sota_verdicts(doc)
+    if not vs:
+        return []
+    rivals = sorted({a for v in vs for a in re.findall(r"best rival (\w+)", v["evidence"])})
+    held, refuted, unclear = _count(vs)
+    parts = []
+    if held:
+        parts.append(f"holds in {held} of {len(vs)}")
+    if refuted:
+        parts.append(
+            f"does not hold in {refuted} of {len(vs)} (a state-of-the-art law significantly lower on some axis)"
+        )
+    if unclear:
+        parts.append(f"is not significant in {unclear} of {len(vs)}")
+    lines = [
+        "",
+        f"**Against the state of the art** ({', '.join(rivals)}), eso_rbf's claim to the lowest error on x, y and z "
+        + ", ".join(parts)
+        + " (scenario × gain set, Holm-corrected):",
+        "",
+        "| scenario | gains | eso_rbf, median x / y / z (m) | best state-of-the-art law per axis: median (its win rate) | verdict |",
+        "|---|---|---|---|---|",
+    ]
+    for v in vs:
+        cells = doc["by_gains"][v["gains"]]["scenarios"].get(v["scenario"])
+        if cells is None or PAPER_METHOD not in cells:
+            continue
+        metric = cells[PAPER_METHOD]["metric"]
+        ours = " / ".join(_f(cells[PAPER_METHOD][metric][ax]["median"], 3) for ax in AXES)
+        pool = [a for a in cells if a in rivals]
+        best = []
+        for ax in AXES:
+            a = min(pool, key=lambda r: cells[r]["vs_eso_rbf"][ax]["median_difference"])
+            best.append(f"{a} {_f(cells[a][metric][ax]['median'], 3)} ({cells[a]['vs_eso_rbf'][ax]['win_rate']:.0%})")
+        name = CASE_NAMES.get(v["scenario"], v["scenario"])
+        lines.append(
+            f"| {name} | {GAIN_WORDS.get(v['gains'], v['gains'])} | {ours} | {' / '.join(best)} | **{v['result']}** |"
+        )
+    return lines
+
+
 def claims_sentence(doc: dict) -> str:
     """One sentence: how many of the paper's ranking claims hold, do not hold, are not significant."""
-    ranking = [v for v in doc["verdicts"] if v["scenario"] != EXPERIMENT]
+    ranking = [v for v in paper_verdicts(doc) if v["scenario"] != EXPERIMENT]
     paper = [v for v in ranking if v["scenario"] in IDEAL_CASES]
     beyond = [v for v in ranking if v["scenario"] not in IDEAL_CASES]
     held, refuted, unclear = _count(paper)

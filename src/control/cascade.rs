@@ -888,11 +888,7 @@ mod tests {
 
     /// The (law, attitude loop, gain set) whose position loop has 30° of phase margin or less
     /// behind the paper's vehicle's loops (MFTSMC apart, whose small-signal loop has none).
-    const SHORT_OF_30_DEGREES: &[&str] = &[
-        "geometric cascaded, 20 ms lag defaults",
-        "geometric paper_pd, 20 ms lag defaults",
-        "geometric paper_pd, ideal rotors defaults",
-    ];
+    const SHORT_OF_30_DEGREES: &[&str] = &[];
 
     /// One gain set of one law: its name and the loop gain as a function of the loop.
     type GainSet = (&'static str, Box<dyn Fn(&AxisLoop) -> C>);
@@ -1210,9 +1206,8 @@ mod tests {
                 }
             }
         }
-        // The committed tuning of geometric (k_x/m 36.2 1/s², k_v/m 5.68 1/s: ζ = 0.47) sits on
-        // the 30° line behind the lagging loops: the tuner's objective has no margin term, and
-        // every law is tuned by that one rule (docs/controller.md, "The state of the art").
+        // (geometric's committed tuning, k_x/m 36.2 1/s², k_v/m 5.68 1/s, would have 29.7°
+        // behind the cascaded loop: why its start values are its published gains, geometric.rs.)
         assert_eq!(short, SHORT_OF_30_DEGREES);
         // MFTSMC above v0: what velocity gain its loop takes, and at which amplitude of ε̇ the
         // equivalent term has that gain (describing function; the sliding surface's own
@@ -1339,29 +1334,21 @@ mod tests {
             }
         }
         // At the derived time scale every vehicle keeps the margins: behind a slow attitude
-        // loop (72 ms rotors: angle crossover 2.2 rad/s) it slows every law with it. The tuned
-        // geometric stays on the 30° line wherever the derived scale is 1
-        // ([`SHORT_OF_30_DEGREES`]).
-        bad.retain(|b| !b.ends_with(" geometric") || b.starts_with("crazyflie2"));
+        // loop (72 ms rotors: angle crossover 2.2 rad/s) it slows every law with it.
         assert!(
             bad.is_empty(),
             "margins below 45° (attitude) or 30° (position): {bad:#?}"
         );
-        // At the default scale 1 the tuned smc, adfoc and pid keep less than 30° behind 72 ms
-        // rotors (the default stays 1: flown, that vehicle fares better unscaled;
+        // At the default scale 1 the tuned smc, adfoc and pid and geometric's published gains
+        // (29.98°) keep less than 30° behind 72 ms rotors (the default stays 1: flown, that vehicle fares better unscaled;
         // docs/controller.md, "Position laws behind a slow attitude loop").
-        // So does the tuned geometric wherever the scale is 1 (on the 30° line even behind the
-        // paper's vehicle: [`SHORT_OF_30_DEGREES`]).
         assert_eq!(
             short,
             [
                 "crazyflie2 smc",
                 "crazyflie2 adfoc",
                 "crazyflie2 pid",
-                "crazyflie2 geometric",
-                "hummingbird geometric",
-                "paper geometric",
-                "x500 geometric"
+                "crazyflie2 geometric"
             ]
         );
     }

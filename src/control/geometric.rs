@@ -32,8 +32,18 @@
 //!
 //! Published gains (the preset, parameter set `paper`) by the project's rule for the baselines
 //! (docs/guide/campaigns.md): the linear error dynamics of the paper's PD, `s² + 8 s + 5`, so
-//! `k_x/m = 5`, `k_v/m = 8`. The start values are the committed tuning on real rotors
-//! (`scripts/quadsim/tuned/geometric.json`).
+//! `k_x/m = 5`, `k_v/m = 8`.
+//!
+//! **The start values are the published gains, not the committed tuning.** The tuning on real
+//! rotors by the common rule (`scripts/quadsim/tuned/geometric.json`: `k_x/m` 36.2 1/s², `k_v/m`
+//! 5.68 1/s, observer 54.9 rad/s; `scripts/fly tune geometric --params realistic --budget 200
+//! --seeds 2`) leaves the position loop 29.7° of phase margin behind the cascaded attitude loop,
+//! short of the 30° every default must keep (the margin test), and, flown on the realistic test
+//! scenarios at 30 seeds, it is lost in 19 (case1_realistic), 29 (case2), 28 (case3) and 12
+//! (rotor fault) of 30 flights: the paper's white-noise wind drives the tilt into its limit and
+//! the underdamped (ζ = 0.47), undisturbed-optimal PD cannot ride it out. A PD without a
+//! disturbance estimate buys its training score with stiffness; the comparisons fly the tuned
+//! set as `tuned` all the same.
 //!
 //! | name | unit | published | meaning |
 //! |---|---|---|---|
@@ -53,11 +63,11 @@ fmi2::block! {
     #[derive(Copy)]
     pub struct GeometricParams {
         /// Position gain k_x/m, 1/s².
-        pub geometric_kx: f64 = 204 => Variable::real(P, 36.23243773436805, "1/s2", "geometric: position gain k_x/m of Lee et al. 2010 (per unit of nominal mass).").min(0.0).max(10000.0).preset(5.0).tune_log(0.5, 40.0),
+        pub geometric_kx: f64 = 204 => Variable::real(P, 5.0, "1/s2", "geometric: position gain k_x/m of Lee et al. 2010 (per unit of nominal mass).").min(0.0).max(10000.0).preset(5.0).tune_log(0.5, 40.0),
         /// Velocity gain k_v/m, 1/s.
-        pub geometric_kv: f64 = 205 => Variable::real(P, 5.679435634268826, "1/s", "geometric: velocity gain k_v/m (per unit of nominal mass; on the observer's velocity).").min(0.0).max(10000.0).preset(8.0).tune_log(1.0, 20.0),
+        pub geometric_kv: f64 = 205 => Variable::real(P, 8.0, "1/s", "geometric: velocity gain k_v/m (per unit of nominal mass; on the observer's velocity).").min(0.0).max(10000.0).preset(8.0).tune_log(1.0, 20.0),
         /// Velocity-observer bandwidth, rad/s.
-        pub geometric_observer_omega: f64 = 206 => Variable::real(P, 54.93037131510087, "rad/s", "geometric: bandwidth of the velocity observer.").min(0.0).max(10000.0).preset(40.0).tune_log(5.0, 100.0),
+        pub geometric_observer_omega: f64 = 206 => Variable::real(P, 40.0, "rad/s", "geometric: bandwidth of the velocity observer.").min(0.0).max(10000.0).preset(40.0).tune_log(5.0, 100.0),
     }
 }
 

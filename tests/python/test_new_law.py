@@ -34,7 +34,7 @@ TREE = WORK / "tree"
 TARGET = WORK / "target"
 LAW = "pd"
 LAW_FILE = HERE / "new_law" / f"{LAW}.rs"
-ROW = '{index} Pd "pd", pd: super::pd::PdParams => super::pd::Pd::new, "PD with the reference\'s acceleration as feed-forward.";'
+ROW = '{index} Pd "pd" "baseline", pd: super::pd::PdParams => super::pd::Pd::new, "PD with the reference\'s acceleration as feed-forward.";'
 BOXES = [
     {"name": "pd_kp", "low": 0.5, "high": 40.0, "log": True},
     {"name": "pd_kd", "low": 1.0, "high": 20.0, "log": True},
@@ -110,7 +110,7 @@ def add_law() -> None:
     write_if_changed(TREE / "src/control/mod.rs", "".join(lines).encode())
 
     reg = (ROOT / "src/control/algorithms.rs").read_text()
-    rows = list(re.finditer(r'^    (\d+) \w+ "\w+", .*;\n', reg, re.M))
+    rows = list(re.finditer(r'^    (\d+) \w+ "\w+" "\w+", .*;\n', reg, re.M))
     assert rows, "no registry rows found"
     at = rows[-1].end()
     row = "    " + ROW.format(index=max(int(m.group(1)) for m in rows) + 1) + "\n"

@@ -52,7 +52,7 @@ get the same claim as their ideal case, marked as beyond the paper.
                                                        "vs_eso_rbf": {AXIS: {"median_difference", "p_value", "win_rate"}}}},
                               "real_to_ideal": {SC: {"ideal": IDEAL_SC, ALG: {AXIS: ratio}}}}},
                   "tuned": {...}},
-     "verdicts": [{"claim", "gains", "scenario", "result", "evidence"}]}
+     "verdicts": [{"claim", "gains", "scenario", "result", "evidence", "against"}]}
 
 Exit status: 0 done; 1 when it could not run; 2 bad arguments (one line); 130/143 interrupted.
 """
@@ -304,6 +304,7 @@ def ranking_claim(
         "scenario": sc.name,
         "result": result,
         "evidence": "; ".join(parts),
+        "against": "paper" if state_of_the_art is None else "state_of_the_art",
     }
 
 

@@ -806,32 +806,37 @@ def sota_verdicts(doc: dict) -> list[dict]:
 
 
 def sota_findings(doc: dict) -> list[str]:
-    """The README's paragraph on eso_rbf against the state of the art: the outcome count and, per
-    scenario and gain set, eso_rbf's medians beside the best state-of-the-art law's per axis."""
+    """The README's paragraph on eso_rbf against the state of the art: the outcome over every
+    scenario and gain set, and a table for the last gain set (the tuned one, when there is one):
+    eso_rbf's medians beside the best state-of-the-art law's per axis."""
     vs = sota_verdicts(doc)
     if not vs:
         return []
     rivals = sorted({a for v in vs for a in re.findall(r"best rival (\w+)", v["evidence"])})
     held, refuted, unclear = _count(vs)
-    parts = []
-    if held:
-        parts.append(f"holds in {held} of {len(vs)}")
-    if refuted:
-        parts.append(
-            f"does not hold in {refuted} of {len(vs)} (a state-of-the-art law significantly lower on some axis)"
+    n = len(vs)
+    if refuted == n:
+        outcome = (
+            f"does not hold in any of the {n} comparisons (scenario × gain set, Holm-corrected): in each, a "
+            "state-of-the-art law is significantly lower on some axis"
         )
-    if unclear:
-        parts.append(f"is not significant in {unclear} of {len(vs)}")
+    else:
+        parts = [f"holds in {held}"] if held else []
+        parts += [f"does not hold in {refuted}"] if refuted else []
+        parts += [f"is not significant in {unclear}"] if unclear else []
+        outcome = ", ".join(parts) + f" of the {n} comparisons (scenario × gain set, Holm-corrected)"
+    last = doc["gains"][-1] if isinstance(doc["gains"], list) else list(doc["gains"])[-1]
     lines = [
         "",
-        f"**Against the state of the art** ({', '.join(rivals)}), eso_rbf's claim to the lowest error on x, y and z "
-        + ", ".join(parts)
-        + " (scenario × gain set, Holm-corrected):",
+        f"**Against the state of the art** ({', '.join(rivals)}), eso_rbf's claim to the lowest error on x, y and "
+        f"z {outcome}. With the {GAIN_WORDS.get(last, last)} gains:",
         "",
-        "| scenario | gains | eso_rbf, median x / y / z (m) | best state-of-the-art law per axis: median (its win rate) | verdict |",
-        "|---|---|---|---|---|",
+        "| scenario | eso_rbf, median x / y / z (m) | best state-of-the-art law per axis: median (its win rate) | verdict |",
+        "|---|---|---|---|",
     ]
     for v in vs:
+        if v["gains"] != last:
+            continue
         cells = doc["by_gains"][v["gains"]]["scenarios"].get(v["scenario"])
         if cells is None or PAPER_METHOD not in cells:
             continue
@@ -843,9 +848,7 @@ def sota_findings(doc: dict) -> list[str]:
             a = min(pool, key=lambda r: cells[r]["vs_eso_rbf"][ax]["median_difference"])
             best.append(f"{a} {_f(cells[a][metric][ax]['median'], 3)} ({cells[a]['vs_eso_rbf'][ax]['win_rate']:.0%})")
         name = CASE_NAMES.get(v["scenario"], v["scenario"])
-        lines.append(
-            f"| {name} | {GAIN_WORDS.get(v['gains'], v['gains'])} | {ours} | {' / '.join(best)} | **{v['result']}** |"
-        )
+        lines.append(f"| {name} | {ours} | {' / '.join(best)} | **{v['result']}** |")
     return lines
 
 

@@ -431,7 +431,7 @@ def test_tune_refuses_a_law_without_a_search_space_in_one_line(monkeypatch, tmp_
     assert not (tmp_path / "t").exists()
 
 
-def test_tune_all_leaves_out_a_law_without_a_search_space(monkeypatch, tmp_path, capsys, _fixture_fmus):
+def test_tune_all_leaves_out_a_law_without_a_search_space(monkeypatch, tmp_path, capsys, _fixture_fmus, controller_fmu):
     from quadsim import cli
 
     _without(monkeypatch, lambda a: a != "ladrc")
@@ -440,7 +440,8 @@ def test_tune_all_leaves_out_a_law_without_a_search_space(monkeypatch, tmp_path,
     assert cli.main([*args, "--out", str(tmp_path / "t")]) == 0
     err = capsys.readouterr().err.splitlines()
     left_out = [line for line in err if "left out" in line]
-    assert len(left_out) == 5 and all("has no search space" in line for line in left_out), err
+    others = len(modeldesc.algorithm_names(controller_fmu)) - 1
+    assert len(left_out) == others and all("has no search space" in line for line in left_out), err
     assert sorted(p.name for p in (tmp_path / "t").glob("*.json")) == ["ladrc.json", "tune.json"]
 
 
@@ -514,13 +515,22 @@ def test_committed_tuned_gains_are_complete(controller_fmu):
 def test_the_fmus_defaults_are_the_committed_tuned_gains(controller_fmu):
     """The controller FMU's start values of every law's gains are the committed tuning
     (scripts/quadsim/tuned/ALGORITHM.json), number for number, so a new tuning cannot leave the
-    FMU's defaults behind."""
+    FMU's defaults behind; a tuning the file marks ``"adopted": false`` (with its reason) leaves
+    the published gains, the preset, as the start values."""
+    from quadsim import parameter_sets
     from quadsim.campaign.compare import TUNED_DIR
 
     md = modeldesc.model_description(controller_fmu)
     by_name = {v.name: v for v in md.modelVariables}
+    paper = parameter_sets.load("paper").controller
     for a in _tuned_laws(controller_fmu):
-        for name, v in T.load_tuned(TUNED_DIR, a)["gains"].items():
+        doc = T.load_tuned(TUNED_DIR, a)
+        if not doc.get("adopted", True):
+            assert len(doc.get("not_adopted_because", "")) > 40, a
+            for name in doc["gains"]:
+                assert float(by_name[name].start) == float(paper.get(name, by_name[name].start)), name
+            continue
+        for name, v in doc["gains"].items():
             var = by_name[name]
             if var.type == "Enumeration":
                 start = next(i.name for i in var.declaredType.items if int(i.value) == int(var.start))

@@ -289,6 +289,43 @@ pub fn so3_rate_setpoint(cmd: &AttitudeCommand, angle: [f64; 3], angle_gain: f64
     euler_rates(angle, sp)
 }
 
+/// The angle loop of the attitude loops behind the mixer (`cascaded`, `geometric`, `indi`):
+/// per axis the rate set-point `ω_sp = ṙ + K_a (r − angle)` (the yaw error wrapped; with `so3`
+/// [`so3_rate_setpoint`]), clamped to `max_tilt_rate` on roll and pitch, and the feed-forward
+/// `r̈`, dropped on an axis whose set-point is clamped (it would ask for the motion the clamp
+/// just refused). Returns the set-points (rad/s), the feed-forwards (rad/s²) and which of roll
+/// and pitch were clamped.
+pub fn angle_loop(
+    cmd: &AttitudeCommand,
+    angle: [f64; 3],
+    p: &CascadeParams,
+    so3: bool,
+) -> ([f64; 3], [f64; 3], [bool; 2]) {
+    let so3_sp = so3.then(|| so3_rate_setpoint(cmd, angle, p.angle_gain));
+    let (mut rate_sp, mut ff, mut limited) = ([0.0; 3], [0.0; 3], [false; 2]);
+    for i in 0..3 {
+        let mut sp = match so3_sp {
+            Some(sp) => sp[i],
+            None => {
+                let e = if i == 2 {
+                    wrap_pi(cmd.angle[i] - angle[i])
+                } else {
+                    cmd.angle[i] - angle[i]
+                };
+                cmd.rate[i] + p.angle_gain * e
+            }
+        };
+        ff[i] = cmd.acc[i];
+        if i < 2 && sp.abs() > p.max_tilt_rate {
+            sp = sp.clamp(-p.max_tilt_rate, p.max_tilt_rate);
+            limited[i] = true;
+            ff[i] = 0.0;
+        }
+        rate_sp[i] = sp;
+    }
+    (rate_sp, ff, limited)
+}
+
 /// The cascaded attitude controller with its mixer. State: the rate integrators and the lead
 /// filters.
 #[derive(Debug, Clone, PartialEq)]
@@ -410,39 +447,17 @@ impl CascadedAttitude {
     ) -> CascadeOutput {
         let (p, a) = (&self.p, &self.att);
         let kr = p.rate_crossover;
-        let mut rate_sp = [0.0; 3];
-        let mut rate_limited = [false; 2];
         let mut alpha = [0.0; 3];
         let mut e_rate = [0.0; 3];
-        let so3_sp = self
-            .so3
-            .then(|| so3_rate_setpoint(cmd, angle, p.angle_gain));
+        let (rate_sp, ff, rate_limited) = angle_loop(cmd, angle, p, self.so3);
         for i in 0..3 {
-            let mut sp = match so3_sp {
-                Some(sp) => sp[i],
-                None => {
-                    let e = if i == 2 {
-                        wrap_pi(cmd.angle[i] - angle[i])
-                    } else {
-                        cmd.angle[i] - angle[i]
-                    };
-                    cmd.rate[i] + p.angle_gain * e
-                }
-            };
-            let mut ff = cmd.acc[i];
-            if i < 2 && sp.abs() > p.max_tilt_rate {
-                sp = sp.clamp(-p.max_tilt_rate, p.max_tilt_rate);
-                rate_limited[i] = true;
-                ff = 0.0;
-            }
-            rate_sp[i] = sp;
-            e_rate[i] = sp - rate[i];
+            e_rate[i] = rate_sp[i] - rate[i];
             let x = kr * e_rate[i] + self.integ[i];
             let [c0, c1, d1] = self.lead;
             let y = c0 * x + c1 * self.lead_x[i] - d1 * self.lead_y[i];
             self.lead_x[i] = x;
             self.lead_y[i] = y;
-            alpha[i] = ff + y;
+            alpha[i] = ff[i] + y;
         }
         let [pd, td, sd] = rate;
         // Torque per unit angular acceleration, and the inversion of eq. (1).

@@ -36,8 +36,8 @@
 //! The collective thrust goes through unchanged (the position law's), as with `cascaded`; the
 //! position laws are told the collective the rotor model gives over the coming sample.
 
-use super::attitude::{wrap_pi, AttitudeCommand, AttitudeParams};
-use super::cascade::{lag_shares, CascadeOutput, CascadeParams};
+use super::attitude::{AttitudeCommand, AttitudeParams};
+use super::cascade::{angle_loop, lag_shares, CascadeOutput, CascadeParams};
 use super::command_filter::CommandFilter;
 use super::law::require_positive;
 use super::mixer::{desaturate, mix, RotorParams};
@@ -159,24 +159,10 @@ impl IndiAttitude {
             None if self.realised_mean[0].is_finite() => self.realised_mean,
             None => [u1, 0.0, 0.0, 0.0],
         };
-        let mut rate_sp = [0.0; 3];
-        let mut rate_limited = [false; 2];
+        let (rate_sp, ff, rate_limited) = angle_loop(cmd, angle, p, false);
         let mut demand = [u1, 0.0, 0.0, 0.0];
         for i in 0..3 {
-            let e = if i == 2 {
-                wrap_pi(cmd.angle[i] - angle[i])
-            } else {
-                cmd.angle[i] - angle[i]
-            };
-            let mut sp = cmd.rate[i] + p.angle_gain * e;
-            let mut ff = cmd.acc[i];
-            if i < 2 && sp.abs() > p.max_tilt_rate {
-                sp = sp.clamp(-p.max_tilt_rate, p.max_tilt_rate);
-                rate_limited[i] = true;
-                ff = 0.0;
-            }
-            rate_sp[i] = sp;
-            let nu = ff + p.rate_crossover * (sp - rate[i]);
+            let nu = ff[i] + p.rate_crossover * (rate_sp[i] - rate[i]);
             let measured = if self.rate_prev[i].is_finite() {
                 (rate[i] - self.rate_prev[i]) / self.dt
             } else {

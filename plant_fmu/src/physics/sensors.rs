@@ -185,8 +185,8 @@ mod tests {
         let phi = 0.3_f64;
         let r = a.read(0.0, [0.0; 3], [phi, 0.0, 0.7], g);
         assert!(r[0].abs() < 1e-15, "{r:?}");
-        assert!((r[1] - g * phi.sin()).abs() < 1e-12, "{r:?}");
-        assert!((r[2] - g * phi.cos()).abs() < 1e-12, "{r:?}");
+        assert!((r[1] - g * libm::sin(phi)).abs() < 1e-12, "{r:?}");
+        assert!((r[2] - g * libm::cos(phi)).abs() < 1e-12, "{r:?}");
         // Free fall reads zero whatever the attitude.
         let r = a.read(0.0, [0.0, 0.0, -g], [0.2, -0.4, 1.0], g);
         assert!(r.iter().all(|v| v.abs() < 1e-12), "{r:?}");

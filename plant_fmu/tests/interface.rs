@@ -90,13 +90,15 @@ fn leaving_the_validity_range_is_an_error() {
 
 #[test]
 fn output_names_are_the_fmu_names() {
-    assert_eq!(OUTPUT_COUNT, 37);
+    assert_eq!(OUTPUT_COUNT, 40);
     assert_eq!(PlantOutputs::NAMES[0], "x");
     assert_eq!(PlantOutputs::NAMES[15], "d_x");
     assert_eq!(PlantOutputs::NAMES[28], "wind_z");
     assert_eq!(PlantOutputs::NAMES[29], "wind_acc_x");
     assert_eq!(PlantOutputs::NAMES[32], "rotor_thrust_1");
     assert_eq!(PlantOutputs::NAMES[36], "rotors_at_limit");
+    assert_eq!(PlantOutputs::NAMES[37], "acc_x");
+    assert_eq!(PlantOutputs::NAMES[39], "acc_z");
     let o = PlantOutputs {
         cable_tension: 7.0,
         ..PlantOutputs::default()

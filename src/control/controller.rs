@@ -317,9 +317,11 @@ impl Controller {
             }
         };
         let b = body_z(phi, theta, psi);
+        let accelerometer = !(meas.acc_x == 0.0 && meas.acc_y == 0.0 && meas.acc_z == 0.0);
         std::array::from_fn(|i| AxisSensing {
             acc: acc[i],
             force: thrust * b[i],
+            accelerometer,
         })
     }
 

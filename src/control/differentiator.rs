@@ -282,6 +282,7 @@ pub(crate) mod testkit {
             AxisSensing {
                 acc: self.gain * held - self.gravity + d,
                 force: held,
+                accelerometer: true,
             }
         }
 

@@ -35,9 +35,10 @@
 //! disturbance (a complementary filter of position and accelerometer).
 //!
 //! **Inputs.** It reads `acc_x`, `acc_y`, `acc_z` (an accelerometer: connect the plant's outputs
-//! of those names) and, with `actuator_feedback = telemetry`, `rotor_thrust_1..4`. An
-//! accelerometer reading exactly 0 at the first sample (free fall — an unconnected input) is
-//! said once.
+//! of those names) and, with `actuator_feedback = telemetry`, `rotor_thrust_1..4`. Inputs
+//! reading exactly (0, 0, 0) — unconnected; a real accelerometer never reads an exact zero
+//! vector — are replaced by the acceleration the thrust model gives, so the law flies as its PD
+//! instead of taking a reading of free fall for real, and that is said once.
 //!
 //! # Parameters ([`IndiParams`])
 //!
@@ -116,7 +117,7 @@ pub struct Indi {
     force_f: f64,
     /// Last commanded control, N.
     u: f64,
-    /// Whether the first sensing was looked at (for the unconnected-accelerometer notice).
+    /// Whether a sensing came yet (for the unconnected-accelerometer notice).
     sensed_once: bool,
     notice: Option<String>,
 }
@@ -176,6 +177,7 @@ impl AxisLaw for Indi {
         self.sensed = AxisSensing {
             acc: 0.0,
             force: hover,
+            accelerometer: true,
         };
         self.acc_f = 0.0;
         self.force_f = hover;
@@ -184,17 +186,21 @@ impl AxisLaw for Indi {
     }
 
     fn sense(&mut self, s: &AxisSensing) {
-        if s.acc.is_finite() && s.force.is_finite() {
-            self.sensed = *s;
-        }
-        if !self.sensed_once {
-            self.sensed_once = true;
-            if self.ctx.gravity != 0.0 && s.acc == -self.ctx.gravity {
-                self.notice = Some(format!(
-                    "The accelerometer reads exactly 0 m/s2 at the first sample (measured vertical acceleration {} m/s2, free fall): algorithm = indi needs the inputs acc_x, acc_y, acc_z connected to an accelerometer (the plant's outputs of those names). (Said once.)",
-                    s.acc
-                ));
+        let mut s = *s;
+        if !s.accelerometer {
+            // No accelerometer: the acceleration the thrust alone gives, so the increment is
+            // the PD's and nothing flies away on a reading of free fall.
+            s.acc = self.ctx.nominal_gain * s.force - self.ctx.gravity;
+            if !self.sensed_once && self.ctx.gravity != 0.0 {
+                self.notice = Some(
+                    "The accelerometer inputs acc_x, acc_y, acc_z read exactly 0 (unconnected): algorithm = indi takes the acceleration its thrust model gives instead, so it flies as its PD without measuring the disturbances; connect them to an accelerometer (the plant's outputs of those names). (Said once.)"
+                        .to_string(),
+                );
             }
+        }
+        self.sensed_once = true;
+        if s.acc.is_finite() && s.force.is_finite() {
+            self.sensed = s;
         }
     }
 
@@ -322,6 +328,7 @@ mod tests {
             l.sense(&AxisSensing {
                 acc: 0.0,
                 force: 0.0,
+                accelerometer: true,
             });
             u = l.update(0.0, &r);
             l.applied(0.0);
@@ -333,5 +340,29 @@ mod tests {
         eprintln!("indi, saturated at 0 N for 20 s: command {at_1s:.4} N at 1 s, {u:.4} N at 20 s (k_p e / b0 = {want:.4} N)");
         assert!((u - want).abs() < 1e-6 * want, "{u} vs {want}");
         assert!((at_1s - u).abs() < 1e-6 * want);
+    }
+
+    /// No accelerometer (inputs at exactly 0): at hover on the reference the command is the
+    /// weight, as with one, instead of the full thrust a reading of free fall would ask for;
+    /// the law says so once.
+    #[test]
+    fn an_unconnected_accelerometer_flies_the_pd_and_is_said_once() {
+        let c = ctx(Axis::Z);
+        let mut l = Indi::new(&IndiParams::default(), &c).unwrap();
+        let r = constant(1.0)(0.0);
+        l.reset(1.0, &r);
+        let hover = c.gravity / c.nominal_gain;
+        for k in 0..2000 {
+            l.sense(&AxisSensing {
+                acc: -c.gravity,
+                force: hover,
+                accelerometer: false,
+            });
+            let u = l.update(1.0, &r);
+            assert!((u - hover).abs() < 1e-9 * hover, "{u}");
+            l.applied(u);
+            let notice = l.take_notice();
+            assert_eq!(notice.is_some(), k == 0, "{notice:?}");
+        }
     }
 }

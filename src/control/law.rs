@@ -84,9 +84,17 @@ pub struct AxisSensing {
     /// (`actuator_feedback`: the controller's first-order model of the commanded rotors, or the
     /// sum of the rotor-thrust telemetry) along the measured body z axis.
     pub force: f64,
+    /// Whether an accelerometer is connected: false when its three inputs read exactly 0
+    /// (an unconnected input; a real accelerometer never reads an exact zero vector), in which
+    /// case `acc` means nothing.
+    pub accelerometer: bool,
 }
 
-fmi2::persist_fields!(AxisSensing { acc, force });
+fmi2::persist_fields!(AxisSensing {
+    acc,
+    force,
+    accelerometer
+});
 
 /// One position-control algorithm on one axis.
 pub trait AxisLaw: Persist + Send + Sync + std::fmt::Debug {

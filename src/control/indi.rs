@@ -37,8 +37,9 @@
 //! **Inputs.** It reads `acc_x`, `acc_y`, `acc_z` (an accelerometer: connect the plant's outputs
 //! of those names) and, with `actuator_feedback = telemetry`, `rotor_thrust_1..4`. Inputs
 //! reading exactly (0, 0, 0) — unconnected; a real accelerometer never reads an exact zero
-//! vector — are replaced by the acceleration the thrust model gives, so the law flies as its PD
-//! instead of taking a reading of free fall for real, and that is said once.
+//! vector, except at the first sample, when a plant still holding u = 0 is in free fall — are
+//! replaced by the acceleration the thrust model gives, so the law flies as its PD instead of
+//! taking a reading of free fall for real; from the second sample on that is said once.
 //!
 //! # Parameters ([`IndiParams`])
 //!
@@ -117,8 +118,9 @@ pub struct Indi {
     force_f: f64,
     /// Last commanded control, N.
     u: f64,
-    /// Whether a sensing came yet (for the unconnected-accelerometer notice).
+    /// Whether a sensing came yet, and whether the unconnected accelerometer was said.
     sensed_once: bool,
+    noticed: bool,
     notice: Option<String>,
 }
 
@@ -130,7 +132,8 @@ fmi2::persist_fields!(Indi {
     acc_f,
     force_f,
     u,
-    sensed_once
+    sensed_once,
+    noticed
 });
 
 impl Indi {
@@ -155,6 +158,7 @@ impl Indi {
             force_f: 0.0,
             u: 0.0,
             sensed_once: false,
+            noticed: false,
             notice: None,
         };
         law.reset(0.0, &AxisReference::default());
@@ -183,6 +187,7 @@ impl AxisLaw for Indi {
         self.force_f = hover;
         self.u = hover;
         self.sensed_once = false;
+        self.noticed = false;
     }
 
     fn sense(&mut self, s: &AxisSensing) {
@@ -191,7 +196,11 @@ impl AxisLaw for Indi {
             // No accelerometer: the acceleration the thrust alone gives, so the increment is
             // the PD's and nothing flies away on a reading of free fall.
             s.acc = self.ctx.nominal_gain * s.force - self.ctx.gravity;
-            if !self.sensed_once && self.ctx.gravity != 0.0 {
+            // Not on the first sample: a plant integrated on the input held before the
+            // controller's first command (the paper's ideal rotors at u = 0) is in free fall
+            // there and reads exactly 0 with its accelerometer connected.
+            if self.sensed_once && !self.noticed && self.ctx.gravity != 0.0 {
+                self.noticed = true;
                 self.notice = Some(
                     "The accelerometer inputs acc_x, acc_y, acc_z read exactly 0 (unconnected): algorithm = indi takes the acceleration its thrust model gives instead, so it flies as its PD without measuring the disturbances; connect them to an accelerometer (the plant's outputs of those names). (Said once.)"
                         .to_string(),
@@ -344,7 +353,8 @@ mod tests {
 
     /// No accelerometer (inputs at exactly 0): at hover on the reference the command is the
     /// weight, as with one, instead of the full thrust a reading of free fall would ask for;
-    /// the law says so once.
+    /// the law says so once, from the second sample on (at the first, a plant still holding
+    /// the input from before the controller's first command reads exactly 0 legitimately).
     #[test]
     fn an_unconnected_accelerometer_flies_the_pd_and_is_said_once() {
         let c = ctx(Axis::Z);
@@ -362,7 +372,7 @@ mod tests {
             assert!((u - hover).abs() < 1e-9 * hover, "{u}");
             l.applied(u);
             let notice = l.take_notice();
-            assert_eq!(notice.is_some(), k == 0, "{notice:?}");
+            assert_eq!(notice.is_some(), k == 1, "{notice:?}");
         }
     }
 }

@@ -223,6 +223,20 @@ pub fn lag_shares(tau: f64, dt: f64) -> [f64; 2] {
     [1.0 - c_end / r, c_end]
 }
 
+/// One sample of the first-order rotor model: `state` (what the rotors give now; NaN starts it
+/// at the command) moves towards `cmd` held over the sample with the shares `lag` of
+/// [`lag_shares`]; returns the mean over the sample.
+pub fn lag_step(state: &mut f64, cmd: f64, lag: [f64; 2]) -> f64 {
+    if !state.is_finite() {
+        *state = cmd;
+    }
+    let [c_mean, c_end] = lag;
+    let step = cmd - *state;
+    let mean = *state + c_mean * step;
+    *state += c_end * step;
+    mean
+}
+
 /// `R = Rz(ψ) Ry(θ) Rx(φ)` of the Euler angles `[φ, θ, ψ]` (rad), body to world.
 pub fn rotation(e: [f64; 3]) -> Matrix3<f64> {
     let (sf, cf) = libm::sincos(e[0]);
@@ -414,14 +428,7 @@ impl CascadedAttitude {
         if !u1_cmd.is_finite() {
             return u1_cmd;
         }
-        if !self.u1_realised.is_finite() {
-            self.u1_realised = u1_cmd;
-        }
-        let [c_mean, c_end] = self.lag;
-        let step = u1_cmd - self.u1_realised;
-        let mean = self.u1_realised + c_mean * step;
-        self.u1_realised += c_end * step;
-        mean
+        lag_step(&mut self.u1_realised, u1_cmd, self.lag)
     }
 
     /// The collective thrust the rotor model says the rotors give now, at the end of the last

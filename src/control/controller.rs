@@ -347,10 +347,14 @@ impl Controller {
         }
         let r = self.reference(t, ext_ref);
         let pos = [meas.x, meas.y, meas.z];
-        let sensing = self.sensing(meas);
+        if self.laws.iter().any(|l| l.senses()) {
+            let sensing = self.sensing(meas);
+            for (law, s) in self.laws.iter_mut().zip(&sensing) {
+                law.sense(s);
+            }
+        }
         let mut f = [0.0; 3];
         for i in 0..3 {
-            self.laws[i].sense(&sensing[i]);
             f[i] = self.laws[i].update(pos[i], &r.axes[i]);
         }
         let heading = match self.p.allocation.tilt_heading {

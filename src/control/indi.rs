@@ -190,6 +190,10 @@ impl AxisLaw for Indi {
         self.noticed = false;
     }
 
+    fn senses(&self) -> bool {
+        true
+    }
+
     fn sense(&mut self, s: &AxisSensing) {
         let mut s = *s;
         if !s.accelerometer {

@@ -37,7 +37,7 @@
 //! position laws are told the collective the rotor model gives over the coming sample.
 
 use super::attitude::{AttitudeCommand, AttitudeParams};
-use super::cascade::{angle_loop, lag_shares, CascadeOutput, CascadeParams};
+use super::cascade::{angle_loop, lag_shares, lag_step, CascadeOutput, CascadeParams};
 use super::command_filter::CommandFilter;
 use super::law::require_positive;
 use super::mixer::{desaturate, mix, RotorParams};
@@ -180,18 +180,10 @@ impl IndiAttitude {
         let mix = desaturate(demand, &self.rotor);
         // The rotor model over the coming sample: each of u1..u4 is a linear combination of
         // the rotor thrusts, so it lags like them.
-        let [c_mean, c_end] = self.lag;
         for i in 0..4 {
-            let c = mix.u[i];
-            if !c.is_finite() {
-                continue;
+            if mix.u[i].is_finite() {
+                self.realised_mean[i] = lag_step(&mut self.realised[i], mix.u[i], self.lag);
             }
-            if !self.realised[i].is_finite() {
-                self.realised[i] = c;
-            }
-            let step = c - self.realised[i];
-            self.realised_mean[i] = self.realised[i] + c_mean * step;
-            self.realised[i] += c_end * step;
         }
         CascadeOutput {
             mix,

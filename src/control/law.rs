@@ -107,6 +107,12 @@ pub trait AxisLaw: Persist + Send + Sync + std::fmt::Debug {
     /// and the actuator state read it here.
     fn sense(&mut self, _sensing: &AxisSensing) {}
 
+    /// Whether the law reads [`AxisLaw::sense`]; the controller builds the sensing (a rotation
+    /// of the accelerometer per sample) only for a law that does.
+    fn senses(&self) -> bool {
+        false
+    }
+
     /// One sample: the measured position (m) and the reference give the virtual control along
     /// this axis (N, world frame; on z it includes the weight support).
     fn update(&mut self, pos: f64, reference: &AxisReference) -> f64;

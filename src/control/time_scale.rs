@@ -29,7 +29,7 @@
 //! loses none of either, although `s = 1` leaves smc, adfoc and pid less
 //! than 30° of linear phase margin there. So the cap is the user's choice (0: derived).
 
-use super::law::{AxisContext, AxisEstimates, AxisLaw, AxisReference};
+use super::law::{AxisContext, AxisEstimates, AxisLaw, AxisReference, AxisSensing};
 use fmi2::persist::{Persist, StateError, StateReader, StateWriter};
 
 /// The rate-loop crossover of the attitude loop behind which every law's committed gains were
@@ -98,6 +98,20 @@ impl AxisLaw for TimeScaled {
 
     fn applied(&mut self, u_applied: f64) {
         self.inner.applied(u_applied / (self.scale * self.scale))
+    }
+
+    fn senses(&self) -> bool {
+        self.inner.senses()
+    }
+
+    /// The sensing in the law's time: acceleration and force `/s²`, like the control.
+    fn sense(&mut self, sensing: &AxisSensing) {
+        let s2 = self.scale * self.scale;
+        self.inner.sense(&AxisSensing {
+            acc: sensing.acc / s2,
+            force: sensing.force / s2,
+            accelerometer: sensing.accelerometer,
+        })
     }
 
     /// The law's estimates in real time: velocity `s v'`, disturbance `s² d'`.
@@ -184,5 +198,31 @@ mod tests {
         assert_eq!(derived_scale(30.0), 1.0);
         assert_eq!(derived_scale(60.0), 1.0);
         assert_eq!(derived_scale(15.0), 0.5);
+    }
+
+    /// A scaled law that reads the sensors gets them in its own time: INDI at s = 0.5 still
+    /// measures and cancels a constant 3 m/s² disturbance (as its PD alone it would keep
+    /// d/k_p).
+    #[test]
+    fn a_scaled_law_gets_the_sensing_in_its_own_time() {
+        use crate::control::differentiator::testkit::{constant, simulate};
+        use crate::control::indi::{Indi, IndiParams};
+        let c = ctx(Axis::X);
+        let scale = 0.5;
+        let inner = Indi::new(&IndiParams::preset(), &scaled_context(&c, scale)).unwrap();
+        let mut l = TimeScaled::new(Box::new(inner), scale);
+        assert!(l.senses());
+        let out = simulate(
+            &mut l,
+            &c,
+            0.0,
+            0.0,
+            &constant(0.0),
+            &|_| 3.0,
+            40.0,
+            |_, _| {},
+        );
+        let e = out.last().unwrap().error();
+        assert!(e.abs() < 1e-3, "{e}");
     }
 }
